@@ -198,6 +198,64 @@ TEST(IngotProfile, ParallelNeighboursAverage) {
   EXPECT_NEAR(p.vertices()[1].y(), 1e-5, kPosTol);
 }
 
+bool segmentsCross(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+  const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  return d1 * d2 < 0.0 && d3 * d4 < 0.0;
+}
+
+TEST(IngotProfile, ARidgeWhoseTipIsRemovedCollapsesInsteadOfFolding) {
+  // Material lies above the polyline (+x travel, normal +y). A ridge points down into the
+  // kerf: 45-deg sides and a 0.2 um tip. A uniform 0.3 um offset into the material shortens
+  // the tip by 2 du tan(22.5 deg) = 0.249 um, more than its length: the exact offset loses the
+  // tip face and the two sides meet. The profile must collapse the tip, not fold it.
+  constexpr double um = 1e-6;
+  IngotProfile p({Vec2(-2 * um, 1 * um), Vec2(0, -1 * um), Vec2(0.2 * um, -1 * um),
+                  Vec2(2.2 * um, 1 * um)},
+                 0, -1);
+  const double tip0 = p.length(1);  // the floor is kMinLengthFraction of this
+  p.offset(std::vector<double>{0.3 * um, 0.3 * um, 0.3 * um});
+  const auto v = p.vertices();
+  // The tip keeps its direction and the floor length (within round-off of 1e-9 relative).
+  EXPECT_GT((v[2] - v[1]).x(), 0.0);
+  EXPECT_NEAR(p.length(1), IngotProfile::kMinLengthFraction * tip0, 1e-9 * tip0);
+  EXPECT_FALSE(segmentsCross(v[0], v[1], v[2], v[3]));
+  // Where the two offset side lines meet: x = 0.1 um by symmetry; the left side line
+  // y = -x - 1 um shifted up by 0.3 sqrt(2) um. The collapsed tip sits on the offset tip
+  // line y = -0.7 um, 0.024 um below that point: the bound 0.05 um allows for that.
+  const Vec2 meet(0.1 * um, -1.1 * um + 0.3 * std::sqrt(2.0) * um);
+  EXPECT_NEAR(p.midpoint(1).x(), 0.1 * um, 1e-9 * um);
+  EXPECT_LT((p.midpoint(1) - meet).norm(), 0.05 * um);
+}
+
+TEST(IngotProfile, RandomJaggedOffsetsNeverFoldTheKerf) {
+  // 400 steps of random depths, most partitions barely moving and three moving 0.5-2 um (the
+  // reduced model's few-events regime that folded the profile): no two non-adjacent
+  // partitions may cross, and every partition keeps its orientation within 90 deg of the
+  // step before, and none may become shorter than its floor.
+  IngotProfile p = defaultKerf();
+  std::vector<double> lengths0(41);
+  for (int k = 0; k < 41; ++k) lengths0[k] = p.length(k);
+  geom::Rng rng(7);
+  std::vector<double> du(41);
+  for (int step = 0; step < 400; ++step) {
+    for (double& d : du) d = 0.02e-6 * rng.uniform();
+    for (const double big : {2e-6, 1e-6, 0.5e-6})
+      du[static_cast<std::size_t>(rng.uniform() * 41.0) % 41] = big;
+    std::vector<Vec2> before(p.vertices().begin(), p.vertices().end());
+    p.offset(du);
+    const auto v = p.vertices();
+    for (int k = 0; k < 41; ++k) {
+      ASSERT_GT((v[k + 1] - v[k]).dot(before[k + 1] - before[k]), 0.0) << "step " << step;
+      ASSERT_GE(p.length(k), (1.0 - 1e-6) * IngotProfile::kMinLengthFraction * lengths0[k]);
+    }
+    for (int a = 0; a < 41; ++a)
+      for (int b = a + 2; b < 41; ++b)
+        ASSERT_FALSE(segmentsCross(v[a], v[a + 1], v[b], v[b + 1]))
+            << "partitions " << a + 1 << " and " << b + 1 << " cross at step " << step;
+  }
+}
+
 TEST(IngotProfile, OffsetCopyLeavesTheOriginal) {
   const IngotProfile p = defaultKerf();
   const std::vector<Vec2> original(p.vertices().begin(), p.vertices().end());

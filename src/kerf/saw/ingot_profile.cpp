@@ -21,6 +21,15 @@ double cross(const Vec2& a, const Vec2& b) {
 IngotProfile::IngotProfile(std::vector<Vec2> vertices, int frontFirst, int frontLast)
     : vertices_(std::move(vertices)), frontFirst_(frontFirst), frontLast_(frontLast) {
   if (vertices_.size() < 2) throw std::invalid_argument("IngotProfile: need >= 2 vertices");
+  minLength_.resize(vertices_.size() - 1);
+  for (std::size_t k = 0; k + 1 < vertices_.size(); ++k)
+    minLength_[k] = kMinLengthFraction * (vertices_[k + 1] - vertices_[k]).norm();
+}
+
+void IngotProfile::setVertices(std::vector<Vec2> vertices) {
+  if (vertices.size() != vertices_.size())
+    throw std::invalid_argument("IngotProfile::setVertices: the vertex count must not change");
+  vertices_ = std::move(vertices);
 }
 
 IngotProfile IngotProfile::initialKerf(const Vec2& centre, double wireRadius, double gap0,
@@ -67,6 +76,8 @@ void IngotProfile::offset(std::span<const double> du) {
   const int n = partitionCount();
   if (static_cast<int>(du.size()) != n)
     throw std::invalid_argument("IngotProfile::offset: du must have one value per partition");
+  oldTangent_.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) oldTangent_[k] = vertices_[k + 1] - vertices_[k];
   // Normals of the unmoved profile; vertex i+1 is still unmoved when vertex i is computed.
   Vec2 nPrev = normal(0);
   vertices_[0] += du[0] * nPrev;
@@ -87,6 +98,26 @@ void IngotProfile::offset(std::span<const double> du) {
     nPrev = nCur;
   }
   vertices_[n] += du[n - 1] * nPrev;
+  // No fold: a partition shortened below the floor or turned round is collapsed about the
+  // midpoint of its moved ends. Collapsing moves its end vertices, which can shorten a
+  // neighbour, so repeat until nothing changes (each pass fixes at least one partition).
+  for (int pass = 0; pass <= n; ++pass) {
+    bool changed = false;
+    for (int k = 0; k < n; ++k) {
+      const Vec2& t0 = oldTangent_[k];
+      const double len0 = t0.norm();
+      if (!(len0 > 0.0)) continue;
+      const Vec2 u0 = t0 / len0;
+      const double along = (vertices_[k + 1] - vertices_[k]).dot(u0);
+      const double minLen = minLength_[k];
+      if (along >= minLen * (1.0 - 1e-9)) continue;
+      const Vec2 mid = 0.5 * (vertices_[k] + vertices_[k + 1]);
+      vertices_[k] = mid - 0.5 * minLen * u0;
+      vertices_[k + 1] = mid + 0.5 * minLen * u0;
+      changed = true;
+    }
+    if (!changed) break;
+  }
 }
 
 IngotProfile IngotProfile::offsetCopy(std::span<const double> du) const {

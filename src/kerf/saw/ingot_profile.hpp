@@ -21,7 +21,12 @@ class IngotProfile {
   static IngotProfile initialKerf(const Vec2& centre, double wireRadius, double gap0,
                                   int flankPartitions, int frontPartitions);
   /// A profile from explicit vertices; partitions [frontFirst, frontLast] are the front.
+  /// Each partition's shortest allowed length (see offset) is kMinLengthFraction of its
+  /// length here.
   IngotProfile(std::vector<Vec2> vertices, int frontFirst, int frontLast);
+  /// Replaces the vertices (same count), keeping the partitions' shortest allowed lengths
+  /// from construction: a checkpoint restores a moved profile this way.
+  void setVertices(std::vector<Vec2> vertices);
 
   std::span<const Vec2> vertices() const { return vertices_; }  // N+1 points
   int partitionCount() const { return static_cast<int>(vertices_.size()) - 1; }
@@ -48,7 +53,12 @@ class IngotProfile {
   /// larger of the two moves (neighbours that moved by different amounts across an almost
   /// straight joint, whose exact intersection slides far along the line and folds the
   /// profile) — the vertex is the average of the two offset points. The two end vertices move
-  /// with their own partition. Allocation-free.
+  /// with their own partition. A partition that the offset shortens below its floor,
+  /// kMinLengthFraction of its length at construction, or turns round (a ridge of material
+  /// whose tip is removed: the exact offset of a convex corner loses that face), is set to
+  /// the floor length about the midpoint of its moved ends, along its old direction, so the
+  /// polyline never folds and every partition keeps a normal. Allocation-free after the
+  /// first call.
   void offset(std::span<const double> du);
   IngotProfile offsetCopy(std::span<const double> du) const;
   void translate(const Vec2& d);
@@ -58,9 +68,13 @@ class IngotProfile {
   static constexpr double kParallelSine = 1e-9;
   /// Exact for a uniform offset at joints up to 120 deg (miter = du / cos(half-angle) <= 2 du).
   static constexpr double kMiterLimit = 2.0;
+  /// Shortest a partition may become, as a fraction of its length at construction.
+  static constexpr double kMinLengthFraction = 0.05;
 
  private:
   std::vector<Vec2> vertices_;
+  std::vector<double> minLength_;  // per partition: the floor of offset()
+  std::vector<Vec2> oldTangent_;   // scratch for offset(): the tangents before the move
   int frontFirst_ = 0, frontLast_ = -1;
 };
 

@@ -236,7 +236,7 @@ void SawingProcess::serialize(Ar& ar) {
   ar(xy);
   std::vector<Vec2> verts(xy.size() / 2);
   for (std::size_t i = 0; i < verts.size(); ++i) verts[i] = Vec2(xy[2 * i], xy[2 * i + 1]);
-  profile_ = IngotProfile(std::move(verts), profile_.frontFirst(), profile_.frontLast());
+  profile_.setVertices(std::move(verts));
   auto rs = rng_.state();
   ar(rs);
   rng_.setState(rs);
