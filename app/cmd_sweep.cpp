@@ -320,7 +320,8 @@ int runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir, int
   std::size_t next = 0;
   bool forwarded = false;
   fs::create_directories(dir / "cases");
-  while (next < todo.size() || !running.empty()) {
+  // After Ctrl-C / SIGTERM nothing new starts: wait for the running cases, then stop.
+  while ((gSignal == 0 && next < todo.size()) || !running.empty()) {
     // Launch while there are free slots (not after Ctrl-C / SIGTERM).
     while (gSignal == 0 && next < todo.size() && static_cast<int>(running.size()) < jobs) {
       const SweepCase& c = *todo[next++];

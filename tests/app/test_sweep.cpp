@@ -3,18 +3,23 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 #include <sys/wait.h>
+#include <csignal>
 
 #include <chrono>
+#include <fmt/format.h>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 
 #include "kerf/io/study.hpp"
+#include "kerf/saw/process.hpp"
 #include "kerf/io/table.hpp"
 
 namespace kerf::io {
@@ -196,6 +201,56 @@ TEST_F(Sweep, ABrokenCaseIsReportedAndTheOthersFinish) {
   EXPECT_EQ(all.numbers("steps"), (std::vector<double>{2, 3}));
 }
 
+TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
+  // A batch scheduler's SIGTERM in the middle of a case: the sweep forwards it, exits 130
+  // and keeps the case's checkpoint; the re-run resumes that case and the aggregate is the
+  // uninterrupted sweep's (tests/process checks that a resumed run is byte-identical).
+  const fs::path study = workDir() / "long.toml";
+  // Two cases of six 2-us steps (about a second each; min_steps keeps the stop rule off), so
+  // a case spans several checkpoints.
+  std::ofstream(study) << "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 6\n"
+                          "\"process.min_steps\" = 6\n\"process.window_steps\" = 2\n"
+                          "[vary]\n\"wire.pressure_MPa\" = [0.1, 0.5]\n";
+  const fs::path ref = workDir() / "long-ref", cut = workDir() / "long-cut";
+  fs::remove_all(ref);
+  fs::remove_all(cut);
+  ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + ref.string() + "' --quiet").code, 0);
+
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(KERF_EXE, KERF_EXE, "sweep", study.c_str(), "--out", cut.c_str(), "--quiet",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // Stop once the second case has two steps on disk (its checkpoint is written each step).
+  const fs::path steps = cut / "cases" / "c001-wire.pressure_MPa=0.5-s1" / "steps.csv";
+  for (int i = 0; i < 6000; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(steps) && CsvReader(steps).rowCount() >= 2) break;
+    } catch (const std::exception&) {  // a line half written: look again
+    }
+  }
+  ::kill(pid, SIGTERM);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
+  EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json"));
+
+  const Result again = kerf("sweep '" + study.string() + "' --out '" + cut.string() + "'");
+  ASSERT_EQ(again.code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find("1 of 2 cases already done"), std::string::npos) << again.out;
+  const CsvReader a(ref / "sweep.csv"), b(cut / "sweep.csv");
+  ASSERT_EQ(a.columns(), b.columns());
+  ASSERT_EQ(b.rowCount(), 2u);
+  for (const auto& c : a.columns())
+    if (c != "wall_time_s") {
+      EXPECT_EQ(a.strings(c), b.strings(c)) << c;
+    }
+}
+
 TEST_F(Sweep, UnderMpirunGivesTheSameSweepCsv) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   if (!fs::exists("/usr/bin/mpirun")) GTEST_SKIP() << "no /usr/bin/mpirun (Debian openmpi-bin)";
@@ -243,6 +298,25 @@ TEST(SweepExamples, EveryExampleStudyLoadsAndExpands) {
     }
   }
   EXPECT_EQ(files, 10);  // five paper sections, each with its reduced version
+}
+
+TEST(SweepExamples, EveryExampleCaseCanPlaceItsGrains) {
+  // Building a case's process places its grains in the initial gap: a grit too coarse for
+  // its gap fails there, before the first step (it did for F400 in a 12 um gap). Cases
+  // that differ only in what placement does not read (pressure, wire speed) are built once.
+  for (const auto& e : fs::directory_iterator(fs::path(KERF_SOURCE_DIR) / "examples")) {
+    if (e.path().extension() != ".toml") continue;
+    std::set<std::string> built;
+    for (const auto& c : expand(loadStudy(e.path()))) {
+      const auto& g = c.config.grains;
+      const std::string key = fmt::format("{} {} {} {} {} {} {}", g.grit, g.count, g.shape,
+                                          g.debris_volume_fraction, g.seed,
+                                          c.config.ingot.initial_gap_um, c.config.domain.length_mm);
+      if (!built.insert(key).second) continue;
+      SCOPED_TRACE(e.path().filename().string() + ": " + c.id);
+      EXPECT_NO_THROW(saw::SawingProcess(c.config, 1));
+    }
+  }
 }
 
 TEST(SweepExamples, GritCountsFollowEquation8) {

@@ -3,9 +3,13 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <cmath>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 #include "kerf/io/presets.hpp"
+#include "kerf/geom/intersection.hpp"
 #include "kerf/saw/process.hpp"
 
 using namespace kerf;
@@ -25,7 +29,7 @@ bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST(Process, PaperInitialVolumeFractionIsAsReported) {
   // Paper section 3: 4800 F800 grains at L = 1 mm fill 7.67 % of the initial gap. kerf's
-  // default gap (28 um) was chosen from the mean grain volume of the truncated
+  // default gap (22 um) was chosen from the mean grain volume of the truncated
   // log-normal; the sampled fraction varies with the seed by ~1 % relative (4800 grains,
   // sigma_ln ~ 0.4), and the shapes differ from the paper's: 5 % relative tolerance.
   Config c = io::presetConfig("paper");
@@ -35,6 +39,45 @@ TEST(Process, PaperInitialVolumeFractionIsAsReported) {
   EXPECT_NEAR(p.setup().initialVolumeFraction, 0.0767, 0.05 * 0.0767);
   // F_L = p d_w L = 0.1 MPa * 140 um * 1 mm = 14 mN.
   EXPECT_NEAR(p.setup().lappingForce, 0.014, 1e-12);
+}
+
+TEST(Process, DensePackingsArePlacedLargestFirstWithoutOverlap) {
+  // tiny's 120 grains fill 7.6 % of its gap in random order; twice as many (the paper's 9600
+  // against 4800) jam random sequential addition, and the placement starts again with the
+  // largest grains first. Every grain must be placed, inside the gap, without any overlap.
+  Config c = tinyConfig();
+  {
+    const saw::SawingProcess p(c, 1);
+    EXPECT_EQ(p.setup().placement, "random");
+  }
+  c.grains.count = 240;
+  const saw::SawingProcess p(c, 1);
+  EXPECT_EQ(p.setup().placement, "largest first");
+  EXPECT_EQ(p.setup().sicGrains, 240);
+  const dem::GrainStore& g = p.world().grains();
+  ASSERT_EQ(g.size(), 240u);
+  const double L = c.domain.length_mm * 1e-3;
+  int close = 0;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    for (std::size_t j = i + 1; j < g.size(); ++j) {
+      Vec3 d = g.pos[j] - g.pos[i];
+      const double shift = L * std::round(d.z() / L);
+      if ((d - Vec3(0, 0, shift)).norm() >= g.radius[i] + g.radius[j]) continue;
+      ++close;
+      const Pose a{g.pos[i], g.rot[i]}, b{g.pos[j] - Vec3(0, 0, shift), g.rot[j]};
+      const geom::ContactGeometry cg =
+          geom::intersect(p.world().shapes()[g.shape[i]], a, p.world().shapes()[g.shape[j]], b);
+      EXPECT_FALSE(cg.overlapping && cg.volume > 0.0) << "grains " << i << " and " << j;
+    }
+  EXPECT_GT(close, 0);  // the packing is dense enough that bounding spheres do overlap
+  // Far more grains than the gap holds: a clear error, not a hang or a partial set-up.
+  c.grains.count = 2000;
+  try {
+    const saw::SawingProcess q(c, 1);
+    ADD_FAILURE() << "2000 grains fitted into tiny's gap";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("even largest first"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {

@@ -287,6 +287,7 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
     j["time_step_s"] = setup->timeStep;
     j["dem_steps_per_period"] = setup->demStepsPerPeriod;
     j["lapping_force_N"] = setup->lappingForce;
+    j["placement"] = setup->placement;
   }
   return j;
 }
@@ -355,7 +356,7 @@ ReportedRun reportRun(const fs::path& dir) {
     // Facts of the set-up are not in the CSV files: keep them from the run's summary.
     const auto old = nlohmann::json::parse(readFile(dir / "summary.json"));
     for (const char* k : {"sic_grains", "debris_grains", "initial_volume_fraction", "time_step_s",
-                          "dem_steps_per_period", "lapping_force_N"})
+                          "dem_steps_per_period", "lapping_force_N", "placement"})
       if (old.contains(k)) out.summary[k] = old[k];
   }
   return out;

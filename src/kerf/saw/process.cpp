@@ -117,9 +117,28 @@ SawingProcess::SawingProcess(const Config& config, int threads)
   buildIngotPieces(true);
 
   // Place the grains (needs the ingot for the gap test).
+  // Random order first (each grain's spot is independent of its size); where that jams
+  // before all grains fit, start again from the same random state with the largest grains
+  // first, which packs far denser (the small ones fill the holes between the large).
   std::vector<std::size_t> all(templates_.size());
   std::iota(all.begin(), all.end(), 0);
-  placeGrains(all, true);
+  const auto rngStart = rng_.state();
+  std::size_t placed = placeGrains(all);
+  if (placed < all.size()) {
+    world_->grains().compact(std::vector<std::uint8_t>(world_->grains().size(), 0));
+    rng_.setState(rngStart);
+    std::stable_sort(all.begin(), all.end(), [this](std::size_t a, std::size_t b) {
+      return templates_[a].dEq > templates_[b].dEq;
+    });
+    setup_.placement = "largest first";
+    placed = placeGrains(all);
+  }
+  if (placed < all.size())
+    throw std::runtime_error(
+        "could not place grain " + std::to_string(placed + 1) + " of " +
+        std::to_string(all.size()) +
+        " without overlap in the initial gap, even largest first: too many grains for "
+        "ingot.initial_gap_um / domain.length_mm (a wider gap or fewer grains)");
 
   // Gap volume: kerf polygon minus the wire cross-section, times L.
   const double wireArea = 0.5 * config_.wire.sides * rw * rw * std::sin(2 * M_PI / config_.wire.sides);
@@ -209,7 +228,7 @@ static bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius
   return true;
 }
 
-void SawingProcess::placeGrains(std::span<const std::size_t> which, bool initial) {
+std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which) {
   // Random sequential addition with bounding spheres: no overlap of the polyhedra.
   dem::GrainStore& g = world_->grains();
   const double L = config_.domain.length_mm * 1e-3;
@@ -220,6 +239,7 @@ void SawingProcess::placeGrains(std::span<const std::size_t> which, bool initial
     ymin = std::min(ymin, p.y()); ymax = std::max(ymax, p.y());
   }
   const int maxTries = 20000;
+  std::size_t count = 0;
   for (std::size_t t : which) {
     const GrainTemplate& tp = templates_[t];
     const geom::ConvexPolyhedron& shape = world_->shapes()[tp.shape];
@@ -281,16 +301,11 @@ void SawingProcess::placeGrains(std::span<const std::size_t> which, bool initial
       g.fluidRot.push_back(Vec3::Zero());
       placed = true;
     }
-    if (!placed) {
-      if (initial)
-        throw std::runtime_error("could not place grain " + std::to_string(t) + " of " +
-                                 std::to_string(templates_.size()) +
-                                 " without overlap in the initial gap: too many grains for "
-                                 "ingot.initial_gap_um / domain.length_mm");
-      break;  // re-insertion: try again next step
-    }
+    if (!placed) break;  // initial: the caller decides; re-insertion: try again next step
+    ++count;
   }
   slurry_->assignDragCoefficients(g);
+  return count;
 }
 
 void SawingProcess::buildIngotPieces(bool firstTime) {
@@ -459,7 +474,7 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
     grainsLost_ += static_cast<int>(lost.size());
     const std::vector<int> map = g.compact(keep);
     world_->remapGrains(map);
-    if (config_.grains.replenish) placeGrains(lost, false);
+    if (config_.grains.replenish) placeGrains(lost);
   }
   rec.grainsLost = grainsLost_;
   rec.grainsInZone = static_cast<int>(g.size());

@@ -90,6 +90,9 @@ struct SetupInfo {
   double timeStep = 0.0;                       // [s]
   int demStepsPerPeriod = 0;
   double wireMass = 0.0, lappingForce = 0.0;   // [kg], [N]
+  /// Order of the initial random sequential addition: "random" (the grains as drawn) or,
+  /// where that jams before every grain fits, "largest first" (denser packings).
+  std::string placement = "random";
 };
 
 /// The post-processing of MODEL.md 6 over the last window_steps steps, from the records
@@ -148,7 +151,9 @@ class SawingProcess {
 
  private:
   void buildGrains();
-  void placeGrains(std::span<const std::size_t> which, bool initial);
+  /// Random sequential addition of the grains `which`; returns how many were placed (it
+  /// stops at the first that finds no free spot).
+  std::size_t placeGrains(std::span<const std::size_t> which);
   bool fitsInGap(const Vec3& p, double radius) const;
   void buildIngotPieces(bool firstTime);
   void startPeriod();
