@@ -71,10 +71,10 @@ seeds = [1, 2]
 "wire.pressure_MPa" = [0.1, 0.5]
 )";
 
-const std::vector<std::string> kResults = {"sawing_rate_um_s", "rate_per_wire_speed",
-                                           "kerf_width_um",    "crack_width_um",
-                                           "converged",        "steps",
-                                           "grains_lost",      "wall_time_s"};
+const std::vector<std::string> kResults = {
+    "sawing_rate_um_s",     "rate_per_wire_speed", "kerf_width_um", "crack_width_um",
+    "front_mean_rate_um_s", "mean_kerf_width_um",  "window_events", "max_event_force_mN",
+    "converged",            "steps",               "grains_lost",   "wall_time_s"};
 
 bool isPng(const fs::path& p) {
   const std::string b = slurp(p);

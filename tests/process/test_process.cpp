@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -78,6 +79,30 @@ TEST(Process, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("even largest first"), std::string::npos) << e.what();
   }
+}
+
+TEST(Process, DebrisLowerSizeBoundDropsOnlyTheFinestDebris) {
+  // grains.debris_min_diameter_um truncates the debris distribution (d50 = 3.25 um for F800,
+  // ds94 1 um): with 2 um no debris grain is finer, without it some are; the debris volume
+  // still reaches its fraction of the SiC volume (it is filled by volume, one grain over).
+  Config c = tinyConfig();
+  c.grains.debris_volume_fraction = 0.1137;
+  auto finest = [](const saw::SawingProcess& p) {
+    double d = 1.0;
+    const dem::GrainStore& g = p.world().grains();
+    for (std::size_t i = 0; i < g.size(); ++i)
+      if (g.material[i] == dem::kSilicon) d = std::min(d, 2.0 * g.lc[i]);
+    return d;
+  };
+  const saw::SawingProcess plain(c, 1);
+  c.grains.debris_min_diameter_um = 2.0;
+  const saw::SawingProcess cut(c, 1);
+  ASSERT_GT(plain.setup().debrisGrains, 10);
+  EXPECT_LT(finest(plain), 2e-6);
+  EXPECT_GE(finest(cut), 2e-6 * (1.0 - 1e-12));  // d_eq is recomputed from the scaled volume
+  EXPECT_LT(cut.setup().debrisGrains, plain.setup().debrisGrains);
+  for (const auto* p : {&plain, &cut})
+    EXPECT_GE(p->setup().debrisVolume, 0.1137 * p->setup().sicVolume);
 }
 
 TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {

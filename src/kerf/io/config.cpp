@@ -131,6 +131,9 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, min_diameter_um), "um",
        "lower truncation of the SiC size distribution; 0 = the grit's ds94 (reduced models only)",
        atLeast(0)},
+      {KERF_KEY(grains, debris_min_diameter_um), "um",
+       "lower truncation of the debris size distribution; 0 = its own ds94 (reduced models only)",
+       atLeast(0)},
 
       {KERF_KEY(wire, diameter_um), "um", "wire diameter d_w", positive()},
       {KERF_KEY(wire, speed_m_s), "m/s", "axial wire speed v_w", positive()},

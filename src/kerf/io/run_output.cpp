@@ -257,6 +257,9 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["differences_from_paper"] = differencesFromPaper(config);
   j["window_steps"] = r.windowSteps;
   j["mean_kerf_width_um"] = r.meanKerfWidth * kToUm;
+  j["front_mean_rate_um_s"] = r.frontMeanRate * kToUm;
+  j["window_events"] = r.windowEvents;
+  j["max_event_force_mN"] = r.maxEventForce * 1e3;
   j["feed_um"] = steps.empty() ? 0.0 : steps.back().feed * kToUm;
   j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm}, {"b_um_s", r.fit.b * kToUm}, {"c_um_s", r.fit.c * kToUm},
                    {"theta_at_max_deg", r.fit.thetaAtMax * 180.0 / M_PI},

@@ -172,7 +172,9 @@ void SawingProcess::buildGrains() {
   shp.cutDepthElongated = config_.grains.cut_depth_elongated;
   geom::GritDistribution sic(*spec);
   if (config_.grains.min_diameter_um > 0.0) sic.setLowerBound(config_.grains.min_diameter_um * kUm);
-  const geom::GritDistribution debris(*spec, config_.grains.debris_d50_ratio);
+  geom::GritDistribution debris(*spec, config_.grains.debris_d50_ratio);
+  if (config_.grains.debris_min_diameter_um > 0.0)
+    debris.setLowerBound(config_.grains.debris_min_diameter_um * kUm);
 
   dem::GrainStore& g = world_->grains();
   double maxRadius = 0.0;
@@ -518,9 +520,11 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
     for (int k = 0; k < np; ++k) {
       r.meanRate[k] += partitions[s][k].rate / window;
       r.windowMaxForce[k] = std::max(r.windowMaxForce[k], partitions[s][k].maxForce);
+      r.windowEvents += partitions[s][k].events;
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
   }
+  for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
   r.crackDepth.assign(np, 0.0);
   for (int k = 0; k < np; ++k)
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
@@ -529,7 +533,9 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   for (int k = finalProfile.frontFirst(); k <= finalProfile.frontLast(); ++k) {
     theta.push_back(finalProfile.angle(k));
     rate.push_back(r.meanRate[k]);
+    r.frontMeanRate += r.meanRate[k];
   }
+  if (!rate.empty()) r.frontMeanRate /= static_cast<double>(rate.size());
   if (window > 0) {
     r.fit = analysis::fitSine(theta, rate);
     r.sawingRate = r.fit.maximum;

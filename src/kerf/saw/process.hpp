@@ -77,6 +77,12 @@ struct Results {
   std::vector<double> windowMaxForce;  // per partition [N]
   std::vector<double> crackDepth; // per partition from windowMaxForce [m]
   double meanKerfWidth = 0.0;     // over the window [m]
+  /// Robust companions of the fitted maximum, over the same window: the plain mean of the
+  /// front partitions' mean rates [m/s] (no fit, no amplitude bias from noise), the number
+  /// of removal events, and the largest event force [N].
+  double frontMeanRate = 0.0;
+  int windowEvents = 0;
+  double maxEventForce = 0.0;
   analysis::OrientationStats orientationAll{}, orientationProlate{};
   int prolateCount = 0;
 };
