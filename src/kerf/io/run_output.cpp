@@ -311,6 +311,10 @@ ReportedRun reportRun(const fs::path& dir) {
     s.crackWidth = steps.number(i, "crack_width_um") / kToUm;
     s.feed = steps.number(i, "feed_um") / kToUm;
     s.grainsLost = static_cast<int>(steps.number(i, "grains_lost"));
+    s.maxRate = steps.number(i, "max_rate_um_s") / kToUm;
+    s.scale = steps.number(i, "scale");
+    s.events = static_cast<int>(steps.number(i, "events"));
+    s.moved = steps.number(i, "moved") != 0.0;  // the stop rule counts the steps that moved
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
   std::vector<std::vector<saw::PartitionRecord>> p(rec.size(), std::vector<saw::PartitionRecord>(np));
