@@ -444,6 +444,8 @@ LABELS = {
     "mean_kerf_width_um": "kerf width, mean over the evaluated steps [um]",
     "window_events": "removal events in the evaluated steps",
     "max_event_force_mN": "largest event force in the evaluated steps [mN]",
+    "wire_gap_um": "gap between wire and ingot at the end [um]",
+    "window_wire_contact_steps": "evaluated steps ending with the wire on the ingot",
     "steps": "process steps",
     "grains_lost": "grains lost",
     "wall_time_s": "wall time [s]",

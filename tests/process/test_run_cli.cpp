@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -106,20 +108,54 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
 }
 
 TEST(RunCli, ReportReproducesTheSummary) {
-  const fs::path out = freshDir("report");
-  ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
-  const auto before = nlohmann::json::parse(slurp(out / "summary.json"));
-  fs::remove_all(out / "figures");
-  const CommandResult r = runKerf("report " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  const auto after = nlohmann::json::parse(slurp(out / "summary.json"));
-  // The CSV files store um and mN: converting back to SI rounds in the last bit, hence 1e-12.
-  for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um"})
-    EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-12 * (1.0 + std::abs(before[k].get<double>())))
-        << k;
-  EXPECT_EQ(after["converged"], before["converged"]);
-  EXPECT_EQ(after["steps"], before["steps"]);
-  EXPECT_TRUE(fs::exists(out / "figures" / "fig07_partition_rates.png"));
+  // Two runs: the short one ends at max_steps; the second stops as stationary (a tolerance
+  // of 100 % over a 2-step window: the first window in which a step removed material), so
+  // the report must also rebuild the stop rule's inputs (which steps moved).
+  const std::string stationary = std::string("--preset tiny --set process.max_steps=12 ") +
+                                 "--set process.window_steps=2 --set process.stationary_tolerance=1 " +
+                                 "--set output.vtk_every=0 --threads 1 --quiet";
+  for (const std::string& args : {std::string(kShortRun), stationary}) {
+    SCOPED_TRACE(args);
+    const fs::path out = freshDir("report");
+    ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
+    const auto before = nlohmann::json::parse(slurp(out / "summary.json"));
+    fs::remove_all(out / "figures");
+    const CommandResult r = runKerf("report " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto after = nlohmann::json::parse(slurp(out / "summary.json"));
+    // The CSV files store um and mN: converting back to SI rounds in the last bit, hence 1e-12.
+    for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um",
+                          "front_mean_rate_um_s", "max_event_force_mN"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-12 * (1.0 + std::abs(before[k].get<double>())))
+          << k;
+    EXPECT_EQ(after["converged"], before["converged"]);
+    EXPECT_EQ(after["steps"], before["steps"]);
+    EXPECT_EQ(after["window_events"], before["window_events"]);
+    EXPECT_EQ(after["placement"], before["placement"]);
+    EXPECT_EQ(after["window_wire_contact_steps"], before["window_wire_contact_steps"]);
+    EXPECT_NEAR(after["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
+    EXPECT_TRUE(fs::exists(out / "figures" / "fig07_partition_rates.png"));
+    if (args == stationary) {
+      EXPECT_TRUE(before["converged"].get<bool>());
+      EXPECT_LT(before["steps"].get<int>(), 12);
+    }
+    // A run written before steps.csv had wire_gap_um (its last column): the report rebuilds
+    // the gap from profile.csv and wire_x_um. The CSVs round-trip doubles in um, so 1e-9 um
+    // is far above the difference and far below any physical gap.
+    {
+      std::ifstream in(out / "steps.csv");
+      std::ostringstream cut;
+      std::string line;
+      while (std::getline(in, line)) cut << line.substr(0, line.rfind(',')) << "\n";
+      in.close();
+      std::ofstream(out / "steps.csv") << cut.str();
+    }
+    ASSERT_EQ(runKerf("report " + out.string()).exitCode, 0);
+    const auto old = nlohmann::json::parse(slurp(out / "summary.json"));
+    EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
+    EXPECT_EQ(old["window_wire_contact_steps"], before["window_wire_contact_steps"]);
+    EXPECT_EQ(old["converged"], before["converged"]);
+  }
 }
 
 TEST(RunCli, KilledRunResumesToTheSameResult) {

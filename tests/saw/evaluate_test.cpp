@@ -27,6 +27,8 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
     steps[s].step = s + 1;
     steps[s].kerfWidth = profile.kerfWidth();
     steps[s].moved = true;
+    // The wire on the ingot in the first 10 steps and in 4 window steps.
+    steps[s].wireGap = (s < 10 || (inWindow && s % 7 == 0)) ? -0.2e-6 : 1e-6;
     for (int k = profile.frontFirst(); k <= profile.frontLast(); ++k) {
       const double r = A * std::sin(profile.angle(k)) + C;
       parts[s][k].rate = inWindow ? r : 10.0 * r;
@@ -47,6 +49,7 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_NEAR(r.frontMeanRate, mean, 1e-12 * mean);
   EXPECT_LT(r.frontMeanRate, r.sawingRate);  // the mean of a sine lies below its maximum
   EXPECT_EQ(r.windowEvents, 25 * window);
+  EXPECT_EQ(r.windowWireContactSteps, 4);  // steps 14, 21, 28, 35 (0-based) of 10..39
   EXPECT_DOUBLE_EQ(r.maxEventForce, 5e-3);
   // Crack depth of the largest window force on every front partition.
   const double lc = RemovalModel(c.removal).crackDepth(5e-3);

@@ -256,6 +256,18 @@ TEST(IngotProfile, RandomJaggedOffsetsNeverFoldTheKerf) {
   }
 }
 
+TEST(IngotProfile, DistanceToAPointIsTheNearestChord) {
+  const IngotProfile p = defaultKerf();
+  // From the centre, the front chords are nearest: R0 cos(pi / 50) (25 chords on a half
+  // circle); the flanks are at R0.
+  EXPECT_NEAR(p.distanceTo(kCentre), kR0 * std::cos(kPi / 50.0), kPosTol);
+  // 5 um left of the left flank's middle (outside the kerf): 5 um, to the flank.
+  EXPECT_NEAR(p.distanceTo(kCentre + Vec2(-kR0 - 5e-6, -0.5 * kR0)), 5e-6, kPosTol);
+  // Below the open end of the left flank: the distance to its end vertex.
+  const Vec2 end = p.vertices()[0];
+  EXPECT_NEAR(p.distanceTo(end + Vec2(3e-6, -4e-6)), 5e-6, kPosTol);
+}
+
 TEST(IngotProfile, OffsetCopyLeavesTheOriginal) {
   const IngotProfile p = defaultKerf();
   const std::vector<Vec2> original(p.vertices().begin(), p.vertices().end());

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <stdexcept>
 
 #include "kerf/io/checkpoint.hpp"
@@ -44,7 +45,7 @@ const std::vector<std::string>& stepsColumns() {
   static const std::vector<std::string> c{
       "step", "time_s", "kerf_width_um", "crack_width_um", "max_rate_um_s", "scale", "feed_um",
       "wire_x_um", "wire_y_um", "grains_in_zone", "grains_lost", "events", "contacts", "moved",
-      "dem_steps", "wall_s"};
+      "dem_steps", "wall_s", "wire_gap_um"};
   return c;
 }
 const std::vector<std::string>& partitionsColumns() {
@@ -123,7 +124,8 @@ void RunOutput::writeStep(const saw::SawingProcess& process) {
   const saw::StepRecord& r = process.steps().back();
   steps_->writeRow({r.step, r.time, r.kerfWidth * kToUm, r.crackWidth * kToUm, r.maxRate * kToUm,
                     r.scale, r.feed * kToUm, r.wireX * kToUm, r.wireY * kToUm, r.grainsInZone,
-                    r.grainsLost, r.events, r.contacts, r.moved ? 1 : 0, r.demSteps, r.wallSeconds});
+                    r.grainsLost, r.events, r.contacts, r.moved ? 1 : 0, r.demSteps, r.wallSeconds,
+                    r.wireGap * kToUm});
   const auto& parts = process.partitions().back();
   const saw::IngotProfile& prof = process.profile();
   for (std::size_t k = 0; k < parts.size(); ++k) {
@@ -260,6 +262,8 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["front_mean_rate_um_s"] = r.frontMeanRate * kToUm;
   j["window_events"] = r.windowEvents;
   j["max_event_force_mN"] = r.maxEventForce * 1e3;
+  j["wire_gap_um"] = steps.empty() ? 0.0 : steps.back().wireGap * kToUm;
+  j["window_wire_contact_steps"] = r.windowWireContactSteps;
   j["feed_um"] = steps.empty() ? 0.0 : steps.back().feed * kToUm;
   j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm}, {"b_um_s", r.fit.b * kToUm}, {"c_um_s", r.fit.c * kToUm},
                    {"theta_at_max_deg", r.fit.thetaAtMax * 180.0 / M_PI},
@@ -315,6 +319,9 @@ ReportedRun reportRun(const fs::path& dir) {
     s.scale = steps.number(i, "scale");
     s.events = static_cast<int>(steps.number(i, "events"));
     s.moved = steps.number(i, "moved") != 0.0;  // the stop rule counts the steps that moved
+    s.wireX = steps.number(i, "wire_x_um") / kToUm;
+    s.wireY = steps.number(i, "wire_y_um") / kToUm;
+    if (steps.hasColumn("wire_gap_um")) s.wireGap = steps.number(i, "wire_gap_um") / kToUm;
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
   std::vector<std::vector<saw::PartitionRecord>> p(rec.size(), std::vector<saw::PartitionRecord>(np));
@@ -328,14 +335,22 @@ ReportedRun reportRun(const fs::path& dir) {
     p[s][k].maxForce = parts.number(i, "max_force_mN") / kToMN;
     p[s][k].crackDepth = parts.number(i, "crack_depth_um") / kToUm;
   }
-  // The final profile: the block of the last step.
-  const int last = rec.empty() ? 0 : rec.back().step;
-  std::vector<Vec2> verts;
+  // The profile of every step (profile.csv: one block per step, wire re-centred at y = 0).
+  std::map<int, std::vector<Vec2>> blocks;
   for (std::size_t i = 0; i < prof.rowCount(); ++i)
-    if (static_cast<int>(prof.number(i, "step")) == last)
-      verts.emplace_back(prof.number(i, "x_um") / kToUm, prof.number(i, "y_um") / kToUm);
-  const int ff = out.config.ingot.flank_partitions;
-  const saw::IngotProfile finalProfile(verts, ff, ff + out.config.ingot.front_partitions - 1);
+    blocks[static_cast<int>(prof.number(i, "step"))].emplace_back(prof.number(i, "x_um") / kToUm,
+                                                                   prof.number(i, "y_um") / kToUm);
+  const int ff = out.config.ingot.flank_partitions, fl = ff + out.config.ingot.front_partitions - 1;
+  if (!steps.hasColumn("wire_gap_um")) {
+    // Written before kerf had the column: the same distance, from the stored profiles.
+    const double rw = 0.5 * out.config.wire.diameter_um * 1e-6;
+    for (saw::StepRecord& s : rec)
+      if (auto b = blocks.find(s.step); b != blocks.end() && b->second.size() >= 2)
+        s.wireGap = saw::IngotProfile(b->second, ff, fl).distanceTo(Vec2(s.wireX, 0.0)) - rw;
+  }
+  const int last = rec.empty() ? 0 : rec.back().step;
+  std::vector<Vec2> verts = blocks.count(last) ? blocks[last] : std::vector<Vec2>{};
+  const saw::IngotProfile finalProfile(verts, ff, fl);
   std::vector<Vec3> axes;
   std::vector<std::uint8_t> classes;
   Vec3 wireEnd = Vec3::Zero();

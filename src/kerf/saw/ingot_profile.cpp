@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <stdexcept>
 
@@ -128,6 +129,17 @@ IngotProfile IngotProfile::offsetCopy(std::span<const double> du) const {
 
 void IngotProfile::translate(const Vec2& d) {
   for (Vec2& v : vertices_) v += d;
+}
+
+double IngotProfile::distanceTo(const Vec2& p) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < vertices_.size(); ++k) {
+    const Vec2 a = vertices_[k], d = vertices_[k + 1] - a;
+    const double l2 = d.squaredNorm();
+    const double t = l2 > 0.0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+    best = std::min(best, (a + t * d - p).norm());
+  }
+  return best;
 }
 
 double IngotProfile::kerfWidth() const {

@@ -64,6 +64,8 @@ class IngotProfile {
   void translate(const Vec2& d);
   /// Largest extent in x of the profile: max x - min x over the vertices (MODEL.md 6).
   double kerfWidth() const;
+  /// Shortest distance from p to the polyline (any partition).
+  double distanceTo(const Vec2& p) const;
 
   static constexpr double kParallelSine = 1e-9;
   /// Exact for a uniform offset at joints up to 120 deg (miter = du / cos(half-angle) <= 2 du).

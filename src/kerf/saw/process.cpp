@@ -445,6 +445,8 @@ void SawingProcess::endPeriod(StepRecord& rec) {
   rec.feed = feed_;
 
   removeLostGrains(rec);
+  rec.wireGap = profile_.distanceTo(Vec2(w.position.x(), 0.0)) -
+                0.5 * config_.wire.diameter_um * kUm;
   rec.kerfWidth = profile_.kerfWidth();
   rec.crackWidth = crackProfile(stepMaxForce_).kerfWidth();
   partitions_.push_back(std::move(parts));
@@ -523,6 +525,7 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
       r.windowEvents += partitions[s][k].events;
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
+    r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
   r.crackDepth.assign(np, 0.0);

@@ -37,6 +37,9 @@ struct StepRecord {
   double scale = 0.0;           // s
   double feed = 0.0;            // accumulated wire advance along y [m]
   double wireX = 0.0, wireY = 0.0;  // wire centre at the end of the period, before re-centring [m]
+  /// Shortest distance from the wire's surface to the moved profile [m]; <= 0: the wire
+  /// rests on the ingot, and the lapping load no longer goes through the grains.
+  double wireGap = 0.0;
   int grainsInZone = 0;
   int grainsLost = 0;           // total so far
   int events = 0;
@@ -83,6 +86,8 @@ struct Results {
   double frontMeanRate = 0.0;
   int windowEvents = 0;
   double maxEventForce = 0.0;
+  /// Steps of the window that ended with the wire on the ingot (StepRecord::wireGap <= 0).
+  int windowWireContactSteps = 0;
   analysis::OrientationStats orientationAll{}, orientationProlate{};
   int prolateCount = 0;
 };
