@@ -446,6 +446,8 @@ LABELS = {
     "max_event_force_mN": "largest event force in the evaluated steps [mN]",
     "wire_gap_um": "gap between wire and ingot at the end [um]",
     "window_wire_contact_steps": "evaluated steps ending with the wire on the ingot",
+    "window_removal_rate_um3_s": "removed volume per time, evaluated steps [um^3/s]",
+    "run_removal_rate_um3_s": "removed volume per time, whole run [um^3/s]",
     "steps": "process steps",
     "grains_lost": "grains lost",
     "wall_time_s": "wall time [s]",

@@ -134,19 +134,28 @@ TEST(RunCli, ReportReproducesTheSummary) {
     EXPECT_EQ(after["placement"], before["placement"]);
     EXPECT_EQ(after["window_wire_contact_steps"], before["window_wire_contact_steps"]);
     EXPECT_NEAR(after["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
+    // Removed volumes: the same V0 summed in another order (per step, per partition in the
+    // run; per step from events.csv in the report): 1e-9 relative covers the round-off.
+    for (const char* k : {"window_removal_rate_um3_s", "run_removal_rate_um3_s", "removed_volume_um3"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * before[k].get<double>()) << k;
+    if (args == stationary) EXPECT_GT(before["removed_volume_um3"].get<double>(), 0.0);
     EXPECT_TRUE(fs::exists(out / "figures" / "fig07_partition_rates.png"));
     if (args == stationary) {
       EXPECT_TRUE(before["converged"].get<bool>());
       EXPECT_LT(before["steps"].get<int>(), 12);
     }
-    // A run written before steps.csv had wire_gap_um (its last column): the report rebuilds
-    // the gap from profile.csv and wire_x_um. The CSVs round-trip doubles in um, so 1e-9 um
-    // is far above the difference and far below any physical gap.
+    // A run written before steps.csv had wire_gap_um and removed_volume_um3 (its last two
+    // columns): the report rebuilds the gap from profile.csv and wire_x_um, the volumes
+    // from events.csv. The CSVs round-trip doubles in um, so 1e-9 um is far above the
+    // difference and far below any physical gap.
     {
       std::ifstream in(out / "steps.csv");
       std::ostringstream cut;
       std::string line;
-      while (std::getline(in, line)) cut << line.substr(0, line.rfind(',')) << "\n";
+      while (std::getline(in, line)) {
+        line = line.substr(0, line.rfind(','));
+        cut << line.substr(0, line.rfind(',')) << "\n";
+      }
       in.close();
       std::ofstream(out / "steps.csv") << cut.str();
     }
@@ -155,6 +164,8 @@ TEST(RunCli, ReportReproducesTheSummary) {
     EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
     EXPECT_EQ(old["window_wire_contact_steps"], before["window_wire_contact_steps"]);
     EXPECT_EQ(old["converged"], before["converged"]);
+    EXPECT_NEAR(old["run_removal_rate_um3_s"].get<double>(), before["run_removal_rate_um3_s"].get<double>(),
+                1e-9 * before["run_removal_rate_um3_s"].get<double>());
   }
 }
 

@@ -27,6 +27,8 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
     steps[s].step = s + 1;
     steps[s].kerfWidth = profile.kerfWidth();
     steps[s].moved = true;
+    steps[s].time = (s + 1) * 25e-6;                       // paper period
+    steps[s].removedVolume = (inWindow ? 1.0 : 3.0) * 1e-18;  // 1 or 3 um^3 a step
     // The wire on the ingot in the first 10 steps and in 4 window steps.
     steps[s].wireGap = (s < 10 || (inWindow && s % 7 == 0)) ? -0.2e-6 : 1e-6;
     for (int k = profile.frontFirst(); k <= profile.frontLast(); ++k) {
@@ -49,7 +51,11 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_NEAR(r.frontMeanRate, mean, 1e-12 * mean);
   EXPECT_LT(r.frontMeanRate, r.sawingRate);  // the mean of a sine lies below its maximum
   EXPECT_EQ(r.windowEvents, 25 * window);
-  EXPECT_EQ(r.windowWireContactSteps, 4);  // steps 14, 21, 28, 35 (0-based) of 10..39
+  EXPECT_EQ(r.windowWireContactSteps, 4);
+  // Removed volume per time: 1 um^3 per 25 us in the window; (10*3 + 30*1) um^3 in 1 ms.
+  EXPECT_NEAR(r.windowRemovalRate, 1e-18 / 25e-6, 1e-12 * 1e-18 / 25e-6);
+  EXPECT_NEAR(r.runRemovalRate, 60e-18 / 1e-3, 1e-12 * 60e-18 / 1e-3);
+  EXPECT_NEAR(r.removedVolume, 60e-18, 1e-12 * 60e-18);  // steps 14, 21, 28, 35 (0-based) of 10..39
   EXPECT_DOUBLE_EQ(r.maxEventForce, 5e-3);
   // Crack depth of the largest window force on every front partition.
   const double lc = RemovalModel(c.removal).crackDepth(5e-3);

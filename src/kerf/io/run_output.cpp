@@ -45,7 +45,7 @@ const std::vector<std::string>& stepsColumns() {
   static const std::vector<std::string> c{
       "step", "time_s", "kerf_width_um", "crack_width_um", "max_rate_um_s", "scale", "feed_um",
       "wire_x_um", "wire_y_um", "grains_in_zone", "grains_lost", "events", "contacts", "moved",
-      "dem_steps", "wall_s", "wire_gap_um"};
+      "dem_steps", "wall_s", "wire_gap_um", "removed_volume_um3"};
   return c;
 }
 const std::vector<std::string>& partitionsColumns() {
@@ -125,7 +125,7 @@ void RunOutput::writeStep(const saw::SawingProcess& process) {
   steps_->writeRow({r.step, r.time, r.kerfWidth * kToUm, r.crackWidth * kToUm, r.maxRate * kToUm,
                     r.scale, r.feed * kToUm, r.wireX * kToUm, r.wireY * kToUm, r.grainsInZone,
                     r.grainsLost, r.events, r.contacts, r.moved ? 1 : 0, r.demSteps, r.wallSeconds,
-                    r.wireGap * kToUm});
+                    r.wireGap * kToUm, r.removedVolume * 1e18});
   const auto& parts = process.partitions().back();
   const saw::IngotProfile& prof = process.profile();
   for (std::size_t k = 0; k < parts.size(); ++k) {
@@ -264,6 +264,9 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["max_event_force_mN"] = r.maxEventForce * 1e3;
   j["wire_gap_um"] = steps.empty() ? 0.0 : steps.back().wireGap * kToUm;
   j["window_wire_contact_steps"] = r.windowWireContactSteps;
+  j["window_removal_rate_um3_s"] = r.windowRemovalRate * 1e18;
+  j["run_removal_rate_um3_s"] = r.runRemovalRate * 1e18;
+  j["removed_volume_um3"] = r.removedVolume * 1e18;
   j["feed_um"] = steps.empty() ? 0.0 : steps.back().feed * kToUm;
   j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm}, {"b_um_s", r.fit.b * kToUm}, {"c_um_s", r.fit.c * kToUm},
                    {"theta_at_max_deg", r.fit.thetaAtMax * 180.0 / M_PI},
@@ -322,6 +325,8 @@ ReportedRun reportRun(const fs::path& dir) {
     s.wireX = steps.number(i, "wire_x_um") / kToUm;
     s.wireY = steps.number(i, "wire_y_um") / kToUm;
     if (steps.hasColumn("wire_gap_um")) s.wireGap = steps.number(i, "wire_gap_um") / kToUm;
+    if (steps.hasColumn("removed_volume_um3"))
+      s.removedVolume = steps.number(i, "removed_volume_um3") * 1e-18;
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
   std::vector<std::vector<saw::PartitionRecord>> p(rec.size(), std::vector<saw::PartitionRecord>(np));
@@ -347,6 +352,16 @@ ReportedRun reportRun(const fs::path& dir) {
     for (saw::StepRecord& s : rec)
       if (auto b = blocks.find(s.step); b != blocks.end() && b->second.size() >= 2)
         s.wireGap = saw::IngotProfile(b->second, ff, fl).distanceTo(Vec2(s.wireX, 0.0)) - rw;
+  }
+  if (!steps.hasColumn("removed_volume_um3") && fs::exists(dir / "events.csv")) {
+    // Written before kerf had the column: the same sums, from the events' forces.
+    const saw::RemovalModel removal(out.config.removal);
+    const CsvReader ev(dir / "events.csv");
+    for (std::size_t i = 0; i < ev.rowCount(); ++i) {
+      const int s = static_cast<int>(ev.number(i, "step")) - 1;
+      if (s >= 0 && s < static_cast<int>(rec.size()))
+        rec[s].removedVolume += removal.removedVolume(ev.number(i, "max_force_mN") / kToMN);
+    }
   }
   const int last = rec.empty() ? 0 : rec.back().step;
   std::vector<Vec2> verts = blocks.count(last) ? blocks[last] : std::vector<Vec2>{};

@@ -103,7 +103,8 @@ const std::vector<std::string>& summaryFields() {
   static const std::vector<std::string> fields = {
       "sawing_rate_um_s",     "rate_per_wire_speed", "kerf_width_um",      "crack_width_um",
       "front_mean_rate_um_s", "mean_kerf_width_um",  "window_events",      "max_event_force_mN",
-      "wire_gap_um",          "window_wire_contact_steps",
+      "wire_gap_um",          "window_wire_contact_steps", "window_removal_rate_um3_s",
+      "run_removal_rate_um3_s",
       "steps",                "grains_lost",         "wall_time_s"};
   return fields;
 }

@@ -422,6 +422,8 @@ void SawingProcess::endPeriod(StepRecord& rec) {
     parts[k].crackDepth = stepMaxForce_[k] > 0.0 ? removal_.crackDepth(stepMaxForce_[k]) : 0.0;
   }
   rec.events = static_cast<int>(detector_.events().size());
+  rec.removedVolume = 0.0;
+  for (int k = 0; k < np; ++k) rec.removedVolume += sumV0_[k];
   rec.maxRate = removalStep_.maxRate;
   rec.scale = removalStep_.scale;
   rec.moved = removalStep_.moved;
@@ -526,8 +528,16 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
     r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
+    r.windowRemovalRate += steps[s].removedVolume;
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
+  for (const StepRecord& s : steps) r.removedVolume += s.removedVolume;
+  if (r.steps > 0) {
+    const double t0 = r.steps > window ? steps[r.steps - window - 1].time : 0.0;
+    const double tw = steps.back().time - t0;
+    r.windowRemovalRate = tw > 0.0 ? r.windowRemovalRate / tw : 0.0;
+    r.runRemovalRate = steps.back().time > 0.0 ? r.removedVolume / steps.back().time : 0.0;
+  }
   r.crackDepth.assign(np, 0.0);
   for (int k = 0; k < np; ++k)
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;

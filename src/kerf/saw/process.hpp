@@ -40,6 +40,7 @@ struct StepRecord {
   /// Shortest distance from the wire's surface to the moved profile [m]; <= 0: the wire
   /// rests on the ingot, and the lapping load no longer goes through the grains.
   double wireGap = 0.0;
+  double removedVolume = 0.0;   // sum of V0 over this step's events [m^3]
   int grainsInZone = 0;
   int grainsLost = 0;           // total so far
   int events = 0;
@@ -88,6 +89,11 @@ struct Results {
   double maxEventForce = 0.0;
   /// Steps of the window that ended with the wire on the ingot (StepRecord::wireGap <= 0).
   int windowWireContactSteps = 0;
+  /// Removed volume per DEM time [m^3/s], sum of V0 over the events divided by the time:
+  /// over the window and over the whole run. No partition areas, no fit: the most robust
+  /// measure of how much a set-up removes (Preston), though not the feed rate itself.
+  double windowRemovalRate = 0.0, runRemovalRate = 0.0;
+  double removedVolume = 0.0;  // whole run [m^3]
   analysis::OrientationStats orientationAll{}, orientationProlate{};
   int prolateCount = 0;
 };
