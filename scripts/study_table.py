@@ -16,9 +16,10 @@ DEFAULT = ["sawing_rate_um_s", "front_mean_rate_um_s", "kerf_width_um", "crack_w
 
 def fmt(mean, std, n):
     m, s = float(mean), float(std)
+    text = f"{m:.4g}" if abs(m) >= 100 else f"{m:.3g}"  # widths: to 0.1 um
     if n < 2 or s != s:  # one seed (or no spread): the value alone
-        return f"{m:.3g}"
-    return f"{m:.3g} ± {s:.2g}"
+        return text
+    return f"{text} ± {s:.2g}"
 
 
 def main():
