@@ -29,7 +29,6 @@ namespace fs = std::filesystem;
 struct Result {
   int code = -1;
   std::string out, err;
-  double seconds = 0.0;
 };
 
 fs::path workDir() {
@@ -51,10 +50,8 @@ Result kerf(const std::string& args, const std::string& prefix = "") {
   const auto dir = workDir();
   const std::string cmd = prefix + " '" + KERF_EXE + "' " + args + " >'" +
                           (dir / "out.txt").string() + "' 2>'" + (dir / "err.txt").string() + "'";
-  const auto t0 = std::chrono::steady_clock::now();
   const int status = std::system(cmd.c_str());
   Result r;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(dir / "out.txt");
   r.err = slurp(dir / "err.txt");
@@ -171,13 +168,24 @@ TEST_F(Sweep, ACaseIsExactlyKerfRunOfItsConfig) {
 TEST_F(Sweep, ReRunSkipsFinishedCases) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   const std::string before = slurp(dir_ / "sweep.csv");
+  // Every case's files as they are: a re-run must not touch them (nothing is simulated).
+  std::map<fs::path, fs::file_time_type> stamps;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "cases"))
+    if (e.is_regular_file()) stamps[e.path()] = e.last_write_time();
   const Result again =
       kerf("sweep '" + study_.string() + "' --out '" + dir_.string() + "' --jobs 2");
   ASSERT_EQ(again.code, 0) << again.err;
   EXPECT_NE(again.out.find("4 of 4 cases already done"), std::string::npos) << again.out;
+  EXPECT_EQ(again.out.find("running"), std::string::npos) << again.out;
   EXPECT_EQ(slurp(dir_ / "sweep.csv"), before);
-  // Nothing is simulated: only the aggregate and the figures (matplotlib start-up ~1-3 s).
-  EXPECT_LT(again.seconds, 15.0);
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "cases"))
+    if (e.is_regular_file()) {
+      ++files;
+      ASSERT_TRUE(stamps.count(e.path())) << "new file " << e.path();
+      EXPECT_EQ(e.last_write_time(), stamps[e.path()]) << e.path();
+    }
+  EXPECT_EQ(files, stamps.size());
 }
 
 TEST_F(Sweep, ABrokenCaseIsReportedAndTheOthersFinish) {
