@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "common/kerf_cli.hpp"
 #include "kerf/io/study.hpp"
 #include "kerf/saw/process.hpp"
 #include "kerf/io/table.hpp"
@@ -26,36 +27,18 @@ namespace kerf::io {
 namespace {
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using Result = ::kerf::testing::CliResult;
 
 fs::path workDir() {
   // One directory per test process: ctest runs the tests of this file in parallel.
-  auto dir = fs::temp_directory_path() / ("kerf_test_sweep-" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir;
+  return ::kerf::testing::processDir("sweep");
 }
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+std::string slurp(const fs::path& p) { return ::kerf::testing::readText(p); }
 
 /// Runs `PREFIX kerf ARGS` (already shell-quoted), capturing output and exit code.
 Result kerf(const std::string& args, const std::string& prefix = "") {
-  const auto dir = workDir();
-  const std::string cmd = prefix + " '" + KERF_EXE + "' " + args + " >'" +
-                          (dir / "out.txt").string() + "' 2>'" + (dir / "err.txt").string() + "'";
-  const int status = std::system(cmd.c_str());
-  Result r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(dir / "out.txt");
-  r.err = slurp(dir / "err.txt");
-  return r;
+  return ::kerf::testing::runKerfCli(args, "sweep", prefix);
 }
 
 // Two pressures x two seeds of the tiny preset, two process steps each: seconds per case.

@@ -30,10 +30,10 @@ inline std::string readText(const std::filesystem::path& p) {
   return s.str();
 }
 
-/// Runs `kerf ARGS` (ARGS already shell-quoted).
-inline CliResult runKerfCli(const std::string& args, const std::string& tag) {
+/// Runs `PREFIX kerf ARGS` (ARGS already shell-quoted; PREFIX e.g. an mpirun command line).
+inline CliResult runKerfCli(const std::string& args, const std::string& tag, const std::string& prefix = "") {
   const auto dir = processDir(tag);
-  const std::string cmd = std::string("'") + KERF_EXE + "' " + args + " >'" + (dir / "out.txt").string() +
+  const std::string cmd = prefix + " '" + KERF_EXE + "' " + args + " >'" + (dir / "out.txt").string() +
                           "' 2>'" + (dir / "err.txt").string() + "'";
   const int status = std::system(cmd.c_str());
   CliResult r;
