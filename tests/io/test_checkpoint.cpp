@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -32,11 +33,31 @@ class CheckpointTest : public ::testing::Test {
 };
 
 enum class Phase : std::uint8_t { Dem = 3, Removal = 7 };
-struct Counters {  // a plain struct, stored as a blob
+// A padded struct (4 bytes after `step`): stored field by field, so its padding, whatever
+// it holds, never reaches the file.
+struct Counters {
   std::int32_t step;
   double time_s;
   std::uint64_t events;
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.step); f(s.time_s); f(s.events);
+  }
 };
+// A dense struct (no padding): stored as one blob.
+struct Ids {
+  std::int32_t grain, partition;
+  std::uint64_t event;
+};
+static_assert(detail::Raw<Ids>);
+struct Padded {
+  std::int32_t step;
+  double time_s;
+};
+// A padded struct without fields() cannot be written: its padding bytes are indeterminate.
+static_assert(!detail::Raw<Padded> && !detail::Record<Padded>);
+static_assert(detail::Record<Counters> && !detail::Raw<Counters>);
+static_assert(!detail::Raw<long double>);  // 6 bytes of padding on x86-64
 
 // Writes bytes as they are (no fsync: the corruption loops write hundreds of files).
 void writeRaw(const fs::path& file, std::string_view bytes) {
@@ -61,6 +82,8 @@ void writeEverything(ArchiveWriter& w) {
   w.put(std::bit_cast<double>(0x7ff8dead0000beefULL));  // a NaN with a payload
   w.put(Phase::Removal);
   w.put(Counters{42, 1.25e-3, 99});
+  w.put(Ids{7, -3, 1ull << 40});
+  w.put(std::vector<Counters>{{1, 0.5, 2}, {-1, -0.0, 0}});
   w.put(std::string("F800 grains, \0 inside", 21));
   w.put(std::string());
   w.putTag("grains");
@@ -112,6 +135,15 @@ TEST_F(CheckpointTest, EverySupportedTypeRoundTripsBitExact) {
   EXPECT_EQ(c.step, 42);
   EXPECT_EQ(bits(c.time_s), bits(1.25e-3));
   EXPECT_EQ(c.events, 99u);
+  const auto ids = r.get<Ids>();
+  EXPECT_EQ(ids.grain, 7);
+  EXPECT_EQ(ids.partition, -3);
+  EXPECT_EQ(ids.event, 1ull << 40);
+  const auto cs = r.get<std::vector<Counters>>();
+  ASSERT_EQ(cs.size(), 2u);
+  EXPECT_EQ(cs[0].step, 1);
+  EXPECT_EQ(cs[1].step, -1);
+  EXPECT_EQ(bits(cs[1].time_s), bits(-0.0));
   EXPECT_EQ(r.get<std::string>(), std::string("F800 grains, \0 inside", 21));
   EXPECT_EQ(r.get<std::string>(), "");
   r.expectTag("grains");
@@ -143,6 +175,28 @@ TEST_F(CheckpointTest, EverySupportedTypeRoundTripsBitExact) {
   const std::string first = readFile(file);
   saved(dir_);
   EXPECT_EQ(readFile(file), first);
+}
+
+TEST_F(CheckpointTest, PaddingBytesNeverReachTheFile) {
+  // The same values in two objects whose padding holds different garbage.
+  auto bytesOf = [](unsigned char garbage) {
+    alignas(Counters) unsigned char store[2][sizeof(Counters)];
+    std::memset(store, garbage, sizeof store);
+    std::vector<Counters> v(2);
+    for (int i = 0; i < 2; ++i) std::memcpy(&v[i], store[i], sizeof(Counters));
+    v[0].step = 3; v[0].time_s = 0.25; v[0].events = 8;
+    v[1].step = -4; v[1].time_s = 1e-9; v[1].events = 0;
+    ArchiveWriter w;
+    w.put(v[0]);
+    w.put(v);
+    return std::string(reinterpret_cast<const char*>(w.bytes().data()), w.size());
+  };
+  const std::string a = bytesOf(0xAA), b = bytesOf(0x55);
+  EXPECT_EQ(a, b);
+  // 4 + 8 + 8 bytes per record, not sizeof(Counters) = 24.
+  ASSERT_EQ(sizeof(Counters), 24u);
+  EXPECT_EQ(a.size(), (6u + 20u) + (6u + 8u + 2u * 20u));
+  EXPECT_EQ(a.find(static_cast<char>(0xAA)), std::string::npos);
 }
 
 TEST_F(CheckpointTest, FileLayoutIsTheDocumentedOne) {

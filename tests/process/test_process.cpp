@@ -10,6 +10,8 @@
 #include <string>
 
 #include "kerf/io/presets.hpp"
+#include "kerf/io/run_output.hpp"
+#include "kerf/io/table.hpp"
 #include "kerf/geom/intersection.hpp"
 #include "kerf/saw/process.hpp"
 
@@ -119,6 +121,38 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   // thread count leaves the bytes unchanged.
   EXPECT_TRUE(sameBytes(a.first, c.first));
   EXPECT_TRUE(sameBytes(a.second, c.second));
+}
+
+TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
+  // A run's checkpoint, restored into a fresh process and written again, gives the same
+  // bytes: every byte is state (no padding of the step and partition records or of the
+  // pair histories), and restoring loses nothing that saving stores.
+  const Config c = tinyConfig();
+  const auto dir = std::filesystem::path(KERF_BINARY_DIR) / "test-runs" / "ckpt-same-file";
+  std::filesystem::remove_all(dir);
+  saw::SawingProcess p(c, 1);
+  p.runStep();
+  p.runStep();
+  {
+    io::RunOutput out(dir / "a", c, -1);
+    out.writeCheckpoint(p);
+  }
+  saw::SawingProcess q(c, 1);
+  ASSERT_EQ(io::loadRunCheckpoint(dir / "a", q), 2);
+  {
+    io::RunOutput out(dir / "b", c, -1);
+    out.writeCheckpoint(q);
+  }
+  const std::string a = io::readFile(dir / "a" / io::kCheckpointFile);
+  const std::string b = io::readFile(dir / "b" / io::kCheckpointFile);
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "checkpoints differ (" << a.size() << " and " << b.size() << " bytes)";
+  // And the restored process steps on exactly as the original does.
+  p.runStep();
+  q.runStep();
+  EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
+  EXPECT_EQ(p.steps().back().kerfWidth, q.steps().back().kerfWidth);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(Process, WireAdvancesUnderItsLoadAndGrainsStayInTheGap) {

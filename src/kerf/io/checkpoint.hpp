@@ -33,13 +33,15 @@ struct CheckpointError : std::runtime_error {
 };
 
 inline constexpr char kCheckpointMagic[8] = {'K', 'E', 'R', 'F', 'C', 'K', 'P', 'T'};
-inline constexpr std::uint32_t kCheckpointVersion = 1;
+// Version 2: structs are stored field by field, without padding (version 1 copied their
+// padding bytes, so the same state could give different files).
+inline constexpr std::uint32_t kCheckpointVersion = 2;
 inline constexpr std::size_t kCheckpointHeaderBytes = 32;
 
 namespace detail {
 enum class ItemKind : std::uint8_t { Scalar = 1, Vector = 2, String = 3, Tag = 4 };
-/// Type codes: fundamental types and Eigen vectors by name; any other trivially copyable
-/// type is "blob" and is checked by its size only.
+/// Type codes: fundamental types and Eigen vectors by name; any other struct (a dense one
+/// or a Record) is "blob" and is checked by its size only.
 enum class TypeCode : std::uint8_t {
   Blob = 0,
   Bool,
@@ -86,10 +88,46 @@ template <class T>
 struct IsVector : std::false_type {};
 template <class T, class A>
 struct IsVector<std::vector<T, A>> : std::true_type {};
-// Raw-copyable: trivially copyable, and not a pointer (an address means nothing on resume).
+// Dense: every byte of the object is a value byte (no padding), so equal values are equal
+// bytes and a checkpoint written twice from the same state is the same file. Numbers
+// (long double excepted: 6 of its 16 bytes are padding), enums, padding-free structs of
+// integers, and arrays of these.
+template <class T>
+constexpr bool isDense() {
+  using U = std::remove_cv_t<std::remove_all_extents_t<T>>;
+  if constexpr (std::is_same_v<U, long double>)
+    return false;
+  else
+    return std::is_arithmetic_v<U> || std::is_enum_v<U> ||
+           std::has_unique_object_representations_v<U>;
+}
+/// A struct that names its fields, stored field by field without its padding:
+///   template <class S, class F> static void fields(S& s, F&& f) { f(s.a); f(s.b); }
+/// (S is the struct or a const struct). Every field must be dense.
+template <class T>
+concept Record = std::is_class_v<T> && requires(T& t, const T& c) {
+  T::fields(t, [](auto&) {});
+  T::fields(c, [](const auto&) {});
+};
+// Raw-copyable: dense, trivially copyable, and not a pointer (an address means nothing on
+// resume). A padded struct does not qualify: give it fields() (Record) instead.
 template <class T>
 concept Raw = std::is_trivially_copyable_v<T> && !std::is_pointer_v<T> &&
-              !std::is_member_pointer_v<T> && (sizeof(T) <= 0xFFFFFFFFu);
+              !std::is_member_pointer_v<T> && (sizeof(T) <= 0xFFFFFFFFu) && isDense<T>() &&
+              !Record<T>;
+/// Bytes of a Record's fields, without padding.
+template <Record T>
+std::size_t recordSize() {
+  std::size_t n = 0;
+  const T probe{};
+  T::fields(probe, [&n](const auto& field) {
+    using F = std::remove_cvref_t<decltype(field)>;
+    static_assert(isDense<F>() && !std::is_pointer_v<std::remove_all_extents_t<F>>,
+                  "a checkpoint record's fields must be numbers, enums or arrays of them");
+    n += sizeof(F);
+  });
+  return n;
+}
 }  // namespace detail
 
 /// Builds a checkpoint payload in memory: put() values in order, then saveCheckpoint().
@@ -106,6 +144,18 @@ class ArchiveWriter {
     header(detail::ItemKind::Vector, detail::typeCode<T>(), sizeof(T));
     count(values.size());
     raw(values.data(), values.size() * sizeof(T));
+  }
+  /// A Record, field by field (type "struct", size = the sum of its fields' sizes).
+  template <detail::Record T>
+  void put(const T& value) {
+    header(detail::ItemKind::Scalar, detail::TypeCode::Blob, detail::recordSize<T>());
+    fields(value);
+  }
+  template <detail::Record T>
+  void put(const std::vector<T>& values) {
+    header(detail::ItemKind::Vector, detail::TypeCode::Blob, detail::recordSize<T>());
+    count(values.size());
+    for (const T& v : values) fields(v);
   }
   void put(const std::vector<bool>& values);  // packed as one byte per value
   void put(std::string_view text);
@@ -127,6 +177,10 @@ class ArchiveWriter {
   void header(detail::ItemKind kind, detail::TypeCode code, std::size_t elementSize);
   void count(std::uint64_t n) { raw(&n, sizeof n); }
   void raw(const void* data, std::size_t size);
+  template <class T>
+  void fields(const T& value) {
+    T::fields(value, [this](const auto& field) { raw(&field, sizeof field); });
+  }
   std::vector<std::byte> bytes_;
 };
 
@@ -155,6 +209,18 @@ class ArchiveReader {
     out.resize(count(sizeof(T)));
     raw(out.data(), out.size() * sizeof(T));
   }
+  template <detail::Record T>
+  void get(T& out) {
+    expectHeader(detail::ItemKind::Scalar, detail::TypeCode::Blob, detail::recordSize<T>());
+    fields(out);
+  }
+  template <detail::Record T>
+  void get(std::vector<T>& out) {
+    const std::size_t size = detail::recordSize<T>();
+    expectHeader(detail::ItemKind::Vector, detail::TypeCode::Blob, size);
+    out.assign(count(size), T{});
+    for (T& v : out) fields(v);
+  }
   void get(std::vector<bool>& out);
   void get(std::string& out);
   void get(Vec3& out);
@@ -173,6 +239,10 @@ class ArchiveReader {
   void expectHeader(detail::ItemKind kind, detail::TypeCode code, std::size_t elementSize);
   std::uint64_t count(std::size_t elementSize);
   void raw(void* out, std::size_t size);
+  template <class T>
+  void fields(T& value) {
+    T::fields(value, [this](auto& field) { raw(&field, sizeof field); });
+  }
   [[noreturn]] void fail(const std::string& what) const;
   std::vector<std::byte> payload_;
   std::string source_;

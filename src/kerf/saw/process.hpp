@@ -48,6 +48,15 @@ struct StepRecord {
   bool moved = false;
   std::uint64_t demSteps = 0;   // total so far
   double wallSeconds = 0.0;     // this step
+
+  /// The fields in checkpoint order (io::ArchiveWriter stores them without padding).
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.step); f(s.time); f(s.kerfWidth); f(s.crackWidth); f(s.maxRate); f(s.scale);
+    f(s.feed); f(s.wireX); f(s.wireY); f(s.wireGap); f(s.removedVolume);
+    f(s.grainsInZone); f(s.grainsLost); f(s.events); f(s.contacts); f(s.moved);
+    f(s.demSteps); f(s.wallSeconds);
+  }
 };
 
 /// One partition in one step (partitions.csv).
@@ -57,6 +66,11 @@ struct PartitionRecord {
   int events = 0;
   double maxForce = 0.0;   // [N]
   double crackDepth = 0.0; // from maxForce [m]
+
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.rate); f(s.depth); f(s.events); f(s.maxForce); f(s.crackDepth);
+  }
 };
 
 /// A sample of a grain-ingot normal force (forces.csv, paper Fig. 9).
@@ -121,6 +135,21 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
                     std::span<const std::uint8_t> shapeClass, int grainsLost);
 /// Steps, convergence: the kerf width stationary over the window (MODEL.md 6).
 bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps);
+
+namespace detail {
+/// A contact pair's history as the checkpoint stores it (Eigen members spelled out).
+struct PairPod {
+  std::uint32_t a = 0, b = 0;
+  std::int8_t shift = 0;
+  bool cacheValid = false, touching = false;
+  double axis[3] = {0, 0, 0}, spring[3] = {0, 0, 0};
+
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.a); f(s.b); f(s.shift); f(s.cacheValid); f(s.touching); f(s.axis); f(s.spring);
+  }
+};
+}  // namespace detail
 
 class SawingProcess {
  public:
@@ -223,12 +252,7 @@ void SawingProcess::serialize(Ar& ar) {
   dem::WorldStats& st = world_->stats();
   ar(st.steps); ar(st.neighbourRebuilds); ar(st.overlapWarnings);
   // Pair histories and the profile as plain arrays (Eigen types are not trivially copyable).
-  struct PairPod {
-    std::uint32_t a, b;
-    std::int8_t shift;
-    bool cacheValid, touching;
-    double axis[3], spring[3];
-  };
+  using detail::PairPod;
   auto toPods = [](std::span<const dem::PairState> v) {
     std::vector<PairPod> out(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
