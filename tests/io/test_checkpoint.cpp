@@ -41,7 +41,9 @@ struct Counters {
   std::uint64_t events;
   template <class S, class F>
   static void fields(S& s, F&& f) {
-    f(s.step); f(s.time_s); f(s.events);
+    f(s.step);
+    f(s.time_s);
+    f(s.events);
   }
 };
 // A dense struct (no padding): stored as one blob.
@@ -184,8 +186,12 @@ TEST_F(CheckpointTest, PaddingBytesNeverReachTheFile) {
     std::memset(store, garbage, sizeof store);
     std::vector<Counters> v(2);
     for (int i = 0; i < 2; ++i) std::memcpy(&v[i], store[i], sizeof(Counters));
-    v[0].step = 3; v[0].time_s = 0.25; v[0].events = 8;
-    v[1].step = -4; v[1].time_s = 1e-9; v[1].events = 0;
+    v[0].step = 3;
+    v[0].time_s = 0.25;
+    v[0].events = 8;
+    v[1].step = -4;
+    v[1].time_s = 1e-9;
+    v[1].events = 0;
     ArchiveWriter w;
     w.put(v[0]);
     w.put(v);

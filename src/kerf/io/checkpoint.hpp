@@ -112,9 +112,9 @@ concept Record = std::is_class_v<T> && requires(T& t, const T& c) {
 // Raw-copyable: dense, trivially copyable, and not a pointer (an address means nothing on
 // resume). A padded struct does not qualify: give it fields() (Record) instead.
 template <class T>
-concept Raw = std::is_trivially_copyable_v<T> && !std::is_pointer_v<T> &&
-              !std::is_member_pointer_v<T> && (sizeof(T) <= 0xFFFFFFFFu) && isDense<T>() &&
-              !Record<T>;
+concept Raw =
+    std::is_trivially_copyable_v<T> && !std::is_pointer_v<T> && !std::is_member_pointer_v<T> &&
+    (sizeof(T) <= 0xFFFFFFFFu) && isDense<T>() && !Record<T>;
 /// Bytes of a Record's fields, without padding.
 template <Record T>
 std::size_t recordSize() {
