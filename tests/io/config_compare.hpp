@@ -21,6 +21,9 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.grains.cut_depth_normal, b.grains.cut_depth_normal);
   EXPECT_EQ(a.grains.cut_depth_elongated, b.grains.cut_depth_elongated);
   EXPECT_EQ(a.grains.debris_d50_ratio, b.grains.debris_d50_ratio);
+  EXPECT_EQ(a.grains.min_diameter_um, b.grains.min_diameter_um);
+  EXPECT_EQ(a.grains.debris_min_diameter_um, b.grains.debris_min_diameter_um);
+  EXPECT_EQ(a.grains.zone_behind_wire_um, b.grains.zone_behind_wire_um);
   EXPECT_EQ(a.wire.diameter_um, b.wire.diameter_um);
   EXPECT_EQ(a.wire.speed_m_s, b.wire.speed_m_s);
   EXPECT_EQ(a.wire.pressure_MPa, b.wire.pressure_MPa);
@@ -76,6 +79,9 @@ inline Config everyFieldChanged() {
   c.grains.cut_depth_normal = 0.25;
   c.grains.cut_depth_elongated = 0.05;
   c.grains.debris_d50_ratio = 1.0 / 3.0;
+  c.grains.min_diameter_um = 4.5;
+  c.grains.debris_min_diameter_um = 1.75;
+  c.grains.zone_behind_wire_um = 70.0 + 1e-9;
   c.wire.diameter_um = 120.0;
   c.wire.speed_m_s = 15.0;
   c.wire.pressure_MPa = 0.7;

@@ -6,9 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
+#include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
@@ -153,6 +155,61 @@ TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
   EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
   EXPECT_EQ(p.steps().back().kerfWidth, q.steps().back().kerfWidth);
   std::filesystem::remove_all(dir);
+}
+
+TEST(Process, ZoneBehindTheWireFollowsTheWire) {
+  // grains.zone_behind_wire_um: the zone ends that far behind the wire centre and moves
+  // with it. Grains are placed only ahead of that line; grains found behind it after a
+  // step have left, and with replenish they are put back into the gap.
+  Config c = tinyConfig();
+  const double behind = 60.0;  // um; the initial flank ends are R0 = 82 um behind
+  auto below = [&](const saw::SawingProcess& p) {  // grains wholly behind the line
+    int n = 0;
+    const auto& g = p.world().grains();
+    for (std::size_t i = 0; i < g.size(); ++i) n += (g.pos[i].y() + g.radius[i]) * 1e6 < -behind;
+    return n;
+  };
+  c.grains.zone_behind_wire_um = 0.0;
+  saw::SawingProcess off(c, 1);
+  ASSERT_GT(below(off), 3) << "without the key grains fill the flanks to their ends";
+  c.grains.zone_behind_wire_um = behind;
+  {
+    const saw::SawingProcess on(c, 1);
+    EXPECT_EQ(static_cast<int>(on.world().grains().size()), c.grains.count);
+    for (const Vec3& q : on.world().grains().pos) EXPECT_GT(q.y() * 1e6, -behind);
+  }
+  // The same state in processes with the key: one step later exactly the grains that
+  // the keyless process then holds behind the line are gone (the DEM period is the same).
+  io::ArchiveWriter w;
+  io::ArchiveSaver save{w};
+  off.serialize(save);
+  auto withKey = [&](bool replenish) {
+    Config k = c;
+    k.grains.replenish = replenish;
+    auto p = std::make_unique<saw::SawingProcess>(k, 1);
+    io::ArchiveReader r(w.bytes());
+    io::ArchiveLoader load{r};
+    p->serialize(load);
+    p->restored();
+    p->runStep();
+    return p;
+  };
+  const auto gone = withKey(false), refilled = withKey(true);
+  off.runStep();
+  const int expected = below(off);
+  EXPECT_GT(expected, 3);
+  EXPECT_EQ(off.steps().back().grainsLost, 0);
+  EXPECT_EQ(gone->steps().back().grainsLost, expected);
+  EXPECT_EQ(gone->steps().back().grainsInZone, c.grains.count - expected);
+  EXPECT_EQ(below(*gone), 0);
+  // Replenished: every lost grain is back in the zone or waits for a free spot (the
+  // advanced wire has narrowed the gap, so a coarse grain may not fit at once); at least
+  // half re-enter at once (43 of 44 here), and all are placed ahead of the line.
+  const auto& last = refilled->steps().back();
+  EXPECT_EQ(last.grainsLost, expected);
+  EXPECT_EQ(last.grainsInZone + static_cast<int>(refilled->grainsWaiting()), c.grains.count);
+  EXPECT_GE(last.grainsInZone - (c.grains.count - expected), expected / 2);
+  EXPECT_EQ(below(*refilled), 0);
 }
 
 TEST(Process, WireAdvancesUnderItsLoadAndGrainsStayInTheGap) {

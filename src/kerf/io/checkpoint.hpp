@@ -8,6 +8,8 @@
 // Payload: a sequence of items, each  u8 kind | u8 type code | u32 element size |
 //   [u64 count for vectors and strings] | raw element bytes.
 // The tags let the reader say "expected f64, found i32" instead of reading garbage.
+#include <algorithm>
+#include <array>
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -249,6 +251,29 @@ class ArchiveReader {
   std::size_t pos_ = 0;
   std::size_t itemStart_ = 0;
   std::size_t items_ = 0;
+};
+
+/// Adapters for a `serialize(Ar&)` that calls ar(field) for each field in order (the
+/// simulation core knows no file format): ArchiveSaver puts, ArchiveLoader gets. Fixed
+/// arrays travel as vectors and are checked for their length.
+struct ArchiveSaver {
+  ArchiveWriter& w;
+  template <class T>
+  void operator()(const T& v) { w.put(v); }
+  template <class T, std::size_t N>
+  void operator()(const std::array<T, N>& v) { w.put(std::vector<T>(v.begin(), v.end())); }
+};
+struct ArchiveLoader {
+  ArchiveReader& r;
+  template <class T>
+  void operator()(T& v) { r.get(v); }
+  template <class T, std::size_t N>
+  void operator()(std::array<T, N>& v) {
+    std::vector<T> tmp;
+    r.get(tmp);
+    if (tmp.size() != N) throw CheckpointError("checkpoint: array of the wrong length");
+    std::copy(tmp.begin(), tmp.end(), v.begin());
+  }
 };
 
 /// CRC-32 (IEEE 802.3, as zlib's crc32) of `size` bytes.

@@ -131,6 +131,10 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, min_diameter_um), "um",
        "lower truncation of the SiC size distribution; 0 = the grit's ds94 (reduced models only)",
        atLeast(0)},
+      {KERF_KEY(grains, zone_behind_wire_um), "um",
+       "the zone ends this far behind the wire centre and moves with it (grains beyond have "
+       "left); 0 = at the initial flank ends (MODEL 2.3)",
+       atLeast(0)},
       {KERF_KEY(grains, debris_min_diameter_um), "um",
        "lower truncation of the debris size distribution; 0 = its own ds94 (reduced models only)",
        atLeast(0)},

@@ -17,27 +17,6 @@ namespace {
 constexpr double kToUm = 1e6;
 constexpr double kToMN = 1e3;
 
-// Archive adapters for SawingProcess::serialize (the core knows no file format).
-struct Saver {
-  ArchiveWriter& w;
-  template <class T>
-  void operator()(const T& v) { w.put(v); }
-  template <class T, std::size_t N>
-  void operator()(const std::array<T, N>& v) { w.put(std::vector<T>(v.begin(), v.end())); }
-};
-struct Loader {
-  ArchiveReader& r;
-  template <class T>
-  void operator()(T& v) { r.get(v); }
-  template <class T, std::size_t N>
-  void operator()(std::array<T, N>& v) {
-    std::vector<T> tmp;
-    r.get(tmp);
-    if (tmp.size() != N) throw CheckpointError("checkpoint: array of the wrong length");
-    std::copy(tmp.begin(), tmp.end(), v.begin());
-  }
-};
-
 std::string stepFile(const char* what, int step) { return fmt::format("{}_{:05d}.vtp", what, step); }
 }  // namespace
 
@@ -203,7 +182,7 @@ void RunOutput::writeCheckpoint(saw::SawingProcess& process) {
   w.put(toToml(config_));
   const int step = process.stepsDone();
   w.put(step);
-  Saver s{w};
+  ArchiveSaver s{w};
   process.serialize(s);
   saveCheckpoint(dir_ / kCheckpointFile, w);
 }
@@ -219,7 +198,7 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process) {
                           "config.toml or start a new output directory");
   int step = 0;
   r.get(step);
-  Loader l{r};
+  ArchiveLoader l{r};
   process.serialize(l);
   process.restored();
   return step;

@@ -221,16 +221,26 @@ bool SawingProcess::fitsInGap(const Vec3& p, double radius) const {
   return true;
 }
 
-static bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius, std::span<const Vec2> v) {
+double SawingProcess::zoneEndY() const {
+  const auto v = profile_.vertices();
+  const double flankEnd = std::max(v.front().y(), v.back().y());
+  const double behind = config_.grains.zone_behind_wire_um * kUm;
+  if (behind <= 0.0) return flankEnd;
+  return std::max(flankEnd, world_->wire().position.y() - behind);
+}
+
+static bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius, std::span<const Vec2> v,
+                        double zoneEnd) {
   if ((q - wireCentre).norm() < wireRadius + kPlacementMargin) return false;
   if (!insideKerf(q, v)) return false;
-  if (q.y() < std::max(v.front().y(), v.back().y()) + kPlacementMargin) return false;
+  if (q.y() < zoneEnd + kPlacementMargin) return false;
   for (std::size_t k = 0; k + 1 < v.size(); ++k)
     if (pointSegmentDistance(q, v[k], v[k + 1]) < kPlacementMargin) return false;
   return true;
 }
 
-std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which) {
+std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which,
+                                       std::vector<std::size_t>* unplaced) {
   // Random sequential addition with bounding spheres: no overlap of the polyhedra.
   dem::GrainStore& g = world_->grains();
   const double L = config_.domain.length_mm * 1e-3;
@@ -240,6 +250,8 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which) {
     xmin = std::min(xmin, p.x()); xmax = std::max(xmax, p.x());
     ymin = std::min(ymin, p.y()); ymax = std::max(ymax, p.y());
   }
+  const double zoneEnd = zoneEndY();
+  ymin = std::max(ymin, zoneEnd);
   const int maxTries = 20000;
   std::size_t count = 0;
   for (std::size_t t : which) {
@@ -258,7 +270,7 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which) {
       bool inside = true;
       for (const Vec3& vb : shape.vertices()) {
         const Vec3 vw = rot * vb + p;
-        if (!vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v)) { inside = false; break; }
+        if (!vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd)) { inside = false; break; }
       }
       if (!inside) continue;
       // No overlap with the grains placed so far: bounding spheres first, then exact.
@@ -303,7 +315,11 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which) {
       g.fluidRot.push_back(Vec3::Zero());
       placed = true;
     }
-    if (!placed) break;  // initial: the caller decides; re-insertion: try again next step
+    if (!placed) {
+      if (unplaced == nullptr) break;  // initial placement: the caller decides
+      unplaced->push_back(t);          // re-insertion: the others still get their turn
+      continue;
+    }
     ++count;
   }
   slurry_->assignDragCoefficients(g);
@@ -455,11 +471,12 @@ void SawingProcess::endPeriod(StepRecord& rec) {
 }
 
 void SawingProcess::removeLostGrains(StepRecord& rec) {
-  // Grains that left through the open flank ends (or escaped the ingot) are removed and
-  // counted (MODEL.md 2.3); with grains.replenish they are put back into the gap.
+  // Grains that left through the open flank ends, or fell further behind the wire than
+  // grains.zone_behind_wire_um, or escaped the ingot, are removed and counted (MODEL.md
+  // 2.3); with grains.replenish they are put back into the gap.
   dem::GrainStore& g = world_->grains();
   const auto v = profile_.vertices();
-  const double yEnd = std::max(v.front().y(), v.back().y());
+  const double yEnd = zoneEndY();
   double xmin = v[0].x(), xmax = v[0].x(), ymax = v[0].y();
   for (const Vec2& p : v) {
     xmin = std::min(xmin, p.x()); xmax = std::max(xmax, p.x()); ymax = std::max(ymax, p.y());
@@ -480,7 +497,15 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
     grainsLost_ += static_cast<int>(lost.size());
     const std::vector<int> map = g.compact(keep);
     world_->remapGrains(map);
-    if (config_.grains.replenish) placeGrains(lost);
+    if (config_.grains.replenish) pending_.insert(pending_.end(), lost.begin(), lost.end());
+  }
+  if (!pending_.empty()) {
+    // Re-insert what has left (this step's and earlier steps' that did not fit then);
+    // a grain that finds no free spot waits for the next step.
+    std::vector<std::size_t> waiting;
+    const std::vector<std::size_t> which(pending_.begin(), pending_.end());
+    placeGrains(which, &waiting);
+    pending_.assign(waiting.begin(), waiting.end());
   }
   rec.grainsLost = grainsLost_;
   rec.grainsInZone = static_cast<int>(g.size());

@@ -174,6 +174,8 @@ class SawingProcess {
   const IngotProfile& profile() const { return profile_; }
   const IngotProfile& initialProfile() const { return initialProfile_; }
   int stepsDone() const { return static_cast<int>(steps_.size()); }
+  /// Grains that have left and wait for a free spot to re-enter (grains.replenish).
+  std::size_t grainsWaiting() const { return pending_.size(); }
   const std::vector<StepRecord>& steps() const { return steps_; }
   /// partitions()[s][k]: step s (0-based), partition k.
   const std::vector<std::vector<PartitionRecord>>& partitions() const { return partitions_; }
@@ -199,7 +201,14 @@ class SawingProcess {
   void buildGrains();
   /// Random sequential addition of the grains `which`; returns how many were placed (it
   /// stops at the first that finds no free spot).
-  std::size_t placeGrains(std::span<const std::size_t> which);
+  /// Places the grains `which` (template ids) without overlap; returns how many fit.
+  /// Without `unplaced` it stops at the first that does not fit (initial placement);
+  /// with it, those are listed there and the rest still placed (re-insertion).
+  std::size_t placeGrains(std::span<const std::size_t> which,
+                          std::vector<std::size_t>* unplaced = nullptr);
+  /// The y below which a grain has left the process zone: the flank ends, or
+  /// grains.zone_behind_wire_um behind the wire centre where that is higher.
+  double zoneEndY() const;
   bool fitsInGap(const Vec3& p, double radius) const;
   void buildIngotPieces(bool firstTime);
   void startPeriod();
@@ -223,7 +232,8 @@ class SawingProcess {
   std::vector<ForceSample> forceSamples_;
   std::vector<StepRecord> steps_;
   std::vector<std::vector<PartitionRecord>> partitions_;
-  // Grains that have left: kept to re-insert when grains.replenish is set.
+  // Grains that have left and did not yet find a spot to re-enter (grains.replenish).
+  std::vector<std::uint32_t> pending_;
   double feed_ = 0.0;
   int grainsLost_ = 0;
   std::uint64_t demSteps_ = 0;
@@ -291,7 +301,7 @@ void SawingProcess::serialize(Ar& ar) {
   ar(ns);
   partitions_.resize(ns);
   for (auto& p : partitions_) ar(p);
-  ar(feed_); ar(grainsLost_); ar(demSteps_);
+  ar(feed_); ar(grainsLost_); ar(demSteps_); ar(pending_);
 }
 
 }  // namespace kerf::saw
