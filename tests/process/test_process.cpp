@@ -127,8 +127,9 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
 
 TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
   // A run's checkpoint, restored into a fresh process and written again, gives the same
-  // bytes: every byte is state (no padding of the step and partition records or of the
-  // pair histories), and restoring loses nothing that saving stores.
+  // bytes: restoring loses nothing that saving stores. (Padding bytes in the file would
+  // come back from it unchanged; CheckpointTest.PaddingBytesNeverReachTheFile is the
+  // test that keeps them out.)
   const Config c = tinyConfig();
   const auto dir = std::filesystem::path(KERF_BINARY_DIR) / "test-runs" / "ckpt-same-file";
   std::filesystem::remove_all(dir);
