@@ -133,14 +133,16 @@ TEST(RunCli, ReportReproducesTheSummary) {
     EXPECT_EQ(after["window_events"], before["window_events"]);
     EXPECT_EQ(after["placement"], before["placement"]);
     EXPECT_EQ(after["window_wire_contact_steps"], before["window_wire_contact_steps"]);
+    // The gap (~1 um) read back through the um <-> m conversion: last-bit round-off, far
+    // below 1e-9 um.
     EXPECT_NEAR(after["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
     // Removed volumes: the same V0 summed in another order (per step, per partition in the
     // run; per step from events.csv in the report): 1e-9 relative covers the round-off.
     for (const char* k : {"window_removal_rate_um3_s", "run_removal_rate_um3_s", "removed_volume_um3"})
       EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * before[k].get<double>()) << k;
-    if (args == stationary) EXPECT_GT(before["removed_volume_um3"].get<double>(), 0.0);
     EXPECT_TRUE(fs::exists(out / "figures" / "fig07_partition_rates.png"));
     if (args == stationary) {
+      EXPECT_GT(before["removed_volume_um3"].get<double>(), 0.0);
       EXPECT_TRUE(before["converged"].get<bool>());
       EXPECT_LT(before["steps"].get<int>(), 12);
     }
@@ -161,6 +163,8 @@ TEST(RunCli, ReportReproducesTheSummary) {
     }
     ASSERT_EQ(runKerf("report " + out.string()).exitCode, 0);
     const auto old = nlohmann::json::parse(slurp(out / "summary.json"));
+    // Rebuilt from profile.csv's vertices (um, read back bit-exact, converted to m): the
+    // same distance up to the conversions' round-off, far below 1e-9 um.
     EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
     EXPECT_EQ(old["window_wire_contact_steps"], before["window_wire_contact_steps"]);
     EXPECT_EQ(old["converged"], before["converged"]);

@@ -51,11 +51,11 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_NEAR(r.frontMeanRate, mean, 1e-12 * mean);
   EXPECT_LT(r.frontMeanRate, r.sawingRate);  // the mean of a sine lies below its maximum
   EXPECT_EQ(r.windowEvents, 25 * window);
-  EXPECT_EQ(r.windowWireContactSteps, 4);
+  EXPECT_EQ(r.windowWireContactSteps, 4);  // steps 14, 21, 28, 35 (0-based) of 10..39
   // Removed volume per time: 1 um^3 per 25 us in the window; (10*3 + 30*1) um^3 in 1 ms.
   EXPECT_NEAR(r.windowRemovalRate, 1e-18 / 25e-6, 1e-12 * 1e-18 / 25e-6);
   EXPECT_NEAR(r.runRemovalRate, 60e-18 / 1e-3, 1e-12 * 60e-18 / 1e-3);
-  EXPECT_NEAR(r.removedVolume, 60e-18, 1e-12 * 60e-18);  // steps 14, 21, 28, 35 (0-based) of 10..39
+  EXPECT_NEAR(r.removedVolume, 60e-18, 1e-12 * 60e-18);
   EXPECT_DOUBLE_EQ(r.maxEventForce, 5e-3);
   // Crack depth of the largest window force on every front partition.
   const double lc = RemovalModel(c.removal).crackDepth(5e-3);

@@ -16,6 +16,7 @@ namespace fs = std::filesystem;
 namespace {
 constexpr double kToUm = 1e6;
 constexpr double kToMN = 1e3;
+constexpr double kToUm3 = 1e18;  // m^3 -> um^3
 
 std::string stepFile(const char* what, int step) { return fmt::format("{}_{:05d}.vtp", what, step); }
 }  // namespace
@@ -104,7 +105,7 @@ void RunOutput::writeStep(const saw::SawingProcess& process) {
   steps_->writeRow({r.step, r.time, r.kerfWidth * kToUm, r.crackWidth * kToUm, r.maxRate * kToUm,
                     r.scale, r.feed * kToUm, r.wireX * kToUm, r.wireY * kToUm, r.grainsInZone,
                     r.grainsLost, r.events, r.contacts, r.moved ? 1 : 0, r.demSteps, r.wallSeconds,
-                    r.wireGap * kToUm, r.removedVolume * 1e18});
+                    r.wireGap * kToUm, r.removedVolume * kToUm3});
   const auto& parts = process.partitions().back();
   const saw::IngotProfile& prof = process.profile();
   for (std::size_t k = 0; k < parts.size(); ++k) {
@@ -240,12 +241,12 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["mean_kerf_width_um"] = r.meanKerfWidth * kToUm;
   j["front_mean_rate_um_s"] = r.frontMeanRate * kToUm;
   j["window_events"] = r.windowEvents;
-  j["max_event_force_mN"] = r.maxEventForce * 1e3;
+  j["max_event_force_mN"] = r.maxEventForce * kToMN;
   j["wire_gap_um"] = steps.empty() ? 0.0 : steps.back().wireGap * kToUm;
   j["window_wire_contact_steps"] = r.windowWireContactSteps;
-  j["window_removal_rate_um3_s"] = r.windowRemovalRate * 1e18;
-  j["run_removal_rate_um3_s"] = r.runRemovalRate * 1e18;
-  j["removed_volume_um3"] = r.removedVolume * 1e18;
+  j["window_removal_rate_um3_s"] = r.windowRemovalRate * kToUm3;
+  j["run_removal_rate_um3_s"] = r.runRemovalRate * kToUm3;
+  j["removed_volume_um3"] = r.removedVolume * kToUm3;
   j["feed_um"] = steps.empty() ? 0.0 : steps.back().feed * kToUm;
   j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm}, {"b_um_s", r.fit.b * kToUm}, {"c_um_s", r.fit.c * kToUm},
                    {"theta_at_max_deg", r.fit.thetaAtMax * 180.0 / M_PI},
@@ -305,7 +306,7 @@ ReportedRun reportRun(const fs::path& dir) {
     s.wireY = steps.number(i, "wire_y_um") / kToUm;
     if (steps.hasColumn("wire_gap_um")) s.wireGap = steps.number(i, "wire_gap_um") / kToUm;
     if (steps.hasColumn("removed_volume_um3"))
-      s.removedVolume = steps.number(i, "removed_volume_um3") * 1e-18;
+      s.removedVolume = steps.number(i, "removed_volume_um3") / kToUm3;
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
   std::vector<std::vector<saw::PartitionRecord>> p(rec.size(), std::vector<saw::PartitionRecord>(np));
@@ -327,7 +328,7 @@ ReportedRun reportRun(const fs::path& dir) {
   const int ff = out.config.ingot.flank_partitions, fl = ff + out.config.ingot.front_partitions - 1;
   if (!steps.hasColumn("wire_gap_um")) {
     // Written before kerf had the column: the same distance, from the stored profiles.
-    const double rw = 0.5 * out.config.wire.diameter_um * 1e-6;
+    const double rw = 0.5 * out.config.wire.diameter_um / kToUm;
     for (saw::StepRecord& s : rec)
       if (auto b = blocks.find(s.step); b != blocks.end() && b->second.size() >= 2)
         s.wireGap = saw::IngotProfile(b->second, ff, fl).distanceTo(Vec2(s.wireX, 0.0)) - rw;

@@ -503,9 +503,8 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
     // Re-insert what has left (this step's and earlier steps' that did not fit then);
     // a grain that finds no free spot waits for the next step.
     std::vector<std::size_t> waiting;
-    const std::vector<std::size_t> which(pending_.begin(), pending_.end());
-    placeGrains(which, &waiting);
-    pending_.assign(waiting.begin(), waiting.end());
+    placeGrains(pending_, &waiting);
+    pending_ = std::move(waiting);
   }
   rec.grainsLost = grainsLost_;
   rec.grainsInZone = static_cast<int>(g.size());

@@ -199,9 +199,8 @@ class SawingProcess {
 
  private:
   void buildGrains();
-  /// Random sequential addition of the grains `which`; returns how many were placed (it
-  /// stops at the first that finds no free spot).
-  /// Places the grains `which` (template ids) without overlap; returns how many fit.
+  /// Random sequential addition of the grains `which` (template ids) without overlap;
+  /// returns how many fit.
   /// Without `unplaced` it stops at the first that does not fit (initial placement);
   /// with it, those are listed there and the rest still placed (re-insertion).
   std::size_t placeGrains(std::span<const std::size_t> which,
@@ -233,7 +232,7 @@ class SawingProcess {
   std::vector<StepRecord> steps_;
   std::vector<std::vector<PartitionRecord>> partitions_;
   // Grains that have left and did not yet find a spot to re-enter (grains.replenish).
-  std::vector<std::uint32_t> pending_;
+  std::vector<std::size_t> pending_;
   double feed_ = 0.0;
   int grainsLost_ = 0;
   std::uint64_t demSteps_ = 0;
