@@ -266,6 +266,11 @@ TEST(IngotProfile, DistanceToAPointIsTheNearestChord) {
   // Below the open end of the left flank: the distance to its end vertex.
   const Vec2 end = p.vertices()[0];
   EXPECT_NEAR(p.distanceTo(end + Vec2(3e-6, -4e-6)), 5e-6, kPosTol);
+  // The segment distance on its own (3-4-5 triangles), a degenerate segment included.
+  const Vec2 a(0, 0), b(10e-6, 0);
+  EXPECT_NEAR(pointSegmentDistance(Vec2(4e-6, 3e-6), a, b), 3e-6, kPosTol);      // interior
+  EXPECT_NEAR(pointSegmentDistance(Vec2(13e-6, 4e-6), a, b), 5e-6, kPosTol);     // past b
+  EXPECT_NEAR(pointSegmentDistance(Vec2(-3e-6, -4e-6), a, a), 5e-6, kPosTol);    // a point
 }
 
 TEST(IngotProfile, OffsetCopyLeavesTheOriginal) {

@@ -131,14 +131,17 @@ void IngotProfile::translate(const Vec2& d) {
   for (Vec2& v : vertices_) v += d;
 }
 
+double pointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
+  const Vec2 d = b - a;
+  const double l2 = d.squaredNorm();
+  const double t = l2 > 0.0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
 double IngotProfile::distanceTo(const Vec2& p) const {
   double best = std::numeric_limits<double>::infinity();
-  for (std::size_t k = 0; k + 1 < vertices_.size(); ++k) {
-    const Vec2 a = vertices_[k], d = vertices_[k + 1] - a;
-    const double l2 = d.squaredNorm();
-    const double t = l2 > 0.0 ? std::clamp((p - a).dot(d) / l2, 0.0, 1.0) : 0.0;
-    best = std::min(best, (a + t * d - p).norm());
-  }
+  for (std::size_t k = 0; k + 1 < vertices_.size(); ++k)
+    best = std::min(best, pointSegmentDistance(p, vertices_[k], vertices_[k + 1]));
   return best;
 }
 

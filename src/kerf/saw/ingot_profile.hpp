@@ -11,6 +11,9 @@
 
 namespace kerf::saw {
 
+/// Distance from p to the segment a-b (a point segment: to a).
+double pointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b);
+
 class IngotProfile {
  public:
   IngotProfile() = default;

@@ -22,12 +22,6 @@ constexpr double kUm = 1e-6;
 // the front chords (R0 (1 - cos(pi/50)) ~ 0.2 um for the paper's kerf).
 constexpr double kPlacementMargin = 0.3e-6;
 
-double pointSegmentDistance(const Vec2& p, const Vec2& a, const Vec2& b) {
-  const Vec2 ab = b - a;
-  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
-  return (a + t * ab - p).norm();
-}
-
 // Inside the kerf: the polygon of the profile closed by its bottom chord.
 bool insideKerf(const Vec2& p, std::span<const Vec2> v) {
   bool inside = false;
