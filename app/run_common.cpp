@@ -143,10 +143,11 @@ int runSimulation(const RunOptions& o) {
   }
   if (!o.quiet) {
     std::fprintf(stderr,
-                 "kerf run: %s after %d steps: sawing rate %.4g um/s (rate/wire speed %.4g), kerf width %.2f "
-                 "um, crack-affected width %.2f um; results in %s\n",
-                 results.converged ? "stationary" : "not stationary (max_steps reached)", results.steps,
-                 results.sawingRate * 1e6, results.ratePerWireSpeed, results.kerfWidth * 1e6,
+                 "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
+                 "rate %.4g um/s, kerf width %.2f um, crack-affected width %.2f um; results in %s\n",
+                 results.converged ? "stationary sawing" : "not stationary", results.steps,
+                 results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
+                 results.feedRate * 1e6, results.kerfWidth * 1e6,
                  results.crackWidth * 1e6, outDir.string().c_str());
   }
   return kOk;

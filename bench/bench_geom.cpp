@@ -1,12 +1,14 @@
 // Micro-benchmarks of the geometry kernel's hot paths (issue 2 targets, bench/README.md):
 // overlapping F800 grain pairs, cached rejection of separated neighbours, a grain against
-// an ingot element (a 10 um x 15 um x 1 mm brick).
+// an ingot element (a 10 um x 15 um x 1 mm brick); and the whole contact kernel, intersect()
+// plus the contact law, for each normal law (MODEL.md 3).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <tuple>
 #include <vector>
 
+#include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/geom/intersection.hpp"
 
@@ -198,6 +200,56 @@ void BM_IntersectGrainVsBrick(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_IntersectGrainVsBrick);
+
+// The contact kernel of a DEM step for one touching grain pair: intersect() and then
+// contactForce() with the given normal law (SiC on SiC, e = 0.5, mu = 0.3, a slow relative
+// velocity, the pair's tangential spring kept between visits), on the DEM-like pairs.
+void BM_ContactKernelF800(benchmark::State& state, dem::NormalLaw law) {
+  const PairSet& s = demOverlapPairs();
+  const dem::PairTable table(1.0, 0.3, 0.5);
+  const dem::PairProperties& pp = table(dem::kSiliconCarbide, dem::kSiliconCarbide);
+  const double rho = dem::kMaterials[dem::kSiliconCarbide].density;
+  std::vector<Vec3> springs(s.pairs.size(), Vec3::Zero());
+  const Vec3 relVel(0.01, -0.05, 0.02);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = s.pairs[i];
+    const auto& A = s.grains[p.a];
+    const auto& B = s.grains[p.b];
+    const auto g = intersect(A.shape, p.pa, B.shape, p.pb);
+    const double mA = rho * A.shape.volume(), mB = rho * B.shape.volume();
+    const double lc = 0.5 * std::min(A.dEq, B.dEq);
+    const auto f =
+        dem::contactForce(g, relVel, pp, law, lc, mA * mB / (mA + mB), 1e-10, springs[i]);
+    benchmark::DoNotOptimize(f);
+    i = (i + 1) % s.pairs.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ContactKernelF800, nassauer_kuna, dem::NormalLaw::NassauerKuna);
+BENCHMARK_CAPTURE(BM_ContactKernelF800, volumetric, dem::NormalLaw::Volumetric);
+
+// The law alone on the same pairs' precomputed overlaps: what the normal sub-model, dashpot
+// and tangential spring add to intersect().
+void BM_ContactLawOnlyF800(benchmark::State& state, dem::NormalLaw law) {
+  const PairSet& s = demOverlapPairs();
+  std::vector<ContactGeometry> geoms;
+  for (const auto& p : s.pairs)
+    geoms.push_back(intersect(s.grains[p.a].shape, p.pa, s.grains[p.b].shape, p.pb));
+  const dem::PairTable table(1.0, 0.3, 0.5);
+  const dem::PairProperties& pp = table(dem::kSiliconCarbide, dem::kSiliconCarbide);
+  std::vector<Vec3> springs(geoms.size(), Vec3::Zero());
+  const Vec3 relVel(0.01, -0.05, 0.02);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto f = dem::contactForce(geoms[i], relVel, pp, law, 3e-6, 1e-13, 1e-10, springs[i]);
+    benchmark::DoNotOptimize(f);
+    i = (i + 1) % geoms.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ContactLawOnlyF800, nassauer_kuna, dem::NormalLaw::NassauerKuna);
+BENCHMARK_CAPTURE(BM_ContactLawOnlyF800, volumetric, dem::NormalLaw::Volumetric);
 
 void BM_MakeGrainF800(benchmark::State& state) {
   const GritDistribution dist(*findGrit("F800"));

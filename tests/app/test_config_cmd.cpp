@@ -62,7 +62,7 @@ TEST(ConfigCommand, BadInputExitsWithTwoAndSaysWhy) {
       {"config --set wire.presure_MPa=1", "did you mean 'wire.pressure_MPa'?"},
       {"config --set wire.speed_m_s=fast", "expected a number, got string \"fast\""},
       {"config --set removal.release_force_mN=9", "must be below removal.critical_force_mN"},
-      {"config --preset nope", "known presets: paper, quick, tiny"},
+      {"config --preset nope", "known presets: paper, quick, reduced, tiny"},
       {"config '" + (dir / "absent.toml").string() + "'", "absent.toml: file not found"},
       {"config '" + (dir / "slow.toml").string() + "'",
        "slow.toml:2: wire.speed_m_s = 0 is out of range; allowed: > 0 m/s"},

@@ -41,10 +41,14 @@ bool finite(const Vec3& v) {
 void expectSane(const ContactGeometry& g, const ConvexPolyhedron& a, const ConvexPolyhedron& b) {
   ASSERT_TRUE(std::isfinite(g.volume));
   ASSERT_TRUE(std::isfinite(g.area));
+  ASSERT_TRUE(std::isfinite(g.surface));
+  ASSERT_TRUE(std::isfinite(g.depth));
   ASSERT_TRUE(finite(g.normal));
   ASSERT_TRUE(finite(g.centroid));
   EXPECT_GE(g.volume, 0.0);
   EXPECT_GE(g.area, 0.0);
+  EXPECT_GE(g.surface, 0.0);
+  EXPECT_GE(g.depth, 0.0);
   // The overlap is inside both bodies; 1e-9 covers round-off of the volume sums.
   EXPECT_LE(g.volume, std::min(a.volume(), b.volume()) * (1.0 + 1e-9));
   if (g.overlapping) {
@@ -65,6 +69,8 @@ void expectSymmetric(const ConvexPolyhedron& a, const Pose& pa, const ConvexPoly
   if (g1.overlapping) {
     EXPECT_EQ(g1.centroid, g2.centroid);
     EXPECT_EQ(g1.area, g2.area);
+    EXPECT_EQ(g1.surface, g2.surface);
+    EXPECT_EQ(g1.depth, g2.depth);
     EXPECT_EQ(g1.normal, Vec3(-g2.normal));
   }
 }

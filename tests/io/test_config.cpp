@@ -128,7 +128,7 @@ TEST(Presets, QuickAndTinyAreReducedModels) {
     EXPECT_FALSE(p.description.empty());
     EXPECT_EQ(p.description.find('\n'), std::string::npos) << "one line: " << p.name;
   }
-  EXPECT_EQ(names, (std::vector<std::string>{"paper", "quick", "tiny"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"paper", "quick", "reduced", "tiny"}));
   EXPECT_EQ(kDefaultPreset, "quick");
 }
 
@@ -154,7 +154,7 @@ TEST(Presets, DeviationsNameEveryModelKeyThatDiffersFromThePaper) {
 TEST(Presets, UnknownPresetListsTheKnownOnes) {
   const std::string msg = errorOf([] { presetConfig("fast"); });
   EXPECT_NE(msg.find("'fast'"), std::string::npos) << msg;
-  EXPECT_NE(msg.find("paper, quick, tiny"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("paper, quick, reduced, tiny"), std::string::npos) << msg;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -206,12 +206,35 @@ TEST(ConfigToml, EveryKeyOnItsOwnLineWithUnitAndMeaning) {
   EXPECT_NE(text.find("\nspeed_m_s = 5.0 "), std::string::npos);  // a float stays a float
 }
 
+TEST(Presets, ReducedKeepsThePapersDimensionlessGroups) {
+  // The groups of the sawing-state issue (README "Presets"), computed from the two configs:
+  // equal to round-off (the inputs are decimal, 1e-12 relative).
+  const Config paper = presetConfig("paper"), red = presetConfig("reduced");
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); };
+  // Grains per length of wire (the area coverage of eq. 8).
+  EXPECT_TRUE(near(red.grains.count / red.domain.length_mm, paper.grains.count / paper.domain.length_mm));
+  // Lapping force over the event threshold, F_L / F_crit with F_L = p d_w L.
+  auto lapOverCrit = [](const Config& c) {
+    return c.wire.pressure_MPa * c.wire.diameter_um * c.domain.length_mm / c.removal.critical_force_mN;
+  };
+  EXPECT_TRUE(near(lapOverCrit(red), lapOverCrit(paper)));
+  EXPECT_TRUE(near(red.removal.release_force_mN / red.removal.critical_force_mN,
+                   paper.removal.release_force_mN / paper.removal.critical_force_mN));
+  // The front's largest move per unit DEM time, du*/dT.
+  EXPECT_TRUE(near(red.process.max_depth_um / red.process.period_us,
+                   paper.process.max_depth_um / paper.process.period_us));
+  // Gap over grain size and the fines: the same gap, the grit's whole distribution.
+  EXPECT_EQ(red.ingot.initial_gap_um, paper.ingot.initial_gap_um);
+  EXPECT_EQ(red.grains.grit, paper.grains.grit);
+  EXPECT_EQ(red.grains.min_diameter_um, paper.grains.min_diameter_um);
+}
+
 TEST(ConfigToml, KeysMatchTheConfigSections) {
   EXPECT_EQ(configSections(),
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 13 + 5 + 5 + 2 + 7 + 9 + 6 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 13 + 6 + 6 + 2 + 8 + 11 + 8 + 2);
 }
 
 // ---------------------------------------------------------------------------------------

@@ -204,7 +204,7 @@ TEST(StudyErrors, EveryClassNamesTheFileKeyAndValue) {
       {"seeds = []\n", "seeds: the list is empty"},
       {"seed = [1]\n", "unknown study key 'seed' (did you mean 'seeds'?)"},
       {"base = \"fast\"\n",
-       "base = \"fast\" is neither a preset (paper, quick, tiny) nor an existing config file "
+       "base = \"fast\" is neither a preset (paper, quick, reduced, tiny) nor an existing config file "
        "(/studies/fast)"},
       {"vary = 3\n", "'vary' must be a table ([vary])"},
       {"case = 3\n", "'case' must be an array of tables"},

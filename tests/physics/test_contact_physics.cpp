@@ -1,10 +1,20 @@
-// Contact physics of the DEM world against numbers worked out by hand (issue 3).
+// Contact physics of the DEM world against numbers worked out by hand (issue 3), for
+// each normal law (MODEL.md 3): Nassauer & Kuna (the default) and volumetric.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <ostream>
+#include <string>
 
 #include "kerf/dem/contact_law.hpp"
 #include "world_fixture.hpp"
+
+namespace kerf::dem {
+// gtest prints the parameter by this (found by argument-dependent lookup): the law's name.
+void PrintTo(NormalLaw law, std::ostream* os) {
+  *os << normalLawName(law);
+}
+}  // namespace kerf::dem
 
 using namespace kerf;
 using kerf::testing::addBrick;
@@ -17,9 +27,10 @@ constexpr double kL = 200 * kUm;  // period along z, much longer than the grains
 // A 10 um SiC cube falling face-first onto a Si brick whose top face is y = 0.
 struct Drop {
   dem::World world;
-  explicit Drop(double e, double mu, double dt, const Vec3& v0, const Quat& rot = Quat::Identity(),
-                const Vec3& omega = Vec3::Zero(), double height = 5.002 * kUm)
-      : world(kerf::testing::params(kL, dt, e, mu)) {
+  explicit Drop(dem::NormalLaw law, double e, double mu, double dt, const Vec3& v0,
+                const Quat& rot = Quat::Identity(), const Vec3& omega = Vec3::Zero(),
+                double height = 5.002 * kUm)
+      : world(kerf::testing::params(kL, dt, e, mu, 0.5e-6, law)) {
     addBrick(world, Vec3(-50 * kUm, -20 * kUm, -10 * kUm), Vec3(50 * kUm, 0.0, kL + 10 * kUm));
     addGrain(world, geom::ConvexPolyhedron::box(Vec3::Constant(5 * kUm)), dem::kSiliconCarbide,
              Vec3(0, height, 0.5 * kL), v0, rot, omega);
@@ -28,21 +39,32 @@ struct Drop {
   }
 };
 
-double cubeTimeStep() {
+// The law's time step (MODEL.md 3) with C = 0.02 for the 10 um cube.
+double cubeTimeStep(dem::NormalLaw law) {
   const double m = dem::kMaterials[dem::kSiliconCarbide].density * 1e-15;
   const double estar = dem::effectiveModulus(dem::kMaterials[dem::kSiliconCarbide], dem::kMaterials[dem::kSilicon]);
   const double lc = 0.5 * std::cbrt(6.0 / M_PI) * 10 * kUm;
-  return dem::contactTimeStep(m, estar, lc, 0.02);
+  return dem::contactTimeStep(law, m, estar, lc, 0.02);
 }
+
+class ContactPhysics : public ::testing::TestWithParam<dem::NormalLaw> {};
 }  // namespace
 
-TEST(ContactPhysics, NormalImpactRestitutionMatchesSetValue) {
-  // Face-on-face, the overlap area is constant, so F = E* A delta / L_c is a linear
-  // spring and the dashpot of MODEL.md 3 gives exactly e -- except that the total force is
-  // clamped at zero near the end of the contact (no pull), which raises the measured e a
-  // little: "within a few per cent" (issue 3).
+INSTANTIATE_TEST_SUITE_P(Laws, ContactPhysics,
+                         ::testing::Values(dem::NormalLaw::NassauerKuna,
+                                           dem::NormalLaw::Volumetric),
+                         [](const auto& law) {
+                           return std::string(dem::normalLawName(law.param));
+                         });
+
+TEST_P(ContactPhysics, NormalImpactRestitutionMatchesSetValue) {
+  // Face-on-face, the overlap is a slab of constant area A, so both laws are linear
+  // springs: volumetric F = E* A delta / L_c, Nassauer & Kuna F = k(x) E* sqrt(A) delta with
+  // x = 2 + (perimeter / A) delta <= 2 + 1.1e-4 here (k constant to 4e-5). The dashpot of
+  // MODEL.md 3 then gives exactly e, up to the pull it allows at the very end of the
+  // contact and the time discretisation: "within a few per cent" (issue 3).
   for (double e : {0.3, 0.5, 0.8}) {
-    Drop d(e, 0.0, cubeTimeStep(), Vec3(0, -0.2, 0));
+    Drop d(GetParam(), e, 0.0, cubeTimeStep(GetParam()), Vec3(0, -0.2, 0));
     const double vin = 0.2;
     bool touched = false;
     for (int s = 0; s < 400000; ++s) {
@@ -57,11 +79,16 @@ TEST(ContactPhysics, NormalImpactRestitutionMatchesSetValue) {
   }
 }
 
-TEST(ContactPhysics, ElasticFrictionlessImpactConservesEnergy) {
+TEST_P(ContactPhysics, ElasticFrictionlessImpactConservesEnergy) {
   // e = 1, mu = 0: a tilted, spinning cube bounces off the brick. Velocity Verlet with
-  // dt = 0.02 of the contact time scale keeps the energy to O(dt^2) ~ 1e-4 over a contact.
+  // dt = 0.02 of the contact time scale keeps the energy to O(dt^2) ~ 1e-4 over a contact
+  // for the volumetric law, which derives from a potential (dV = A_c . dx): measured < 1e-6.
+  // Nassauer & Kuna's F(V, S, delta) does not once the contact turns with the bodies, so
+  // this bounce gains 1.08e-3, the same at dt/2 and dt/4 (the law, not the integrator).
+  // 2e-3 holds both.
   const Quat rot(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()));
-  Drop d(1.0, 0.0, cubeTimeStep(), Vec3(0.01, -0.2, 0.02), rot, Vec3(1e3, -2e3, 5e2), 7.6 * kUm);
+  Drop d(GetParam(), 1.0, 0.0, cubeTimeStep(GetParam()), Vec3(0.01, -0.2, 0.02), rot,
+         Vec3(1e3, -2e3, 5e2), 7.6 * kUm);
   const double e0 = d.world.kineticEnergy();
   bool touched = false;
   for (int s = 0; s < 400000; ++s) {
@@ -74,19 +101,23 @@ TEST(ContactPhysics, ElasticFrictionlessImpactConservesEnergy) {
   EXPECT_NEAR(e1 / e0, 1.0, 2e-3);
 }
 
-TEST(ContactPhysics, SlidingGrainDeceleratesAtMuTimesLoadOverMass) {
+TEST_P(ContactPhysics, SlidingGrainDeceleratesAtMuTimesLoadOverMass) {
   // The cube rests on the brick under a load W (external force), slides with v0 along x.
   // Coulomb friction: a = mu W / m while sliding (the normal force equals W once the
   // dashpot has damped the initial bounce).
   // W = 1 uN on a 3.2e-12 kg cube: mu W / m ~ 1e5 m/s^2, so v0 = 1 m/s lasts ~1e-5 s,
   // far longer than the measurement (~1e-6 s).
   const double mu = 0.3, W = 1e-6;
-  Drop d(0.5, mu, cubeTimeStep(), Vec3(1.0, 0, 0));
+  Drop d(GetParam(), 0.5, mu, cubeTimeStep(GetParam()), Vec3(1.0, 0, 0));
   auto& g = d.world.grains();
   g.externalForce.assign(1, Vec3(0, -W, 0));
-  // Start at the static overlap: E* A delta / L_c = W.
+  // Start at the static overlap: the slab's linear spring k delta = W, k = E* A / L_c
+  // (volumetric) or k(2) E* sqrt(A) (Nassauer & Kuna, x = 2 for so thin a slab).
   const double estar = d.world.params().pairs(dem::kSiliconCarbide, dem::kSilicon).effectiveModulus;
-  const double delta = W * g.lc[0] / (estar * 1e-10);
+  const double k = GetParam() == dem::NormalLaw::Volumetric
+                       ? estar * 1e-10 / g.lc[0]
+                       : dem::nassauerKunaCoefficient(2.0) * estar * 1e-5;
+  const double delta = W / k;
   g.pos[0].y() = 5 * kUm - delta;
   d.world.prepare();
   const double m = g.mass[0];
@@ -100,10 +131,10 @@ TEST(ContactPhysics, SlidingGrainDeceleratesAtMuTimesLoadOverMass) {
   EXPECT_NEAR(-a, mu * W / m, 0.02 * mu * W / m);
 }
 
-TEST(ContactPhysics, ContactAcrossPeriodicBoundaryEqualsContactInTheMiddle) {
+TEST_P(ContactPhysics, ContactAcrossPeriodicBoundaryEqualsContactInTheMiddle) {
   // Two overlapping cubes, once in the middle of the period and once straddling z = 0.
   auto forceFor = [](double zA, double zB) {
-    dem::World w(kerf::testing::params(kL, 1e-10, 0.5, 0.3));
+    dem::World w(kerf::testing::params(kL, 1e-10, 0.5, 0.3, 0.5e-6, GetParam()));
     const auto cube = geom::ConvexPolyhedron::box(Vec3::Constant(5 * kUm));
     addGrain(w, cube, dem::kSiliconCarbide, Vec3(0, 0, zA));
     addGrain(w, cube, dem::kSiliconCarbide, Vec3(0.3 * kUm, 0.2 * kUm, zB), Vec3::Zero(),
@@ -120,8 +151,8 @@ TEST(ContactPhysics, ContactAcrossPeriodicBoundaryEqualsContactInTheMiddle) {
   EXPECT_LT((mid.second - wrap.second).norm(), 1e-6 * mid.second.norm());
 }
 
-TEST(ContactPhysics, ActionEqualsReaction) {
-  dem::World w(kerf::testing::params(kL, 1e-10, 0.5, 0.3));
+TEST_P(ContactPhysics, ActionEqualsReaction) {
+  dem::World w(kerf::testing::params(kL, 1e-10, 0.5, 0.3, 0.5e-6, GetParam()));
   const auto cube = geom::ConvexPolyhedron::box(Vec3::Constant(5 * kUm));
   // A tilted cube touches another by a corner region; they approach slowly, so the
   // contact lasts through the steps checked.

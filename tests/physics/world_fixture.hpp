@@ -50,8 +50,11 @@ inline void addBrick(dem::World& w, const Vec3& lo, const Vec3& hi, bool spansZ 
   w.pieces().push_back(pc);
 }
 
-inline dem::WorldParams params(double L, double dt, double restitution, double friction, double skin = 0.5e-6) {
+inline dem::WorldParams params(double L, double dt, double restitution, double friction,
+                               double skin = 0.5e-6,
+                               dem::NormalLaw law = dem::NormalLaw::NassauerKuna) {
   dem::WorldParams p;
+  p.normalLaw = law;
   p.periodLength = L;
   p.dt = dt;
   p.skin = skin;

@@ -109,10 +109,13 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
 
 TEST(RunCli, ReportReproducesTheSummary) {
   // Two runs: the short one ends at max_steps; the second stops as stationary (a tolerance
-  // of 100 % over a 2-step window: the first window in which a step removed material), so
-  // the report must also rebuild the stop rule's inputs (which steps moved).
+  // of 100 % over a 2-step window: the first window in which a step removed material; the
+  // front may lag the wire by up to 2x the feed, since a tiny run is still crossing its
+  // initial gap), so the report must also rebuild the stop rule's inputs (which steps
+  // moved, the feed, the apex distance, the wire on the ingot).
   const std::string stationary = std::string("--preset tiny --set process.max_steps=12 ") +
                                  "--set process.window_steps=2 --set process.stationary_tolerance=1 " +
+                                 "--set process.max_front_lag_fraction=2 " +
                                  "--set output.vtk_every=0 --threads 1 --quiet";
   for (const std::string& args : {std::string(kShortRun), stationary}) {
     SCOPED_TRACE(args);
@@ -129,6 +132,10 @@ TEST(RunCli, ReportReproducesTheSummary) {
       EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-12 * (1.0 + std::abs(before[k].get<double>())))
           << k;
     EXPECT_EQ(after["converged"], before["converged"]);
+    EXPECT_EQ(after["stop_reason"], before["stop_reason"]);
+    for (const char* k : {"feed_rate_um_s", "time_weighted_sawing_rate_um_s", "window_wire_load_share"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * (1.0 + std::abs(before[k].get<double>())))
+          << k;
     EXPECT_EQ(after["steps"], before["steps"]);
     EXPECT_EQ(after["window_events"], before["window_events"]);
     EXPECT_EQ(after["placement"], before["placement"]);
@@ -144,18 +151,20 @@ TEST(RunCli, ReportReproducesTheSummary) {
     if (args == stationary) {
       EXPECT_GT(before["removed_volume_um3"].get<double>(), 0.0);
       EXPECT_TRUE(before["converged"].get<bool>());
+      EXPECT_EQ(before["stop_reason"], "stationary_sawing");
       EXPECT_LT(before["steps"].get<int>(), 12);
     }
-    // A run written before steps.csv had wire_gap_um and removed_volume_um3 (its last two
-    // columns): the report rebuilds the gap from profile.csv and wire_x_um, the volumes
+    // A run written before steps.csv had wire_gap_um and removed_volume_um3: the report rebuilds the gap from profile.csv and wire_x_um, the volumes
     // from events.csv. The CSVs round-trip doubles in um, so 1e-9 um is far above the
     // difference and far below any physical gap.
     {
       std::ifstream in(out / "steps.csv");
       std::ostringstream cut;
       std::string line;
+      // Older kerf also lacked the last four columns (wire_load_share, apex_distance_um,
+      // grain_impulse_N_s, wire_removed_volume_um3): cut six in all.
       while (std::getline(in, line)) {
-        line = line.substr(0, line.rfind(','));
+        for (int c = 0; c < 5; ++c) line = line.substr(0, line.rfind(','));
         cut << line.substr(0, line.rfind(',')) << "\n";
       }
       in.close();

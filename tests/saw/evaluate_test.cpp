@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "kerf/saw/config.hpp"
@@ -27,20 +28,32 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
     steps[s].step = s + 1;
     steps[s].kerfWidth = profile.kerfWidth();
     steps[s].moved = true;
-    steps[s].time = (s + 1) * 25e-6;                       // paper period
+    steps[s].time = (s + 1) * 25e-6;                          // paper period
     steps[s].removedVolume = (inWindow ? 1.0 : 3.0) * 1e-18;  // 1 or 3 um^3 a step
-    // The wire on the ingot in the first 10 steps and in 4 window steps.
-    steps[s].wireGap = (s < 10 || (inWindow && s % 7 == 0)) ? -0.2e-6 : 1e-6;
+    // The wire on the ingot in the first 10 steps and in 3 window steps (the stop rule
+    // allows 10 % of 30).
+    steps[s].wireGap = (s < 10 || (inWindow && s % 10 == 0)) ? -0.2e-6 : 1e-6;
+    // The front advances with the wire: 1 um of feed a step, the apex distance constant;
+    // each step stands for s dT = 2 x 25 us of process time.
+    steps[s].feed = (s + 1) * 1e-6;
+    steps[s].apexDistance = 80e-6;
+    steps[s].scale = 2.0;
     for (int k = profile.frontFirst(); k <= profile.frontLast(); ++k) {
       const double r = A * std::sin(profile.angle(k)) + C;
       parts[s][k].rate = inWindow ? r : 10.0 * r;
+      parts[s][k].depth = parts[s][k].rate * steps[s].scale * 25e-6;  // eq. 6
       parts[s][k].events = inWindow ? 1 : 3;
       parts[s][k].maxForce = inWindow ? 5e-3 : 50e-3;
     }
   }
   const Results r = evaluateRun(c, steps, parts, profile, {}, {}, 0);
   EXPECT_EQ(r.windowSteps, window);
-  EXPECT_TRUE(r.converged);  // the width never changes and every step moved
+  EXPECT_TRUE(r.converged);  // width constant, every step moved, wire off, front advancing
+  EXPECT_EQ(r.stopReason, "stationary_sawing");
+  // Time-consistent rates: 30 um of feed in 30 x 2 x 25 us; the depths' sine is the rates'.
+  EXPECT_NEAR(r.windowProcessTime, 30 * 2 * 25e-6, 1e-15);
+  EXPECT_NEAR(r.feedRate, 30e-6 / (30 * 2 * 25e-6), 1e-12);
+  EXPECT_NEAR(r.timeWeightedSawingRate, A + C, 1e-12 * (A + C));
   // An exact sine: the fit returns it (QR round-off ~1e-16 relative; 1e-12 leaves room).
   EXPECT_NEAR(r.sawingRate, A + C, 1e-12 * (A + C));
   EXPECT_NEAR(r.ratePerWireSpeed, (A + C) / c.wire.speed_m_s, 1e-12 * (A + C));
@@ -51,7 +64,8 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_NEAR(r.frontMeanRate, mean, 1e-12 * mean);
   EXPECT_LT(r.frontMeanRate, r.sawingRate);  // the mean of a sine lies below its maximum
   EXPECT_EQ(r.windowEvents, 25 * window);
-  EXPECT_EQ(r.windowWireContactSteps, 4);  // steps 14, 21, 28, 35 (0-based) of 10..39
+  EXPECT_EQ(r.windowWireContactSteps, 3);  // steps 10, 20, 30 (0-based) of 10..39
+  EXPECT_EQ(r.windowWireBearingSteps, 3);  // no load share set: the same steps
   // Removed volume per time: 1 um^3 per 25 us in the window; (10*3 + 30*1) um^3 in 1 ms.
   EXPECT_NEAR(r.windowRemovalRate, 1e-18 / 25e-6, 1e-12 * 1e-18 / 25e-6);
   EXPECT_NEAR(r.runRemovalRate, 60e-18 / 1e-3, 1e-12 * 60e-18 / 1e-3);
@@ -63,6 +77,74 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_DOUBLE_EQ(r.crackDepth[0], 0.0);  // flanks had no events
   EXPECT_DOUBLE_EQ(r.kerfWidth, profile.kerfWidth());
   EXPECT_GT(r.crackWidth, r.kerfWidth);
+}
+
+// Records of a run whose kerf width is constant and which moves every step; `resting`
+// window steps end with the wire on the ingot; the feed grows by `feedPerStep` and the
+// apex distance by `apexPerStep`.
+std::vector<StepRecord> records(int n, int resting, double feedPerStep, double apexPerStep) {
+  std::vector<StepRecord> steps(n);
+  for (int s = 0; s < n; ++s) {
+    steps[s].step = s + 1;
+    steps[s].kerfWidth = 190e-6;
+    steps[s].moved = true;
+    steps[s].scale = 1.0;
+    steps[s].feed = (s + 1) * feedPerStep;
+    steps[s].apexDistance = 80e-6 + s * apexPerStep;
+    steps[s].wireGap = s >= n - resting ? -1e-7 : 2e-6;
+  }
+  return steps;
+}
+
+TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
+  Config c;
+  EXPECT_TRUE(stopCheck(c, records(40, 3, 1e-6, 0.0)).stationary);  // 3 of 30 allowed
+  const StopCheck resting = stopCheck(c, records(40, 4, 1e-6, 0.0));
+  EXPECT_FALSE(resting.stationary);
+  EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
+}
+
+TEST(StopRule, AWireCarryingMostOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
+  // With the Preston closure the contact removes what it presses on, so the wire may end
+  // the step a hair off the ingot after carrying the load through it all period.
+  Config c;
+  auto steps = records(40, 0, 1e-6, 0.0);
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.8;
+  EXPECT_FALSE(stopCheck(c, steps).stationary);
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.4;  // grains carry the most
+  EXPECT_TRUE(stopCheck(c, steps).stationary);
+}
+
+TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
+  Config c;
+  // The wire does not advance: a constant width alone is not sawing.
+  EXPECT_FALSE(stopCheck(c, records(40, 0, 0.0, 0.0)).stationary);
+  // The wire advances but the front stays behind: the apex distance shrinks by 0.6 um a
+  // step against 1 um of feed (more than half the feed over the window).
+  const StopCheck lag = stopCheck(c, records(40, 0, 1e-6, -0.6e-6));
+  EXPECT_FALSE(lag.stationary);
+  EXPECT_NE(lag.reason.find("front did not advance"), std::string::npos) << lag.reason;
+  // A small drift (0.2 um a step against 1 um of feed) is still sawing.
+  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.2e-6)).stationary);
+}
+
+TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
+  Config c;
+  const StopCheck s = stopCheck(c, records(20, 0, 1e-6, 0.0));
+  EXPECT_FALSE(s.stationary);
+  EXPECT_FALSE(s.reason.empty());
+}
+
+TEST(EvaluateRun, StopReasonIsMaxStepsWhenTheLimitEndsAnUnsteadyRun) {
+  Config c;
+  c.process.max_steps = 40;
+  auto steps = records(40, 10, 1e-6, 0.0);
+  const IngotProfile profile = IngotProfile::initialKerf(Vec2(0, 0), 70e-6, 22e-6, 8, 25);
+  std::vector<std::vector<PartitionRecord>> parts(40, std::vector<PartitionRecord>(41));
+  const Results r = evaluateRun(c, steps, parts, profile, {}, {}, 0);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.stopReason, "max_steps");
+  EXPECT_NE(r.stopDetail.find("rested on the ingot"), std::string::npos) << r.stopDetail;
 }
 
 }  // namespace

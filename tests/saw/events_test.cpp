@@ -261,5 +261,64 @@ TEST(EventDetector, NoAllocationWhenWarm) {
   EXPECT_EQ(gAllocations.load(), before);
 }
 
+TEST(EventDetector, AnEventRunsAcrossAPeriodEndAndCountsOnceWhereItCloses) {
+  // MODEL.md 5: no closeAll at the period end; clearEvents() between periods keeps the
+  // open event, which then closes in the next period with the maximum over both.
+  EventDetector d(kStart, kRelease);
+  feed(d, 3, 4, {4.0, 9.0}, 0);  // period 1: opens, peaks at 9 mN
+  EXPECT_TRUE(d.events().empty());
+  EXPECT_EQ(d.openCount(), 1u);
+  d.clearEvents();                     // period boundary
+  feed(d, 3, 4, {12.0, 6.0, 0.5}, 2);  // period 2: a higher peak, then release
+  ASSERT_EQ(d.events().size(), 1u);
+  EXPECT_DOUBLE_EQ(d.events()[0].maxForce, 12e-3);
+  EXPECT_DOUBLE_EQ(d.events()[0].startTime, 0.0);
+  EXPECT_DOUBLE_EQ(d.events()[0].peakTime, 2 * kDt);
+}
+
+TEST(EventDetector, OpenEventsRestoredGiveTheSameEventsAsAnUninterruptedRun) {
+  const std::vector<double> history{0.0, 5.0, 7.0, 6.0, 11.0, 2.0, 0.5, 4.0, 3.5, 0.2};
+  EventDetector whole(kStart, kRelease);
+  feed(whole, 1, 2, history, 0);
+  EventDetector first(kStart, kRelease), second(kStart, kRelease);
+  const std::vector<double> h1(history.begin(), history.begin() + 4),
+      h2(history.begin() + 4, history.end());
+  feed(first, 1, 2, h1, 0);
+  const std::vector<OpenEvent> open = first.openEvents();  // what a checkpoint keeps
+  ASSERT_EQ(open.size(), 1u);
+  second.restoreOpen(open);
+  feed(second, 1, 2, h2, 4);
+  std::vector<RemovalEvent> joined(first.events().begin(), first.events().end());
+  joined.insert(joined.end(), second.events().begin(), second.events().end());
+  ASSERT_EQ(joined.size(), whole.events().size());
+  for (std::size_t i = 0; i < joined.size(); ++i) {
+    EXPECT_EQ(joined[i].maxForce, whole.events()[i].maxForce);
+    EXPECT_EQ(joined[i].startTime, whole.events()[i].startTime);
+    EXPECT_EQ(joined[i].peakTime, whole.events()[i].peakTime);
+    EXPECT_EQ(joined[i].endTime, whole.events()[i].endTime);
+  }
+}
+
+TEST(EventDetector, RecordsWhereAlongThePartitionTheForceActedAtThePeak) {
+  EventDetector d(kStart, kRelease);
+  // Sample 0: one element at 0.2 (4 mN) -> opens at 0.2. Sample 1: two elements, 6 mN at
+  // 0.5 and 2 mN at 0.9 -> 8 mN peak at the force-weighted 0.6. Sample 2: lower, elsewhere.
+  d.beginSample(0.0);
+  d.addForce(1, 0, 4e-3, 0.2);
+  d.endSample();
+  d.beginSample(kDt);
+  d.addForce(1, 0, 6e-3, 0.5);
+  d.addForce(1, 0, 2e-3, 0.9);
+  d.endSample();
+  d.beginSample(2 * kDt);
+  d.addForce(1, 0, 5e-3, 0.1);
+  d.endSample();
+  d.beginSample(3 * kDt);
+  d.endSample();
+  ASSERT_EQ(d.events().size(), 1u);
+  EXPECT_DOUBLE_EQ(d.events()[0].maxForce, 8e-3);
+  EXPECT_NEAR(d.events()[0].along, 0.6, 1e-15);
+}
+
 }  // namespace
 }  // namespace kerf::saw

@@ -210,9 +210,9 @@ TEST(IngotProfile, ARidgeWhoseTipIsRemovedCollapsesInsteadOfFolding) {
   // the tip by 2 du tan(22.5 deg) = 0.249 um, more than its length: the exact offset loses the
   // tip face and the two sides meet. The profile must collapse the tip, not fold it.
   constexpr double um = 1e-6;
-  IngotProfile p({Vec2(-2 * um, 1 * um), Vec2(0, -1 * um), Vec2(0.2 * um, -1 * um),
-                  Vec2(2.2 * um, 1 * um)},
-                 0, -1);
+  IngotProfile p(
+      {Vec2(-2 * um, 1 * um), Vec2(0, -1 * um), Vec2(0.2 * um, -1 * um), Vec2(2.2 * um, 1 * um)}, 0,
+      -1);
   const double tip0 = p.length(1);  // the floor is kMinLengthFraction of this
   p.offset(std::vector<double>{0.3 * um, 0.3 * um, 0.3 * um});
   const auto v = p.vertices();
@@ -268,9 +268,9 @@ TEST(IngotProfile, DistanceToAPointIsTheNearestChord) {
   EXPECT_NEAR(p.distanceTo(end + Vec2(3e-6, -4e-6)), 5e-6, kPosTol);
   // The segment distance on its own (3-4-5 triangles), a degenerate segment included.
   const Vec2 a(0, 0), b(10e-6, 0);
-  EXPECT_NEAR(pointSegmentDistance(Vec2(4e-6, 3e-6), a, b), 3e-6, kPosTol);      // interior
-  EXPECT_NEAR(pointSegmentDistance(Vec2(13e-6, 4e-6), a, b), 5e-6, kPosTol);     // past b
-  EXPECT_NEAR(pointSegmentDistance(Vec2(-3e-6, -4e-6), a, a), 5e-6, kPosTol);    // a point
+  EXPECT_NEAR(pointSegmentDistance(Vec2(4e-6, 3e-6), a, b), 3e-6, kPosTol);    // interior
+  EXPECT_NEAR(pointSegmentDistance(Vec2(13e-6, 4e-6), a, b), 5e-6, kPosTol);   // past b
+  EXPECT_NEAR(pointSegmentDistance(Vec2(-3e-6, -4e-6), a, a), 5e-6, kPosTol);  // a point
 }
 
 TEST(IngotProfile, OffsetCopyLeavesTheOriginal) {
@@ -305,6 +305,110 @@ TEST(IngotProfile, LeftFlankAngleStaysNearPi) {
   const IngotProfile b({Vec2(0, 0), Vec2(-1e-9, 1e-5)}, 0, -1);
   EXPECT_NEAR(a.angle(0), kPi, 1e-3);
   EXPECT_NEAR(b.angle(0), kPi, 1e-3);
+}
+
+// --- The paper's radial update (MODEL.md 5) ------------------------------------------
+
+TEST(IngotProfileRadial, DirectionsAreRadialOnTheFrontAndAlongXOnTheFlanks) {
+  const IngotProfile p = defaultKerf();
+  for (int i = 0; i <= 8; ++i) EXPECT_EQ(p.radialDirection(i), Vec2(-1.0, 0.0)) << i;
+  for (int i = 33; i <= 41; ++i) EXPECT_EQ(p.radialDirection(i), Vec2(1.0, 0.0)) << i;
+  for (int i = 9; i < 33; ++i) {
+    const Vec2 r = (p.vertices()[i] - kCentre).normalized();
+    EXPECT_NEAR(p.radialDirection(i).x(), r.x(), 1e-12) << i;  // positions ~1e-4, tol ~ 1e-16/1e-4
+    EXPECT_NEAR(p.radialDirection(i).y(), r.y(), 1e-12) << i;
+  }
+}
+
+TEST(IngotProfileRadial, UniformDepthGivesTheLargerSemicircleAndWiderFlanks) {
+  IngotProfile p = defaultKerf();
+  const double du = 2e-6;
+  p.moveRadial(std::vector<double>(41, du));
+  for (int i = 8; i <= 33; ++i)  // front vertices (with the junctions) on the circle R0 + du
+    EXPECT_NEAR((p.vertices()[i] - kCentre).norm(), kR0 + du, kPosTol) << i;
+  for (int i = 0; i <= 8; ++i) EXPECT_NEAR(p.vertices()[i].x(), kCentre.x() - kR0 - du, kPosTol);
+  for (int i = 33; i <= 41; ++i) EXPECT_NEAR(p.vertices()[i].x(), kCentre.x() + kR0 + du, kPosTol);
+  // Front chords widen by the ratio of the radii; the partitions keep their nominal angles.
+  for (int k = 8; k <= 32; ++k) {
+    EXPECT_NEAR(p.length(k), 2 * (kR0 + du) * std::sin(kPi / 50), kPosTol);
+    EXPECT_NEAR(p.angle(k), IngotProfile::nominalFrontAngle(k - 8, 25), 1e-14);
+  }
+  EXPECT_NEAR(p.kerfWidth(), 2 * (kR0 + du), kPosTol);
+}
+
+TEST(IngotProfileRadial, OnePartitionAloneMovesItsVerticesByHalfItsDepthAndNoOneElse) {
+  IngotProfile p = defaultKerf();
+  const IngotProfile before = p;
+  std::vector<double> du(41, 0.0);
+  du[20] = 2e-6;
+  p.moveRadial(du);
+  for (int i = 0; i <= 41; ++i) {
+    const double moved = (p.vertices()[i] - before.vertices()[i]).norm();
+    const double expect = (i == 20 || i == 21) ? 1e-6 : 0.0;
+    EXPECT_NEAR(moved, expect, kPosTol) << i;
+  }
+  // The partition itself keeps its direction (both ends moved out by the same radial
+  // distance, symmetric about its mid-ray); so it does not tilt.
+  EXPECT_NEAR(p.angle(20), before.angle(20), 1e-13);
+}
+
+TEST(IngotProfileRadial, RemovedAreaIsTheSumOfDepthsTimesLengthsForSmoothDepths) {
+  // For depths that vary slowly along the profile the swept area is sum du_k l_k to first
+  // order: the radial move conserves what the removal step asks for.
+  IngotProfile p = defaultKerf();
+  auto area = [](const IngotProfile& q) {
+    const auto v = q.vertices();
+    double a = 0.0;
+    for (std::size_t i = 0, j = v.size() - 1; i < v.size(); j = i++)
+      a += v[j].x() * v[i].y() - v[i].x() * v[j].y();
+    return 0.5 * std::abs(a);
+  };
+  std::vector<double> du(41);
+  double expected = 0.0;
+  for (int k = 0; k < 41; ++k) {
+    du[k] = 1e-7 * (1.0 + 0.5 * std::sin(0.1 * k));
+    expected += du[k] * p.length(k);
+  }
+  const double a0 = area(p);
+  p.moveRadial(du);
+  // Second-order terms: du^2 / R0 per chord and the flanks' open bottom, ~1e-3 relative here.
+  EXPECT_NEAR(area(p) - a0, expected, 2e-3 * expected);
+}
+
+TEST(IngotProfileRadial, RandomDepthsNeverFoldAndKeepVerticesOnTheirRays) {
+  geom::Rng rng(7);
+  IngotProfile p = defaultKerf();
+  for (int step = 0; step < 200; ++step) {
+    std::vector<double> du(41);
+    for (double& d : du) d = rng.uniform(0.0, 2e-6);
+    p.moveRadial(du);
+  }
+  for (int i = 9; i < 33; ++i) {  // still on the vertex's own ray
+    const Vec2 r = (p.vertices()[i] - kCentre).normalized();
+    EXPECT_NEAR(std::abs(cross(r, p.radialDirection(i))), 0.0, 1e-12) << i;
+  }
+  for (int k = 0; k < 41; ++k) EXPECT_GT(p.length(k), 0.0) << k;
+  // Consecutive front vertices keep their angular order (the front runs clockwise, from
+  // the angle pi down to 0, so each cross product stays negative).
+  for (int k = 8; k < 33; ++k)
+    EXPECT_LT(cross(p.vertices()[k] - kCentre, p.vertices()[k + 1] - kCentre), 0.0) << k;
+}
+
+TEST(IngotProfileRadial, SetVerticesKeepsTheDirections) {
+  IngotProfile p = defaultKerf();
+  IngotProfile q = defaultKerf();
+  std::vector<double> du(41, 1e-6);
+  p.moveRadial(du);
+  q.setVertices(std::vector<Vec2>(p.vertices().begin(), p.vertices().end()));
+  p.moveRadial(du);
+  q.moveRadial(du);
+  for (int i = 0; i <= 41; ++i) EXPECT_EQ(p.vertices()[i], q.vertices()[i]);
+}
+
+TEST(IngotProfileRadial, NominalAnglesAreTheInitialNormals) {
+  const IngotProfile p = defaultKerf();
+  for (int j = 0; j < 25; ++j)
+    EXPECT_NEAR(IngotProfile::nominalFrontAngle(j, 25), p.angle(8 + j), 1e-14);
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -128,6 +129,64 @@ TEST(ComputeRemoval, RejectsMismatchedSizes) {
   EXPECT_THROW(
       computeRemoval(std::vector<double>{1.0}, std::vector<double>{1.0, 1.0}, 1.0, 1.0, out),
       std::invalid_argument);
+}
+
+// --- The footprint (removal.footprint_diameters) ----------------------------------------
+
+TEST(DepositFootprint, ZeroWidthGoesToThePartitionHit) {
+  const std::vector<double> arc{0, 10, 20, 30};
+  std::vector<double> v(3, 0.0);
+  depositFootprint(arc, 1, 0.9, 0.0, 5.0, v);
+  EXPECT_EQ(v, (std::vector<double>{0, 5, 0}));
+}
+
+TEST(DepositFootprint, SharesByTheLengthCoveredAndConservesTheVolume) {
+  const std::vector<double> arc{0, 10, 20, 30, 40};
+  std::vector<double> v(4, 0.0);
+  // Centre at 12.5 (partition 1, a quarter along), width 10: [7.5, 17.5] -> 2.5 in p0, 7.5 in p1.
+  depositFootprint(arc, 1, 0.25, 10.0, 4.0, v);
+  EXPECT_NEAR(v[0], 1.0, 1e-15);
+  EXPECT_NEAR(v[1], 3.0, 1e-15);
+  EXPECT_EQ(v[2], 0.0);
+  // A footprint three partitions wide centred in partition 2 (at 25): [10, 40], a third each.
+  std::fill(v.begin(), v.end(), 0.0);
+  depositFootprint(arc, 2, 0.5, 30.0, 5.0, v);
+  EXPECT_EQ(v[0], 0.0);
+  EXPECT_NEAR(v[1], 5.0 / 3, 1e-15);
+  EXPECT_NEAR(v[2], 5.0 / 3, 1e-15);
+  EXPECT_NEAR(v[3], 5.0 / 3, 1e-15);
+  // Near the end: centred in partition 3 (at 35), [20, 50] clipped to [20, 40]: half each.
+  std::fill(v.begin(), v.end(), 0.0);
+  depositFootprint(arc, 3, 0.5, 30.0, 5.0, v);
+  EXPECT_NEAR(v[2], 2.5, 1e-15);
+  EXPECT_NEAR(v[3], 2.5, 1e-15);
+  EXPECT_NEAR(v[0] + v[1] + v[2] + v[3], 5.0, 1e-14);
+}
+
+TEST(DepositFootprint, AGrainInThePartitionCentreNarrowerThanItStaysThere) {
+  // The case the footprint does not change: a grain narrower than its partition, central.
+  const std::vector<double> arc{0, 10, 20, 30};
+  std::vector<double> v(3, 0.0);
+  depositFootprint(arc, 1, 0.5, 6.0, 1.0, v);
+  EXPECT_EQ(v[0], 0.0);
+  EXPECT_NEAR(v[1], 1.0, 1e-15);
+  EXPECT_EQ(v[2], 0.0);
+}
+
+TEST(DepositFootprint, UnequalPartitionsAndEveryPositionConserve) {
+  const std::vector<double> arc{0, 3, 11, 12, 20, 37};
+  for (int k = 0; k < 5; ++k)
+    for (double along : {0.0, 0.3, 1.0})
+      for (double w : {0.5, 4.0, 100.0}) {
+        std::vector<double> v(5, 0.0);
+        depositFootprint(arc, k, along, w, 2.0, v);
+        double sum = 0.0;
+        for (double x : v) {
+          EXPECT_GE(x, 0.0);
+          sum += x;
+        }
+        EXPECT_NEAR(sum, 2.0, 1e-14) << k << " " << along << " " << w;
+      }
 }
 
 }  // namespace

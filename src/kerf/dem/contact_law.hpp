@@ -1,11 +1,13 @@
 #pragma once
-// The volumetric contact law of MODEL.md 3 (after Nassauer & Kuna, Granular Matter 15,
-// 2013), as pure kernels: normal elastic force from the overlap volume, a dashpot from
-// the restitution coefficient, an incremental tangential spring capped by Coulomb.
+// The contact law of MODEL.md 3 as pure kernels: a normal sub-model (normal_models.hpp:
+// Nassauer & Kuna 2013 by default, or volumetric) gives the elastic force and its local
+// stiffness k_eff; a dashpot from the restitution coefficient and an incremental
+// tangential spring capped by Coulomb, both scaled by k_eff, are shared by every law.
 #include <algorithm>
 #include <cmath>
 
 #include "kerf/dem/materials.hpp"
+#include "kerf/dem/normal_models.hpp"
 #include "kerf/geom/intersection.hpp"
 
 namespace kerf::dem {
@@ -14,29 +16,34 @@ struct ContactForce {
   Vec3 onB = Vec3::Zero();  // force on body B (A receives -onB), at the contact point
   double normal = 0.0;      // total normal force along n (elastic + dashpot); may be slightly
                             // negative at the end of a contact (see below)
-  double elastic = 0.0;     // E* V / L_c
-  double stiffness = 0.0;   // k_eff = E* A_c / L_c
+  double elastic = 0.0;     // elastic normal force of the law [N]
+  double stiffness = 0.0;   // the law's k_eff = dF_n/d(delta) [N/m]
 };
 
 /// Ratio k_t / k_eff of the tangential spring (MODEL.md 3, choice).
 inline constexpr double kTangentialStiffnessRatio = 0.8;
 
 /// `relVel` = velocity of B minus velocity of A at the contact point; `spring` is the
-/// pair's tangential displacement history (updated). `lc`: the smaller
-/// volume-equivalent radius of the pair; `meff`: the reduced mass.
+/// pair's tangential displacement history (updated). `law`: the normal sub-model; `lc`:
+/// the smaller volume-equivalent radius of the pair (used by Volumetric only); `meff`: the
+/// reduced mass.
 inline ContactForce contactForce(const geom::ContactGeometry& g, const Vec3& relVel,
-                                 const PairProperties& pp, double lc, double meff, double dt,
-                                 Vec3& spring) {
+                                 const PairProperties& pp, NormalLaw law, double lc, double meff,
+                                 double dt, Vec3& spring) {
   ContactForce out;
   const Vec3& n = g.normal;
-  // Normal: F_n = E* V / L_c; the stiffness dF/d(delta) = E* A_c / L_c since dV = A_c d(delta).
-  out.elastic = pp.effectiveModulus * g.volume / lc;
-  out.stiffness = pp.effectiveModulus * g.area / lc;
+  const NormalResponse nr = normalResponse(law, g, pp.effectiveModulus, lc);
+  out.elastic = nr.elastic;
+  out.stiffness = nr.stiffness;
   const double vn = relVel.dot(n);  // > 0: separating
+  // Dashpot -2 zeta sqrt(m_eff k_eff) v_n (MODEL.md 3) with the law's local k_eff. On a
+  // Hertz-like overlap (k_eff ~ delta^1/2) it is Tsuji et al.'s (1992) dashpot: the
+  // restitution does not depend on the impact speed but is below the e that zeta was
+  // tuned for (0.466 for e = 0.5; tests/dem/test_normal_models.cpp).
   const double damping = -2.0 * pp.dampingRatio * std::sqrt(meff * out.stiffness) * vn;
   // Not clamped at zero: the linear spring-dashpot then gives exactly the restitution e
-  // it was tuned for (face-on-face contacts are linear springs). The small pull it allows
-  // while the bodies separate lasts only to the end of the overlap.
+  // it was tuned for (face-on-face contacts are linear springs under both laws). The
+  // small pull it allows while the bodies separate lasts only to the end of the overlap.
   out.normal = out.elastic + damping;
 
   // Tangential spring: rotate the history into the current tangent plane keeping its
@@ -58,11 +65,6 @@ inline ContactForce contactForce(const geom::ContactGeometry& g, const Vec3& rel
   }
   out.onB = out.normal * n + ft;
   return out;
-}
-
-/// Critical time step of the contact: dt = C sqrt(m / (E* L_c)) (MODEL.md 3).
-inline double contactTimeStep(double mass, double effectiveModulus, double lc, double safety) {
-  return safety * std::sqrt(mass / (effectiveModulus * lc));
 }
 
 }  // namespace kerf::dem

@@ -229,13 +229,17 @@ void World::evaluatePair(std::size_t p) {
   if (g.overlapping && g.volume > 0.0 && !(g.area > 0.0)) {
     // One body inside the other: no intersection loop, so no area vector. Push the grain
     // out along the centre line (radially for the wire, which spans z) with the area of
-    // a cube of the overlap volume, rather than letting it sit inside unseen.
+    // a cube of the overlap volume, rather than letting it sit inside unseen. The depth
+    // and surface are that cube's too (the normal was replaced, so intersect()'s depth
+    // along its own normal no longer applies): Nassauer & Kuna then sees x = 6.
     Vec3 d = centreB - poseA.position;
     if constexpr (kLarge) {
       if (pieces_[ps.b].kind == PieceKind::Wire) d.z() = 0.0;
     }
     if (d.norm() > 0.0) g.normal = d.normalized();
     g.area = std::pow(g.volume, 2.0 / 3.0);
+    g.depth = std::cbrt(g.volume);
+    g.surface = 6.0 * g.area;
   }
   if (!g.overlapping || g.volume <= 0.0 || g.area <= 0.0) {
     if (updateHistory_) {
@@ -255,10 +259,11 @@ void World::evaluatePair(std::size_t p) {
   Vec3 springCopy = ps.spring;
   Vec3& spring = updateHistory_ ? ps.spring : springCopy;
   const ContactForce f = contactForce(g, vB - vA, params_.pairs(grains_.material[a], materialB),
-                                      lc, meff, params_.dt, spring);
+                                      params_.normalLaw, lc, meff, params_.dt, spring);
   res.force = f.onB;
   res.point = g.centroid;
   res.normal = f.normal;
+  res.elastic = f.elastic;
   res.volume = g.volume;
   res.touching = true;
 }
@@ -344,6 +349,7 @@ std::size_t World::wireIngotContacts() {
   // elastic force and dashpot only: the wire's axial motion is prescribed and its
   // lateral sliding on the ingot is resisted by its damping, so friction is left out.
   wireIngotForce_.setZero();
+  wireIngotNormal_.assign(pieces_.size(), 0.0);  // no allocation once sized
   if (!wire_.free) return 0;
   std::size_t touching = 0;
   const Vec2 wc(wire_.position.x(), wire_.position.y());
@@ -368,8 +374,10 @@ std::size_t World::wireIngotContacts() {
       Vec3 spring = Vec3::Zero();
       Vec3 vRel = -wire_.velocity;  // ingot minus wire
       vRel.z() = 0.0;
-      const ContactForce f = contactForce(g, vRel, pp, lc, wire_.mass, params_.dt, spring);
+      const ContactForce f =
+          contactForce(g, vRel, pp, params_.normalLaw, lc, wire_.mass, params_.dt, spring);
       wireIngotForce_ -= f.onB;  // the wire is body A
+      wireIngotNormal_[k] += f.elastic;
     }
   }
   wire_.contactForce += wireIngotForce_;

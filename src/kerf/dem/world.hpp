@@ -93,6 +93,7 @@ struct PairResult {
   Vec3 force = Vec3::Zero();  // on b; a gets the opposite
   Vec3 point = Vec3::Zero();
   double normal = 0.0;        // normal force along the normal [N] (elastic + dashpot)
+  double elastic = 0.0;       // elastic normal force of the law [N]
   double volume = 0.0;        // overlap volume [m^3]
   bool touching = false;
 };
@@ -103,6 +104,7 @@ struct WorldParams {
   double skin = 1e-6;              // Verlet skin [m]
   double overlapWarnFraction = 0.01;   // MODEL.md 3: warn above 1 % of the grain volume
   double overlapAbortFraction = 0.25;  // stop the run: the time step is far too large
+  NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 3)
   PairTable pairs;
 };
 
@@ -154,6 +156,11 @@ class World {
   std::span<const PairState> largePairs() const { return largePairs_; }
   std::span<const PairResult> grainResults() const { return grainResults_; }
   std::span<const PairResult> largeResults() const { return largeResults_; }
+  /// Force of the ingot on the wire in the last evaluation (wire-ingot contact only) [N].
+  const Vec3& wireIngotForce() const { return wireIngotForce_; }
+  /// Elastic normal force of the wire on each piece in the last evaluation [N] (indexed
+  /// like pieces(); 0 for pieces the wire does not touch).
+  std::span<const double> wireIngotNormal() const { return wireIngotNormal_; }
   /// Restores pair histories (checkpoint); they are matched to the rebuilt list by prepare().
   void setPairHistory(std::vector<PairState> grainPairs, std::vector<PairState> largePairs);
   /// After compaction: renumber grain indices of the pair histories (-1: drop).
@@ -187,6 +194,7 @@ class World {
   std::vector<double> grainVolume_;  // per grain, for the overlap guard
   double time_ = 0.0;
   Vec3 wireIngotForce_ = Vec3::Zero();
+  std::vector<double> wireIngotNormal_;
   double wireRadius_ = 0.0;    // circumradius of the wire prism(s) about their axis
   bool updateHistory_ = true;  // false while prepare() re-evaluates forces at the same time
   WorldStats stats_;

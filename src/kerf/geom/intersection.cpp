@@ -8,9 +8,12 @@
 // with the surface it came from, and the divergence theorem gives V and its centroid.
 // The vector area of the intersection-line loop (MODEL.md 3) equals the vector area of
 // the faces from A's surface, and minus that of the faces from B's surface (the overlap is
-// closed); we use half their difference, which treats both bodies alike.
+// closed); we use half their difference, which treats both bodies alike. The same pass sums
+// the face areas into the whole surface S, and once the normal is known one pass over the
+// final points gives the depth along it (both for the Nassauer & Kuna law, MODEL.md 3).
 #include "kerf/geom/intersection.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -52,6 +55,11 @@ struct ClipOutput {
   double volume = 0.0;
   Vec3 centroid = Vec3::Zero();  // P frame
   Vec3 areaKtoP = Vec3::Zero();  // P frame: 1/2 (S_K - S_P)
+  double surface = 0.0;          // whole surface of the overlap
+  // The overlap's points (P frame, in the clip buffers; repeated where faces share them):
+  // the depth along the normal is taken over these once the normal is known.
+  const Vec3* pts = nullptr;
+  int nPts = 0;
 };
 
 // Monotone in atan2(y, x) over [0, 4): orders points by angle without a transcendental.
@@ -221,6 +229,19 @@ ClipStatus clipCore(Buf& buf, const ConvexPolyhedron& K, const Mat3& Rrel, const
     out.volume = K.volume();
     out.centroid = cK;
     out.areaKtoP.setZero();
+    // The overlap is K itself: its surface, and its vertices for the depth.
+    double twiceS = 0.0;
+    for (int f = 0; f < nf; ++f) {
+      const auto loop = K.faceLoop(f);
+      const Vec3& p0 = buf.kv[loop[0]];
+      Vec3 area2 = Vec3::Zero();
+      for (std::size_t k = 1; k + 1 < loop.size(); ++k)
+        area2 += (buf.kv[loop[k]] - p0).cross(buf.kv[loop[k + 1]] - p0);
+      twiceS += area2.norm();
+    }
+    out.surface = 0.5 * twiceS;
+    out.pts = buf.kv.data();
+    out.nPts = nk;
     return ClipStatus::kOverlap;
   }
 
@@ -346,7 +367,7 @@ ClipStatus clipCore(Buf& buf, const ConvexPolyhedron& K, const Mat3& Rrel, const
   // Divergence theorem over the final faces, about a point on the polytope.
   const Vec3* pts = buf.pts[cur].data();
   const Vec3 ref = pts[0];
-  double sixV = 0.0;
+  double sixV = 0.0, twiceS = 0.0;
   Vec3 moment = Vec3::Zero(), sK = Vec3::Zero(), sP = Vec3::Zero();
   for (int q = 0; q < nPoly; ++q) {
     const int s = buf.start[cur][q], c = buf.count[cur][q];
@@ -363,6 +384,8 @@ ClipStatus clipCore(Buf& buf, const ConvexPolyhedron& K, const Mat3& Rrel, const
       prev = next;
     }
     area2 += prev.cross(a0);
+    // Every face of the overlap once, whatever its origin: a shared face is one polygon.
+    twiceS += area2.norm();
     if (buf.origin[cur][q] == kFromK)
       sK += area2;
     else if (buf.origin[cur][q] == kFromP)
@@ -372,6 +395,9 @@ ClipStatus clipCore(Buf& buf, const ConvexPolyhedron& K, const Mat3& Rrel, const
   out.volume = sixV / 6.0;
   out.centroid = ref + moment / (4.0 * sixV);
   out.areaKtoP = 0.25 * (sK - sP);  // 1/2 (S_K - S_P), S = area2 / 2
+  out.surface = 0.5 * twiceS;
+  out.pts = pts;
+  out.nPts = nPts;
   return ClipStatus::kOverlap;
 }
 
@@ -457,6 +483,19 @@ ContactGeometry intersect(const ConvexPolyhedron& a, const Pose& poseA, const Co
   }
   g.area = area;
   g.normal = kIsA ? nKtoP : Vec3(-nKtoP);
+  g.surface = out.surface;
+  // Depth: the extent along K->P's normal (never the argument-order dependent g.normal,
+  // so intersect(b, a) gives the same bits), over the final points in P's frame.
+  {
+    const Vec3 nP = RP.transpose() * nKtoP;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (int p = 0; p < out.nPts; ++p) {
+      const double d = nP.dot(out.pts[p]);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    g.depth = out.nPts > 0 ? hi - lo : 0.0;
+  }
   return g;
 }
 

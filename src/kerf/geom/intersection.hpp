@@ -1,7 +1,8 @@
 #pragma once
 // Overlap of two convex polyhedra in arbitrary poses (MODEL.md 3): the exact
-// intersection polyhedron by clipping, its volume and centroid, and the contact normal
-// and area from the vector area of the intersection-line loop.
+// intersection polyhedron by clipping, its volume and centroid, the contact normal and
+// area from the vector area of the intersection-line loop, and the whole surface and the
+// depth along the normal that the Nassauer & Kuna (2013) normal law needs.
 #include "kerf/geom/convex_polyhedron.hpp"
 
 namespace kerf::geom {
@@ -12,11 +13,18 @@ struct ContactGeometry {
   Vec3 centroid = Vec3::Zero();  // centroid of the overlap, world: the contact point
   Vec3 normal = Vec3::UnitX();   // unit, pointing from A towards B
   double area = 0.0;             // |vector area of the intersection loop| = A_c [m^2]
+  // Whole surface S of the overlap polyhedron [m^2]: the faces from both bodies, a shared
+  // (coplanar) face counted once (MODEL.md 3, Nassauer & Kuna 2013).
+  double surface = 0.0;
+  // Indentation depth delta [m]: the overlap's extent along `normal` (max n.p - min n.p
+  // over its vertices). One body wholly inside the other: the overlap is that body, so
+  // its surface and its extent along the (centre-to-centre) normal.
+  double depth = 0.0;
 };
 
 /// Exact up to round-off and robust for coplanar faces, vertex-on-plane, edge-on-edge,
 /// touching without overlap and containment. Symmetric: intersect(b, a) returns the
-/// same volume and centroid and the negated normal.
+/// same volume, centroid, area, surface and depth and the negated normal.
 ContactGeometry intersect(const ConvexPolyhedron& a, const Pose& poseA, const ConvexPolyhedron& b,
                           const Pose& poseB);
 

@@ -74,6 +74,22 @@ const std::vector<std::string>* gritChoices() {
 const std::vector<std::string>* shapeChoices() {
   return &allowedShapes();
 }
+const std::vector<std::string>* updateChoices() {
+  static const std::vector<std::string> c = {"radial", "normal"};
+  return &c;
+}
+const std::vector<std::string>* lawChoices() {
+  static const std::vector<std::string> c = {"nassauer_kuna", "volumetric"};
+  return &c;
+}
+const std::vector<std::string>* wireRemovalChoices() {
+  static const std::vector<std::string> c = {"preston", "none"};
+  return &c;
+}
+const std::vector<std::string>* eventForceChoices() {
+  static const std::vector<std::string> c = {"elastic", "total"};
+  return &c;
+}
 
 // ---------------------------------------------------------------------------------------
 // The registry
@@ -146,6 +162,10 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(wire, sides), "", "sides of the polygonal prisms that build the wire", atLeast(3)},
       {KERF_KEY(wire, damping_time_s), "s", "lateral damping time tau_w of the wire, c = M/tau_w",
        positive()},
+      {KERF_KEY(wire, ingot_removal), "",
+       "what a wire-ingot contact removes: preston (as much per unit normal impulse as the "
+       "run's grains remove per unit of theirs) or none (it only carries load)",
+       anyNumber(), wireRemovalChoices},
 
       {KERF_KEY(ingot, flank_partitions), "", "straight partitions on each flank of the kerf",
        atLeast(1)},
@@ -156,6 +176,10 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(ingot, elements_along_wire), "", "bricks per partition along z", atLeast(1)},
       {KERF_KEY(ingot, initial_gap_um), "um",
        "initial gap wire surface to kerf front, R0 = d_w/2 + gap", positive()},
+      {KERF_KEY(ingot, update), "",
+       "profile update: radial (the paper: vertices move radially, front elements widen) or "
+       "normal (along each partition's normal with mitred joints; the earlier choice)",
+       anyNumber(), updateChoices},
 
       {KERF_KEY(slurry, viscosity_Pa_s), "Pa s", "slurry viscosity eta (Stokes drag, eqs. 1-2)",
        positive()},
@@ -172,6 +196,10 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(contact, skin_um), "um", "Verlet skin of the neighbour list", atLeast(0)},
       {KERF_KEY(contact, overlap_abort_fraction), "",
        "stop the run (exit 1) when an overlap exceeds this share of a grain's volume", openClosed(0, 1)},
+      {KERF_KEY(contact, law), "",
+       "normal force law: nassauer_kuna (F = k(x) E* sqrt(V delta), MODEL 3) or volumetric "
+       "(F = E* V / L_c, the earlier choice)",
+       anyNumber(), lawChoices},
 
       {KERF_KEY(removal, critical_force_mN), "mN", "normal force that starts a removal event",
        positive()},
@@ -188,6 +216,13 @@ const std::vector<KeySpec>& registry() {
        positive()},
       {KERF_KEY(removal, toughness_MPa_sqrt_m), "MPa m^0.5", "fracture toughness K_Ic of Si",
        positive()},
+      {KERF_KEY(removal, event_force), "",
+       "force an event records: elastic (the elastic normal force) or total (with the dashpot)",
+       anyNumber(), eventForceChoices},
+      {KERF_KEY(removal, footprint_diameters), "",
+       "width, in grain diameters, over which one event's V0 is spread along the profile "
+       "about its contact point; 0 = all into the partition hit",
+       closed(0, 10)},
 
       {KERF_KEY(process, period_us), "us", "DEM time per process step, Delta T", positive()},
       {KERF_KEY(process, max_depth_um), "um", "largest depth a partition moves per step, du*",
@@ -199,6 +234,14 @@ const std::vector<KeySpec>& registry() {
        openClosed(0, 1)},
       {KERF_KEY(process, max_steps), "", "process steps at most", atLeast(1)},
       {KERF_KEY(process, min_steps), "", "process steps at least (no earlier stop)", atLeast(0)},
+      {KERF_KEY(process, max_wire_contact_fraction), "",
+       "stationary sawing: at most this fraction of the window's steps may end with the wire "
+       "resting on the ingot",
+       closed(0, 1)},
+      {KERF_KEY(process, max_front_lag_fraction), "",
+       "stationary sawing: the wire-apex distance may change over the window by less than this "
+       "fraction of the wire's feed (the front advances with the wire)",
+       positive()},
 
       {KERF_KEY(output, vtk_every), "",
        "VTK output every this many steps, plus start and end (0: start and end only)", atLeast(0)},

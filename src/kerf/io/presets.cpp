@@ -70,6 +70,44 @@ min_steps = 40
 vtk_every = 20   # output only, not a model deviation
 )toml"},
 
+PresetSource{"reduced",
+"the paper's dimensionless groups at L = 0.1 mm: 480 grains (the paper's density), gap 22 um, fines to 2 um, F_L/F_crit, du*/dT = 0.08 m/s; soft contacts, dT = 5 us; hours on 2 cores",
+R"toml(
+deviations = [
+  "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
+  "grains.count = 480 (paper: 4800 at L = 1 mm): the paper's grains per length of wire (area coverage, eq. 8)",
+  "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger",
+  "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
+  "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's",
+  "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
+  "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
+  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper, so the front's largest move per step against the wire's free travel per period is the paper's",
+  "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
+]
+
+[domain]
+length_mm = 0.1
+
+[grains]
+count = 480
+
+[contact]
+stiffness_scale = 0.04
+overlap_abort_fraction = 0.9
+
+[removal]
+critical_force_mN = 0.3
+release_force_mN = 0.1
+
+[process]
+period_us = 5.0
+max_depth_um = 0.4
+min_steps = 40
+
+[output]
+vtk_every = 50   # output only, not a model deviation
+)toml"},
+
 PresetSource{"tiny",
 "for tests: L = 0.05 mm, 120 grains, gap 12 um, d >= 4 um, stiffness x 0.04, dT = 2 us, at most 40 steps",
 R"toml(

@@ -18,24 +18,45 @@ constexpr double kToUm = 1e6;
 constexpr double kToMN = 1e3;
 constexpr double kToUm3 = 1e18;  // m^3 -> um^3
 
-std::string stepFile(const char* what, int step) { return fmt::format("{}_{:05d}.vtp", what, step); }
+std::string stepFile(const char* what, int step) {
+  return fmt::format("{}_{:05d}.vtp", what, step);
+}
 }  // namespace
 
 const std::vector<std::string>& stepsColumns() {
-  static const std::vector<std::string> c{
-      "step", "time_s", "kerf_width_um", "crack_width_um", "max_rate_um_s", "scale", "feed_um",
-      "wire_x_um", "wire_y_um", "grains_in_zone", "grains_lost", "events", "contacts", "moved",
-      "dem_steps", "wall_s", "wire_gap_um", "removed_volume_um3"};
+  static const std::vector<std::string> c{"step",
+                                          "time_s",
+                                          "kerf_width_um",
+                                          "crack_width_um",
+                                          "max_rate_um_s",
+                                          "scale",
+                                          "feed_um",
+                                          "wire_x_um",
+                                          "wire_y_um",
+                                          "grains_in_zone",
+                                          "grains_lost",
+                                          "events",
+                                          "contacts",
+                                          "moved",
+                                          "dem_steps",
+                                          "wall_s",
+                                          "wire_gap_um",
+                                          "removed_volume_um3",
+                                          "wire_load_share",
+                                          "apex_distance_um",
+                                          "grain_impulse_N_s",
+                                          "wire_removed_volume_um3"};
   return c;
 }
 const std::vector<std::string>& partitionsColumns() {
-  static const std::vector<std::string> c{"step", "partition", "angle_deg", "rate_um_s", "depth_um",
-                                          "events", "max_force_mN", "crack_depth_um"};
+  static const std::vector<std::string> c{"step",         "partition",     "angle_deg",
+                                          "rate_um_s",    "depth_um",      "events",
+                                          "max_force_mN", "crack_depth_um"};
   return c;
 }
 const std::vector<std::string>& eventsColumns() {
-  static const std::vector<std::string> c{"step", "time_s", "partition", "grain", "max_force_mN",
-                                          "start_time_s", "end_time_s"};
+  static const std::vector<std::string> c{"step",         "time_s",       "partition", "grain",
+                                          "max_force_mN", "start_time_s", "end_time_s"};
   return c;
 }
 const std::vector<std::string>& profileColumns() {
@@ -43,8 +64,8 @@ const std::vector<std::string>& profileColumns() {
   return c;
 }
 const std::vector<std::string>& grainsColumns() {
-  static const std::vector<std::string> c{"id", "x_um", "y_um", "z_um", "d_eq_um", "shape",
-                                          "material", "axis_x", "axis_y", "axis_z"};
+  static const std::vector<std::string> c{"id",    "x_um",     "y_um",   "z_um",   "d_eq_um",
+                                          "shape", "material", "axis_x", "axis_y", "axis_z"};
   return c;
 }
 const std::vector<std::string>& forcesColumns() {
@@ -85,8 +106,8 @@ static void writeGrainsCsv(const fs::path& file, const dem::World& world) {
     const Vec3 axis = g.rot[i] * Vec3::UnitX();
     const char* shape = geom::shapeClassName(static_cast<geom::ShapeClass>(g.shapeClass[i]));
     w.writeRow({g.id[i], g.pos[i].x() * kToUm, g.pos[i].y() * kToUm, g.pos[i].z() * kToUm,
-                2.0 * g.lc[i] * kToUm, shape, dem::kMaterials[g.material[i]].name, axis.x(), axis.y(),
-                axis.z()});
+                2.0 * g.lc[i] * kToUm, shape, dem::kMaterials[g.material[i]].name, axis.x(),
+                axis.y(), axis.z()});
   }
 }
 
@@ -102,21 +123,39 @@ void RunOutput::writeStart(const saw::SawingProcess& process) {
 
 void RunOutput::writeStep(const saw::SawingProcess& process) {
   const saw::StepRecord& r = process.steps().back();
-  steps_->writeRow({r.step, r.time, r.kerfWidth * kToUm, r.crackWidth * kToUm, r.maxRate * kToUm,
-                    r.scale, r.feed * kToUm, r.wireX * kToUm, r.wireY * kToUm, r.grainsInZone,
-                    r.grainsLost, r.events, r.contacts, r.moved ? 1 : 0, r.demSteps, r.wallSeconds,
-                    r.wireGap * kToUm, r.removedVolume * kToUm3});
+  steps_->writeRow({r.step,
+                    r.time,
+                    r.kerfWidth * kToUm,
+                    r.crackWidth * kToUm,
+                    r.maxRate * kToUm,
+                    r.scale,
+                    r.feed * kToUm,
+                    r.wireX * kToUm,
+                    r.wireY * kToUm,
+                    r.grainsInZone,
+                    r.grainsLost,
+                    r.events,
+                    r.contacts,
+                    r.moved ? 1 : 0,
+                    r.demSteps,
+                    r.wallSeconds,
+                    r.wireGap * kToUm,
+                    r.removedVolume * kToUm3,
+                    r.wireLoadShare,
+                    r.apexDistance * kToUm,
+                    r.grainImpulse,
+                    r.wireRemovedVolume * kToUm3});
   const auto& parts = process.partitions().back();
   const saw::IngotProfile& prof = process.profile();
   for (std::size_t k = 0; k < parts.size(); ++k) {
     const saw::PartitionRecord& p = parts[k];
-    partitions_->writeRow({r.step, static_cast<int>(k + 1), prof.angle(static_cast<int>(k)) * 180.0 / M_PI,
-                           p.rate * kToUm, p.depth * kToUm, p.events, p.maxForce * kToMN,
-                           p.crackDepth * kToUm});
+    partitions_->writeRow({r.step, static_cast<int>(k + 1),
+                           prof.angle(static_cast<int>(k)) * 180.0 / M_PI, p.rate * kToUm,
+                           p.depth * kToUm, p.events, p.maxForce * kToMN, p.crackDepth * kToUm});
   }
   for (const saw::RemovalEvent& e : process.lastEvents())
-    events_->writeRow({r.step, e.peakTime, e.partition + 1, e.grain, e.maxForce * kToMN, e.startTime,
-                       e.endTime});
+    events_->writeRow(
+        {r.step, e.peakTime, e.partition + 1, e.grain, e.maxForce * kToMN, e.startTime, e.endTime});
   const auto v = prof.vertices();
   for (std::size_t i = 0; i < v.size(); ++i)
     profile_->writeRow({r.step, static_cast<int>(i), v[i].x() * kToUm, v[i].y() * kToUm});
@@ -217,8 +256,8 @@ void RunOutput::writeEnd(const saw::SawingProcess& process, const saw::Results& 
     writeVtk(process, process.stepsDone());
     writePvds();
   }
-  const nlohmann::json j = summaryJson(config_, results, process.steps(), wallSeconds, &process.setup(),
-                                       process.world().wire().position);
+  const nlohmann::json j = summaryJson(config_, results, process.steps(), wallSeconds,
+                                       &process.setup(), process.world().wire().position);
   writeFileAtomic(dir_ / "summary.json", j.dump(2) + "\n");
 }
 
@@ -232,6 +271,13 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["kerf_width_um"] = r.kerfWidth * kToUm;
   j["crack_width_um"] = r.crackWidth * kToUm;
   j["converged"] = r.converged;
+  j["stop_reason"] = r.stopReason;
+  j["stop_detail"] = r.stopDetail;
+  j["feed_rate_um_s"] = r.feedRate * kToUm;
+  j["time_weighted_sawing_rate_um_s"] = r.timeWeightedSawingRate * kToUm;
+  j["window_process_time_s"] = r.windowProcessTime;
+  j["window_wire_load_share"] = r.windowWireLoadShare;
+  j["window_wire_removal_share"] = r.windowWireRemovalShare;
   j["steps"] = r.steps;
   j["grains_lost"] = r.grainsLost;
   j["wall_time_s"] = wallSeconds;
@@ -244,15 +290,19 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["max_event_force_mN"] = r.maxEventForce * kToMN;
   j["wire_gap_um"] = steps.empty() ? 0.0 : steps.back().wireGap * kToUm;
   j["window_wire_contact_steps"] = r.windowWireContactSteps;
+  j["window_wire_bearing_steps"] = r.windowWireBearingSteps;
   j["window_removal_rate_um3_s"] = r.windowRemovalRate * kToUm3;
   j["run_removal_rate_um3_s"] = r.runRemovalRate * kToUm3;
   j["removed_volume_um3"] = r.removedVolume * kToUm3;
   j["feed_um"] = steps.empty() ? 0.0 : steps.back().feed * kToUm;
-  j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm}, {"b_um_s", r.fit.b * kToUm}, {"c_um_s", r.fit.c * kToUm},
+  j["sine_fit"] = {{"a_um_s", r.fit.a * kToUm},
+                   {"b_um_s", r.fit.b * kToUm},
+                   {"c_um_s", r.fit.c * kToUm},
                    {"theta_at_max_deg", r.fit.thetaAtMax * 180.0 / M_PI},
                    {"rms_um_s", r.fit.rms * kToUm},
-                   {"partitions", {config.ingot.flank_partitions + 1,
-                                   config.ingot.flank_partitions + config.ingot.front_partitions}}};
+                   {"partitions",
+                    {config.ingot.flank_partitions + 1,
+                     config.ingot.flank_partitions + config.ingot.front_partitions}}};
   j["critical_force_mN"] = config.removal.critical_force_mN;
   j["wire_centre_start_um"] = {0.0, 0.0};
   j["wire_diameter_um"] = config.wire.diameter_um;
@@ -265,8 +315,11 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["mean_partition_rate_um_s"] = rates;
   j["crack_depth_um"] = cracks;
   auto orient = [](const analysis::OrientationStats& o) {
-    return nlohmann::json{{"count", o.count}, {"mean_abs_cos", o.meanAbsCos}, {"order_parameter", o.order},
-                          {"histogram_bin_deg", o.binWidthDeg}, {"histogram", o.histogram}};
+    return nlohmann::json{{"count", o.count},
+                          {"mean_abs_cos", o.meanAbsCos},
+                          {"order_parameter", o.order},
+                          {"histogram_bin_deg", o.binWidthDeg},
+                          {"histogram", o.histogram}};
   };
   j["orientation_all"] = orient(r.orientationAll);
   j["orientation_prolate"] = orient(r.orientationProlate);
@@ -307,9 +360,16 @@ ReportedRun reportRun(const fs::path& dir) {
     if (steps.hasColumn("wire_gap_um")) s.wireGap = steps.number(i, "wire_gap_um") / kToUm;
     if (steps.hasColumn("removed_volume_um3"))
       s.removedVolume = steps.number(i, "removed_volume_um3") / kToUm3;
+    if (steps.hasColumn("wire_load_share")) s.wireLoadShare = steps.number(i, "wire_load_share");
+    if (steps.hasColumn("grain_impulse_N_s")) s.grainImpulse = steps.number(i, "grain_impulse_N_s");
+    if (steps.hasColumn("wire_removed_volume_um3"))
+      s.wireRemovedVolume = steps.number(i, "wire_removed_volume_um3") / kToUm3;
+    if (steps.hasColumn("apex_distance_um"))
+      s.apexDistance = steps.number(i, "apex_distance_um") / kToUm;
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
-  std::vector<std::vector<saw::PartitionRecord>> p(rec.size(), std::vector<saw::PartitionRecord>(np));
+  std::vector<std::vector<saw::PartitionRecord>> p(rec.size(),
+                                                   std::vector<saw::PartitionRecord>(np));
   for (std::size_t i = 0; i < parts.rowCount(); ++i) {
     const int s = static_cast<int>(parts.number(i, "step")) - 1;
     const int k = static_cast<int>(parts.number(i, "partition")) - 1;
@@ -324,7 +384,7 @@ ReportedRun reportRun(const fs::path& dir) {
   std::map<int, std::vector<Vec2>> blocks;
   for (std::size_t i = 0; i < prof.rowCount(); ++i)
     blocks[static_cast<int>(prof.number(i, "step"))].emplace_back(prof.number(i, "x_um") / kToUm,
-                                                                   prof.number(i, "y_um") / kToUm);
+                                                                  prof.number(i, "y_um") / kToUm);
   const int ff = out.config.ingot.flank_partitions, fl = ff + out.config.ingot.front_partitions - 1;
   if (!steps.hasColumn("wire_gap_um")) {
     // Written before kerf had the column: the same distance, from the stored profiles.
@@ -345,7 +405,18 @@ ReportedRun reportRun(const fs::path& dir) {
   }
   const int last = rec.empty() ? 0 : rec.back().step;
   std::vector<Vec2> verts = blocks.count(last) ? blocks[last] : std::vector<Vec2>{};
-  const saw::IngotProfile finalProfile(verts, ff, fl);
+  // The layout's own profile with the stored vertices: the radial directions of the
+  // update (and so the crack width) are then exactly the run's.
+  saw::IngotProfile finalProfile = saw::IngotProfile::initialKerf(
+      Vec2::Zero(), 0.5 * out.config.wire.diameter_um / kToUm,
+      out.config.ingot.initial_gap_um / kToUm, out.config.ingot.flank_partitions,
+      out.config.ingot.front_partitions);
+  if (verts.size() != finalProfile.vertices().size())
+    throw std::runtime_error(fmt::format(
+        "{}: the last step's profile has {} vertices, but the config's layout has {} "
+        "(ingot.flank_partitions, ingot.front_partitions): the files do not belong together",
+        (dir / "profile.csv").string(), verts.size(), finalProfile.vertices().size()));
+  finalProfile.setVertices(verts);
   std::vector<Vec3> axes;
   std::vector<std::uint8_t> classes;
   Vec3 wireEnd = Vec3::Zero();

@@ -104,7 +104,8 @@ const std::vector<std::string>& summaryFields() {
       "sawing_rate_um_s",     "rate_per_wire_speed", "kerf_width_um",      "crack_width_um",
       "front_mean_rate_um_s", "mean_kerf_width_um",  "window_events",      "max_event_force_mN",
       "wire_gap_um",          "window_wire_contact_steps", "window_removal_rate_um3_s",
-      "run_removal_rate_um3_s",
+      "run_removal_rate_um3_s", "feed_rate_um_s", "time_weighted_sawing_rate_um_s",
+      "window_wire_load_share", "window_wire_removal_share", "window_wire_bearing_steps",
       "steps",                "grains_lost",         "wall_time_s"};
   return fields;
 }

@@ -13,17 +13,17 @@ struct DomainConfig {
 };
 
 struct GrainsConfig {
-  std::string grit = "F800";        // FEPA grit (F230..F1200 where known)
-  int count = 4800;                 // SiC grains in the zone
-  std::string shape = "normal";     // normal | prolate | oblate | mixture
+  std::string grit = "F800";     // FEPA grit (F230..F1200 where known)
+  int count = 4800;              // SiC grains in the zone
+  std::string shape = "normal";  // normal | prolate | oblate | mixture
   std::uint64_t seed = 1;
   double debris_volume_fraction = 0.0;  // Si debris volume / SiC volume
-  bool replenish = false;           // re-insert grains that leave the zone
-  int cuts = 8;                     // random cutting planes per grain (MODEL 2.1)
-  double cut_depth_normal = 0.3;    // max fraction of extent removed by a cut, normal
-  double cut_depth_elongated = 0.1; // same for prolate/oblate
-  double debris_d50_ratio = 0.5;    // debris d50 / SiC d50
-  double min_diameter_um = 0.0;     // > ds94: drop finer SiC grains (reduced models); 0 = none
+  bool replenish = false;               // re-insert grains that leave the zone
+  int cuts = 8;                         // random cutting planes per grain (MODEL 2.1)
+  double cut_depth_normal = 0.3;        // max fraction of extent removed by a cut, normal
+  double cut_depth_elongated = 0.1;     // same for prolate/oblate
+  double debris_d50_ratio = 0.5;        // debris d50 / SiC d50
+  double min_diameter_um = 0.0;         // > ds94: drop finer SiC grains (reduced models); 0 = none
   double debris_min_diameter_um = 0.0;  // the same for the Si debris; 0 = none
   /// > 0: the process zone ends this far behind the wire centre (-y), following the wire;
   /// grains beyond it have left (and are re-inserted with `replenish`). 0: the zone ends
@@ -36,7 +36,13 @@ struct WireConfig {
   double speed_m_s = 5.0;
   double pressure_MPa = 0.1;
   int sides = 64;
-  double damping_time_s = 2e-6;    // tau_w, c = M / tau_w
+  double damping_time_s = 2e-6;  // tau_w, c = M / tau_w
+  /// What a wire-ingot contact removes (MODEL.md 5 leaves it to kerf): "preston" (the
+  /// contact stands for the unresolved fines and film between wire and ingot and removes,
+  /// per unit of normal impulse, what the run's resolved grains remove per unit of their
+  /// normal impulse on the ingot so far: Preston's law, calibrated in the same run) or
+  /// "none" (it only carries load).
+  std::string ingot_removal = "preston";
 };
 
 struct IngotConfig {
@@ -44,7 +50,12 @@ struct IngotConfig {
   int front_partitions = 25;
   double thickness_um = 10.0;
   int elements_along_wire = 1;
-  double initial_gap_um = 22.0;    // R0 = d_w/2 + gap0; 22 um gives ~7.7 % for the paper case
+  double initial_gap_um = 22.0;  // R0 = d_w/2 + gap0; 22 um gives ~7.7 % for the paper case
+  /// How removal moves the profile (MODEL.md 5): "radial" (the paper: every vertex along its
+  /// fixed radial direction from the front centre, flanks along x, by the mean depth of its
+  /// two partitions, so circular elements widen) or "normal" (each partition along its
+  /// current normal with mitred joints; the earlier choice, kept for comparison).
+  std::string update = "radial";
 };
 
 struct SlurryConfig {
@@ -57,9 +68,13 @@ struct ContactConfig {
   double friction = 0.3;
   double stiffness_scale = 1.0;
   double dt_safety = 0.1;
-  double dt_s = 0.0;               // 0: automatic from dt_safety (MODEL 3)
-  double skin_um = 1.0;            // Verlet skin of the neighbour list
-  double overlap_abort_fraction = 0.25;  // stop when an overlap exceeds this share of a grain's volume
+  double dt_s = 0.0;     // 0: automatic from dt_safety (MODEL 3)
+  double skin_um = 1.0;  // Verlet skin of the neighbour list
+  double overlap_abort_fraction =
+      0.25;  // stop when an overlap exceeds this share of a grain's volume
+  /// Normal force law (MODEL.md 3): "nassauer_kuna" (the paper's, F = k(x) E* sqrt(V delta))
+  /// or "volumetric" (F = E* V / L_c, the earlier choice).
+  std::string law = "nassauer_kuna";
 };
 
 struct RemovalConfig {
@@ -72,6 +87,15 @@ struct RemovalConfig {
   double n = 0.85;
   double crack_beta = 1.0 / 7.0;
   double toughness_MPa_sqrt_m = 0.75;
+  /// Force an event records (MODEL.md 5): "elastic" (the elastic normal force, default) or
+  /// "total" (elastic + dashpot, the earlier choice).
+  std::string event_force = "elastic";
+  /// Width of the footprint over which one event's V0 is spread along the profile, in units
+  /// of the grain's volume-equivalent diameter, centred on the contact point (choice, see
+  /// docs/MODEL.md): the profile is the z-average of grains that tumble and drift, so no
+  /// single grain digs a pocket narrower than itself. 0: all of V0 goes to the partition
+  /// that was hit (the paper's literal bookkeeping).
+  double footprint_diameters = 1.0;
 };
 
 struct ProcessConfig {
@@ -80,16 +104,22 @@ struct ProcessConfig {
   int window_steps = 30;
   double stationary_tolerance = 0.01;
   int max_steps = 400;
-  int min_steps = 0;               // do not stop before this many steps
+  int min_steps = 0;  // do not stop before this many steps
+  /// Stationary sawing also needs the wire off the ingot: at most this fraction of the
+  /// window's steps may end with the wire resting on the ingot (MODEL.md 6, choice).
+  double max_wire_contact_fraction = 0.1;
+  /// ... and the front must keep up with the wire: over the window the wire-apex distance
+  /// may change by less than this fraction of the wire's feed (MODEL.md 6, choice).
+  double max_front_lag_fraction = 0.5;
 };
 
 struct OutputConfig {
   int vtk_every = 10;
-  int force_samples = 4000;        // grain-ingot force samples kept for Fig. 9
+  int force_samples = 4000;  // grain-ingot force samples kept for Fig. 9
 };
 
 struct Config {
-  std::string name = "default";     // used for the default output directory
+  std::string name = "default";  // used for the default output directory
   DomainConfig domain;
   GrainsConfig grains;
   WireConfig wire;

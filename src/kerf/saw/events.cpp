@@ -43,6 +43,7 @@ std::uint32_t EventDetector::findOrInsert(std::uint64_t key) {
   s.key = key;
   s.generation = generation_;
   s.force = 0.0;
+  s.forceAlong = 0.0;
   live_.push_back(static_cast<std::uint32_t>(i));
   return static_cast<std::uint32_t>(i);
 }
@@ -92,11 +93,31 @@ void EventDetector::beginSample(double time) {
   }
 }
 
-void EventDetector::addForce(std::uint32_t grain, int partition, double normalForce) {
+void EventDetector::addForce(std::uint32_t grain, int partition, double normalForce, double along) {
   const std::size_t before = live_.size();
   const std::uint32_t s = findOrInsert(makeKey(grain, partition));
   if (live_.size() != before) fresh_.push_back(s);
   slots_[s].force += normalForce;
+  slots_[s].forceAlong += normalForce * along;
+}
+
+namespace {
+double meanAlong(double force, double forceAlong) {
+  return force > 0.0 ? std::clamp(forceAlong / force, 0.0, 1.0) : 0.5;
+}
+}  // namespace
+
+std::vector<OpenEvent> EventDetector::openEvents() const {
+  std::vector<OpenEvent> out;
+  out.reserve(open_.size());
+  for (const Open& o : open_) out.push_back({o.key, o.startTime, o.peakTime, o.maxForce, o.along});
+  return out;
+}
+
+void EventDetector::restoreOpen(const std::vector<OpenEvent>& open) {
+  open_.clear();
+  for (const OpenEvent& o : open)
+    open_.push_back(Open{o.key, o.startTime, o.peakTime, o.maxForce, o.along, 0});
 }
 
 void EventDetector::emit(const Open& o, double endTime) {
@@ -108,6 +129,7 @@ void EventDetector::emit(const Open& o, double endTime) {
   e.partition = static_cast<int>(static_cast<std::uint32_t>(o.key & 0xffffffffULL));
   e.grain = static_cast<std::uint32_t>(o.key >> 32);
   e.maxForce = o.maxForce;
+  e.along = o.along;
   events_.push_back(e);
 }
 
@@ -134,6 +156,7 @@ void EventDetector::endSample() {
     if (f > o.maxForce) {
       o.maxForce = f;
       o.peakTime = time_;
+      o.along = meanAlong(f, slots_[o.slot].forceAlong);
     }
     open_[kept++] = o;
   }
@@ -141,7 +164,8 @@ void EventDetector::endSample() {
   // New pairs: open when above the start force (it exceeds release, so it cannot also close).
   for (const std::uint32_t s : fresh_) {
     const double f = slots_[s].force;
-    if (f > start_) open_.push_back(Open{slots_[s].key, time_, time_, f, s});
+    if (f > start_)
+      open_.push_back(Open{slots_[s].key, time_, time_, f, meanAlong(f, slots_[s].forceAlong), s});
   }
   sortEmitted(firstEmitted);
   inSample_ = false;

@@ -21,6 +21,24 @@ struct RemovalEvent {
   int partition = 0;
   std::uint32_t grain = 0;
   double maxForce = 0.0;  // N
+  /// Where on the partition the force acted at the peak: the force-weighted mean position
+  /// of the contact points along the partition, 0 at its first vertex, 1 at its last.
+  double along = 0.5;
+};
+
+/// An event still open (it carries across DEM periods, MODEL.md 5), as a checkpoint stores it.
+struct OpenEvent {
+  std::uint64_t key = 0;
+  double startTime = 0.0, peakTime = 0.0, maxForce = 0.0, along = 0.5;
+
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.key);
+    f(s.startTime);
+    f(s.peakTime);
+    f(s.maxForce);
+    f(s.along);
+  }
 };
 
 class EventDetector {
@@ -32,15 +50,19 @@ class EventDetector {
   void reserve(std::size_t pairs, std::size_t events);
 
   void beginSample(double time);  // one DEM time step
-  /// Adds a normal force [N] of `grain` on `partition` (call once per element; summed).
-  void addForce(std::uint32_t grain, int partition, double normalForce);
+  /// Adds a normal force [N] of `grain` on `partition` (call once per element; summed),
+  /// acting at `along` (0..1) along the partition.
+  void addForce(std::uint32_t grain, int partition, double normalForce, double along = 0.5);
   /// Runs the state machine of every pair seen this sample or open. Events closed in this
   /// sample are appended sorted by (grain, partition), so the order does not depend on the
   /// order of addForce calls.
   void endSample();
-  /// End of a DEM period: open events close at `time`, each counted once, sorted by
-  /// (grain, partition).
+  /// Open events close at `time`, each counted once, sorted by (grain, partition). The
+  /// process does not call it at period ends (events run across them, MODEL.md 5).
   void closeAll(double time);
+  /// The open events (checkpoint) and their restoration; restoring needs no open sample.
+  std::vector<OpenEvent> openEvents() const;
+  void restoreOpen(const std::vector<OpenEvent>& open);
   void setStep(int step) { step_ = step; }
 
   std::span<const RemovalEvent> events() const { return events_; }
@@ -54,10 +76,11 @@ class EventDetector {
     std::uint64_t key = 0;
     std::uint32_t generation = 0;  // slot is empty unless == generation_
     double force = 0.0;            // summed over this sample
+    double forceAlong = 0.0;       // sum of force * along
   };
   struct Open {
     std::uint64_t key;
-    double startTime, peakTime, maxForce;
+    double startTime, peakTime, maxForce, along;
     std::uint32_t slot;  // this sample's slot
   };
 

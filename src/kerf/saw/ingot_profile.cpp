@@ -25,6 +25,38 @@ IngotProfile::IngotProfile(std::vector<Vec2> vertices, int frontFirst, int front
   minLength_.resize(vertices_.size() - 1);
   for (std::size_t k = 0; k + 1 < vertices_.size(); ++k)
     minLength_[k] = kMinLengthFraction * (vertices_[k + 1] - vertices_[k]).norm();
+  // Radial directions for moveRadial: the bisector of the two partitions' normals (for
+  // chords of a circle that is exactly the radius through the vertex); an end vertex
+  // takes its partition's normal. initialKerf sets them exactly afterwards.
+  const int n = partitionCount();
+  radial_.resize(vertices_.size());
+  for (int i = 0; i <= n; ++i) {
+    Vec2 d = Vec2::Zero();
+    if (i > 0) d += normal(i - 1);
+    if (i < n) d += normal(i);
+    radial_[static_cast<std::size_t>(i)] =
+        d.norm() > 0.0 ? Vec2(d.normalized()) : Vec2(Vec2::UnitY());
+  }
+}
+
+double IngotProfile::nominalFrontAngle(int j, int frontPartitions) {
+  return std::numbers::pi * (1.0 - (static_cast<double>(j) + 0.5) / frontPartitions);
+}
+
+void IngotProfile::moveRadial(std::span<const double> du) {
+  const int n = partitionCount();
+  if (static_cast<int>(du.size()) != n)
+    throw std::invalid_argument("IngotProfile::moveRadial: du must have one value per partition");
+  for (int i = 0; i <= n; ++i) {
+    const double m = i == 0 ? du[0] : (i == n ? du[n - 1] : 0.5 * (du[i - 1] + du[i]));
+    vertices_[static_cast<std::size_t>(i)] += m * radial_[static_cast<std::size_t>(i)];
+  }
+}
+
+IngotProfile IngotProfile::moveRadialCopy(std::span<const double> du) const {
+  IngotProfile copy = *this;
+  copy.moveRadial(du);
+  return copy;
 }
 
 void IngotProfile::setVertices(std::vector<Vec2> vertices) {
@@ -53,7 +85,22 @@ IngotProfile IngotProfile::initialKerf(const Vec2& centre, double wireRadius, do
   v.back() = Vec2(x1, centre.y());
   for (int i = flankPartitions - 1; i >= 0; --i)  // right flank, top -> bottom
     v.emplace_back(x1, yBottom + r0 * static_cast<double>(i) / flankPartitions);
-  return IngotProfile(std::move(v), flankPartitions, flankPartitions + frontPartitions - 1);
+  IngotProfile p(std::move(v), flankPartitions, flankPartitions + frontPartitions - 1);
+  // Exact radial directions (MODEL.md 5): flank vertices (and the junctions, on the rays at
+  // pi and 0) move along -x / +x, front vertices along the radius from the front centre.
+  for (int i = 0; i <= p.partitionCount(); ++i) {
+    Vec2& d = p.radial_[static_cast<std::size_t>(i)];
+    if (i <= flankPartitions) {
+      d = Vec2(-1.0, 0.0);
+    } else if (i >= flankPartitions + frontPartitions) {
+      d = Vec2(1.0, 0.0);
+    } else {
+      const double a =
+          std::numbers::pi * (1.0 - static_cast<double>(i - flankPartitions) / frontPartitions);
+      d = Vec2(std::cos(a), std::sin(a));
+    }
+  }
+  return p;
 }
 
 Vec2 IngotProfile::normal(int k) const {

@@ -1,8 +1,9 @@
 #pragma once
 // The ingot's inner surface as a polyline of partitions (MODEL.md 2.3, paper Fig. 1): the
 // left flank bottom->top, the semicircular front left->right, the right flank top->bottom.
-// Removal moves each partition outward along its normal and re-joins the vertices as an
-// offset polyline (MODEL.md 5), so front chords widen and the surface stays continuous.
+// Removal moves the profile outward (MODEL.md 5): by default radially, as the paper does
+// (moveRadial: every vertex along its fixed radial direction, so the front chords widen and
+// the surface stays continuous); optionally along each partition's normal (offset).
 #include <array>
 #include <span>
 #include <vector>
@@ -30,6 +31,22 @@ class IngotProfile {
   /// Replaces the vertices (same count), keeping the partitions' shortest allowed lengths
   /// from construction: a checkpoint restores a moved profile this way.
   void setVertices(std::vector<Vec2> vertices);
+
+  /// The paper's update (MODEL.md 5): every vertex moves along its radial direction (fixed
+  /// at construction: from the centre of the circular front on the front, -x / +x on the
+  /// flanks) by the mean depth of the two partitions it joins (an end vertex: by its
+  /// partition's). A partition's chord thus keeps its angular sector and widens as it
+  /// moves out; no joint is mitred, so neighbours do not tilt step after step, and the
+  /// area removed is the sum of du_k times the partition lengths up to the neighbours'
+  /// differences. du >= 0 never folds the profile (vertices stay on their own rays).
+  void moveRadial(std::span<const double> du);
+  IngotProfile moveRadialCopy(std::span<const double> du) const;
+  /// Unit direction in which vertex i moves under moveRadial.
+  const Vec2& radialDirection(int i) const { return radial_[static_cast<std::size_t>(i)]; }
+  /// Nominal angle of front partition j (0-based from the left) of `frontPartitions`: the
+  /// direction of its chord's normal in the initial layout, pi (1 - (j + 1/2) / N) (MODEL.md
+  /// 6: the sine fit uses it, not the direction an element faces after many updates).
+  static double nominalFrontAngle(int j, int frontPartitions);
 
   std::span<const Vec2> vertices() const { return vertices_; }  // N+1 points
   int partitionCount() const { return static_cast<int>(vertices_.size()) - 1; }
@@ -79,6 +96,7 @@ class IngotProfile {
  private:
   std::vector<Vec2> vertices_;
   std::vector<double> minLength_;  // per partition: the floor of offset()
+  std::vector<Vec2> radial_;       // per vertex: the direction of moveRadial
   std::vector<Vec2> oldTangent_;   // scratch for offset(): the tangents before the move
   int frontFirst_ = 0, frontLast_ = -1;
 };

@@ -66,6 +66,10 @@ SawingProcess::SawingProcess(const Config& config, int threads)
   wp.overlapAbortFraction = config_.contact.overlap_abort_fraction;
   wp.pairs = dem::PairTable(config_.contact.stiffness_scale, config_.contact.friction,
                             config_.contact.restitution);
+  wp.normalLaw = dem::parseNormalLaw(config_.contact.law);
+  radialUpdate_ = config_.ingot.update != "normal";
+  elasticEventForce_ = config_.removal.event_force != "total";
+  prestonWire_ = config_.wire.ingot_removal == "preston";
   world_ = std::make_unique<dem::World>(wp);
 
   slurry::SlurryParams sp;
@@ -75,11 +79,14 @@ SawingProcess::SawingProcess(const Config& config, int threads)
   slurry_ = std::make_unique<slurry::SlurryField>(sp);
   world_->setFluid(slurry_.get());
 
-  profile_ = IngotProfile::initialKerf(Vec2::Zero(), rw, config_.ingot.initial_gap_um * kUm,
-                                       config_.ingot.flank_partitions, config_.ingot.front_partitions);
+  profile_ =
+      IngotProfile::initialKerf(Vec2::Zero(), rw, config_.ingot.initial_gap_um * kUm,
+                                config_.ingot.flank_partitions, config_.ingot.front_partitions);
   initialProfile_ = profile_;
   const int np = profile_.partitionCount();
   area_.resize(np);
+  arcStart_.assign(static_cast<std::size_t>(np) + 1, 0.0);
+  wireImpulse_.assign(static_cast<std::size_t>(np), 0.0);
   sumV0_.assign(np, 0.0);
   stepMaxForce_.assign(np, 0.0);
   stepEvents_.assign(np, 0);
@@ -135,18 +142,21 @@ SawingProcess::SawingProcess(const Config& config, int threads)
         "ingot.initial_gap_um / domain.length_mm (a wider gap or fewer grains)");
 
   // Gap volume: kerf polygon minus the wire cross-section, times L.
-  const double wireArea = 0.5 * config_.wire.sides * rw * rw * std::sin(2 * M_PI / config_.wire.sides);
+  const double wireArea =
+      0.5 * config_.wire.sides * rw * rw * std::sin(2 * M_PI / config_.wire.sides);
   setup_.gapVolume = (polygonArea(profile_.vertices()) - wireArea) * L;
   setup_.initialVolumeFraction = (setup_.sicVolume + setup_.debrisVolume) / setup_.gapVolume;
 
-  // Time step (MODEL.md 3): C min sqrt(m / (E* L_c)), or set; a whole number per period.
+  // Time step (MODEL.md 3): C min sqrt(m / k_ref) with the law's reference stiffness
+  // (E* L_c for the volumetric law), or set; a whole number per period.
   const dem::GrainStore& g = world_->grains();
   double dt = config_.contact.dt_s;
   if (dt <= 0.0) {
     dt = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < g.size(); ++i)
-      dt = std::min(dt, dem::contactTimeStep(g.mass[i], maxEffectiveModulus(g.material[i], wp.pairs),
-                                             g.lc[i], config_.contact.dt_safety));
+      dt = std::min(dt, dem::contactTimeStep(wp.normalLaw, g.mass[i],
+                                             maxEffectiveModulus(g.material[i], wp.pairs), g.lc[i],
+                                             config_.contact.dt_safety));
   }
   const double period = config_.process.period_us * kUm;
   setup_.demStepsPerPeriod = static_cast<int>(std::ceil(period / dt - 1e-9));
@@ -223,8 +233,8 @@ double SawingProcess::zoneEndY() const {
   return std::max(flankEnd, world_->wire().position.y() - behind);
 }
 
-static bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius, std::span<const Vec2> v,
-                        double zoneEnd) {
+static bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius,
+                        std::span<const Vec2> v, double zoneEnd) {
   if ((q - wireCentre).norm() < wireRadius + kPlacementMargin) return false;
   if (!insideKerf(q, v)) return false;
   if (q.y() < zoneEnd + kPlacementMargin) return false;
@@ -241,8 +251,10 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which,
   const auto v = profile_.vertices();
   double xmin = v[0].x(), xmax = v[0].x(), ymin = v[0].y(), ymax = v[0].y();
   for (const Vec2& p : v) {
-    xmin = std::min(xmin, p.x()); xmax = std::max(xmax, p.x());
-    ymin = std::min(ymin, p.y()); ymax = std::max(ymax, p.y());
+    xmin = std::min(xmin, p.x());
+    xmax = std::max(xmax, p.x());
+    ymin = std::min(ymin, p.y());
+    ymax = std::max(ymax, p.y());
   }
   const double zoneEnd = zoneEndY();
   ymin = std::max(ymin, zoneEnd);
@@ -264,7 +276,10 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which,
       bool inside = true;
       for (const Vec3& vb : shape.vertices()) {
         const Vec3 vw = rot * vb + p;
-        if (!vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd)) { inside = false; break; }
+        if (!vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd)) {
+          inside = false;
+          break;
+        }
       }
       if (!inside) continue;
       // No overlap with the grains placed so far: bounding spheres first, then exact.
@@ -277,12 +292,14 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which,
         if (d.norm() >= g.radius[j] + r + kPlacementMargin) continue;
         Pose other{g.pos[j], g.rot[j]};
         other.position.z() -= shift;
-        const geom::ContactGeometry cg = geom::intersect(shape, pose, world_->shapes()[g.shape[j]], other);
+        const geom::ContactGeometry cg =
+            geom::intersect(shape, pose, world_->shapes()[g.shape[j]], other);
         if (cg.overlapping && cg.volume > 0.0) clear = false;
         // Keep a thin gap: grow the candidate slightly and test again (cheap, rare).
         if (clear) {
           const geom::ConvexPolyhedron grown = shape.scaled(1.0 + kPlacementMargin / r);
-          const geom::ContactGeometry cg2 = geom::intersect(grown, pose, world_->shapes()[g.shape[j]], other);
+          const geom::ContactGeometry cg2 =
+              geom::intersect(grown, pose, world_->shapes()[g.shape[j]], other);
           if (cg2.overlapping && cg2.volume > 0.0) clear = false;
         }
       }
@@ -359,7 +376,11 @@ IngotProfile SawingProcess::crackProfile(std::span<const double> maxForce) const
   std::vector<double> depth(maxForce.size());
   for (std::size_t k = 0; k < maxForce.size(); ++k)
     depth[k] = maxForce[k] > 0.0 ? removal_.crackDepth(maxForce[k]) : 0.0;
-  return profile_.offsetCopy(depth);
+  return movedCopy(depth);
+}
+
+IngotProfile SawingProcess::movedCopy(std::span<const double> du) const {
+  return radialUpdate_ ? profile_.moveRadialCopy(du) : profile_.offsetCopy(du);
 }
 
 void SawingProcess::advanceDem(int n) {
@@ -378,6 +399,11 @@ const StepRecord& SawingProcess::runStep() {
   const int n = setup_.demStepsPerPeriod;
   const int sampleStride = std::max(1, n / 400);
   const auto& pieces = world_->pieces();
+  const auto verts = profile_.vertices();
+  double wireLoad = 0.0;  // sum over DEM steps of |F_xy| of the wire-ingot contact
+  double grainImpulse = 0.0;
+  const double dt = world_->params().dt;
+  std::fill(wireImpulse_.begin(), wireImpulse_.end(), 0.0);
   for (int s = 0; s < n; ++s) {
     if (cancel_ != nullptr && (s & 63) == 0 && cancel_->load(std::memory_order_relaxed))
       throw Interrupted();
@@ -391,18 +417,38 @@ const StepRecord& SawingProcess::runStep() {
       if (!results[p].touching) continue;
       const dem::Piece& pc = pieces[pairs[p].b];
       if (pc.kind != dem::PieceKind::Ingot) continue;
-      detector_.addForce(ids[pairs[p].a], pc.partition, results[p].normal);
+      // The event force (MODEL.md 5): the elastic normal force, without the dashpot.
+      const double f = elasticEventForce_ ? results[p].elastic : results[p].normal;
+      // Where along the partition it acts (for the footprint): the contact point projected
+      // onto the partition's segment.
+      const Vec2 a = verts[pc.partition], b = verts[pc.partition + 1];
+      const Vec2 ab = b - a;
+      const double l2 = ab.squaredNorm();
+      const Vec2 q(results[p].point.x(), results[p].point.y());
+      const double along = l2 > 0.0 ? std::clamp((q - a).dot(ab) / l2, 0.0, 1.0) : 0.5;
+      detector_.addForce(ids[pairs[p].a], pc.partition, f, along);
+      grainImpulse += results[p].elastic * dt;
       if (sample && forceSamples_.size() < forceSamples_.capacity())
-        forceSamples_.push_back({world_->time(), ids[pairs[p].a], pc.partition, results[p].normal});
+        forceSamples_.push_back({world_->time(), ids[pairs[p].a], pc.partition, f});
     }
     detector_.endSample();
+    const Vec3& fw = world_->wireIngotForce();
+    wireLoad += std::hypot(fw.x(), fw.y());
+    if (fw.x() != 0.0 || fw.y() != 0.0) {
+      const auto wn = world_->wireIngotNormal();
+      for (std::size_t k = 0; k < wn.size(); ++k)
+        if (wn[k] > 0.0) wireImpulse_[static_cast<std::size_t>(pieces[k].partition)] += wn[k] * dt;
+    }
   }
   demSteps_ += static_cast<std::uint64_t>(n);
-  detector_.closeAll(world_->time());
+  // Events still open run on into the next period (MODEL.md 5): no closeAll here, so the
+  // removal does not depend on where the period ends.
 
   StepRecord rec;
   rec.step = step;
   rec.time = world_->time();
+  rec.wireLoadShare = setup_.lappingForce > 0.0 ? wireLoad / n / setup_.lappingForce : 0.0;
+  rec.grainImpulse = grainImpulse;
   endPeriod(rec);
   rec.demSteps = demSteps_;
   rec.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -415,10 +461,32 @@ void SawingProcess::endPeriod(StepRecord& rec) {
   std::fill(sumV0_.begin(), sumV0_.end(), 0.0);
   std::fill(stepMaxForce_.begin(), stepMaxForce_.end(), 0.0);
   std::fill(stepEvents_.begin(), stepEvents_.end(), 0);
+  for (int k = 0; k < np; ++k) arcStart_[k + 1] = arcStart_[k] + profile_.length(k);
   for (const RemovalEvent& e : detector_.events()) {
-    sumV0_[e.partition] += removal_.removedVolume(e.maxForce);
+    depositEvent(e, removal_.removedVolume(e.maxForce));
     stepMaxForce_[e.partition] = std::max(stepMaxForce_[e.partition], e.maxForce);
     ++stepEvents_[e.partition];
+  }
+  rec.removedVolume = 0.0;
+  for (int k = 0; k < np; ++k) rec.removedVolume += sumV0_[k];
+  // The wire-ingot contact (wire.ingot_removal = "preston", choice; docs/MODEL.md): it
+  // stands for the fines and film a real wire never stops dragging between itself and the
+  // ingot, and removes per unit of normal impulse what the resolved grains have removed per
+  // unit of theirs over the run so far (Preston: volume ~ load x sliding distance, the
+  // coefficient calibrated in the same run, so it carries no free parameter).
+  rec.wireRemovedVolume = 0.0;
+  if (prestonWire_) {
+    double v = rec.removedVolume, impulse = rec.grainImpulse;
+    for (const StepRecord& s : steps_) {
+      v += s.removedVolume;
+      impulse += s.grainImpulse;
+    }
+    const double perImpulse = impulse > 0.0 ? v / impulse : 0.0;  // [m^3 / (N s)]
+    for (int k = 0; k < np; ++k) {
+      const double vw = perImpulse * wireImpulse_[k];
+      sumV0_[k] += vw;
+      rec.wireRemovedVolume += vw;
+    }
   }
   const double period = config_.process.period_us * kUm;
   computeRemoval(sumV0_, area_, period, config_.process.max_depth_um * kUm, removalStep_);
@@ -432,8 +500,6 @@ void SawingProcess::endPeriod(StepRecord& rec) {
     parts[k].crackDepth = stepMaxForce_[k] > 0.0 ? removal_.crackDepth(stepMaxForce_[k]) : 0.0;
   }
   rec.events = static_cast<int>(detector_.events().size());
-  rec.removedVolume = 0.0;
-  for (int k = 0; k < np; ++k) rec.removedVolume += sumV0_[k];
   rec.maxRate = removalStep_.maxRate;
   rec.scale = removalStep_.scale;
   rec.moved = removalStep_.moved;
@@ -441,8 +507,10 @@ void SawingProcess::endPeriod(StepRecord& rec) {
 
   // Move the profile (eq. 6) and rebuild the ingot elements from it.
   if (removalStep_.moved) {
-    profile_.offset(removalStep_.depth);
-    buildIngotPieces(false);
+    if (radialUpdate_)
+      profile_.moveRadial(removalStep_.depth);
+    else
+      profile_.offset(removalStep_.depth);
   }
   // Re-centre y on the wire (MODEL.md 1); the feed is accumulated separately.
   dem::WireState& w = world_->wire();
@@ -457,11 +525,18 @@ void SawingProcess::endPeriod(StepRecord& rec) {
   rec.feed = feed_;
 
   removeLostGrains(rec);
-  rec.wireGap = profile_.distanceTo(Vec2(w.position.x(), 0.0)) -
-                0.5 * config_.wire.diameter_um * kUm;
+  rec.wireGap =
+      profile_.distanceTo(Vec2(w.position.x(), 0.0)) - 0.5 * config_.wire.diameter_um * kUm;
   rec.kerfWidth = profile_.kerfWidth();
   rec.crackWidth = crackProfile(stepMaxForce_).kerfWidth();
+  rec.apexDistance = -std::numeric_limits<double>::infinity();
+  for (const Vec2& v : profile_.vertices()) rec.apexDistance = std::max(rec.apexDistance, v.y());
   partitions_.push_back(std::move(parts));
+}
+
+void SawingProcess::depositEvent(const RemovalEvent& e, double v0) {
+  depositFootprint(arcStart_, e.partition, e.along,
+                   config_.removal.footprint_diameters * templates_[e.grain].dEq, v0, sumV0_);
 }
 
 void SawingProcess::removeLostGrains(StepRecord& rec) {
@@ -473,15 +548,17 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
   const double yEnd = zoneEndY();
   double xmin = v[0].x(), xmax = v[0].x(), ymax = v[0].y();
   for (const Vec2& p : v) {
-    xmin = std::min(xmin, p.x()); xmax = std::max(xmax, p.x()); ymax = std::max(ymax, p.y());
+    xmin = std::min(xmin, p.x());
+    xmax = std::max(xmax, p.x());
+    ymax = std::max(ymax, p.y());
   }
   const double t = config_.ingot.thickness_um * kUm;
   std::vector<std::uint8_t> keep(g.size(), 1);
   std::vector<std::size_t> lost;
   for (std::size_t i = 0; i < g.size(); ++i) {
     const Vec3& p = g.pos[i];
-    const bool out = p.y() < yEnd - g.radius[i] || p.x() < xmin - t || p.x() > xmax + t ||
-                     p.y() > ymax + t;
+    const bool out =
+        p.y() < yEnd - g.radius[i] || p.x() < xmin - t || p.x() > xmax + t || p.y() > ymax + t;
     if (out) {
       keep[i] = 0;
       lost.push_back(g.id[i]);
@@ -504,21 +581,73 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
   rec.grainsInZone = static_cast<int>(g.size());
 }
 
-bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps) {
-  const int window = config.process.window_steps;
-  if (static_cast<int>(steps.size()) < std::max(window, config.process.min_steps)) return false;
-  // A kerf that does not move is not a stationary sawing state: at least half of the
-  // window's steps must have removed material (choice).
-  int moved = 0;
-  for (std::size_t i = steps.size() - static_cast<std::size_t>(window); i < steps.size(); ++i)
-    moved += steps[i].moved ? 1 : 0;
-  if (2 * moved < window) return false;
-  std::vector<double> widths(steps.size());
-  for (std::size_t i = 0; i < steps.size(); ++i) widths[i] = steps[i].kerfWidth;
-  return analysis::isStationary(widths, window, config.process.stationary_tolerance);
+bool wireOnIngot(const StepRecord& s) {
+  return s.wireGap <= 0.0 || s.wireLoadShare > kWireBearingShare;
 }
 
-bool SawingProcess::converged() const { return kerfStationary(config_, steps_); }
+StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) {
+  StopCheck out;
+  const int window = config.process.window_steps;
+  const int have = static_cast<int>(steps.size());
+  if (have < std::max(window, config.process.min_steps)) {
+    out.reason = "fewer steps than process.window_steps and process.min_steps";
+    return out;
+  }
+  const std::size_t first = steps.size() - static_cast<std::size_t>(window);
+  // A kerf that does not move is not a stationary sawing state: at least half of the
+  // window's steps must have removed material (choice).
+  int moved = 0, resting = 0;
+  for (std::size_t i = first; i < steps.size(); ++i) {
+    moved += steps[i].moved ? 1 : 0;
+    resting += wireOnIngot(steps[i]) ? 1 : 0;
+  }
+  if (2 * moved < window) {
+    out.reason = "the profile moved in fewer than half of the window's steps";
+    return out;
+  }
+  std::vector<double> widths(steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) widths[i] = steps[i].kerfWidth;
+  if (!analysis::isStationary(widths, window, config.process.stationary_tolerance)) {
+    out.reason = "the kerf width changed by more than process.stationary_tolerance over the window";
+    return out;
+  }
+  // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
+  if (resting > config.process.max_wire_contact_fraction * window) {
+    out.reason =
+        "the wire rested on the ingot (ended the step on it, or carried more than half "
+        "the lapping load through it) in " +
+        std::to_string(resting) + " of " + std::to_string(window) +
+        " window steps (process.max_wire_contact_fraction)";
+    return out;
+  }
+  // The front must advance with the wire: the wire moved forward over the window and its
+  // distance to the front's apex drifted by less than max_front_lag_fraction of that feed.
+  const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
+  const double feed = steps.back().feed - feedStart;
+  const double apexStart = first > 0 ? steps[first - 1].apexDistance : steps[first].apexDistance;
+  const double drift = std::abs(steps.back().apexDistance - apexStart);
+  if (!(feed > 0.0)) {
+    out.reason = "the wire did not advance over the window";
+    return out;
+  }
+  if (!(drift < config.process.max_front_lag_fraction * feed)) {
+    out.reason =
+        "the front did not advance with the wire (the wire-apex distance changed by more "
+        "than process.max_front_lag_fraction of the window's feed)";
+    return out;
+  }
+  out.stationary = true;
+  out.reason = "stationary_sawing";
+  return out;
+}
+
+bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps) {
+  return stopCheck(config, steps).stationary;
+}
+
+bool SawingProcess::converged() const {
+  return kerfStationary(config_, steps_);
+}
 
 bool SawingProcess::finished() const {
   return converged() || stepsDone() >= config_.process.max_steps;
@@ -532,23 +661,48 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   const RemovalModel removal(config.removal);
   const int np = finalProfile.partitionCount();
   r.steps = static_cast<int>(steps.size());
-  r.converged = kerfStationary(config, steps);
+  {
+    const StopCheck stop = stopCheck(config, steps);
+    r.converged = stop.stationary;
+    if (stop.stationary) {
+      r.stopReason = "stationary_sawing";
+      r.stopDetail =
+          "kerf width stationary over the window, the profile moving, the wire off the "
+          "ingot and the front advancing with it";
+    } else if (r.steps >= config.process.max_steps) {
+      r.stopReason = "max_steps";
+      r.stopDetail = "process.max_steps reached; not stationary sawing: " + stop.reason;
+    } else {
+      r.stopReason = "running";
+      r.stopDetail = stop.reason;
+    }
+  }
   r.grainsLost = grainsLost;
   const int window = std::min(config.process.window_steps, r.steps);
   r.windowSteps = window;
   r.meanRate.assign(np, 0.0);
   r.windowMaxForce.assign(np, 0.0);
+  std::vector<double> windowDepth(static_cast<std::size_t>(np), 0.0);
+  double wireV = 0.0, grainV = 0.0;
+  const double period = config.process.period_us * 1e-6;
   for (int s = r.steps - window; s < r.steps; ++s) {
+    r.windowProcessTime += steps[s].scale * period;
+    r.windowWireLoadShare += steps[s].wireLoadShare / window;
+    wireV += steps[s].wireRemovedVolume;
+    grainV += steps[s].removedVolume;
     for (int k = 0; k < np; ++k) {
+      windowDepth[k] += partitions[s][k].depth;
       r.meanRate[k] += partitions[s][k].rate / window;
       r.windowMaxForce[k] = std::max(r.windowMaxForce[k], partitions[s][k].maxForce);
       r.windowEvents += partitions[s][k].events;
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
     r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
+    r.windowWireBearingSteps += wireOnIngot(steps[s]) ? 1 : 0;
     r.windowRemovalRate += steps[s].removedVolume;
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
+  r.windowWireRemovalShare = wireV + grainV > 0.0 ? wireV / (wireV + grainV) : 0.0;
   for (const StepRecord& s : steps) r.removedVolume += s.removedVolume;
   if (r.steps > 0) {
     const double t0 = r.steps > window ? steps[r.steps - window - 1].time : 0.0;
@@ -559,26 +713,40 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   r.crackDepth.assign(np, 0.0);
   for (int k = 0; k < np; ++k)
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
-  // Sine over the front partitions (paper: 9 to 33), theta = angle of the partition normal.
-  std::vector<double> theta, rate;
-  for (int k = finalProfile.frontFirst(); k <= finalProfile.frontLast(); ++k) {
-    theta.push_back(finalProfile.angle(k));
+  // Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
+  // in the layout (MODEL.md 6), not the direction its element faces after many updates.
+  std::vector<double> theta, rate, timeRate;
+  const int frontFirst = config.ingot.flank_partitions;
+  const int frontCount = config.ingot.front_partitions;
+  for (int j = 0; j < frontCount && frontFirst + j < np; ++j) {
+    const int k = frontFirst + j;
+    theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
     rate.push_back(r.meanRate[k]);
+    timeRate.push_back(r.windowProcessTime > 0.0 ? windowDepth[k] / r.windowProcessTime : 0.0);
     r.frontMeanRate += r.meanRate[k];
   }
   if (!rate.empty()) r.frontMeanRate /= static_cast<double>(rate.size());
-  if (window > 0) {
+  if (window > 0 && rate.size() >= 3) {
     r.fit = analysis::fitSine(theta, rate);
     r.sawingRate = r.fit.maximum;
+    r.timeWeightedSawingRate = analysis::fitSine(theta, timeRate).maximum;
+  }
+  if (r.steps > 0 && r.windowProcessTime > 0.0) {
+    const int first = r.steps - window;
+    const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
+    r.feedRate = (steps.back().feed - feedStart) / r.windowProcessTime;
   }
   r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
   r.kerfWidth = finalProfile.kerfWidth();
-  r.crackWidth = finalProfile.offsetCopy(r.crackDepth).kerfWidth();
+  r.crackWidth = (config.ingot.update == "normal" ? finalProfile.offsetCopy(r.crackDepth)
+                                                  : finalProfile.moveRadialCopy(r.crackDepth))
+                     .kerfWidth();
 
   // Orientation of the long axes relative to the wire axis (paper Fig. 17).
   std::vector<Vec3> prolate;
   for (std::size_t i = 0; i < longAxes.size(); ++i)
-    if (shapeClass[i] == static_cast<std::uint8_t>(geom::ShapeClass::Prolate)) prolate.push_back(longAxes[i]);
+    if (shapeClass[i] == static_cast<std::uint8_t>(geom::ShapeClass::Prolate))
+      prolate.push_back(longAxes[i]);
   r.orientationAll = analysis::orientationStats(longAxes, Vec3::UnitZ());
   r.orientationProlate = analysis::orientationStats(prolate, Vec3::UnitZ());
   r.prolateCount = static_cast<int>(prolate.size());

@@ -4,9 +4,10 @@
 // repeated until the kerf width is stationary. Prints nothing, reads no files.
 #include <array>
 #include <atomic>
-#include <stdexcept>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "kerf/analysis/orientation.hpp"
@@ -30,46 +31,79 @@ struct Interrupted : std::runtime_error {
 /// One row of steps.csv (SI inside; outputs convert).
 struct StepRecord {
   int step = 0;
-  double time = 0.0;            // process time at the end of the step [s]
-  double kerfWidth = 0.0;       // [m]
-  double crackWidth = 0.0;      // [m], from this step's largest event forces
-  double maxRate = 0.0;         // r_max [m/s]
-  double scale = 0.0;           // s
-  double feed = 0.0;            // accumulated wire advance along y [m]
+  double time = 0.0;                // process time at the end of the step [s]
+  double kerfWidth = 0.0;           // [m]
+  double crackWidth = 0.0;          // [m], from this step's largest event forces
+  double maxRate = 0.0;             // r_max [m/s]
+  double scale = 0.0;               // s
+  double feed = 0.0;                // accumulated wire advance along y [m]
   double wireX = 0.0, wireY = 0.0;  // wire centre at the end of the period, before re-centring [m]
   /// Shortest distance from the wire's surface to the moved profile [m]; <= 0: the wire
   /// rests on the ingot, and the lapping load no longer goes through the grains.
   double wireGap = 0.0;
-  double removedVolume = 0.0;   // sum of V0 over this step's events [m^3]
+  double removedVolume = 0.0;  // sum of V0 over this step's events [m^3]
   int grainsInZone = 0;
-  int grainsLost = 0;           // total so far
+  int grainsLost = 0;  // total so far
   int events = 0;
-  std::uint64_t contacts = 0;   // touching pairs at the end of the period
+  std::uint64_t contacts = 0;  // touching pairs at the end of the period
   bool moved = false;
-  std::uint64_t demSteps = 0;   // total so far
-  double wallSeconds = 0.0;     // this step
+  std::uint64_t demSteps = 0;  // total so far
+  double wallSeconds = 0.0;    // this step
+  /// Share of the lapping force carried by the wire-ingot contact, averaged over the period
+  /// (|F_xy| of the wire-ingot contact / F_L): 0 when all of the load goes through grains.
+  double wireLoadShare = 0.0;
+  /// Distance from the wire centre to the front's apex (the profile vertex farthest along
+  /// +y) after re-centring [m]: constant while the front advances with the wire.
+  double apexDistance = 0.0;
+  /// Normal impulse of the grains on the ingot over the period, sum of F dt [N s].
+  double grainImpulse = 0.0;
+  /// Volume removed by the wire-ingot contact this step (wire.ingot_removal = "preston")
+  /// [m^3]; removedVolume holds the grains' share only.
+  double wireRemovedVolume = 0.0;
 
   /// The fields in checkpoint order (io::ArchiveWriter stores them without padding).
   template <class S, class F>
   static void fields(S& s, F&& f) {
-    f(s.step); f(s.time); f(s.kerfWidth); f(s.crackWidth); f(s.maxRate); f(s.scale);
-    f(s.feed); f(s.wireX); f(s.wireY); f(s.wireGap); f(s.removedVolume);
-    f(s.grainsInZone); f(s.grainsLost); f(s.events); f(s.contacts); f(s.moved);
-    f(s.demSteps); f(s.wallSeconds);
+    f(s.step);
+    f(s.time);
+    f(s.kerfWidth);
+    f(s.crackWidth);
+    f(s.maxRate);
+    f(s.scale);
+    f(s.feed);
+    f(s.wireX);
+    f(s.wireY);
+    f(s.wireGap);
+    f(s.removedVolume);
+    f(s.grainsInZone);
+    f(s.grainsLost);
+    f(s.events);
+    f(s.contacts);
+    f(s.moved);
+    f(s.demSteps);
+    f(s.wallSeconds);
+    f(s.wireLoadShare);
+    f(s.apexDistance);
+    f(s.grainImpulse);
+    f(s.wireRemovedVolume);
   }
 };
 
 /// One partition in one step (partitions.csv).
 struct PartitionRecord {
-  double rate = 0.0;       // [m/s]
-  double depth = 0.0;      // moved this step [m]
+  double rate = 0.0;   // [m/s]
+  double depth = 0.0;  // moved this step [m]
   int events = 0;
-  double maxForce = 0.0;   // [N]
-  double crackDepth = 0.0; // from maxForce [m]
+  double maxForce = 0.0;    // [N]
+  double crackDepth = 0.0;  // from maxForce [m]
 
   template <class S, class F>
   static void fields(S& s, F&& f) {
-    f(s.rate); f(s.depth); f(s.events); f(s.maxForce); f(s.crackDepth);
+    f(s.rate);
+    f(s.depth);
+    f(s.events);
+    f(s.maxForce);
+    f(s.crackDepth);
   }
 };
 
@@ -87,14 +121,18 @@ struct Results {
   double kerfWidth = 0.0;         // [m]
   double crackWidth = 0.0;        // [m]
   bool converged = false;
+  /// Which rule ended (or would end) the run: "stationary_sawing", "max_steps",
+  /// "running" (neither yet), with the reason in words (MODEL.md 6).
+  std::string stopReason = "running";
+  std::string stopDetail;
   int steps = 0;
-  int windowSteps = 0;            // steps actually evaluated
+  int windowSteps = 0;  // steps actually evaluated
   int grainsLost = 0;
-  analysis::SineFit fit{};        // rates in m/s
-  std::vector<double> meanRate;   // per partition over the window [m/s]
+  analysis::SineFit fit{};             // rates in m/s
+  std::vector<double> meanRate;        // per partition over the window [m/s]
   std::vector<double> windowMaxForce;  // per partition [N]
-  std::vector<double> crackDepth; // per partition from windowMaxForce [m]
-  double meanKerfWidth = 0.0;     // over the window [m]
+  std::vector<double> crackDepth;      // per partition from windowMaxForce [m]
+  double meanKerfWidth = 0.0;          // over the window [m]
   /// Robust companions of the fitted maximum, over the same window: the plain mean of the
   /// front partitions' mean rates [m/s] (no fit, no amplitude bias from noise), the number
   /// of removal events, and the largest event force [N].
@@ -103,11 +141,22 @@ struct Results {
   double maxEventForce = 0.0;
   /// Steps of the window that ended with the wire on the ingot (StepRecord::wireGap <= 0).
   int windowWireContactSteps = 0;
+  /// Steps of the window in which the wire rested on the ingot (wireOnIngot): the count the
+  /// stop rule uses.
+  int windowWireBearingSteps = 0;
   /// Removed volume per DEM time [m^3/s], sum of V0 over the events divided by the time:
   /// over the window and over the whole run. No partition areas, no fit: the most robust
   /// measure of how much a set-up removes (Preston), though not the feed rate itself.
   double windowRemovalRate = 0.0, runRemovalRate = 0.0;
   double removedVolume = 0.0;  // whole run [m^3]
+  /// Time-consistent rates over the window (MODEL.md 6): each step stands for s dT of
+  /// process time. feedRate = wire feed / sum(s dT); timeWeightedSawingRate = the fitted
+  /// sine's maximum of sum(du_k) / sum(s dT) per partition [m/s].
+  double feedRate = 0.0, timeWeightedSawingRate = 0.0;
+  double windowProcessTime = 0.0;    // sum of s dT over the window [s]
+  double windowWireLoadShare = 0.0;  // mean over the window
+  /// Share of the window's removed volume that the wire-ingot contact removed (Preston).
+  double windowWireRemovalShare = 0.0;
   analysis::OrientationStats orientationAll{}, orientationProlate{};
   int prolateCount = 0;
 };
@@ -120,7 +169,7 @@ struct SetupInfo {
   double initialVolumeFraction = 0.0;          // grains / gap
   double timeStep = 0.0;                       // [s]
   int demStepsPerPeriod = 0;
-  double wireMass = 0.0, lappingForce = 0.0;   // [kg], [N]
+  double wireMass = 0.0, lappingForce = 0.0;  // [kg], [N]
   /// Order of the initial random sequential addition: "random" (the grains as drawn) or,
   /// where that jams before every grain fits, "largest first" (denser packings).
   std::string placement = "random";
@@ -133,7 +182,23 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions,
                     const IngotProfile& finalProfile, std::span<const Vec3> longAxes,
                     std::span<const std::uint8_t> shapeClass, int grainsLost);
-/// Steps, convergence: the kerf width stationary over the window (MODEL.md 6).
+/// The stop rule (MODEL.md 6) over the last window_steps steps: the kerf width stationary,
+/// the profile moving in at least half of the steps, the wire off the ingot in all but
+/// max_wire_contact_fraction of them, and the front advancing with the wire (the wire's
+/// feed over the window positive and the wire-apex distance changing by less than
+/// max_front_lag_fraction of it). `reason` says which condition failed (or "stationary_sawing").
+/// A step in which the wire rests on the ingot: it ended on it (wireGap <= 0), or the
+/// wire-ingot contact carried more than kWireBearingShare of the lapping load on average over
+/// the period (with wire.ingot_removal = "preston" the contact removes what it presses on,
+/// so the wire may be off the ingot at the step's end and still have rested on it).
+inline constexpr double kWireBearingShare = 0.5;
+bool wireOnIngot(const StepRecord& s);
+struct StopCheck {
+  bool stationary = false;
+  std::string reason;  // "stationary_sawing" or what is missing, in words
+};
+StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps);
+/// stopCheck(...).stationary.
 bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps);
 
 namespace detail {
@@ -146,7 +211,13 @@ struct PairPod {
 
   template <class S, class F>
   static void fields(S& s, F&& f) {
-    f(s.a); f(s.b); f(s.shift); f(s.cacheValid); f(s.touching); f(s.axis); f(s.spring);
+    f(s.a);
+    f(s.b);
+    f(s.shift);
+    f(s.cacheValid);
+    f(s.touching);
+    f(s.axis);
+    f(s.spring);
   }
 };
 }  // namespace detail
@@ -184,6 +255,8 @@ class SawingProcess {
   /// Force samples of the last step.
   const std::vector<ForceSample>& lastForceSamples() const { return forceSamples_; }
   const RemovalModel& removal() const { return removal_; }
+  /// The configured profile update (ingot.update) applied to a copy.
+  IngotProfile movedCopy(std::span<const double> du) const;
   /// Profile offset by the crack depths of the given per-partition forces [N].
   IngotProfile crackProfile(std::span<const double> maxForce) const;
 
@@ -213,6 +286,8 @@ class SawingProcess {
   void startPeriod();
   void endPeriod(StepRecord& rec);
   void removeLostGrains(StepRecord& rec);
+  /// Adds V0 of one event to sumV0_, spread over its footprint (removal.footprint_diameters).
+  void depositEvent(const RemovalEvent& e, double v0);
 
   Config config_;
   const std::atomic<bool>* cancel_ = nullptr;
@@ -226,7 +301,7 @@ class SawingProcess {
   int elementsAlongWire_ = 1;
   EventDetector detector_;
   RemovalStep removalStep_;
-  std::vector<double> sumV0_, area_, stepMaxForce_;
+  std::vector<double> sumV0_, area_, stepMaxForce_, arcStart_, wireImpulse_;
   std::vector<int> stepEvents_;
   std::vector<ForceSample> forceSamples_;
   std::vector<StepRecord> steps_;
@@ -245,27 +320,53 @@ class SawingProcess {
   };
   std::vector<GrainTemplate> templates_;
   bool benchPrepared_ = false;
+  bool radialUpdate_ = true, elasticEventForce_ = true, prestonWire_ = true;
 };
 
 template <class Ar>
 void SawingProcess::serialize(Ar& ar) {
   dem::GrainStore& g = world_->grains();
-  ar(g.id); ar(g.shape); ar(g.material); ar(g.shapeClass); ar(g.mass); ar(g.invMass);
-  ar(g.radius); ar(g.lc); ar(g.dragLin); ar(g.dragRot); ar(g.inertia); ar(g.pos); ar(g.vel);
-  ar(g.angMom); ar(g.omega); ar(g.rot); ar(g.force); ar(g.torque); ar(g.fluidVel); ar(g.fluidRot);
+  ar(g.id);
+  ar(g.shape);
+  ar(g.material);
+  ar(g.shapeClass);
+  ar(g.mass);
+  ar(g.invMass);
+  ar(g.radius);
+  ar(g.lc);
+  ar(g.dragLin);
+  ar(g.dragRot);
+  ar(g.inertia);
+  ar(g.pos);
+  ar(g.vel);
+  ar(g.angMom);
+  ar(g.omega);
+  ar(g.rot);
+  ar(g.force);
+  ar(g.torque);
+  ar(g.fluidVel);
+  ar(g.fluidRot);
   dem::WireState& w = world_->wire();
-  ar(w.position); ar(w.velocity); ar(w.contactForce);
+  ar(w.position);
+  ar(w.velocity);
+  ar(w.contactForce);
   double t = world_->time();
   ar(t);
   world_->setTime(t);
   dem::WorldStats& st = world_->stats();
-  ar(st.steps); ar(st.neighbourRebuilds); ar(st.overlapWarnings);
+  ar(st.steps);
+  ar(st.neighbourRebuilds);
+  ar(st.overlapWarnings);
   // Pair histories and the profile as plain arrays (Eigen types are not trivially copyable).
   using detail::PairPod;
   auto toPods = [](std::span<const dem::PairState> v) {
     std::vector<PairPod> out(v.size());
     for (std::size_t i = 0; i < v.size(); ++i)
-      out[i] = {v[i].a, v[i].b, v[i].shift, v[i].cache.valid, v[i].touching,
+      out[i] = {v[i].a,
+                v[i].b,
+                v[i].shift,
+                v[i].cache.valid,
+                v[i].touching,
                 {v[i].cache.axisWorld.x(), v[i].cache.axisWorld.y(), v[i].cache.axisWorld.z()},
                 {v[i].spring.x(), v[i].spring.y(), v[i].spring.z()}};
     return out;
@@ -284,10 +385,14 @@ void SawingProcess::serialize(Ar& ar) {
     return out;
   };
   std::vector<PairPod> gp = toPods(world_->grainPairs()), lp = toPods(world_->largePairs());
-  ar(gp); ar(lp);
+  ar(gp);
+  ar(lp);
   world_->setPairHistory(fromPods(gp), fromPods(lp));
   std::vector<double> xy;
-  for (const Vec2& v : profile_.vertices()) { xy.push_back(v.x()); xy.push_back(v.y()); }
+  for (const Vec2& v : profile_.vertices()) {
+    xy.push_back(v.x());
+    xy.push_back(v.y());
+  }
   ar(xy);
   std::vector<Vec2> verts(xy.size() / 2);
   for (std::size_t i = 0; i < verts.size(); ++i) verts[i] = Vec2(xy[2 * i], xy[2 * i + 1]);
@@ -300,7 +405,14 @@ void SawingProcess::serialize(Ar& ar) {
   ar(ns);
   partitions_.resize(ns);
   for (auto& p : partitions_) ar(p);
-  ar(feed_); ar(grainsLost_); ar(demSteps_); ar(pending_);
+  ar(feed_);
+  ar(grainsLost_);
+  ar(demSteps_);
+  ar(pending_);
+  // Events still open at the end of the last period continue into the next (MODEL.md 5).
+  std::vector<OpenEvent> open = detector_.openEvents();
+  ar(open);
+  detector_.restoreOpen(open);
 }
 
 }  // namespace kerf::saw

@@ -64,4 +64,30 @@ void computeRemoval(std::span<const double> sumV0, std::span<const double> area,
   out.moved = true;
 }
 
+void depositFootprint(std::span<const double> arcStart, int partition, double along, double width,
+                      double v0, std::span<double> sumV0) {
+  const int np = static_cast<int>(sumV0.size());
+  if (!(width > 0.0)) {
+    sumV0[partition] += v0;
+    return;
+  }
+  const double total = arcStart[np];
+  const double c = arcStart[partition] + along * (arcStart[partition + 1] - arcStart[partition]);
+  const double lo = std::max(c - 0.5 * width, 0.0), hi = std::min(c + 0.5 * width, total);
+  const double span = hi - lo;
+  if (!(span > 0.0)) {
+    sumV0[partition] += v0;
+    return;
+  }
+  // First partition the interval touches (arcStart is sorted).
+  int k = static_cast<int>(std::upper_bound(arcStart.begin(), arcStart.begin() + np, lo) -
+                           arcStart.begin()) -
+          1;
+  k = std::clamp(k, 0, np - 1);
+  for (; k < np && arcStart[k] < hi; ++k) {
+    const double overlap = std::min(hi, arcStart[k + 1]) - std::max(lo, arcStart[k]);
+    if (overlap > 0.0) sumV0[k] += v0 * overlap / span;
+  }
+}
+
 }  // namespace kerf::saw

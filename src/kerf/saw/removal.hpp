@@ -53,4 +53,14 @@ struct RemovalStep {
 void computeRemoval(std::span<const double> sumV0, std::span<const double> area, double period,
                     double maxDepth, RemovalStep& out);
 
+/// Adds the volume v0 of one event to sumV0, spread over its footprint (choice, see
+/// docs/MODEL.md "Footprint"): uniformly over an interval of the profile's arc length
+/// `width` wide, centred on the contact point (partition `partition`, fraction `along` of
+/// its length), each partition getting the share of the interval it covers. The interval
+/// is clipped to the profile's ends, so the whole of v0 is always deposited. arcStart
+/// (N + 1 values) holds the arc length at each vertex, arcStart[0] = 0. width <= 0: all of
+/// v0 goes to `partition`.
+void depositFootprint(std::span<const double> arcStart, int partition, double along, double width,
+                      double v0, std::span<double> sumV0);
+
 }  // namespace kerf::saw
