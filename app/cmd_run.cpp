@@ -1,4 +1,5 @@
 // `kerf run`: one simulation from a config, with progress, outputs and restart (issue 5).
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -7,7 +8,6 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fmt/format.h>
 #include <string>
 #include <vector>
 
@@ -26,13 +26,19 @@ namespace {
 void setupRun(CLI::App& root, int* code) {
   auto opts = std::make_shared<RunOptions>();
   CLI::App* sub = root.add_subcommand(
-      "run", "Run one sawing simulation until the kerf is stationary (default: the 'quick' preset)");
+      "run",
+      "Run one sawing simulation until the kerf is stationary (default: the 'quick' preset)");
   sub->add_option("config", opts->config, "TOML config file (applied on top of --preset)");
   sub->add_option("--preset", opts->preset, "start from a preset (see `kerf presets`)");
-  sub->add_option("--set", opts->sets, "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");
+  sub->add_option("--set", opts->sets,
+                  "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");
   sub->add_option("--out", opts->out, "output directory (default out/<config name>-<time>)");
-  sub->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--resume", opts->resume, "continue the run in --out from its last checkpoint");
+  sub->add_flag("--branch", opts->branch,
+                "with --resume: continue under changed contact, removal, process, output or wire "
+                "keys (--set), e.g. a stiffness check from one saved state; copy DIR first");
   sub->add_flag("--quiet", opts->quiet, "no progress output");
   sub->callback([opts, code] { *code = runSimulation(*opts); });
 }

@@ -1,5 +1,6 @@
 #include "run_common.hpp"
 
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,11 +9,10 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
-#include <fmt/format.h>
 
 #include "command.hpp"
-#include "kerf/io/config.hpp"
 #include "kerf/io/checkpoint.hpp"
+#include "kerf/io/config.hpp"
 #include "kerf/io/figures.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
@@ -31,7 +31,9 @@ Config resolveConfig(const std::string& configFile, const std::string& preset,
 namespace fs = std::filesystem;
 namespace {
 std::atomic<bool> gInterrupted{false};
-extern "C" void onSignal(int) { gInterrupted.store(true); }
+extern "C" void onSignal(int) {
+  gInterrupted.store(true);
+}
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -59,7 +61,8 @@ int runSimulation(const RunOptions& o) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
     outDir = o.out;
     if (!fs::exists(outDir / io::kCheckpointFile))
-      throw BadInput(fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, outDir.string()));
+      throw BadInput(
+          fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, outDir.string()));
     // The run's own resolved config, unless the user names one again.
     config = (o.config.empty() && o.preset.empty())
                  ? resolveConfig((outDir / "config.toml").string(), "", o.sets)
@@ -68,16 +71,20 @@ int runSimulation(const RunOptions& o) {
     config = resolveConfig(o.config, o.preset, o.sets);
     outDir = o.out.empty() ? fs::path("out") / (config.name + "-" + timestamp()) : fs::path(o.out);
     if (fs::exists(outDir) && !fs::is_empty(outDir))
-      throw BadInput(fmt::format("--out '{}' exists and is not empty; it is left untouched (use --resume to "
-                                 "continue that run, or choose another directory)",
-                                 outDir.string()));
+      throw BadInput(
+          fmt::format("--out '{}' exists and is not empty; it is left untouched (use --resume to "
+                      "continue that run, or choose another directory)",
+                      outDir.string()));
   }
 
   const auto wall0 = std::chrono::steady_clock::now();
   saw::SawingProcess process(config, o.threads);
   int resumeStep = -1;
-  if (o.resume) resumeStep = io::loadRunCheckpoint(outDir, process);
+  if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
+  if (o.resume) resumeStep = io::loadRunCheckpoint(outDir, process, o.branch);
   io::RunOutput output(outDir, config, resumeStep);
+  // A branch runs under its own config from here on: record it for --resume and report.
+  if (o.branch) io::writeFileAtomic(outDir / "config.toml", io::toToml(config));
   if (!o.resume) {
     output.writeStart(process);
     output.writeCheckpoint(process);
@@ -89,12 +96,14 @@ int runSimulation(const RunOptions& o) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   const auto& setup = process.setup();
   if (!o.quiet) {
-    std::fprintf(stderr,
-                 "kerf run: %s -> %s\n  %d SiC + %d debris grains, initial volume fraction %.2f %%, "
-                 "dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
-                 config.name.c_str(), outDir.string().c_str(), setup.sicGrains, setup.debrisGrains,
-                 100.0 * setup.initialVolumeFraction, setup.timeStep, setup.demStepsPerPeriod,
-                 config.process.max_steps, o.resume ? fmt::format(" (resumed at step {})", resumeStep).c_str() : "");
+    std::fprintf(
+        stderr,
+        "kerf run: %s -> %s\n  %d SiC + %d debris grains, initial volume fraction %.2f %%, "
+        "dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
+        config.name.c_str(), outDir.string().c_str(), setup.sicGrains, setup.debrisGrains,
+        100.0 * setup.initialVolumeFraction, setup.timeStep, setup.demStepsPerPeriod,
+        config.process.max_steps,
+        o.resume ? fmt::format(" (resumed at step {})", resumeStep).c_str() : "");
   }
   double stepWallSum = 0.0;
   int stepsThisSession = 0;
@@ -111,10 +120,11 @@ int runSimulation(const RunOptions& o) {
       const double left = perStep * (config.process.max_steps - r.step);
       const double demRate = setup.demStepsPerPeriod / std::max(r.wallSeconds, 1e-9);
       const std::string line = fmt::format(
-          "step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} um/s  {:6.0f} DEM steps/s  "
+          "step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} um/s  {:6.0f} DEM "
+          "steps/s  "
           "grains {:5d}  left <= {}",
-          r.step, config.process.max_steps, r.kerfWidth * 1e6, r.crackWidth * 1e6, so.sawingRate * 1e6,
-          demRate, r.grainsInZone, formatDuration(left));
+          r.step, config.process.max_steps, r.kerfWidth * 1e6, r.crackWidth * 1e6,
+          so.sawingRate * 1e6, demRate, r.grainsInZone, formatDuration(left));
       if (tty)
         std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
       else
@@ -134,7 +144,8 @@ int runSimulation(const RunOptions& o) {
   }
   if (tty && !o.quiet) std::fprintf(stderr, "\n");
   const saw::Results results = process.results();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   output.writeEnd(process, results, wall);
   try {
     if (o.figures) io::makeFigures(outDir);
@@ -142,13 +153,14 @@ int runSimulation(const RunOptions& o) {
     std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
   }
   if (!o.quiet) {
-    std::fprintf(stderr,
-                 "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
-                 "rate %.4g um/s, kerf width %.2f um, crack-affected width %.2f um; results in %s\n",
-                 results.converged ? "stationary sawing" : "not stationary", results.steps,
-                 results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
-                 results.feedRate * 1e6, results.kerfWidth * 1e6,
-                 results.crackWidth * 1e6, outDir.string().c_str());
+    std::fprintf(
+        stderr,
+        "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
+        "rate %.4g um/s, kerf width %.2f um, crack-affected width %.2f um; results in %s\n",
+        results.converged ? "stationary sawing" : "not stationary", results.steps,
+        results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
+        results.feedRate * 1e6, results.kerfWidth * 1e6, results.crackWidth * 1e6,
+        outDir.string().c_str());
   }
   return kOk;
 }

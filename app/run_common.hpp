@@ -14,6 +14,7 @@ struct RunOptions {
   std::string out;                  // output directory ("" default out/<name>-<time>)
   int threads = 0;                  // 0: OpenMP default
   bool resume = false;
+  bool branch = false;  // with resume: --set may change model keys (loadRunCheckpoint)
   bool quiet = false;
   bool figures = true;
 };

@@ -81,8 +81,9 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
 
 // Records of a run whose kerf width is constant and which moves every step; `resting`
 // window steps end with the wire on the ingot; the feed grows by `feedPerStep` and the
-// apex distance by `apexPerStep`.
-std::vector<StepRecord> records(int n, int resting, double feedPerStep, double apexPerStep) {
+// wire-ingot gap (of the other steps) by `gapPerStep` from `gap0`.
+std::vector<StepRecord> records(int n, int resting, double feedPerStep, double gapPerStep,
+                                double gap0 = 40e-6) {
   std::vector<StepRecord> steps(n);
   for (int s = 0; s < n; ++s) {
     steps[s].step = s + 1;
@@ -90,16 +91,18 @@ std::vector<StepRecord> records(int n, int resting, double feedPerStep, double a
     steps[s].moved = true;
     steps[s].scale = 1.0;
     steps[s].feed = (s + 1) * feedPerStep;
-    steps[s].apexDistance = 80e-6 + s * apexPerStep;
-    steps[s].wireGap = s >= n - resting ? -1e-7 : 2e-6;
+    steps[s].apexDistance = 80e-6;
+    steps[s].wireGap = s >= n - resting ? -1e-7 : gap0 + s * gapPerStep;
   }
   return steps;
 }
 
 TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   Config c;
-  EXPECT_TRUE(stopCheck(c, records(40, 3, 1e-6, 0.0)).stationary);  // 3 of 30 allowed
-  const StopCheck resting = stopCheck(c, records(40, 4, 1e-6, 0.0));
+  // 3 of 30 allowed. A 2 um gap otherwise: the resting steps at the end shift the gap's
+  // last-quarter mean by 0.9 um, far within half of the 30 um of feed.
+  EXPECT_TRUE(stopCheck(c, records(40, 3, 1e-6, 0.0, 2e-6)).stationary);
+  const StopCheck resting = stopCheck(c, records(40, 4, 1e-6, 0.0, 2e-6));
   EXPECT_FALSE(resting.stationary);
   EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
 }
@@ -108,7 +111,7 @@ TEST(StopRule, AWireCarryingMostOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   // With the Preston closure the contact removes what it presses on, so the wire may end
   // the step a hair off the ingot after carrying the load through it all period.
   Config c;
-  auto steps = records(40, 0, 1e-6, 0.0);
+  auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.8;
   EXPECT_FALSE(stopCheck(c, steps).stationary);
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.4;  // grains carry the most
@@ -119,9 +122,9 @@ TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
   Config c;
   // The wire does not advance: a constant width alone is not sawing.
   EXPECT_FALSE(stopCheck(c, records(40, 0, 0.0, 0.0)).stationary);
-  // The wire advances but the front stays behind: the apex distance shrinks by 0.6 um a
-  // step against 1 um of feed (more than half the feed over the window).
-  const StopCheck lag = stopCheck(c, records(40, 0, 1e-6, -0.6e-6));
+  // The wire advances but the front stays behind: the gap shrinks by 0.8 um a step
+  // against 1 um of feed (18.4 um between the quarters, more than half of 30 um of feed).
+  const StopCheck lag = stopCheck(c, records(40, 0, 1e-6, -0.8e-6));
   EXPECT_FALSE(lag.stationary);
   EXPECT_NE(lag.reason.find("front did not advance"), std::string::npos) << lag.reason;
   // A small drift (0.2 um a step against 1 um of feed) is still sawing.

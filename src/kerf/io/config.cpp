@@ -239,7 +239,7 @@ const std::vector<KeySpec>& registry() {
        "resting on the ingot",
        closed(0, 1)},
       {KERF_KEY(process, max_front_lag_fraction), "",
-       "stationary sawing: the wire-apex distance may change over the window by less than this "
+       "stationary sawing: the wire-ingot gap may change over the window by less than this "
        "fraction of the wire's feed (the front advances with the wire)",
        positive()},
 

@@ -227,15 +227,37 @@ void RunOutput::writeCheckpoint(saw::SawingProcess& process) {
   saveCheckpoint(dir_ / kCheckpointFile, w);
 }
 
-int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process) {
+int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool branch) {
   ArchiveReader r = loadCheckpoint(dir / kCheckpointFile);
   r.expectTag("kerf-run");
   std::string toml;
   r.get(toml);
-  if (toml != toToml(process.config()))
+  if (branch) {
+    // The keys a branch may change are copied from the new config onto the saved one;
+    // what is left must be identical (grain count and shapes, partitions, wire geometry).
+    Config saved = parseConfig(toml, "the checkpoint's config");
+    const Config& now = process.config();
+    saved.name = now.name;
+    saved.deviations = now.deviations;
+    saved.contact = now.contact;
+    saved.removal = now.removal;
+    saved.process = now.process;
+    saved.output = now.output;
+    saved.wire.speed_m_s = now.wire.speed_m_s;
+    saved.wire.pressure_MPa = now.wire.pressure_MPa;
+    saved.wire.damping_time_s = now.wire.damping_time_s;
+    saved.wire.ingot_removal = now.wire.ingot_removal;
+    saved.ingot.update = now.ingot.update;
+    if (toToml(saved) != toToml(now))
+      throw CheckpointError("checkpoint in " + dir.string() +
+                            ": --branch may change only contact, removal, process and output keys, "
+                            "ingot.update and the wire's speed, pressure, damping and "
+                            "ingot_removal; the others shape the saved state and must stay");
+  } else if (toml != toToml(process.config())) {
     throw CheckpointError("checkpoint in " + dir.string() +
                           " was written with another configuration; resume with the run's own "
                           "config.toml or start a new output directory");
+  }
   int step = 0;
   r.get(step);
   ArchiveLoader l{r};

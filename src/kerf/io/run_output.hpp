@@ -44,8 +44,13 @@ class RunOutput {
   int lastVtkStep_ = -1;
 };
 
-/// Restores a process from `dir`/checkpoint.kerf; returns the step it holds.
-int loadRunCheckpoint(const std::filesystem::path& dir, saw::SawingProcess& process);
+/// Restores a process from `dir`/checkpoint.kerf; returns the step it holds. The process's
+/// config must equal the checkpoint's, unless `branch`: then only the sections that shape
+/// the saved state (domain, grains, ingot, slurry, and the wire's geometry) must agree,
+/// and the contact, removal, process, output and other wire keys may differ (a
+/// sensitivity check from one saved state, `kerf run --resume --branch`).
+int loadRunCheckpoint(const std::filesystem::path& dir, saw::SawingProcess& process,
+                      bool branch = false);
 
 /// summary.json of a run (wall time given separately so `kerf report` can keep it).
 nlohmann::json summaryJson(const Config& config, const saw::Results& results,

@@ -108,8 +108,9 @@ struct ProcessConfig {
   /// Stationary sawing also needs the wire off the ingot: at most this fraction of the
   /// window's steps may end with the wire resting on the ingot (MODEL.md 6, choice).
   double max_wire_contact_fraction = 0.1;
-  /// ... and the front must keep up with the wire: over the window the wire-apex distance
-  /// may change by less than this fraction of the wire's feed (MODEL.md 6, choice).
+  /// ... and the front must keep up with the wire: over the window the wire-ingot gap (the
+  /// means of the window's first and last quarters) may change by less than this fraction
+  /// of the wire's feed (MODEL.md 6, choice).
   double max_front_lag_fraction = 0.5;
 };
 

@@ -620,20 +620,27 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) 
         " window steps (process.max_wire_contact_fraction)";
     return out;
   }
-  // The front must advance with the wire: the wire moved forward over the window and its
-  // distance to the front's apex drifted by less than max_front_lag_fraction of that feed.
+  // The front must advance with the wire: the wire moved forward over the window, and the
+  // wire-ingot gap (the mean over the window's first and last quarters, to average out
+  // the step-to-step noise) changed by less than max_front_lag_fraction of that feed. A
+  // wire still closing its initial gap, or sinking into a front that lags, fails here.
   const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
   const double feed = steps.back().feed - feedStart;
-  const double apexStart = first > 0 ? steps[first - 1].apexDistance : steps[first].apexDistance;
-  const double drift = std::abs(steps.back().apexDistance - apexStart);
+  const std::size_t quarter = std::max<std::size_t>(1, static_cast<std::size_t>(window) / 4);
+  double gapStart = 0.0, gapEnd = 0.0;
+  for (std::size_t i = 0; i < quarter; ++i) {
+    gapStart += steps[first + i].wireGap / static_cast<double>(quarter);
+    gapEnd += steps[steps.size() - 1 - i].wireGap / static_cast<double>(quarter);
+  }
+  const double drift = std::abs(gapEnd - gapStart);
   if (!(feed > 0.0)) {
     out.reason = "the wire did not advance over the window";
     return out;
   }
   if (!(drift < config.process.max_front_lag_fraction * feed)) {
     out.reason =
-        "the front did not advance with the wire (the wire-apex distance changed by more "
-        "than process.max_front_lag_fraction of the window's feed)";
+        "the front did not advance with the wire (the wire-ingot gap changed by more than "
+        "process.max_front_lag_fraction of the window's feed)";
     return out;
   }
   out.stationary = true;
