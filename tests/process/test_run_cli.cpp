@@ -229,3 +229,34 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
   b.erase("wall_time_s");
   EXPECT_EQ(a.dump(), b.dump());
 }
+
+TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
+  // A sensitivity check from one saved state (kerf run --resume --branch): the branch takes
+  // the new model key (an event threshold here: cheap, where a stiffer contact would need
+  // more DEM steps) and records it in config.toml; a plain --resume of a changed config
+  // and a branch that changes the grains are refused, leaving the run untouched.
+  const std::string args =
+      "--preset tiny --set process.max_steps=2 --set process.window_steps=2 --set output.vtk_every=0 "
+      "--threads 1 --quiet";
+  const fs::path out = freshDir("branch");
+  ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
+  const std::string stepsBefore = slurp(out / "steps.csv");
+  const CommandResult plain =
+      runKerf("run --resume --out " + out.string() + " --set removal.critical_force_mN=0.2 --quiet");
+  EXPECT_NE(plain.exitCode, 0);
+  EXPECT_NE(plain.output.find("another configuration"), std::string::npos) << plain.output;
+  const CommandResult grains = runKerf("run --resume --branch --out " + out.string() +
+                                       " --set grains.count=100 --set process.max_steps=3 --quiet");
+  EXPECT_NE(grains.exitCode, 0);
+  EXPECT_NE(grains.output.find("--branch may change only"), std::string::npos) << grains.output;
+  EXPECT_EQ(slurp(out / "steps.csv"), stepsBefore);
+  const CommandResult branch =
+      runKerf("run --resume --branch --out " + out.string() +
+              " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
+  ASSERT_EQ(branch.exitCode, 0) << branch.output;
+  EXPECT_NE(slurp(out / "config.toml").find("critical_force_mN = 0.2"), std::string::npos);
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  EXPECT_EQ(summary["steps"], 3);
+  // The first two steps are the saved run's, bit for bit.
+  EXPECT_EQ(slurp(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
+}

@@ -1,0 +1,117 @@
+#!/usr/bin/env python3
+"""The sawing-state checks of docs/VALIDATION.md from a `kerf sweep` directory.
+
+Usage: scripts/sawing_state_table.py SWEEP_DIR
+
+For every case and seed: how the run ended, how often the wire rested on the ingot in the
+window, the largest event force against the lapping force p d_w L, the longest partition at
+the end against its initial length, the window's removal rate against the run's, and the
+rates. Then the means with 2-standard-error intervals over the seeds per case (the
+Preston check: non-overlapping intervals from 0.1 to 0.7 MPa and from 5 to 20 m/s).
+Only the standard library: runs wherever kerf's outputs are.
+"""
+import csv
+import json
+import math
+import os
+import sys
+from collections import defaultdict
+
+
+def profile_lengths(path):
+    """Partition lengths [um] of the first and the last block of profile.csv."""
+    blocks = defaultdict(list)
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            blocks[int(r["step"])].append((float(r["x_um"]), float(r["y_um"])))
+    first, last = blocks[min(blocks)], blocks[max(blocks)]
+
+    def lengths(v):
+        return [math.dist(v[i], v[i + 1]) for i in range(len(v) - 1)]
+
+    return lengths(first), lengths(last)
+
+
+def main(sweep):
+    cases = os.path.join(sweep, "cases")
+    rows = []
+    for name in sorted(os.listdir(cases)):
+        d = os.path.join(cases, name)
+        if not os.path.isfile(os.path.join(d, "summary.json")):
+            continue
+        j = json.load(open(os.path.join(d, "summary.json")))
+        l0, l1 = profile_lengths(os.path.join(d, "profile.csv"))
+        stretch = max(b / a for a, b in zip(l0, l1))
+        lap = j["lapping_force_N"] * 1e3
+        rows.append(
+            {
+                "p": j["pressure_MPa"],
+                "v": j["wire_speed_m_s"],
+                "seed": int(name.rsplit("-s", 1)[1]),
+                "steps": j["steps"],
+                "stop": j["stop_reason"],
+                "bearing": j["window_wire_bearing_steps"],
+                "resting": j["window_wire_contact_steps"],
+                "load": j["window_wire_load_share"],
+                "wire_removal": j["window_wire_removal_share"],
+                "force_ratio": j["max_event_force_mN"] / lap,
+                "stretch": stretch,
+                "win_run": j["window_removal_rate_um3_s"] / j["run_removal_rate_um3_s"]
+                if j["run_removal_rate_um3_s"] > 0
+                else float("nan"),
+                "removal": j["run_removal_rate_um3_s"],
+                "rate": j["sawing_rate_um_s"],
+                "feed": j["feed_rate_um_s"],
+                "kerf": j["kerf_width_um"],
+                "crack": j["crack_width_um"],
+                "wall": j["wall_time_s"],
+            }
+        )
+    print("| p [MPa] | v [m/s] | seed | steps | stop | wire rests (bearing / at step end) of 30 "
+          "| wire load share | wire removal share | max event F / F_L | longest partition / initial "
+          "| window / run removal | run removal [um^3/s] | sawing rate [um/s] | feed rate [um/s] "
+          "| kerf [um] | wall [s] |")
+    print("|" + "---|" * 16)
+    for r in rows:
+        print(f"| {r['p']:g} | {r['v']:g} | {r['seed']} | {r['steps']} | {r['stop']} "
+              f"| {r['bearing']} / {r['resting']} | {r['load']:.2f} | {r['wire_removal']:.2f} "
+              f"| {r['force_ratio']:.2f} | {r['stretch']:.2f} | {r['win_run']:.2f} "
+              f"| {r['removal']:.0f} | {r['rate']:.3g} | {r['feed']:.3g} | {r['kerf']:.1f} "
+              f"| {r['wall']:.0f} |")
+    groups = defaultdict(list)
+    for r in rows:
+        groups[(r["p"], r["v"])].append(r)
+
+    def mean_2se(values):
+        n = len(values)
+        m = sum(values) / n
+        if n < 2:
+            return m, float("nan")
+        sd = math.sqrt(sum((x - m) ** 2 for x in values) / (n - 1))
+        return m, 2 * sd / math.sqrt(n)
+
+    print()
+    print("| p [MPa] | v [m/s] | seeds | run removal [um^3/s] (mean ± 2 SE) "
+          "| sawing rate [um/s] | feed rate [um/s] | stationary sawing |")
+    print("|---|---|---|---|---|---|---|")
+    for (p, v), rs in sorted(groups.items()):
+        out = []
+        for k in ("removal", "rate", "feed"):
+            m, e = mean_2se([r[k] for r in rs])
+            out.append(f"{m:.3g} ± {e:.2g}")
+        stat = sum(r["stop"] == "stationary_sawing" for r in rs)
+        print(f"| {p:g} | {v:g} | {len(rs)} | {out[0]} | {out[1]} | {out[2]} | {stat} of {len(rs)} |")
+    n = len(rows)
+    print()
+    print(f"cases x seeds: {n}; wire resting in <= 3 of 30: "
+          f"{sum(r['bearing'] <= 3 for r in rows)}; max event force <= 3 F_L: "
+          f"{sum(r['force_ratio'] <= 3 for r in rows)}; no partition > 2x its length: "
+          f"{sum(r['stretch'] <= 2 for r in rows)}; window removal >= half the run's: "
+          f"{sum(r['win_run'] >= 0.5 for r in rows)}; stationary sawing: "
+          f"{sum(r['stop'] == 'stationary_sawing' for r in rows)}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit(__doc__)
+    main(sys.argv[1])
