@@ -411,5 +411,32 @@ TEST(IngotProfileRadial, NominalAnglesAreTheInitialNormals) {
     EXPECT_NEAR(IngotProfile::nominalFrontAngle(j, 25), p.angle(8 + j), 1e-14);
 }
 
+TEST(IngotProfileRadial, FromTheWireCentreKeepsTheLayoutAttachedToTheWire) {
+  // With the centre at the initial front centre, moveRadialFrom is moveRadial.
+  IngotProfile a = defaultKerf(), b = defaultKerf();
+  std::vector<double> du(41);
+  for (int k = 0; k < 41; ++k) du[k] = 1e-7 * (1 + k % 3);
+  a.moveRadial(du);
+  b.moveRadialFrom(du, kCentre);
+  for (int i = 0; i <= 41; ++i) {
+    EXPECT_NEAR(a.vertices()[i].x(), b.vertices()[i].x(), kPosTol) << i;
+    EXPECT_NEAR(a.vertices()[i].y(), b.vertices()[i].y(), kPosTol) << i;
+  }
+  // A wire 30 um ahead: an interior front vertex moves along the ray from the wire, the
+  // junctions and flanks along x.
+  IngotProfile c = defaultKerf();
+  const IngotProfile before = c;
+  const Vec2 wire = kCentre + Vec2(0.0, 30e-6);
+  c.moveRadialFrom(std::vector<double>(41, 1e-6), wire);
+  for (int i = 9; i < 33; ++i) {
+    const Vec2 d = c.vertices()[i] - before.vertices()[i];
+    const Vec2 ray = (before.vertices()[i] - wire).normalized();
+    EXPECT_NEAR(d.norm(), 1e-6, kPosTol) << i;
+    EXPECT_NEAR(std::abs(cross(d, ray)), 0.0, 1e-20) << i;  // parallel to the ray
+  }
+  EXPECT_NEAR((c.vertices()[8] - before.vertices()[8]).x(), -1e-6, kPosTol);
+  EXPECT_NEAR((c.vertices()[33] - before.vertices()[33]).x(), 1e-6, kPosTol);
+}
+
 }  // namespace
 }  // namespace kerf::saw

@@ -51,9 +51,9 @@ struct IngotConfig {
   double thickness_um = 10.0;
   int elements_along_wire = 1;
   double initial_gap_um = 22.0;  // R0 = d_w/2 + gap0; 22 um gives ~7.7 % for the paper case
-  /// How removal moves the profile (MODEL.md 5): "radial" (the paper: every vertex along its
-  /// fixed radial direction from the front centre, flanks along x, by the mean depth of its
-  /// two partitions, so circular elements widen) or "normal" (each partition along its
+  /// How removal moves the profile (MODEL.md 5): "radial" (the paper: every vertex by the
+  /// mean depth of its two partitions, front vertices along the ray from the wire's centre,
+  /// flanks along x, so circular elements widen) or "normal" (each partition along its
   /// current normal with mitred joints; the earlier choice, kept for comparison).
   std::string update = "radial";
 };

@@ -41,6 +41,13 @@ class IngotProfile {
   /// differences. du >= 0 never folds the profile (vertices stay on their own rays).
   void moveRadial(std::span<const double> du);
   IngotProfile moveRadialCopy(std::span<const double> du) const;
+  /// The same with the interior front vertices moving along the ray from `centre` (the
+  /// wire's centre: the paper partitions the ingot "in the circumferential direction of the
+  /// wire", so the layout stays attached to the wire as the cut advances, rather than to the
+  /// initial front's centre, which falls behind by the feed). Flank vertices and the two
+  /// junctions move along -x / +x as in moveRadial.
+  void moveRadialFrom(std::span<const double> du, const Vec2& centre);
+  IngotProfile moveRadialFromCopy(std::span<const double> du, const Vec2& centre) const;
   /// Unit direction in which vertex i moves under moveRadial.
   const Vec2& radialDirection(int i) const { return radial_[static_cast<std::size_t>(i)]; }
   /// Nominal angle of front partition j (0-based from the left) of `frontPartitions`: the

@@ -380,7 +380,9 @@ IngotProfile SawingProcess::crackProfile(std::span<const double> maxForce) const
 }
 
 IngotProfile SawingProcess::movedCopy(std::span<const double> du) const {
-  return radialUpdate_ ? profile_.moveRadialCopy(du) : profile_.offsetCopy(du);
+  const dem::WireState& w = world_->wire();
+  return radialUpdate_ ? profile_.moveRadialFromCopy(du, Vec2(w.position.x(), w.position.y()))
+                       : profile_.offsetCopy(du);
 }
 
 void SawingProcess::advanceDem(int n) {
@@ -508,7 +510,10 @@ void SawingProcess::endPeriod(StepRecord& rec) {
   // Move the profile (eq. 6) and rebuild the ingot elements from it.
   if (removalStep_.moved) {
     if (radialUpdate_)
-      profile_.moveRadial(removalStep_.depth);
+      // Radially from the wire's centre (MODEL.md 5: the partitions lie "in the
+      // circumferential direction of the wire").
+      profile_.moveRadialFrom(removalStep_.depth,
+                              Vec2(world_->wire().position.x(), world_->wire().position.y()));
     else
       profile_.offset(removalStep_.depth);
   }
@@ -746,7 +751,8 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
   r.kerfWidth = finalProfile.kerfWidth();
   r.crackWidth = (config.ingot.update == "normal" ? finalProfile.offsetCopy(r.crackDepth)
-                                                  : finalProfile.moveRadialCopy(r.crackDepth))
+                                                  : finalProfile.moveRadialFromCopy(
+                                                        r.crackDepth, Vec2(steps.empty() ? 0.0 : steps.back().wireX, 0.0)))
                      .kerfWidth();
 
   // Orientation of the long axes relative to the wire axis (paper Fig. 17).
