@@ -10,11 +10,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "kerf/geom/intersection.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
-#include "kerf/geom/intersection.hpp"
 #include "kerf/saw/process.hpp"
 
 using namespace kerf;
@@ -302,4 +302,43 @@ TEST(Process, WireAndIngotCoverTheWholePeriod) {
     EXPECT_LT(zmin, 0.0) << "piece " << k;
     EXPECT_GT(zmax, L) << "piece " << k;
   }
+}
+
+TEST(Process, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
+  // A sparse zone and a narrow gap under a high load: the wire lands on the ingot within a
+  // few steps. With wire.ingot_removal = "preston" its contact then removes, per unit of
+  // normal impulse, the run's grain removal per unit of grain impulse (docs/MODEL.md 2);
+  // with "none" it removes nothing. Both runs are identical until the first contact.
+  Config c = io::presetConfig("tiny");
+  // Measured: the grains' first events at step 5, the wire carries load from step 15.
+  c.grains.count = 60;
+  c.ingot.initial_gap_um = 8.0;
+  c.wire.pressure_MPa = 1.0;
+  c.process.period_us = 1.0;
+  Config none = c;
+  none.wire.ingot_removal = "none";
+  saw::SawingProcess p(c, 1), q(none, 1);
+  bool checked = false;
+  for (int s = 0; s < 30 && !checked; ++s) {
+    const saw::StepRecord& r = p.runStep();
+    const saw::StepRecord& rn = q.runStep();
+    EXPECT_EQ(rn.wireRemovedVolume, 0.0);
+    double v = 0.0, impulse = 0.0;
+    for (const auto& st : p.steps()) {
+      v += st.removedVolume;
+      impulse += st.grainImpulse;
+    }
+    if (r.wireLoadShare > 0.05 && v > 0.0) {
+      ASSERT_GT(r.wireRemovedVolume, 0.0);
+      // The wire's normal impulse is about share x F_L x dT: the share is |F_xy| of the
+      // summed contact force (elastic and dashpot, the elements' normals a few degrees
+      // apart), the impulse the elastic normal sum, so a factor 2 either way bounds the
+      // difference between the two measures, not the closure.
+      const double expected = v / impulse * r.wireLoadShare * p.setup().lappingForce * 1e-6;
+      EXPECT_GT(r.wireRemovedVolume, 0.5 * expected);
+      EXPECT_LT(r.wireRemovedVolume, 2.0 * expected);
+      checked = true;
+    }
+  }
+  EXPECT_TRUE(checked) << "the wire never carried load after a grain event in 30 steps";
 }

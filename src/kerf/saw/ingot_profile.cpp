@@ -56,7 +56,8 @@ void IngotProfile::moveRadial(std::span<const double> du) {
 void IngotProfile::moveRadialFrom(std::span<const double> du, const Vec2& centre) {
   const int n = partitionCount();
   if (static_cast<int>(du.size()) != n)
-    throw std::invalid_argument("IngotProfile::moveRadialFrom: du must have one value per partition");
+    throw std::invalid_argument(
+        "IngotProfile::moveRadialFrom: du must have one value per partition");
   for (int i = 0; i <= n; ++i) {
     const double m = i == 0 ? du[0] : (i == n ? du[n - 1] : 0.5 * (du[i - 1] + du[i]));
     Vec2 d = radial_[static_cast<std::size_t>(i)];
@@ -68,7 +69,8 @@ void IngotProfile::moveRadialFrom(std::span<const double> du, const Vec2& centre
   }
 }
 
-IngotProfile IngotProfile::moveRadialFromCopy(std::span<const double> du, const Vec2& centre) const {
+IngotProfile IngotProfile::moveRadialFromCopy(std::span<const double> du,
+                                              const Vec2& centre) const {
   IngotProfile copy = *this;
   copy.moveRadialFrom(du, centre);
   return copy;

@@ -750,9 +750,10 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   }
   r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
   r.kerfWidth = finalProfile.kerfWidth();
-  r.crackWidth = (config.ingot.update == "normal" ? finalProfile.offsetCopy(r.crackDepth)
-                                                  : finalProfile.moveRadialFromCopy(
-                                                        r.crackDepth, Vec2(steps.empty() ? 0.0 : steps.back().wireX, 0.0)))
+  r.crackWidth = (config.ingot.update == "normal"
+                      ? finalProfile.offsetCopy(r.crackDepth)
+                      : finalProfile.moveRadialFromCopy(
+                            r.crackDepth, Vec2(steps.empty() ? 0.0 : steps.back().wireX, 0.0)))
                      .kerfWidth();
 
   // Orientation of the long axes relative to the wire axis (paper Fig. 17).
