@@ -260,3 +260,19 @@ TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
   // The first two steps are the saved run's, bit for bit.
   EXPECT_EQ(slurp(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
 }
+
+TEST(RunCli, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
+  // profile.csv with more vertices in its last block than the config's partitions (issue
+  // 12, defect 5: the report read past a buffer and wrote nonsense): a clear error, a
+  // non-zero exit, and the run's summary.json left as it was.
+  const fs::path out = freshDir("report-bad-profile");
+  ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
+  const std::string summary = slurp(out / "summary.json");
+  std::string profile = slurp(out / "profile.csv");
+  const std::string lastRow = profile.substr(profile.rfind('\n', profile.size() - 2) + 1);
+  std::ofstream(out / "profile.csv", std::ios::app) << lastRow;  // one vertex too many
+  const CommandResult r = runKerf("report " + out.string());
+  EXPECT_NE(r.exitCode, 0);
+  EXPECT_NE(r.output.find("do not belong together"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(out / "summary.json"), summary);
+}
