@@ -88,7 +88,7 @@ TEST(PresetsCommand, OneLineEach) {
     ++n;
   }
   EXPECT_FALSE(std::getline(lines, line)) << "extra line: " << line;
-  EXPECT_EQ(n, 3u);
+  EXPECT_EQ(n, 4u);  // paper, quick, reduced, tiny
 }
 
 }  // namespace
