@@ -241,7 +241,7 @@ RunTotals smallRun(double pressure_MPa, std::uint64_t seed) {
   Config c = io::presetConfig("tiny");
   c.wire.pressure_MPa = pressure_MPa;
   c.grains.seed = seed;
-  saw::SawingProcess p(c, 0);
+  saw::SawingProcess p(c, 1);  // one thread: ctest runs two tests at once on two cores
   RunTotals t;
   for (int s = 0; s < 20; ++s) {
     p.runStep();
