@@ -5,8 +5,8 @@
 
 #include <chrono>
 #include <fstream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <thread>
 
 #include "kerf/io/python.hpp"
@@ -27,21 +27,23 @@ TEST(RunCli, BadInputNamesKeyValueAndAllowedAndExitsTwo) {
     f << "[wire]\nspeed_m_s = \"fast\"\n";
   }
   const std::vector<Case> cases{
-      {"--set wire.presure_MPa=0.3", {"wire.presure_MPa", "wire.pressure_MPa"}},          // unknown key
-      {"--set wire.speed_m_s=-5", {"wire.speed_m_s", "-5"}},                               // out of range
-      {"--set wire.pressure_MPa=0", {"wire.pressure_MPa", "0"}},                           // non-positive
-      {"--set grains.count=0", {"grains.count"}},                                          // count
-      {"--set grains.grit=F9999", {"grains.grit", "F9999", "F800"}},                       // unknown grit
-      {"--set removal.release_force_mN=5", {"release_force_mN", "critical_force_mN"}},     // out of order
-      {"--preset nosuch", {"nosuch", "quick", "paper"}},                                   // unknown preset
-      {"/no/such/file.toml", {"/no/such/file.toml"}},                                      // missing file
-      {toml.string(), {"wire.speed_m_s", "fast"}},                                          // wrong type
+      {"--set wire.presure_MPa=0.3", {"wire.presure_MPa", "wire.pressure_MPa"}},  // unknown key
+      {"--set wire.speed_m_s=-5", {"wire.speed_m_s", "-5"}},                      // out of range
+      {"--set wire.pressure_MPa=0", {"wire.pressure_MPa", "0"}},                  // non-positive
+      {"--set grains.count=0", {"grains.count"}},                                 // count
+      {"--set grains.grit=F9999", {"grains.grit", "F9999", "F800"}},              // unknown grit
+      {"--set removal.release_force_mN=5",
+       {"release_force_mN", "critical_force_mN"}},        // out of order
+      {"--preset nosuch", {"nosuch", "quick", "paper"}},  // unknown preset
+      {"/no/such/file.toml", {"/no/such/file.toml"}},     // missing file
+      {toml.string(), {"wire.speed_m_s", "fast"}},        // wrong type
   };
   for (const Case& c : cases) {
     const fs::path out = freshDir("bad-out");
     const CommandResult r = runKerf("run " + c.args + " --out " + out.string());
     EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
-    for (const std::string& word : c.mustMention) EXPECT_NE(r.output.find(word), std::string::npos) << c.args << ": " << r.output;
+    for (const std::string& word : c.mustMention)
+      EXPECT_NE(r.output.find(word), std::string::npos) << c.args << ": " << r.output;
     EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
   }
 }
@@ -49,9 +51,7 @@ TEST(RunCli, BadInputNamesKeyValueAndAllowedAndExitsTwo) {
 TEST(RunCli, ExistingOutputDirectoryIsLeftUntouched) {
   const fs::path out = freshDir("existing");
   fs::create_directories(out);
-  {
-    std::ofstream(out / "precious.txt") << "keep me";
-  }
+  { std::ofstream(out / "precious.txt") << "keep me"; }
   const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_EQ(slurp(out / "precious.txt"), "keep me");
@@ -72,8 +72,9 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
   EXPECT_TRUE(kerf::io::CsvReader(out / "events.csv").hasColumn("max_force_mN"));
   // JSON summary with the contract's fields.
   const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
-  for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um", "converged",
-                        "steps", "grains_lost", "wall_time_s", "deviations"})
+  for (const char* k :
+       {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um", "converged",
+        "steps", "grains_lost", "wall_time_s", "deviations"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["steps"].get<int>(), 4);
   EXPECT_FALSE(j["deviations"].empty());
@@ -85,22 +86,27 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
       "for name in ['grains_00000.vtp','grains_00004.vtp','wire_00004.vtp','ingot_00004.vtp']:\n"
       "    r=vtk.vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]+'/vtk/'+name); r.Update()\n"
       "    o=r.GetOutput(); assert o.GetNumberOfPolys()>0, name\n"
-      "    print(name, o.GetNumberOfPoints(), o.GetNumberOfPolys(), o.GetCellData().GetNumberOfArrays())\n"
-      "r=vtk.vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]+'/vtk/grains_00004.vtp'); r.Update()\n"
-      "cd=r.GetOutput().GetCellData(); assert cd.GetArray('velocity_m_s') is not None; assert cd.GetArray('id') is not None\n"
+      "    print(name, o.GetNumberOfPoints(), o.GetNumberOfPolys(), "
+      "o.GetCellData().GetNumberOfArrays())\n"
+      "r=vtk.vtkXMLPolyDataReader(); r.SetFileName(sys.argv[1]+'/vtk/grains_00004.vtp'); "
+      "r.Update()\n"
+      "cd=r.GetOutput().GetCellData(); assert cd.GetArray('velocity_m_s') is not None; assert "
+      "cd.GetArray('id') is not None\n"
       "print('ok')\n";
   const auto res = kerf::io::runProcess({py, "-c", script, out.string()});
   EXPECT_EQ(res.exitCode, 0) << res.out << res.err;
   EXPECT_NE(res.out.find("ok"), std::string::npos);
   // PNG figures: signature and a plausible size from the IHDR chunk.
-  for (const char* png : {"fig05_cross_section.png", "fig06_kerf_width.png", "fig07_partition_rates.png",
-                          "fig09_normal_forces.png"}) {
+  for (const char* png : {"fig05_cross_section.png", "fig06_kerf_width.png",
+                          "fig07_partition_rates.png", "fig09_normal_forces.png"}) {
     const std::string bytes = slurp(out / "figures" / png);
     ASSERT_GT(bytes.size(), 24u) << png;
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
     auto be32 = [&](std::size_t o) {
-      return (static_cast<unsigned char>(bytes[o]) << 24) | (static_cast<unsigned char>(bytes[o + 1]) << 16) |
-             (static_cast<unsigned char>(bytes[o + 2]) << 8) | static_cast<unsigned char>(bytes[o + 3]);
+      return (static_cast<unsigned char>(bytes[o]) << 24) |
+             (static_cast<unsigned char>(bytes[o + 1]) << 16) |
+             (static_cast<unsigned char>(bytes[o + 2]) << 8) |
+             static_cast<unsigned char>(bytes[o + 3]);
     };
     EXPECT_GT(be32(16), 300u) << png;
     EXPECT_GT(be32(20), 200u) << png;
@@ -113,10 +119,10 @@ TEST(RunCli, ReportReproducesTheSummary) {
   // front may lag the wire by up to 2x the feed, since a tiny run is still crossing its
   // initial gap), so the report must also rebuild the stop rule's inputs (which steps
   // moved, the feed, the apex distance, the wire on the ingot).
-  const std::string stationary = std::string("--preset tiny --set process.max_steps=12 ") +
-                                 "--set process.window_steps=2 --set process.stationary_tolerance=1 " +
-                                 "--set process.max_front_lag_fraction=2 " +
-                                 "--set output.vtk_every=0 --threads 1 --quiet";
+  const std::string stationary =
+      std::string("--preset tiny --set process.max_steps=12 ") +
+      "--set process.window_steps=2 --set process.stationary_tolerance=1 " +
+      "--set process.max_front_lag_fraction=2 " + "--set output.vtk_every=0 --threads 1 --quiet";
   for (const std::string& args : {std::string(kShortRun), stationary}) {
     SCOPED_TRACE(args);
     const fs::path out = freshDir("report");
@@ -127,14 +133,17 @@ TEST(RunCli, ReportReproducesTheSummary) {
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const auto after = nlohmann::json::parse(slurp(out / "summary.json"));
     // The CSV files store um and mN: converting back to SI rounds in the last bit, hence 1e-12.
-    for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um",
-                          "front_mean_rate_um_s", "max_event_force_mN"})
-      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-12 * (1.0 + std::abs(before[k].get<double>())))
+    for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um",
+                          "crack_width_um", "front_mean_rate_um_s", "max_event_force_mN"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(),
+                  1e-12 * (1.0 + std::abs(before[k].get<double>())))
           << k;
     EXPECT_EQ(after["converged"], before["converged"]);
     EXPECT_EQ(after["stop_reason"], before["stop_reason"]);
-    for (const char* k : {"feed_rate_um_s", "time_weighted_sawing_rate_um_s", "window_wire_load_share"})
-      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * (1.0 + std::abs(before[k].get<double>())))
+    for (const char* k :
+         {"feed_rate_um_s", "time_weighted_sawing_rate_um_s", "window_wire_load_share"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(),
+                  1e-9 * (1.0 + std::abs(before[k].get<double>())))
           << k;
     EXPECT_EQ(after["steps"], before["steps"]);
     EXPECT_EQ(after["window_events"], before["window_events"]);
@@ -145,8 +154,10 @@ TEST(RunCli, ReportReproducesTheSummary) {
     EXPECT_NEAR(after["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
     // Removed volumes: the same V0 summed in another order (per step, per partition in the
     // run; per step from events.csv in the report): 1e-9 relative covers the round-off.
-    for (const char* k : {"window_removal_rate_um3_s", "run_removal_rate_um3_s", "removed_volume_um3"})
-      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * before[k].get<double>()) << k;
+    for (const char* k :
+         {"window_removal_rate_um3_s", "run_removal_rate_um3_s", "removed_volume_um3"})
+      EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(), 1e-9 * before[k].get<double>())
+          << k;
     EXPECT_TRUE(fs::exists(out / "figures" / "fig07_partition_rates.png"));
     if (args == stationary) {
       EXPECT_GT(before["removed_volume_um3"].get<double>(), 0.0);
@@ -154,17 +165,17 @@ TEST(RunCli, ReportReproducesTheSummary) {
       EXPECT_EQ(before["stop_reason"], "stationary_sawing");
       EXPECT_LT(before["steps"].get<int>(), 12);
     }
-    // A run written before steps.csv had wire_gap_um and removed_volume_um3: the report rebuilds the gap from profile.csv and wire_x_um, the volumes
-    // from events.csv. The CSVs round-trip doubles in um, so 1e-9 um is far above the
-    // difference and far below any physical gap.
+    // A run written before steps.csv had wire_gap_um and removed_volume_um3: the report rebuilds
+    // the gap from profile.csv and wire_x_um, the volumes from events.csv. The CSVs round-trip
+    // doubles in um, so 1e-9 um is far above the difference and far below any physical gap.
     {
       std::ifstream in(out / "steps.csv");
       std::ostringstream cut;
       std::string line;
-      // Older kerf also lacked the last four columns (wire_load_share, apex_distance_um,
-      // grain_impulse_N_s, wire_removed_volume_um3): cut six in all.
+      // Older kerf also lacked the last three columns (wire_load_share, grain_impulse_N_s,
+      // wire_removed_volume_um3): cut five in all.
       while (std::getline(in, line)) {
-        for (int c = 0; c < 5; ++c) line = line.substr(0, line.rfind(','));
+        for (int c = 0; c < 4; ++c) line = line.substr(0, line.rfind(','));
         cut << line.substr(0, line.rfind(',')) << "\n";
       }
       in.close();
@@ -177,14 +188,16 @@ TEST(RunCli, ReportReproducesTheSummary) {
     EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
     EXPECT_EQ(old["window_wire_contact_steps"], before["window_wire_contact_steps"]);
     EXPECT_EQ(old["converged"], before["converged"]);
-    EXPECT_NEAR(old["run_removal_rate_um3_s"].get<double>(), before["run_removal_rate_um3_s"].get<double>(),
+    EXPECT_NEAR(old["run_removal_rate_um3_s"].get<double>(),
+                before["run_removal_rate_um3_s"].get<double>(),
                 1e-9 * before["run_removal_rate_um3_s"].get<double>());
   }
 }
 
 TEST(RunCli, KilledRunResumesToTheSameResult) {
-  const std::string args = "--preset tiny --set process.max_steps=6 --set process.window_steps=3 "
-                           "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
+  const std::string args =
+      "--preset tiny --set process.max_steps=6 --set process.window_steps=3 "
+      "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
   const fs::path ref = freshDir("resume-ref");
   ASSERT_EQ(runKerf("run " + args + " --out " + ref.string()).exitCode, 0);
 
@@ -193,14 +206,15 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
   if (pid == 0) {
     const std::string o = out.string();
     execl(KERF_EXE, KERF_EXE, "run", "--preset", "tiny", "--set", "process.max_steps=6", "--set",
-          "process.window_steps=3", "--set", "process.period_us=0.5", "--set", "output.vtk_every=0", "--threads",
-          "1", "--quiet", "--out", o.c_str(), static_cast<char*>(nullptr));
+          "process.window_steps=3", "--set", "process.period_us=0.5", "--set", "output.vtk_every=0",
+          "--threads", "1", "--quiet", "--out", o.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
   // Interrupt once three steps are on disk.
   for (int i = 0; i < 6000; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 3) break;
+    if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 3)
+      break;
   }
   kill(pid, SIGINT);
   int status = 0;
@@ -221,7 +235,8 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
     }
     return s;
   };
-  for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "grains_end.csv"})
+  for (const char* f :
+       {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "grains_end.csv"})
     EXPECT_EQ(strip(out / f), strip(ref / f)) << f;
   auto a = nlohmann::json::parse(slurp(out / "summary.json"));
   auto b = nlohmann::json::parse(slurp(ref / "summary.json"));
@@ -236,13 +251,14 @@ TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
   // more DEM steps) and records it in config.toml; a plain --resume of a changed config
   // and a branch that changes the grains are refused, leaving the run untouched.
   const std::string args =
-      "--preset tiny --set process.max_steps=2 --set process.window_steps=2 --set output.vtk_every=0 "
+      "--preset tiny --set process.max_steps=2 --set process.window_steps=2 --set "
+      "output.vtk_every=0 "
       "--threads 1 --quiet";
   const fs::path out = freshDir("branch");
   ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
   const std::string stepsBefore = slurp(out / "steps.csv");
-  const CommandResult plain =
-      runKerf("run --resume --out " + out.string() + " --set removal.critical_force_mN=0.2 --quiet");
+  const CommandResult plain = runKerf("run --resume --out " + out.string() +
+                                      " --set removal.critical_force_mN=0.2 --quiet");
   EXPECT_NE(plain.exitCode, 0);
   EXPECT_NE(plain.output.find("another configuration"), std::string::npos) << plain.output;
   const CommandResult grains = runKerf("run --resume --branch --out " + out.string() +

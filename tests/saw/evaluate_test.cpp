@@ -33,10 +33,9 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
     // The wire on the ingot in the first 10 steps and in 3 window steps (the stop rule
     // allows 10 % of 30).
     steps[s].wireGap = (s < 10 || (inWindow && s % 10 == 0)) ? -0.2e-6 : 1e-6;
-    // The front advances with the wire: 1 um of feed a step, the apex distance constant;
+    // The front advances with the wire: 1 um of feed a step, the gap holding;
     // each step stands for s dT = 2 x 25 us of process time.
     steps[s].feed = (s + 1) * 1e-6;
-    steps[s].apexDistance = 80e-6;
     steps[s].scale = 2.0;
     for (int k = profile.frontFirst(); k <= profile.frontLast(); ++k) {
       const double r = A * std::sin(profile.angle(k)) + C;
@@ -51,6 +50,8 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_TRUE(r.converged);  // width constant, every step moved, wire off, front advancing
   EXPECT_EQ(r.stopReason, "stationary_sawing");
   // Time-consistent rates: 30 um of feed in 30 x 2 x 25 us; the depths' sine is the rates'.
+  // Sums of 30 terms of order 1e-6 (1e-15 absolute) and a least-squares fit (1e-12
+  // relative, as for the sawing rate above).
   EXPECT_NEAR(r.windowProcessTime, 30 * 2 * 25e-6, 1e-15);
   EXPECT_NEAR(r.feedRate, 30e-6 / (30 * 2 * 25e-6), 1e-12);
   EXPECT_NEAR(r.timeWeightedSawingRate, A + C, 1e-12 * (A + C));
@@ -91,7 +92,6 @@ std::vector<StepRecord> records(int n, int resting, double feedPerStep, double g
     steps[s].moved = true;
     steps[s].scale = 1.0;
     steps[s].feed = (s + 1) * feedPerStep;
-    steps[s].apexDistance = 80e-6;
     steps[s].wireGap = s >= n - resting ? -1e-7 : gap0 + s * gapPerStep;
   }
   return steps;

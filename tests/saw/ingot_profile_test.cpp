@@ -309,6 +309,9 @@ TEST(IngotProfile, LeftFlankAngleStaysNearPi) {
 
 // --- The paper's radial update (MODEL.md 5) ------------------------------------------
 
+// Tolerances: kPosTol for positions (see above); unit directions and angles from a few
+// operations on ~1e-4 m coordinates, 1e-12 / 1e-13 (1e4 ulp of round-off, far below any
+// geometric error that would matter); cross products of 1e-6 m steps with unit rays, 1e-20.
 TEST(IngotProfileRadial, DirectionsAreRadialOnTheFrontAndAlongXOnTheFlanks) {
   const IngotProfile p = defaultKerf();
   for (int i = 0; i <= 8; ++i) EXPECT_EQ(p.radialDirection(i), Vec2(-1.0, 0.0)) << i;
@@ -323,7 +326,7 @@ TEST(IngotProfileRadial, DirectionsAreRadialOnTheFrontAndAlongXOnTheFlanks) {
 TEST(IngotProfileRadial, UniformDepthGivesTheLargerSemicircleAndWiderFlanks) {
   IngotProfile p = defaultKerf();
   const double du = 2e-6;
-  p.moveRadial(std::vector<double>(41, du));
+  p.moveRadialFrom(std::vector<double>(41, du), kCentre);
   for (int i = 8; i <= 33; ++i)  // front vertices (with the junctions) on the circle R0 + du
     EXPECT_NEAR((p.vertices()[i] - kCentre).norm(), kR0 + du, kPosTol) << i;
   for (int i = 0; i <= 8; ++i) EXPECT_NEAR(p.vertices()[i].x(), kCentre.x() - kR0 - du, kPosTol);
@@ -341,7 +344,7 @@ TEST(IngotProfileRadial, OnePartitionAloneMovesItsVerticesByHalfItsDepthAndNoOne
   const IngotProfile before = p;
   std::vector<double> du(41, 0.0);
   du[20] = 2e-6;
-  p.moveRadial(du);
+  p.moveRadialFrom(du, kCentre);
   for (int i = 0; i <= 41; ++i) {
     const double moved = (p.vertices()[i] - before.vertices()[i]).norm();
     const double expect = (i == 20 || i == 21) ? 1e-6 : 0.0;
@@ -370,7 +373,7 @@ TEST(IngotProfileRadial, RemovedAreaIsTheSumOfDepthsTimesLengthsForSmoothDepths)
     expected += du[k] * p.length(k);
   }
   const double a0 = area(p);
-  p.moveRadial(du);
+  p.moveRadialFrom(du, kCentre);
   // Second-order terms: du^2 / R0 per chord and the flanks' open bottom, ~1e-3 relative here.
   EXPECT_NEAR(area(p) - a0, expected, 2e-3 * expected);
 }
@@ -381,7 +384,7 @@ TEST(IngotProfileRadial, RandomDepthsNeverFoldAndKeepVerticesOnTheirRays) {
   for (int step = 0; step < 200; ++step) {
     std::vector<double> du(41);
     for (double& d : du) d = rng.uniform(0.0, 2e-6);
-    p.moveRadial(du);
+    p.moveRadialFrom(du, kCentre);
   }
   for (int i = 9; i < 33; ++i) {  // still on the vertex's own ray
     const Vec2 r = (p.vertices()[i] - kCentre).normalized();
@@ -398,10 +401,10 @@ TEST(IngotProfileRadial, SetVerticesKeepsTheDirections) {
   IngotProfile p = defaultKerf();
   IngotProfile q = defaultKerf();
   std::vector<double> du(41, 1e-6);
-  p.moveRadial(du);
+  p.moveRadialFrom(du, kCentre);
   q.setVertices(std::vector<Vec2>(p.vertices().begin(), p.vertices().end()));
-  p.moveRadial(du);
-  q.moveRadial(du);
+  p.moveRadialFrom(du, kCentre);
+  q.moveRadialFrom(du, kCentre);
   for (int i = 0; i <= 41; ++i) EXPECT_EQ(p.vertices()[i], q.vertices()[i]);
 }
 
@@ -412,16 +415,6 @@ TEST(IngotProfileRadial, NominalAnglesAreTheInitialNormals) {
 }
 
 TEST(IngotProfileRadial, FromTheWireCentreKeepsTheLayoutAttachedToTheWire) {
-  // With the centre at the initial front centre, moveRadialFrom is moveRadial.
-  IngotProfile a = defaultKerf(), b = defaultKerf();
-  std::vector<double> du(41);
-  for (int k = 0; k < 41; ++k) du[k] = 1e-7 * (1 + k % 3);
-  a.moveRadial(du);
-  b.moveRadialFrom(du, kCentre);
-  for (int i = 0; i <= 41; ++i) {
-    EXPECT_NEAR(a.vertices()[i].x(), b.vertices()[i].x(), kPosTol) << i;
-    EXPECT_NEAR(a.vertices()[i].y(), b.vertices()[i].y(), kPosTol) << i;
-  }
   // A wire 30 um ahead: an interior front vertex moves along the ray from the wire, the
   // junctions and flanks along x.
   IngotProfile c = defaultKerf();

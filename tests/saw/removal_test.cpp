@@ -132,6 +132,8 @@ TEST(ComputeRemoval, RejectsMismatchedSizes) {
 }
 
 // --- The footprint (removal.footprint_diameters) ----------------------------------------
+// Shares are a subtraction, a multiplication and a division of numbers of order 1-40:
+// round-off of a few 1e-16 each, so 1e-15 for one share and 1e-14 for a sum of five.
 
 TEST(DepositFootprint, ZeroWidthGoesToThePartitionHit) {
   const std::vector<double> arc{0, 10, 20, 30};

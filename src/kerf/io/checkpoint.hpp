@@ -37,7 +37,7 @@ struct CheckpointError : std::runtime_error {
 inline constexpr char kCheckpointMagic[8] = {'K', 'E', 'R', 'F', 'C', 'K', 'P', 'T'};
 // Version 2: structs are stored field by field, without padding (version 1 copied their
 // padding bytes, so the same state could give different files). Version 3: step records
-// carry the wire's load share and the apex distance; events open at a period's end are kept.
+// carry the wire's load share, the grain impulse and the wire's removal; events open at a period's end are kept.
 inline constexpr std::uint32_t kCheckpointVersion = 3;
 inline constexpr std::size_t kCheckpointHeaderBytes = 32;
 

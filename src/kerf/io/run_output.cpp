@@ -43,7 +43,6 @@ const std::vector<std::string>& stepsColumns() {
                                           "wire_gap_um",
                                           "removed_volume_um3",
                                           "wire_load_share",
-                                          "apex_distance_um",
                                           "grain_impulse_N_s",
                                           "wire_removed_volume_um3"};
   return c;
@@ -142,7 +141,6 @@ void RunOutput::writeStep(const saw::SawingProcess& process) {
                     r.wireGap * kToUm,
                     r.removedVolume * kToUm3,
                     r.wireLoadShare,
-                    r.apexDistance * kToUm,
                     r.grainImpulse,
                     r.wireRemovedVolume * kToUm3});
   const auto& parts = process.partitions().back();
@@ -386,8 +384,6 @@ ReportedRun reportRun(const fs::path& dir) {
     if (steps.hasColumn("grain_impulse_N_s")) s.grainImpulse = steps.number(i, "grain_impulse_N_s");
     if (steps.hasColumn("wire_removed_volume_um3"))
       s.wireRemovedVolume = steps.number(i, "wire_removed_volume_um3") / kToUm3;
-    if (steps.hasColumn("apex_distance_um"))
-      s.apexDistance = steps.number(i, "apex_distance_um") / kToUm;
   }
   const int np = out.config.ingot.flank_partitions * 2 + out.config.ingot.front_partitions;
   std::vector<std::vector<saw::PartitionRecord>> p(rec.size(),

@@ -43,16 +43,6 @@ double IngotProfile::nominalFrontAngle(int j, int frontPartitions) {
   return std::numbers::pi * (1.0 - (static_cast<double>(j) + 0.5) / frontPartitions);
 }
 
-void IngotProfile::moveRadial(std::span<const double> du) {
-  const int n = partitionCount();
-  if (static_cast<int>(du.size()) != n)
-    throw std::invalid_argument("IngotProfile::moveRadial: du must have one value per partition");
-  for (int i = 0; i <= n; ++i) {
-    const double m = i == 0 ? du[0] : (i == n ? du[n - 1] : 0.5 * (du[i - 1] + du[i]));
-    vertices_[static_cast<std::size_t>(i)] += m * radial_[static_cast<std::size_t>(i)];
-  }
-}
-
 void IngotProfile::moveRadialFrom(std::span<const double> du, const Vec2& centre) {
   const int n = partitionCount();
   if (static_cast<int>(du.size()) != n)
@@ -73,12 +63,6 @@ IngotProfile IngotProfile::moveRadialFromCopy(std::span<const double> du,
                                               const Vec2& centre) const {
   IngotProfile copy = *this;
   copy.moveRadialFrom(du, centre);
-  return copy;
-}
-
-IngotProfile IngotProfile::moveRadialCopy(std::span<const double> du) const {
-  IngotProfile copy = *this;
-  copy.moveRadial(du);
   return copy;
 }
 

@@ -32,23 +32,19 @@ class IngotProfile {
   /// from construction: a checkpoint restores a moved profile this way.
   void setVertices(std::vector<Vec2> vertices);
 
-  /// The paper's update (MODEL.md 5): every vertex moves along its radial direction (fixed
-  /// at construction: from the centre of the circular front on the front, -x / +x on the
-  /// flanks) by the mean depth of the two partitions it joins (an end vertex: by its
-  /// partition's). A partition's chord thus keeps its angular sector and widens as it
-  /// moves out; no joint is mitred, so neighbours do not tilt step after step, and the
-  /// area removed is the sum of du_k times the partition lengths up to the neighbours'
-  /// differences. du >= 0 never folds the profile (vertices stay on their own rays).
-  void moveRadial(std::span<const double> du);
-  IngotProfile moveRadialCopy(std::span<const double> du) const;
-  /// The same with the interior front vertices moving along the ray from `centre` (the
-  /// wire's centre: the paper partitions the ingot "in the circumferential direction of the
-  /// wire", so the layout stays attached to the wire as the cut advances, rather than to the
-  /// initial front's centre, which falls behind by the feed). Flank vertices and the two
-  /// junctions move along -x / +x as in moveRadial.
+  /// The paper's update (MODEL.md 5): every vertex moves radially by the mean depth of the
+  /// two partitions it joins (an end vertex: by its partition's). Interior front vertices
+  /// move along the ray from `centre`, the wire's centre (the paper partitions the ingot
+  /// "in the circumferential direction of the wire", so the layout stays attached to the
+  /// wire as the cut advances); flank vertices and the two junctions along -x / +x
+  /// (radialDirection). A chord thus keeps its angular sector and widens as it moves out;
+  /// no joint is mitred, a partition moved alone keeps its direction, and the area removed
+  /// is sum du_k l_k to first order. du >= 0 never folds the profile (vertices stay on rays
+  /// from a point inside the kerf).
   void moveRadialFrom(std::span<const double> du, const Vec2& centre);
   IngotProfile moveRadialFromCopy(std::span<const double> du, const Vec2& centre) const;
-  /// Unit direction in which vertex i moves under moveRadial.
+  /// Unit direction of vertex i in the initial layout (radial from the front's centre,
+  /// -x / +x on the flanks); moveRadialFrom uses it for the flank vertices and junctions.
   const Vec2& radialDirection(int i) const { return radial_[static_cast<std::size_t>(i)]; }
   /// Nominal angle of front partition j (0-based from the left) of `frontPartitions`: the
   /// direction of its chord's normal in the initial layout, pi (1 - (j + 1/2) / N) (MODEL.md

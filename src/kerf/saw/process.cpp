@@ -534,8 +534,6 @@ void SawingProcess::endPeriod(StepRecord& rec) {
       profile_.distanceTo(Vec2(w.position.x(), 0.0)) - 0.5 * config_.wire.diameter_um * kUm;
   rec.kerfWidth = profile_.kerfWidth();
   rec.crackWidth = crackProfile(stepMaxForce_).kerfWidth();
-  rec.apexDistance = -std::numeric_limits<double>::infinity();
-  for (const Vec2& v : profile_.vertices()) rec.apexDistance = std::max(rec.apexDistance, v.y());
   partitions_.push_back(std::move(parts));
 }
 

@@ -52,9 +52,6 @@ struct StepRecord {
   /// Share of the lapping force carried by the wire-ingot contact, averaged over the period
   /// (|F_xy| of the wire-ingot contact / F_L): 0 when all of the load goes through grains.
   double wireLoadShare = 0.0;
-  /// Distance from the wire centre to the front's apex (the profile vertex farthest along
-  /// +y) after re-centring [m]: constant while the front advances with the wire.
-  double apexDistance = 0.0;
   /// Normal impulse of the grains on the ingot over the period, sum of F dt [N s].
   double grainImpulse = 0.0;
   /// Volume removed by the wire-ingot contact this step (wire.ingot_removal = "preston")
@@ -83,7 +80,6 @@ struct StepRecord {
     f(s.demSteps);
     f(s.wallSeconds);
     f(s.wireLoadShare);
-    f(s.apexDistance);
     f(s.grainImpulse);
     f(s.wireRemovedVolume);
   }
@@ -186,11 +182,12 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
 /// the profile moving in at least half of the steps, the wire off the ingot in all but
 /// max_wire_contact_fraction of them, and the front advancing with the wire (the wire's
 /// feed over the window positive and the wire-ingot gap, averaged over the window's first
-/// and last quarters, changing by less than max_front_lag_fraction of it). `reason` says which condition failed (or "stationary_sawing").
-/// A step in which the wire rests on the ingot: it ended on it (wireGap <= 0), or the
-/// wire-ingot contact carried more than kWireBearingShare of the lapping load on average over
-/// the period (with wire.ingot_removal = "preston" the contact removes what it presses on,
-/// so the wire may be off the ingot at the step's end and still have rested on it).
+/// and last quarters, changing by less than max_front_lag_fraction of it). `reason` says which
+/// condition failed (or "stationary_sawing"). A step in which the wire rests on the ingot: it ended
+/// on it (wireGap <= 0), or the wire-ingot contact carried more than kWireBearingShare of the
+/// lapping load on average over the period (with wire.ingot_removal = "preston" the contact removes
+/// what it presses on, so the wire may be off the ingot at the step's end and still have rested on
+/// it).
 inline constexpr double kWireBearingShare = 0.5;
 bool wireOnIngot(const StepRecord& s);
 struct StopCheck {
