@@ -206,27 +206,39 @@ TEST(ConfigToml, EveryKeyOnItsOwnLineWithUnitAndMeaning) {
   EXPECT_NE(text.find("\nspeed_m_s = 5.0 "), std::string::npos);  // a float stays a float
 }
 
-TEST(Presets, ReducedKeepsThePapersDimensionlessGroups) {
-  // The groups of the sawing-state issue (README "Presets"), computed from the two configs:
+TEST(Presets, QuickAndReducedKeepThePapersDimensionlessGroups) {
+  // The groups of the sawing-state issue (README "Presets"), computed from the configs:
   // equal to round-off (the inputs are decimal, 1e-12 relative).
-  const Config paper = presetConfig("paper"), red = presetConfig("reduced");
+  const Config paper = presetConfig("paper");
   auto near = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); };
-  // Grains per length of wire (the area coverage of eq. 8).
-  EXPECT_TRUE(near(red.grains.count / red.domain.length_mm, paper.grains.count / paper.domain.length_mm));
-  // Lapping force over the event threshold, F_L / F_crit with F_L = p d_w L.
-  auto lapOverCrit = [](const Config& c) {
+  auto lapOverCrit = [](const Config& c) {  // F_L / F_crit with F_L = p d_w L
     return c.wire.pressure_MPa * c.wire.diameter_um * c.domain.length_mm / c.removal.critical_force_mN;
   };
-  EXPECT_TRUE(near(lapOverCrit(red), lapOverCrit(paper)));
-  EXPECT_TRUE(near(red.removal.release_force_mN / red.removal.critical_force_mN,
-                   paper.removal.release_force_mN / paper.removal.critical_force_mN));
-  // The front's largest move per unit DEM time, du*/dT.
-  EXPECT_TRUE(near(red.process.max_depth_um / red.process.period_us,
-                   paper.process.max_depth_um / paper.process.period_us));
-  // Gap over grain size and the fines: the same gap, the grit's whole distribution.
-  EXPECT_EQ(red.ingot.initial_gap_um, paper.ingot.initial_gap_um);
-  EXPECT_EQ(red.grains.grit, paper.grains.grit);
-  EXPECT_EQ(red.grains.min_diameter_um, paper.grains.min_diameter_um);
+  for (const char* name : {"quick", "reduced"}) {
+    SCOPED_TRACE(name);
+    const Config red = presetConfig(name);
+    // Grains per length of wire (the area coverage of eq. 8).
+    EXPECT_TRUE(near(red.grains.count / red.domain.length_mm, paper.grains.count / paper.domain.length_mm));
+    EXPECT_TRUE(near(lapOverCrit(red), lapOverCrit(paper)));
+    EXPECT_TRUE(near(red.removal.release_force_mN / red.removal.critical_force_mN,
+                     paper.removal.release_force_mN / paper.removal.critical_force_mN));
+    // The front's largest move per unit DEM time, du*/dT.
+    EXPECT_TRUE(near(red.process.max_depth_um / red.process.period_us,
+                     paper.process.max_depth_um / paper.process.period_us));
+    // Gap over grain size and the fines: the same gap, the grit's whole distribution.
+    EXPECT_EQ(red.ingot.initial_gap_um, paper.ingot.initial_gap_um);
+    EXPECT_EQ(red.grains.grit, paper.grains.grit);
+    EXPECT_EQ(red.grains.min_diameter_um, paper.grains.min_diameter_um);
+  }
+  // reduced is quick at the reference time step: the model keys other than the time step
+  // and the run's length agree.
+  Config q = presetConfig("quick"), r = presetConfig("reduced");
+  r.contact.dt_safety = q.contact.dt_safety;
+  r.process.max_steps = q.process.max_steps;
+  r.output.vtk_every = q.output.vtk_every;
+  r.name = q.name;
+  r.deviations = q.deviations;
+  expectSameConfig(r, q);
 }
 
 TEST(ConfigToml, KeysMatchTheConfigSections) {

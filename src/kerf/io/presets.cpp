@@ -27,61 +27,22 @@ deviations = []
 )toml"},
 
 PresetSource{"quick",
-"the embedded default: a reduced model (L = 0.1 mm, 240 grains, gap 12 um, d >= 4 um, stiffness x 0.04, dT = 5 us) for minutes on 2 cores",
-R"toml(
-deviations = [
-  "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the cost scales with L",
-  "grains.count = 240 (paper: 4800, i.e. 480 at this L): half the paper's grain density, for speed",
-  "ingot.initial_gap_um = 12 (kerf default: 22): a narrower initial kerf, so that the wire reaches the grains within the first steps of a short period",
-  "grains.min_diameter_um = 4 (paper: the grit's ds94, 2 um for F800): the finest grains set the time step (dt ~ d) and, under softened contacts, get pressed into the wire; they remove almost nothing (the largest grains do, paper section 3)",
-  "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step (dt ~ 1/sqrt(E*)); at a given force the overlap volume is 25x larger, and impact forces are ~5x smaller",
-  "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): with softened contacts a grain under the wire's load may overlap by tens of per cent without any instability",
-  "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN here, 14 mN in the paper), so that the ratio of wire load to event threshold is the paper's; single events remove far less (V0 ~ F^2.2), so absolute sawing rates are far below the paper's -- compare trends, not values",
-  "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
-  "process.period_us = 5 (paper: 25): 5x less DEM time per process step, so fewer removal events per step and noisier partition rates",
-  "process.max_steps = 100 (kerf default: 400): bounds the run time; the run may end before the kerf width is stationary (summary: converged)",
-  "process.min_steps = 40 (kerf default: 0): the stop rule is not tested during the first 40 steps, while the wire crosses the initial gap",
-]
-
-[domain]
-length_mm = 0.1
-
-[grains]
-count = 240
-min_diameter_um = 4.0
-
-[ingot]
-initial_gap_um = 12
-
-[contact]
-stiffness_scale = 0.04
-overlap_abort_fraction = 0.9
-
-[removal]
-critical_force_mN = 0.3
-release_force_mN = 0.1
-
-[process]
-period_us = 5.0
-max_steps = 100
-min_steps = 40
-
-[output]
-vtk_every = 20   # output only, not a model deviation
-)toml"},
-
-PresetSource{"reduced",
-"the paper's dimensionless groups at L = 0.1 mm: 480 grains (the paper's density), gap 22 um, fines to 2 um, F_L/F_crit, du*/dT = 0.08 m/s; soft contacts, dT = 5 us; hours on 2 cores",
+"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, du*/dT), slurry renewal, soft contacts, dt_safety 0.2; minutes on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
   "grains.count = 480 (paper: 4800 at L = 1 mm): the paper's grains per length of wire (area coverage, eq. 8)",
-  "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger",
+  "grains.zone_behind_wire_um = 70 (kerf default: 0): the process zone ends one wire radius behind the wire centre; grains beyond it have left with the slurry (docs/VALIDATION.md, the sawing state)",
+  "grains.replenish = true (paper: no inflow): grains that leave are put back into the gap, standing in for the slurry the wire drags in; one process step stands for 0.1-10 s of sawing, in which the real kerf's slurry is renewed many times",
+  "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger and impact forces smaller",
   "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
-  "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's",
+  "contact.dt_safety = 0.2 (kerf default: 0.1): twice the time step; measured converged (events, removal and feed within 0.3 % of 0.1 over 12 steps from one saved state, docs/VALIDATION.md)",
+  "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
+  "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
-  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper, so the front's largest move per step against the wire's free travel per period is the paper's",
+  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
+  "process.max_steps = 100 (kerf default: 400): bounds the run time; summary.json's stop_reason says whether the run became stationary",
   "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
 ]
 
@@ -90,6 +51,54 @@ length_mm = 0.1
 
 [grains]
 count = 480
+zone_behind_wire_um = 70
+replenish = true
+
+[contact]
+stiffness_scale = 0.04
+overlap_abort_fraction = 0.9
+dt_safety = 0.2
+
+[removal]
+critical_force_mN = 0.3
+release_force_mN = 0.1
+footprint_diameters = 3
+
+[process]
+period_us = 5.0
+max_depth_um = 0.4
+max_steps = 100
+min_steps = 40
+
+[output]
+vtk_every = 20   # output only, not a model deviation
+)toml"},
+
+PresetSource{"reduced",
+"quick at the reference time step (dt_safety 0.1) and up to 400 steps: the check of quick's time step, and longer runs; hours on 2 cores",
+R"toml(
+deviations = [
+  "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
+  "grains.count = 480 (paper: 4800 at L = 1 mm): the paper's grains per length of wire (area coverage, eq. 8)",
+  "grains.zone_behind_wire_um = 70 (kerf default: 0): the process zone ends one wire radius behind the wire centre; grains beyond it have left with the slurry",
+  "grains.replenish = true (paper: no inflow): grains that leave are put back into the gap, standing in for the slurry the wire drags in",
+  "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger",
+  "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
+  "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's",
+  "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
+  "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front",
+  "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
+  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
+  "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
+]
+
+[domain]
+length_mm = 0.1
+
+[grains]
+count = 480
+zone_behind_wire_um = 70
+replenish = true
 
 [contact]
 stiffness_scale = 0.04
@@ -98,6 +107,7 @@ overlap_abort_fraction = 0.9
 [removal]
 critical_force_mN = 0.3
 release_force_mN = 0.1
+footprint_diameters = 3
 
 [process]
 period_us = 5.0
