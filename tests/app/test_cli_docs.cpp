@@ -153,7 +153,8 @@ TEST(CliDocs, ReadmeCommandTableListsEverySubcommandAndItsOptions) {
     for (const auto& o : row->second)
       if (!cli.count(o)) stale.insert(o);
     EXPECT_TRUE(undocumented.empty())
-        << "`kerf " << name << " --help` has options that README's row lacks:" << listed(undocumented);
+        << "`kerf " << name
+        << " --help` has options that README's row lacks:" << listed(undocumented);
     EXPECT_TRUE(stale.empty()) << "README's row for `kerf " << name
                                << "` lists options the command does not have:" << listed(stale);
   }
@@ -165,7 +166,8 @@ TEST(CliDocs, ReadmeCommandTableListsEverySubcommandAndItsOptions) {
   // The root's options (--version) are documented in the same section.
   const Options inSection = optionsIn(section);
   for (const auto& o : longOptions(root.out))
-    EXPECT_TRUE(inSection.count(o)) << "README's \"## Commands\" does not mention `kerf " << o << "`";
+    EXPECT_TRUE(inSection.count(o))
+        << "README's \"## Commands\" does not mention `kerf " << o << "`";
 }
 
 }  // namespace

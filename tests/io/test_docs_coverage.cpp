@@ -29,7 +29,7 @@ struct KeyScan {
 
 bool isFileExtension(const std::string& s) {
   static const std::set<std::string> ext = {"csv", "json", "vtp", "pvd", "png", "toml", "py",
-                                            "cpp", "hpp", "md",   "txt", "log", "kerf", "sh"};
+                                            "cpp", "hpp",  "md",  "txt", "log", "kerf", "sh"};
   return ext.count(s) != 0;
 }
 
@@ -99,10 +99,9 @@ TEST(DocsCoverage, ScannerFollowsTheConventionOfModelMd) {
   // A key missing from a text, a key named that does not exist, the bare-key convention,
   // a span wrapped over two lines, file names, fenced code: the scanner must tell them
   // apart, or the two tests below could pass on a document that does not document.
-  const std::vector<std::string> keys = {"name",         "wire.speed_m_s",
-                                         "wire.sides",   "removal.alpha",
-                                         "removal.n",    "grains.count",
-                                         "grains.seed",  "output.vtk_every"};
+  const std::vector<std::string> keys = {"name",          "wire.speed_m_s",  "wire.sides",
+                                         "removal.alpha", "removal.n",       "grains.count",
+                                         "grains.seed",   "output.vtk_every"};
   const std::string doc =
       "# Title\n"
       "The wire runs at `wire.speed_m_s`; its files are `wire.pvd` and `grains.csv`.\n"
@@ -118,7 +117,7 @@ TEST(DocsCoverage, ScannerFollowsTheConventionOfModelMd) {
       "## 3. Next\n"
       "`alpha` out of its section documents nothing.\n";
   const KeyScan s = scanKeys(doc, keys, true);
-  const std::set<std::string> expected = {"wire.speed_m_s", "name",      "grains.count",
+  const std::set<std::string> expected = {"wire.speed_m_s", "name",          "grains.count",
                                           "removal.n",      "removal.alpha", "output.vtk_every"};
   EXPECT_EQ(s.documented, expected);
   // "process" is no section of these keys, so its key is not flagged.
@@ -149,8 +148,8 @@ TEST(DocsCoverage, ModelMdNamesOnlyKeysOfTheRegistry) {
 TEST(DocsCoverage, UserDocumentsNameOnlyKeysOfTheRegistry) {
   for (const char* doc : {"README.md", "docs/USER-GUIDE.md", "docs/ARCHITECTURE.md"}) {
     const KeyScan s = scanKeys(repoFile(doc), registryKeys(), false);
-    EXPECT_TRUE(s.unknown.empty()) << doc << " names keys that `kerf config` does not know:"
-                                   << joined(s.unknown);
+    EXPECT_TRUE(s.unknown.empty())
+        << doc << " names keys that `kerf config` does not know:" << joined(s.unknown);
   }
 }
 

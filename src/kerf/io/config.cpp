@@ -126,7 +126,8 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(domain, length_mm), "mm", "periodic length L of the zone along the wire (z)",
        positive()},
 
-      {KERF_KEY(grains, grit), "", "FEPA grit of the SiC grains (size distribution, MODEL 2.1)",
+      {KERF_KEY(grains, grit), "",
+       "FEPA grit of the SiC grains (size distribution, docs/MODEL.md 5)",
        anyNumber(), gritChoices},
       {KERF_KEY(grains, count), "",
        "SiC grains in the zone (paper: 4800 F800 at L = 1 mm; other grits by eq. 8)", atLeast(1)},
@@ -137,7 +138,8 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, debris_volume_fraction), "",
        "Si debris volume / SiC volume (paper: 0, 0.0567, 0.1137)", closed(0, 1)},
       {KERF_KEY(grains, replenish), "", "re-insert grains that leave through the flank ends"},
-      {KERF_KEY(grains, cuts), "", "random cutting planes per grain (MODEL 2.1)", closed(0, 64)},
+      {KERF_KEY(grains, cuts), "", "random cutting planes per grain (docs/MODEL.md 5)",
+       closed(0, 64)},
       {KERF_KEY(grains, cut_depth_normal), "",
        "largest fraction of a normal grain's extent one cut removes", closedOpen(0, 1)},
       {KERF_KEY(grains, cut_depth_elongated), "", "the same for prolate and oblate grains",
@@ -149,7 +151,7 @@ const std::vector<KeySpec>& registry() {
        atLeast(0)},
       {KERF_KEY(grains, zone_behind_wire_um), "um",
        "the zone ends this far behind the wire centre and moves with it (grains beyond have "
-       "left); 0 = at the initial flank ends (MODEL 2.3)",
+       "left); 0 = at the initial flank ends (docs/MODEL.md 5)",
        atLeast(0)},
       {KERF_KEY(grains, debris_min_diameter_um), "um",
        "lower truncation of the debris size distribution; 0 = its own ds94 (reduced models only)",
@@ -157,7 +159,8 @@ const std::vector<KeySpec>& registry() {
 
       {KERF_KEY(wire, diameter_um), "um", "wire diameter d_w", positive()},
       {KERF_KEY(wire, speed_m_s), "m/s", "axial wire speed v_w", positive()},
-      {KERF_KEY(wire, pressure_MPa), "MPa", "lapping pressure p; lapping force p d_w L (MODEL 2.2)",
+      {KERF_KEY(wire, pressure_MPa), "MPa",
+       "lapping pressure p; lapping force p d_w L (docs/MODEL.md 6)",
        positive()},
       {KERF_KEY(wire, sides), "", "sides of the polygonal prisms that build the wire", atLeast(3)},
       {KERF_KEY(wire, damping_time_s), "s", "lateral damping time tau_w of the wire, c = M/tau_w",
@@ -190,14 +193,15 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(contact, friction), "", "Coulomb friction coefficient mu", atLeast(0)},
       {KERF_KEY(contact, stiffness_scale), "",
        "factor on E* of every contact (1 = real stiffness; < 1 softer, larger dt)", positive()},
-      {KERF_KEY(contact, dt_safety), "", "C in dt = C min sqrt(m / (E* L_c)) (MODEL 3)",
+      {KERF_KEY(contact, dt_safety), "",
+       "C in dt = C min sqrt(m / k_ref), k_ref the law's reference stiffness (docs/MODEL.md 1)",
        openClosed(0, 1)},
       {KERF_KEY(contact, dt_s), "s", "DEM time step; 0 = automatic from dt_safety", atLeast(0)},
       {KERF_KEY(contact, skin_um), "um", "Verlet skin of the neighbour list", atLeast(0)},
       {KERF_KEY(contact, overlap_abort_fraction), "",
        "stop the run (exit 1) when an overlap exceeds this share of a grain's volume", openClosed(0, 1)},
       {KERF_KEY(contact, law), "",
-       "normal force law: nassauer_kuna (F = k(x) E* sqrt(V delta), MODEL 3) or volumetric "
+       "normal force law: nassauer_kuna (F = k(x) E* sqrt(V delta), docs/MODEL.md 1) or volumetric "
        "(F = E* V / L_c, the earlier choice)",
        anyNumber(), lawChoices},
 
@@ -771,7 +775,7 @@ std::vector<std::string> differencesFromPaper(const Config& config) {
 std::string toToml(const Config& config) {
   std::string out =
       "# kerf configuration: every key with its value; comments give the meaning, unit and\n"
-      "# allowed values (MODEL.md \"Config\"). Units are in the key names where not SI.\n";
+      "# allowed values (docs/MODEL.md explains each). Units are in the key names where not SI.\n";
   auto line = [&out](std::string assignment, const KeySpec& spec) {
     constexpr std::size_t kCommentColumn = 40;
     if (assignment.size() < kCommentColumn)

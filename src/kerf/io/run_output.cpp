@@ -251,7 +251,9 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
                             ": --branch may change only contact, removal, process and output keys, "
                             "ingot.update and the wire's speed, pressure, damping and "
                             "ingot_removal; the others shape the saved state and must stay");
-  } else if (toml != toToml(process.config())) {
+  } else if (toToml(parseConfig(toml, "the checkpoint's config")) != toToml(process.config())) {
+    // Compared by value, re-rendered by this kerf: a checkpoint stays resumable when only
+    // the comments `kerf config` prints (meanings, allowed values) have changed.
     throw CheckpointError("checkpoint in " + dir.string() +
                           " was written with another configuration; resume with the run's own "
                           "config.toml or start a new output directory");
