@@ -3,7 +3,8 @@
 // is the one docs/MODEL.md states under "How keys are written here": `section.key` in
 // backticks anywhere, or the bare key under a "## " heading that names its table
 // (`[removal]`); `name` and `deviations` are the top-level keys; a `section.xxx` whose
-// xxx is a file extension (`grains.csv`, `wire.pvd`) is a file name, not a key.
+// xxx is a file extension (`grains.csv`, `wire.pvd`) is a file name, not a key; a span
+// quoting kerf's "did you mean" message names a typo on purpose.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,6 +16,7 @@
 
 #include "common/markdown.hpp"
 #include "kerf/io/config.hpp"
+#include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 
 namespace kerf::io {
@@ -50,6 +52,8 @@ KeyScan scanKeys(const std::string& markdown, const std::vector<std::string>& ke
   KeyScan scan;
   for (const auto& span : ::kerf::testing::codeSpans(markdown)) {
     const std::string& t = span.text;
+    // kerf's own message about a misspelt key quotes the typo: not a key the text names.
+    const bool quotesTypo = t.find("did you mean") != std::string::npos;
     for (auto it = std::sregex_iterator(t.begin(), t.end(), dotted); it != std::sregex_iterator();
          ++it) {
       const std::string section = (*it)[2], member = (*it)[3];
@@ -57,7 +61,7 @@ KeyScan scanKeys(const std::string& markdown, const std::vector<std::string>& ke
       const std::string key = section + "." + member;
       if (known.count(key))
         scan.documented.insert(key);
-      else
+      else if (!quotesTypo)
         scan.unknown.push_back("line " + std::to_string(span.line) + ": " + key);
     }
     std::string headingTable;
@@ -107,6 +111,7 @@ TEST(DocsCoverage, ScannerFollowsTheConventionOfModelMd) {
       "The wire runs at `wire.speed_m_s`; its files are `wire.pvd` and `grains.csv`.\n"
       "`name` names the run; `wire.bogus_um` is a typo, and `--set\n"
       "grains.count=10` wraps a line. A plain wire.sides is not code.\n"
+      "`unknown key 'wire.sped' (did you mean 'wire.speed_m_s'?)` quotes a typo.\n"
       "\n"
       "## 2. Removal (`[removal]`)\n"
       "Exponent `n`, and `alpha = 2` here; `sides` is not a removal key.\n"
@@ -151,6 +156,45 @@ TEST(DocsCoverage, UserDocumentsNameOnlyKeysOfTheRegistry) {
     EXPECT_TRUE(s.unknown.empty())
         << doc << " names keys that `kerf config` does not know:" << joined(s.unknown);
   }
+}
+
+/// Every identifier written inside a code span of `markdown`.
+std::set<std::string> spanWords(const std::string& markdown) {
+  static const std::regex word(R"([A-Za-z_][A-Za-z0-9_]*)");
+  std::set<std::string> out;
+  for (const auto& span : ::kerf::testing::codeSpans(markdown))
+    for (auto it = std::sregex_iterator(span.text.begin(), span.text.end(), word);
+         it != std::sregex_iterator(); ++it)
+      out.insert(it->str());
+  return out;
+}
+
+TEST(DocsCoverage, UserGuideDocumentsEveryColumnAndSummaryField) {
+  // The run's files are a contract (issue 14: "each column of each CSV, each summary.json
+  // field"): a column or field added to the code without its entry in docs/USER-GUIDE.md
+  // fails here.
+  const std::set<std::string> words = spanWords(repoFile("docs/USER-GUIDE.md"));
+  std::vector<std::string> missing;
+  const std::pair<const char*, const std::vector<std::string>*> tables[] = {
+      {"steps.csv", &stepsColumns()},         {"partitions.csv", &partitionsColumns()},
+      {"events.csv", &eventsColumns()},       {"profile.csv", &profileColumns()},
+      {"grains_start.csv", &grainsColumns()}, {"forces.csv", &forcesColumns()}};
+  for (const auto& [file, columns] : tables)
+    for (const auto& c : *columns)
+      if (!words.count(c)) missing.push_back(std::string(file) + " column " + c);
+  // Every field summary.json can hold: a summary of an empty run with its set-up.
+  const saw::SetupInfo setup;
+  const nlohmann::json summary =
+      summaryJson(Config{}, saw::Results{}, {}, 0.0, &setup, Vec3::Zero());
+  ASSERT_GT(summary.size(), 40u);
+  for (const auto& [field, value] : summary.items()) {
+    if (!words.count(field)) missing.push_back("summary.json field " + field);
+    if (value.is_object())
+      for (const auto& [sub, subValue] : value.items())
+        if (!words.count(sub)) missing.push_back("summary.json field " + field + "." + sub);
+  }
+  EXPECT_TRUE(missing.empty()) << "docs/USER-GUIDE.md does not document (in backticks):"
+                               << joined(missing);
 }
 
 }  // namespace
