@@ -187,10 +187,12 @@ def fig07_partition_rates(run, out_dir, summary):
         a, b, c = (float(fit[k]) for k in ("a_um_s", "b_um_s", "c_um_s"))
         front = front_mask(run, parts, angle, summary)
         if front.sum() >= 2:
-            # Smooth curve: partition number and angle are interpolated linearly between
-            # neighbouring front partitions.
-            kf = np.linspace(parts[front].min(), parts[front].max(), 400)
-            th = np.radians(np.interp(kf, parts[front], angle[front]))
+            # The angles of the fit: each front partition's nominal angle pi (1 - (j + 1/2) / N)
+            # in the layout (docs/MODEL.md 3), linear in the partition number, not the
+            # direction its element faces after many updates (angle_deg).
+            lo, hi = parts[front].min(), parts[front].max()
+            kf = np.linspace(lo, hi, 400)
+            th = np.pi * (1.0 - (kf - lo + 0.5) / (hi - lo + 1))
             ax.plot(kf, a * np.sin(th) + b * np.cos(th) + c, "--", color="#c0392b", lw=1.4,
                     label="fitted a sin θ + b cos θ + c")
             peak = math.hypot(a, b) + c
