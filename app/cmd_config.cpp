@@ -24,8 +24,9 @@ void setupConfig(CLI::App& root, int* code) {
                               "CONFIG is given",
                               io::kDefaultPreset));
   cmd->add_option("config", *file,
-                  "a config file (TOML), applied on top of the preset, or of the paper's "
-                  "defaults when no --preset is given")
+                  fmt::format("a config file (TOML), applied on top of its base preset (a "
+                              "`base = \"NAME\"` line in it, or --preset, default {})",
+                              io::kDefaultPreset))
       ->type_name("CONFIG.toml");
   cmd->add_option("--set", request->overrides,
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)")

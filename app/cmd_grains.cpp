@@ -3,9 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,6 +14,8 @@
 
 #include "command.hpp"
 #include "kerf/geom/grains.hpp"
+#include "kerf/io/run_output.hpp"
+#include "kerf/io/table.hpp"
 #include "kerf/io/vtk.hpp"
 
 namespace kerf::app {
@@ -22,11 +25,24 @@ struct GrainsOptions {
   std::string grit = "F800";
   std::string shape = "normal";
   int count = 1000;
-  std::uint64_t seed = 1;
+  std::string seed = "1";  // text: checked here (CLI11 wrapped -1 and 2^64 to 2^64 - 1)
   std::string out = "kerf-grains";
 };
 
-constexpr int kMaxCount = 10'000'000;
+// As grains.seed (io/config.cpp): exact as a double and as a TOML integer.
+constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
+
+std::uint64_t parseSeed(const std::string& text) {
+  std::uint64_t v = 0;
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+  if (text.empty() || ec != std::errc{} || ptr != end || v > kMaxSeed)
+    throw BadInput(fmt::format("--seed {}: must be an integer from 0 to {}", text, kMaxSeed));
+  return v;
+}
+
+// As grains.count's upper bound (io/config.cpp): 10^7 grains needed about 93 GB.
+constexpr int kMaxCount = 1'000'000;
 
 std::string allowedGrits() {
   std::string s;
@@ -42,11 +58,6 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[i] + (pos - static_cast<double>(i)) * (sorted[j] - sorted[i]);
 }
 
-void writeFile(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream f(p);
-  f << text;
-  if (!f) throw std::runtime_error("cannot write " + p.string());
-}
 
 int grainsCommand(const GrainsOptions& o) {
   const geom::GritSpec* grit = geom::findGrit(o.grit);
@@ -60,10 +71,17 @@ int grainsCommand(const GrainsOptions& o) {
                     o.shape));
   if (o.count <= 0 || o.count > kMaxCount)
     throw BadInput(fmt::format("--count {}: must be an integer from 1 to {}", o.count, kMaxCount));
+  // Grains, their table and their VTK polygons in memory (about io::kBytesPerGrain each).
+  if (const double need = o.count * io::kBytesPerGrain, have = io::memoryBudgetBytes();
+      need > have)
+    throw BadInput(fmt::format(
+        "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
+        o.count, need / 1e9, have / 1e9));
 
+  const std::uint64_t seed = parseSeed(o.seed);
   const geom::GritDistribution sizes(*grit);
   const geom::ShapeParams params;
-  geom::Rng rng(o.seed);
+  geom::Rng rng(seed);
   std::vector<geom::Grain> grains;
   grains.reserve(static_cast<std::size_t>(o.count));
   for (int i = 0; i < o.count; ++i) grains.push_back(geom::drawGrain(*mode, sizes, params, rng));
@@ -89,7 +107,7 @@ int grainsCommand(const GrainsOptions& o) {
     ar.push_back(a);
     rMax = std::max(rMax, g.shape.circumradius());
   }
-  writeFile(dir / "grains.csv", csv);
+  io::writeFileAtomic(dir / "grains.csv", csv);  // checked to the last byte
 
   // Shapes on a cubic grid, principal axes along x, y, z, in um.
   io::PolyDataBuilder vtp;
@@ -116,7 +134,7 @@ int grainsCommand(const GrainsOptions& o) {
   j["count"] = o.count;
   j["grit"] = grit->name;
   j["shape"] = o.shape;
-  j["seed"] = o.seed;
+  j["seed"] = seed;
   j["d_eq_um_ds3"] = quantile(d, 0.97);
   j["d_eq_um_ds50"] = quantile(d, 0.50);
   j["d_eq_um_ds94"] = quantile(d, 0.06);
@@ -131,12 +149,12 @@ int grainsCommand(const GrainsOptions& o) {
   j["mean_aspect_ratio"] = arSum / o.count;
   j["shape_counts"] = {
       {"normal", classCount[0]}, {"prolate", classCount[1]}, {"oblate", classCount[2]}};
-  writeFile(dir / "summary.json", j.dump(2) + "\n");
+  io::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
 
   fmt::print(
       "kerf grains: {} {} grains ({}), seed {}: d_eq ds94/ds50/ds3 = {:.2f}/{:.2f}/{:.2f} um "
       "(FEPA {:g}/{:g}/{:g}), mean aspect ratio {:.2f} -> {}\n",
-      o.count, o.shape, grit->name, o.seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
+      o.count, o.shape, grit->name, seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
       grit->ds94_min_um, grit->ds50_um, grit->ds3_max_um, arSum / o.count, dir.string());
   return kOk;
 }

@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "kerf/io/figures.hpp"
 #include "kerf/io/run_output.hpp"
+#include "run_common.hpp"
 
 namespace kerf::app {
 namespace {
@@ -12,6 +13,8 @@ int reportCommand(const std::string& dir) {
   if (!std::filesystem::is_directory(dir)) throw BadInput("report: '" + dir + "' is not a run directory");
   if (!std::filesystem::exists(std::filesystem::path(dir) / "steps.csv"))
     throw BadInput("report: '" + dir + "' has no steps.csv (not a kerf run directory)");
+  // Not while a run writes into it (nor two reports at once).
+  const auto lock = lockRunDirectory(dir, "report");
   const io::ReportedRun r = io::reportRun(dir);
   io::writeFileAtomic(std::filesystem::path(dir) / "summary.json", r.summary.dump(2) + "\n");
   io::makeFigures(dir);

@@ -28,7 +28,9 @@ void setupRun(CLI::App& root, int* code) {
   CLI::App* sub = root.add_subcommand(
       "run",
       "Run one sawing simulation until the kerf is stationary (default: the 'quick' preset)");
-  sub->add_option("config", opts->config, "TOML config file (applied on top of --preset)");
+  sub->add_option("config", opts->config,
+                  "TOML config file, applied on top of its base preset (a `base = \"NAME\"` "
+                  "line in it, or --preset, default quick)");
   sub->add_option("--preset", opts->preset, "start from a preset (see `kerf presets`)");
   sub->add_option("--set", opts->sets,
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");

@@ -226,11 +226,19 @@ Summary readSummary(const fs::path& runDir) {
       }
       s.values[f] = v;
     }
-    s.ok = true;
+    // A run's summary: an object with its step count (JSON that parses is not enough).
+    s.ok = j.is_object() && j.contains("steps") && j.at("steps").is_number();
   } catch (const std::exception&) {
     s.ok = false;
   }
   return s;
+}
+
+/// A case is done when its summary.json reads back: one that is cut or unreadable is run
+/// again (resumed from its checkpoint, which redoes only the end phase), never counted
+/// done and then left out of sweep.csv.
+bool caseDone(const fs::path& dir, const SweepCase& c) {
+  return c.error.empty() && readSummary(caseDir(dir, c.study)).ok;
 }
 
 class Progress {
@@ -294,7 +302,7 @@ int runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir, int
   std::vector<const SweepCase*> todo;
   int skipped = 0;
   for (const auto* c : mine) {
-    if (c->error.empty() && fs::exists(caseDir(dir, c->study) / "summary.json")) {
+    if (caseDone(dir, *c)) {
       ++skipped;
     } else {
       todo.push_back(c);
@@ -348,8 +356,10 @@ int runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir, int
       args.insert(args.end(), {"--threads", std::to_string(threads), "--quiet"});
       running.push_back({launch(args, log), &c, std::chrono::steady_clock::now()});
     }
-    if (gSignal == SIGTERM && !forwarded) {  // Ctrl-C reaches the children by itself
-      for (const auto& r : running) ::kill(r.pid, SIGTERM);
+    // Forwarded, SIGINT too: Ctrl-C in a terminal reaches the children by itself, but a
+    // `kill -INT` of the sweep alone does not (a second SIGINT does a child no harm).
+    if (gSignal != 0 && !forwarded) {
+      for (const auto& r : running) ::kill(r.pid, gSignal);
       forwarded = true;
     }
     int status = 0;
@@ -654,6 +664,28 @@ int runSweep(const SweepOptions& o, int* argc, char*** argv) {
   const fs::path dir = o.out.empty() ? fs::path("out") / study.name : fs::path(o.out);
   fs::create_directories(dir);
 
+  // Results in DIR must be this study's: a case run before under other keys (the study's
+  // [set] edited since) would be skipped as done and aggregated as if it were this study's.
+  for (const auto& c : cases) {
+    const fs::path ran = caseDir(dir, c.study) / "config.toml";
+    if (!c.error.empty() || !fs::exists(ran)) continue;
+    std::vector<std::string> diff;
+    try {
+      diff = io::configDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
+                                   "this study");
+    } catch (const std::exception& e) {
+      diff = {e.what()};
+    }
+    if (!diff.empty())
+      throw BadInput(fmt::format(
+          "--out '{}' holds results of another version of this study: case {} ran with {}{}; "
+          "they are left untouched (and study.toml with them): choose another --out, or delete "
+          "{} to run it again",
+          dir.string(), c.study.id, diff.front(),
+          diff.size() > 1 ? fmt::format(" and {} more difference(s)", diff.size() - 1) : "",
+          caseDir(dir, c.study).string()));
+  }
+
   const Ranks ranks = detectRanks(argc, argv);
   int code = 0;
   try {
@@ -687,7 +719,7 @@ int runSweep(const SweepOptions& o, int* argc, char*** argv) {
       const int done = aggregate(study, cases, dir);
       int missing = 0;
       for (const auto& c : cases)
-        if (!fs::exists(caseDir(dir, c.study) / "summary.json") || !c.error.empty()) ++missing;
+        if (!caseDone(dir, c)) ++missing;
       // With --case only the whole study's last case draws the figures.
       if (done > 0 && (o.caseIndex < 0 || missing == 0)) {
         try {
@@ -704,8 +736,7 @@ int runSweep(const SweepOptions& o, int* argc, char*** argv) {
       if (missing > 0 && o.caseIndex < 0) {
         std::fprintf(stderr, "kerf sweep: %d of %zu cases not done:", missing, cases.size());
         for (const auto& c : cases)
-          if (!fs::exists(caseDir(dir, c.study) / "summary.json") || !c.error.empty())
-            std::fprintf(stderr, " %d", c.study.index);
+          if (!caseDone(dir, c)) std::fprintf(stderr, " %d", c.study.index);
         std::fprintf(stderr, " (see cases/<id>/run.log)\n");
         code = kFailed;
       }

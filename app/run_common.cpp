@@ -9,6 +9,9 @@
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <nlohmann/json.hpp>
 
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
@@ -20,9 +23,9 @@
 namespace kerf::app {
 
 Config resolveConfig(const std::string& configFile, const std::string& preset,
-                     const std::vector<std::string>& sets) {
+                     const std::vector<std::string>& sets, std::string* from) {
   try {
-    return io::resolveConfig(io::ConfigRequest{preset, configFile, sets});
+    return io::resolveConfig(io::ConfigRequest{preset, configFile, sets}, from);
   } catch (const io::ConfigError& e) {
     throw BadInput(e.what());
   }
@@ -52,11 +55,42 @@ std::string formatDuration(double s) {
   return fmt::format("{}s", t);
 }
 
+/// True when `dir`'s summary.json is the end of a run of `steps` steps (written last by
+/// the end phase, atomically): the run is complete and a --resume has nothing to redo.
+bool endPhaseDone(const fs::path& dir, int steps) {
+  try {
+    const auto j = nlohmann::json::parse(io::readFile(dir / "summary.json"));
+    return j.at("steps").get<int>() == steps && j.at("stop_reason").get<std::string>() != "running";
+  } catch (const std::exception&) {
+    return false;  // missing, cut or not this run's: the end phase is redone
+  }
+}
+
+std::string notEmptyMessage(const fs::path& dir) {
+  return fmt::format(
+      "--out '{}' exists and is not empty; it is left untouched (use --resume to continue that "
+      "run, or choose another directory)",
+      dir.string());
+}
+
 }  // namespace
 
+std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
+                                                       std::string_view option) {
+  try {
+    return std::make_unique<io::RunDirectoryLock>(dir);
+  } catch (const io::RunDirectoryBusy& e) {
+    throw BadInput(fmt::format("{}: {}", option, e.what()));
+  } catch (const std::runtime_error& e) {
+    throw BadInput(fmt::format("{} '{}': {}", option, dir.string(), e.what()));
+  }
+}
+
 int runSimulation(const RunOptions& o) {
+  if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
   fs::path outDir;
   Config config;
+  std::string from;  // what the config was built from (a fresh run)
   if (o.resume) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
     outDir = o.out;
@@ -68,26 +102,69 @@ int runSimulation(const RunOptions& o) {
                  ? resolveConfig((outDir / "config.toml").string(), "", o.sets)
                  : resolveConfig(o.config, o.preset, o.sets);
   } else {
-    config = resolveConfig(o.config, o.preset, o.sets);
+    config = resolveConfig(o.config, o.preset, o.sets, &from);
     outDir = o.out.empty() ? fs::path("out") / (config.name + "-" + timestamp()) : fs::path(o.out);
-    if (fs::exists(outDir) && !fs::is_empty(outDir))
-      throw BadInput(
-          fmt::format("--out '{}' exists and is not empty; it is left untouched (use --resume to "
-                      "continue that run, or choose another directory)",
-                      outDir.string()));
+    if (fs::exists(outDir) && !io::runDirectoryEmpty(outDir)) {
+      // A run going on in it: say whose (its lock); otherwise leave the directory untouched.
+      if (fs::exists(outDir / io::kLockFile)) lockRunDirectory(outDir);
+      throw BadInput(notEmptyMessage(outDir));
+    }
+  }
+
+  try {
+    io::checkRunMemory(config, "kerf run");
+  } catch (const io::ConfigError& e) {
+    throw BadInput(e.what());
   }
 
   const auto wall0 = std::chrono::steady_clock::now();
-  saw::SawingProcess process(config, o.threads);
+  // Built before anything is written: a set-up that cannot run is bad input, no outputs.
+  std::optional<saw::SawingProcess> built;
+  try {
+    built.emplace(config, o.threads);
+  } catch (const saw::SetupError& e) {
+    throw BadInput(e.what());
+  }
+  saw::SawingProcess& process = *built;
+  // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
+  if (!o.resume) fs::create_directories(outDir);
+  const auto lock = lockRunDirectory(outDir);
+  // Another run may have started (and ended) in it since the check above.
+  if (!o.resume && !io::runDirectoryEmpty(outDir)) throw BadInput(notEmptyMessage(outDir));
   int resumeStep = -1;
-  if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
-  if (o.resume) resumeStep = io::loadRunCheckpoint(outDir, process, o.branch);
+  double priorWall = 0.0;  // wall time of the run's earlier sessions
+  if (o.resume) resumeStep = io::loadRunCheckpoint(outDir, process, o.branch, &priorWall);
+  const auto wallSoFar = [&] {
+    return priorWall +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  };
+  if (o.resume && !o.branch && process.finished() && endPhaseDone(outDir, resumeStep)) {
+    // Resuming a finished run (twice, or after a kill while its figures were drawn): its
+    // files are complete; rewriting them would only lose the wall time. Figures only if
+    // one is missing (they are drawn from the files).
+    bool figuresThere = true;
+    for (const auto name : io::kFigureFiles)
+      figuresThere = figuresThere && fs::exists(outDir / "figures" / name);
+    if (o.figures && !figuresThere) {
+      try {
+        io::makeFigures(outDir);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
+      }
+    }
+    if (!o.quiet)
+      std::fprintf(stderr,
+                   "kerf run: the run in %s is already finished (step %d, summary.json written); "
+                   "nothing to resume, its files are left as they are\n",
+                   outDir.string().c_str(), resumeStep);
+    return kOk;
+  }
   io::RunOutput output(outDir, config, resumeStep);
   // A branch runs under its own config from here on: record it for --resume and report.
   if (o.branch) io::writeFileAtomic(outDir / "config.toml", io::toToml(config));
   if (!o.resume) {
     output.writeStart(process);
-    output.writeCheckpoint(process);
+    output.writeCheckpoint(process, wallSoFar());
   }
 
   std::signal(SIGINT, onSignal);
@@ -98,9 +175,11 @@ int runSimulation(const RunOptions& o) {
   if (!o.quiet) {
     std::fprintf(
         stderr,
-        "kerf run: %s -> %s\n  %d SiC + %d debris grains, initial volume fraction %.2f %%, "
-        "dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
-        config.name.c_str(), outDir.string().c_str(), setup.sicGrains, setup.debrisGrains,
+        "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction %.2f "
+        "%%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
+        config.name.c_str(), outDir.string().c_str(),
+        o.resume ? "its config.toml" : ("from " + from).c_str(), setup.sicGrains,
+        setup.debrisGrains,
         100.0 * setup.initialVolumeFraction, setup.timeStep, setup.demStepsPerPeriod,
         config.process.max_steps,
         o.resume ? fmt::format(" (resumed at step {})", resumeStep).c_str() : "");
@@ -111,7 +190,7 @@ int runSimulation(const RunOptions& o) {
     while (!process.finished()) {
       const saw::StepRecord& r = process.runStep();
       output.writeStep(process);
-      output.writeCheckpoint(process);
+      output.writeCheckpoint(process, wallSoFar());
       stepWallSum += r.wallSeconds;
       ++stepsThisSession;
       if (o.quiet) continue;
@@ -144,9 +223,7 @@ int runSimulation(const RunOptions& o) {
   }
   if (tty && !o.quiet) std::fprintf(stderr, "\n");
   const saw::Results results = process.results();
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  output.writeEnd(process, results, wall);
+  output.writeEnd(process, results, wallSoFar());
   try {
     if (o.figures) io::makeFigures(outDir);
   } catch (const std::exception& e) {

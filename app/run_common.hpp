@@ -1,8 +1,12 @@
 #pragma once
 // Config resolution shared by the commands: preset (default 'quick') -> file -> --set.
+#include <filesystem>
+#include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "kerf/io/run_output.hpp"
 #include "kerf/saw/config.hpp"
 
 namespace kerf::app {
@@ -24,10 +28,16 @@ struct RunOptions {
 /// BadInput for bad input. Ctrl-C / SIGTERM stop it after saving a checkpoint.
 int runSimulation(const RunOptions& options);
 
-/// The validated config of `kerf run [CONFIG] [--preset P] [--set K=V]...`. Without a file
-/// and a preset, the embedded default (preset 'quick'). Throws BadInput naming the key,
-/// the value and what is allowed.
+/// The validated config of `kerf run [CONFIG] [--preset P] [--set K=V]...` (io::resolveConfig:
+/// the file on top of its `base` preset, --preset, or the embedded default 'quick'); `from`
+/// receives what it was built from. Throws BadInput naming the key, the value and what is
+/// allowed.
 Config resolveConfig(const std::string& configFile, const std::string& preset,
-                     const std::vector<std::string>& sets);
+                     const std::vector<std::string>& sets, std::string* from = nullptr);
+
+/// Locks a run directory (io::RunDirectoryLock) for as long as the result lives; another
+/// process holding it is bad input (BadInput naming `option`, the directory and its pid).
+std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const std::filesystem::path& dir,
+                                                       std::string_view option = "--out");
 
 }  // namespace kerf::app

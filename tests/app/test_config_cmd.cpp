@@ -51,6 +51,35 @@ TEST(ConfigCommand, FileAndOverridesLayerOnThePreset) {
   EXPECT_EQ(c.grains.grit, "F400");
 }
 
+TEST(ConfigCommand, AFileAloneStartsFromTheDocumentedDefaultOrItsBase) {
+  // Issue 12, defect 14: a file without --preset started from the paper's defaults while
+  // `kerf run --help` says the quick preset is the default (the README's example config
+  // then ran the full paper model). It starts from quick, or from the preset its `base`
+  // line names; `kerf run` says in its first line which.
+  const auto file = workDir() / "example.toml";
+  std::ofstream(file) << "[wire]\npressure_MPa = 0.3\nspeed_m_s = 10\n";
+  const Result r = kerf("config '" + file.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Config c = parseConfig(r.out, "stdout");
+  EXPECT_EQ(c.domain.length_mm, presetConfig("quick").domain.length_mm);
+  EXPECT_EQ(c.grains.count, presetConfig("quick").grains.count);
+  EXPECT_EQ(c.wire.pressure_MPa, 0.3);
+
+  const auto based = workDir() / "based.toml";
+  std::ofstream(based) << "base = \"tiny\"\n[process]\nmax_steps = 2\nwindow_steps = 2\n"
+                          "period_us = 0.5\n[output]\nvtk_every = 0\n";
+  const Result t = kerf("config '" + based.string() + "'");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_EQ(parseConfig(t.out, "stdout").domain.length_mm, presetConfig("tiny").domain.length_mm);
+  const auto out = workDir() / "based-run";
+  std::filesystem::remove_all(out);
+  const Result run = kerf("run '" + based.string() + "' --threads 1 --out '" + out.string() + "'");
+  ASSERT_EQ(run.code, 0) << run.err;
+  const std::string first = run.err.substr(0, run.err.find('\n'));
+  EXPECT_NE(first.find("from preset 'tiny' + " + based.string()), std::string::npos) << first;
+  std::filesystem::remove_all(out);
+}
+
 TEST(ConfigCommand, BadInputExitsWithTwoAndSaysWhy) {
   struct Case {
     std::string args;

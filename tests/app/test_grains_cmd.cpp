@@ -131,3 +131,42 @@ TEST(GrainsCommand, BadArgumentsExitWithCode2AndSayWhatIsAllowed) {
   EXPECT_EQ(runKerf("grains --count many --out '" + out.string() + "'").code, 2);
   EXPECT_FALSE(std::filesystem::exists(out / "grains.csv"));
 }
+
+TEST(GrainsCommand, ACountThatCannotFitInMemoryIsRefusedUpFront) {
+  // Issue 12, defect 6: --count 10000000 (about 93 GB) ran into std::bad_alloc or the OOM
+  // killer. It is refused before anything is allocated, naming the option.
+  const auto out = workDir() / "huge";
+  const Result r = runKerf("grains --count 10000000 --out '" + out.string() + "'");
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("--count 10000000"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(GrainsCommand, NeverExitsZeroWithoutItsFilesAndTakesOnlySeedsThatFit) {
+  // Issue 12, defect 13: summary.json was checked before its flush at close, so a full disk
+  // gave exit 0 and a 0-byte file; --seed -1 and 2^64 silently became 2^64 - 1. Here
+  // summary.json is a link to /dev/full (a full disk for the old in-place write): exit 0
+  // must mean that the summary reads back (it is now written whole, then renamed).
+  const auto out = workDir() / "full";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::filesystem::create_symlink("/dev/full", out / "summary.json");
+  const Result r = runKerf("grains --count 20 --out '" + out.string() + "'");
+  if (r.code == 0) {
+    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(j["count"], 20);
+  } else {
+    EXPECT_EQ(r.code, 1) << r.err;
+  }
+  for (const char* seed : {"-1", "18446744073709551616", "9007199254740993", "1e3", "x"}) {
+    const Result bad = runKerf(std::string("grains --count 5 --seed ") + seed + " --out '" +
+                               (workDir() / "seed").string() + "'");
+    EXPECT_EQ(bad.code, 2) << seed;
+    EXPECT_NE(bad.err.find(std::string("--seed ") + seed), std::string::npos) << bad.err;
+  }
+  // The largest seed is taken as it is.
+  const auto big = workDir() / "big-seed";
+  ASSERT_EQ(runKerf("grains --count 5 --seed 9007199254740992 --out '" + big.string() + "'").code, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(big / "summary.json"))["seed"].get<std::uint64_t>(),
+            9007199254740992ull);
+}

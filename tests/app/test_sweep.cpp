@@ -245,6 +245,103 @@ TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
     }
 }
 
+TEST(SweepResume, InterruptOfTheSweepAloneStopsTheRunningCase) {
+  // Issue 12, defect 7: `kill -INT <sweep pid>` (not a terminal's Ctrl-C, which reaches the
+  // whole process group) did not reach the running case; the sweep waited for it to end,
+  // hours for real cases. SIGINT is forwarded like SIGTERM: the case stops at its next
+  // DEM check, keeps its checkpoint, and the sweep exits 130.
+  const fs::path study = workDir() / "interrupt.toml";
+  // One case of 40 steps (min_steps keeps the stop rule off): far longer than the test.
+  std::ofstream(study) << "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 40\n"
+                          "\"process.min_steps\" = 40\n\"process.window_steps\" = 2\n";
+  const fs::path dir = workDir() / "interrupt";
+  fs::remove_all(dir);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::execl(KERF_EXE, KERF_EXE, "sweep", study.c_str(), "--out", dir.c_str(), "--quiet",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const fs::path steps = dir / "cases" / "c000-s1" / "steps.csv";
+  for (int i = 0; i < 6000; ++i) {  // until the case is past its start-up (at most 2 min)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      if (fs::exists(steps) && CsvReader(steps).rowCount() >= 1) break;
+    } catch (const std::exception&) {  // a line half written: look again
+    }
+  }
+  ::kill(pid, SIGINT);  // the sweep only, as `kill -INT` does
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
+  EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json")) << "the case ran to its end";
+  EXPECT_LT(CsvReader(steps).rowCount(), 40u);
+  EXPECT_NE(slurp(steps.parent_path() / "run.log").find("interrupted"), std::string::npos);
+}
+
+TEST(SweepResume, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
+  // Issue 12, defect 12: a case whose summary.json was unreadable (cut by a crash or a full
+  // disk) was counted done, silently left out of sweep.csv, exit 0. It is not done: the
+  // re-run resumes it (only its end phase is left) and sweep.csv has every case again.
+  const fs::path study = workDir() / "unreadable.toml";
+  std::ofstream(study) << "base = \"tiny\"\nseeds = [1, 2]\n[set]\n\"process.max_steps\" = 2\n"
+                          "\"process.window_steps\" = 2\n\"process.period_us\" = 0.5\n";
+  const fs::path dir = workDir() / "unreadable";
+  fs::remove_all(dir);
+  ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet").code, 0);
+  const std::string before = slurp(dir / "sweep.csv");
+  ASSERT_EQ(CsvReader(dir / "sweep.csv").rowCount(), 2u);
+  const fs::path summary = dir / "cases" / "c000-s2" / "summary.json";
+  const std::string good = slurp(summary);
+  for (const std::string& bad : {good.substr(0, good.size() / 2)}) {  // cut by a full disk
+    std::ofstream(summary) << bad;
+    const Result r = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
+    ASSERT_EQ(r.code, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("1 of 2 cases already done"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("2 of 2 cases done"), std::string::npos) << r.out;
+    const CsvReader all(dir / "sweep.csv");
+    ASSERT_EQ(all.rowCount(), 2u);
+    EXPECT_EQ(all.text(1, "id"), "c000-s2");
+    auto a = nlohmann::json::parse(slurp(summary)), b = nlohmann::json::parse(good);
+    a.erase("wall_time_s");
+    b.erase("wall_time_s");
+    EXPECT_EQ(a, b);
+  }
+}
+
+TEST(SweepResume, AnEditedStudyIsNotMixedWithTheOldResults) {
+  // Issue 12, defect 9: after editing the study's [set], a re-run skipped the cases run
+  // under the old values as done (case ids do not include [set]) and overwrote
+  // DIR/study.toml, so the record no longer matched the results. It is refused, naming
+  // the case and the key, with everything in DIR left as it was.
+  const std::string first = "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 2\n"
+                            "\"process.window_steps\" = 2\n\"process.period_us\" = 0.5\n"
+                            "\"wire.pressure_MPa\" = 0.2\n";
+  const fs::path study = workDir() / "edited.toml";
+  std::ofstream(study) << first;
+  const fs::path dir = workDir() / "edited";
+  fs::remove_all(dir);
+  ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet").code, 0);
+  const std::string csv = slurp(dir / "sweep.csv");
+  std::string edited = first;
+  edited.replace(edited.find("= 0.2"), 5, "= 0.3");
+  std::ofstream(study) << edited;
+  const Result r = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet");
+  EXPECT_EQ(r.code, 2) << r.out << r.err;
+  EXPECT_NE(r.err.find("case c000-s1 ran with wire.pressure_MPa = 0.2 (this study: 0.3)"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(slurp(dir / "study.toml"), first);
+  EXPECT_EQ(slurp(dir / "sweep.csv"), csv);
+  // The same cases in other words (a comment here) are the same study: nothing to run.
+  std::ofstream(study) << "# the first study, commented\n" << first;
+  const Result same = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
+  EXPECT_EQ(same.code, 0) << same.out << same.err;
+  EXPECT_NE(same.out.find("1 of 1 cases already done"), std::string::npos) << same.out;
+}
+
 TEST_F(Sweep, UnderMpirunGivesTheSameSweepCsv) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   if (!fs::exists("/usr/bin/mpirun")) GTEST_SKIP() << "no /usr/bin/mpirun (Debian openmpi-bin)";
@@ -322,6 +419,37 @@ TEST(SweepExamples, GritCountsFollowEquation8) {
   ASSERT_EQ(cases.size(), 4u * 4u * 2u);
   for (const auto& c : cases)
     EXPECT_EQ(c.config.grains.count, expected.at(c.config.grains.grit)) << c.id;
+}
+
+TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
+  // Issue 12, defects 6 and 12: a 20^10-case grid grew memory until the OOM killer, a 256^8
+  // one overflowed to "0 of 0 cases", exit 0. The case count is checked (without
+  // overflow) when the study is read: exit 2 naming the count, nothing created.
+  const std::vector<std::string> keys = {
+      "wire.pressure_MPa",  "wire.speed_m_s",      "wire.damping_time_s", "contact.friction",
+      "contact.restitution", "slurry.viscosity_Pa_s", "removal.alpha",      "removal.hardness_GPa",
+      "removal.n",          "grains.debris_volume_fraction"};
+  for (const int values : {20, 256}) {
+    const int nKeys = values == 20 ? 10 : 8;
+    std::string toml = "base = \"tiny\"\n[vary]\n";
+    for (int k = 0; k < nKeys; ++k) {
+      toml += "\"" + keys[k] + "\" = [";
+      for (int v = 1; v <= values; ++v)  // 0.001 ... 0.256: valid for every one of these keys
+        toml += (v > 1 ? ", " : "") + fmt::format("{}", v / 1000.0);
+      toml += "]\n";
+    }
+    const fs::path study = workDir() / fmt::format("grid{}.toml", values);
+    std::ofstream(study) << toml;
+    const fs::path dir = workDir() / fmt::format("grid{}", values);
+    fs::remove_all(dir);
+    const Result r = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet");
+    EXPECT_EQ(r.code, 2) << r.out << r.err;
+    EXPECT_NE(r.err.find(values == 20 ? "1.024e+13 cases" : "1.84467e+19 cases"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("at most"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir));
+  }
 }
 
 }  // namespace

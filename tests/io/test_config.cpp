@@ -335,10 +335,11 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
       {"wire", "speed_m_s", "-5", "> 0 m/s"},
       {"wire", "pressure_MPa", "0", "> 0 MPa"},
       {"wire", "diameter_um", "-140", "> 0 um"},
-      {"wire", "sides", "2", "an integer >= 3"},
+      {"wire", "sides", "2", "an integer in [3, 4096]"},
+      {"wire", "sides", "2147483647", "an integer in [3, 4096]"},
       {"wire", "damping_time_s", "0", "> 0 s"},
-      {"grains", "count", "0", "an integer >= 1"},
-      {"grains", "count", "3000000000", "at most 2147483647"},
+      {"grains", "count", "0", "an integer in [1, 1000000]"},
+      {"grains", "count", "3000000000", "an integer in [1, 1000000]"},
       {"grains", "seed", "-1", "an integer in [0, 9007199254740992]"},
       {"grains", "debris_volume_fraction", "-0.01", "in [0, 1]"},
       {"grains", "cut_depth_normal", "1", "in [0, 1)"},
@@ -350,14 +351,17 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
       {"contact", "stiffness_scale", "0", "> 0"},
       {"contact", "dt_s", "-0.5", ">= 0 s"},
       {"ingot", "thickness_um", "0", "> 0 um"},
-      {"ingot", "front_partitions", "2", "an integer >= 3"},
+      {"ingot", "front_partitions", "2", "an integer in [3, 10000]"},
+      {"ingot", "flank_partitions", "2147483647", "an integer in [1, 10000]"},
+      {"ingot", "elements_along_wire", "2147483647", "an integer in [1, 1000]"},
+      {"output", "force_samples", "2147483647", "an integer in [0, 10000000]"},
       {"removal", "critical_force_mN", "0", "> 0 mN"},
       {"removal", "half_angle_deg", "90", "in (0, 90) deg"},
       {"removal", "hardness_GPa", "nan", "> 0 GPa"},
       {"process", "period_us", "0", "> 0 us"},
       {"process", "max_depth_um", "-2", "> 0 um"},
       {"process", "window_steps", "1", "an integer >= 2"},
-      {"process", "max_steps", "0", "an integer >= 1"},
+      {"process", "max_steps", "0", "an integer in [1, 10000000]"},
       {"wire", "pressure_MPa", "inf", "> 0 MPa"},
   };
   for (const auto& c : cases) {
@@ -404,6 +408,30 @@ TEST(ConfigErrors, CrossKeyRules) {
       << minSteps;
   const std::string dt = parseError("[contact]\ndt_s = 3e-5\n");  // > 25 us
   EXPECT_NE(dt.find("contact.dt_s = 3e-05 must be below"), std::string::npos) << dt;
+}
+
+TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {
+  // Issue 12, defect 4: a lower truncation at or above the grit's ds3 (14 um for F800,
+  // 7 um for F1200) made the size sampler spin forever; it is refused as a cross-key rule.
+  const std::string f800 = parseError("[grains]\nmin_diameter_um = 14\n");
+  for (const char* word : {"bad.toml", "grains.min_diameter_um = 14", "F800", "ds3 = 14 um"})
+    EXPECT_NE(f800.find(word), std::string::npos) << word << ": " << f800;
+  const std::string f1200 = parseError("[grains]\ngrit = \"F1200\"\nmin_diameter_um = 7\n");
+  EXPECT_NE(f1200.find("grains.min_diameter_um = 7"), std::string::npos) << f1200;
+  EXPECT_NE(f1200.find("F1200"), std::string::npos) << f1200;
+  // Far above ds3, and just below it (a 0.01 um sliver: ~1e6 draws a grain), the same.
+  EXPECT_NE(parseError("[grains]\nmin_diameter_um = 1000\n").find("min_diameter_um"),
+            std::string::npos);
+  EXPECT_NE(parseError("[grains]\nmin_diameter_um = 13.99\n").find("min_diameter_um"),
+            std::string::npos);
+  // The debris distribution (the grit scaled by debris_d50_ratio, 0.5 by default: ds3 7 um).
+  const std::string debris = parseError("[grains]\ndebris_min_diameter_um = 7\n");
+  EXPECT_NE(debris.find("grains.debris_min_diameter_um = 7"), std::string::npos) << debris;
+  EXPECT_NE(debris.find("debris_d50_ratio"), std::string::npos) << debris;
+  // What the reduced presets use, and the largest value the message allows, still load.
+  EXPECT_NO_THROW(parseConfig("[grains]\nmin_diameter_um = 4\n", "ok.toml"));
+  EXPECT_NO_THROW(parseConfig("[grains]\nmin_diameter_um = 13\n", "ok.toml"));
+  EXPECT_NO_THROW(parseConfig("[grains]\ndebris_min_diameter_um = 2\n", "ok.toml"));
 }
 
 TEST(ConfigErrors, ValidateChecksConfigsBuiltInCode) {
@@ -480,7 +508,7 @@ TEST(ConfigOverride, Errors) {
             std::string::npos)
       << unknown;
   const std::string range = errorOf([&] { applyOverride(c, "grains.count=-3"); });
-  EXPECT_NE(range.find("--set: grains.count = -3 is out of range; allowed: an integer >= 1"),
+  EXPECT_NE(range.find("--set: grains.count = -3 is out of range; allowed: an integer in [1, 1000000]"),
             std::string::npos)
       << range;
   const std::string noEq = errorOf([&] { applyOverride(c, "wire.speed_m_s"); });
@@ -499,11 +527,31 @@ TEST(ConfigResolve, Layering) {
 
   // Nothing: the embedded default.
   expectSameConfig(resolveConfig({}), presetConfig("quick"));
-  // A file alone: on top of the paper's defaults.
-  const Config file = resolveConfig({"", dir / "mine.toml", {}});
+  // A file alone: on top of the embedded default, as `kerf run --help` says (issue 12,
+  // defect 14: it was the paper's full model, days instead of minutes).
+  std::string from;
+  const Config file = resolveConfig({"", dir / "mine.toml", {}}, &from);
   EXPECT_EQ(file.name, "mine");
-  EXPECT_EQ(file.domain.length_mm, 1.0);
+  EXPECT_EQ(file.domain.length_mm, presetConfig("quick").domain.length_mm);
+  EXPECT_EQ(file.deviations, presetConfig("quick").deviations);
   EXPECT_EQ(file.wire.pressure_MPa, 0.5);
+  EXPECT_EQ(from, "preset 'quick' + " + (dir / "mine.toml").string());
+  // ... or on top of the preset its `base` names (the paper's, here), which --preset must
+  // not contradict.
+  writeFile(dir / "full.toml", "base = \"paper\"\n[wire]\npressure_MPa = 0.5\n");
+  const Config paper = resolveConfig({"", dir / "full.toml", {}}, &from);
+  EXPECT_EQ(paper.domain.length_mm, 1.0);
+  EXPECT_EQ(paper.wire.pressure_MPa, 0.5);
+  EXPECT_EQ(from, "preset 'paper' + " + (dir / "full.toml").string());
+  EXPECT_EQ(resolveConfig({"paper", dir / "full.toml", {}}).domain.length_mm, 1.0);
+  const std::string clash = errorOf([&] { resolveConfig({"tiny", dir / "full.toml", {}}); });
+  EXPECT_NE(clash.find("full.toml:1: base = \"paper\" and --preset tiny disagree"),
+            std::string::npos)
+      << clash;
+  writeFile(dir / "typo.toml", "base = \"quik\"\n");
+  const std::string typo = errorOf([&] { resolveConfig({"", dir / "typo.toml", {}}); });
+  EXPECT_NE(typo.find("typo.toml:1: base = \"quik\""), std::string::npos) << typo;
+  EXPECT_NE(typo.find("paper, quick, reduced, tiny"), std::string::npos) << typo;
   // Preset, then file, then --set in order.
   const Config all = resolveConfig(
       {"tiny", dir / "mine.toml", {"wire.speed_m_s=15", "wire.speed_m_s=20", "grains.grit=F600"}});

@@ -163,7 +163,12 @@ TEST(Study, BaseFileRelativeToTheStudyFile) {
   const Study s = loadStudy(dir / "st.toml");
   EXPECT_EQ(s.name, "st");
   EXPECT_EQ(s.baseConfig.wire.pressure_MPa, 0.4);
-  EXPECT_EQ(s.baseConfig.domain.length_mm, 1.0);  // a file sits on the paper's defaults
+  // A base file is read as `kerf run FILE` reads it (issue 12, defect 14): on top of the
+  // embedded default, or of the preset its own `base` names.
+  EXPECT_EQ(s.baseConfig.domain.length_mm, presetConfig("quick").domain.length_mm);
+  std::ofstream(dir / "cfg" / "paper.toml") << "base = \"paper\"\n[wire]\npressure_MPa = 0.4\n";
+  std::ofstream(dir / "st2.toml") << "base = \"cfg/paper.toml\"\n";
+  EXPECT_EQ(loadStudy(dir / "st2.toml").baseConfig.domain.length_mm, 1.0);
   EXPECT_EQ(s.plot.results, (std::vector<std::string>{"kerf_width_um"}));
   const auto runs = expand(s);
   ASSERT_EQ(runs.size(), 1u);

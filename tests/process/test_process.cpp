@@ -138,13 +138,16 @@ TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
   p.runStep();
   {
     io::RunOutput out(dir / "a", c, -1);
-    out.writeCheckpoint(p);
+    out.writeCheckpoint(p, 12.5);  // the run's wall time so far travels with it
   }
   saw::SawingProcess q(c, 1);
-  ASSERT_EQ(io::loadRunCheckpoint(dir / "a", q), 2);
+  double wall = 0.0;
+  ASSERT_EQ(io::loadRunCheckpoint(dir / "a", q, false, &wall), 2);
+  EXPECT_EQ(wall, 12.5);
+  EXPECT_EQ(q.lastForceSamples().size(), p.lastForceSamples().size());
   {
     io::RunOutput out(dir / "b", c, -1);
-    out.writeCheckpoint(q);
+    out.writeCheckpoint(q, wall);
   }
   const std::string a = io::readFile(dir / "a" / io::kCheckpointFile);
   const std::string b = io::readFile(dir / "b" / io::kCheckpointFile);

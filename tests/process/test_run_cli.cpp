@@ -1,14 +1,20 @@
 // `kerf run` and `kerf report` end to end through the real executable (issue 5).
 #include <gtest/gtest.h>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
+#include <map>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
+#include "kerf/io/checkpoint.hpp"
 #include "kerf/io/python.hpp"
 #include "kerf/io/table.hpp"
 #include "run_helpers.hpp"
@@ -291,4 +297,347 @@ TEST(RunCli, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
   EXPECT_NE(r.exitCode, 0);
   EXPECT_NE(r.output.find("do not belong together"), std::string::npos) << r.output;
   EXPECT_EQ(slurp(out / "summary.json"), summary);
+}
+
+namespace {
+/// The issue's short run (issue 12, "FC"): six steps, ended by max_steps.
+const std::string kFinishedRun =
+    "--preset tiny --set process.max_steps=6 --set process.min_steps=6 "
+    "--set process.window_steps=2 --set process.period_us=1 --set output.vtk_every=0 "
+    "--threads 1 --quiet";
+
+nlohmann::json withoutWallTime(const fs::path& summary) {
+  auto j = nlohmann::json::parse(slurp(summary));
+  j.erase("wall_time_s");
+  return j;
+}
+}  // namespace
+
+TEST(RunCli, ResumingAFinishedRunKeepsItsResults) {
+  // Issue 12, defect 1: --resume of a run whose last step is checkpointed emptied
+  // forces.csv (the force samples were not in the checkpoint), redrew Fig. 9 from nothing
+  // and reset wall_time_s. A finished run is left as it is; one killed in its end phase
+  // (before summary.json) gets the same end files back.
+  const fs::path out = freshDir("resume-finished");
+  ASSERT_EQ(runKerf("run " + kFinishedRun + " --out " + out.string()).exitCode, 0);
+  const std::string forces = slurp(out / "forces.csv");
+  const std::string summary = slurp(out / "summary.json");
+  const std::string grainsEnd = slurp(out / "grains_end.csv");
+  ASSERT_GT(kerf::io::CsvReader(out / "forces.csv").rowCount(), 0u) << "no force samples to keep";
+
+  for (int again = 0; again < 2; ++again) {  // resuming twice changes nothing either
+    const CommandResult r = runKerf("run --resume --out " + out.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("already finished"), std::string::npos) << r.output;
+    EXPECT_EQ(slurp(out / "forces.csv"), forces);
+    EXPECT_EQ(slurp(out / "summary.json"), summary);  // wall_time_s included
+  }
+
+  // Killed in the end phase: forces.csv cut, grains_end.csv and summary.json not yet written.
+  fs::remove(out / "summary.json");
+  fs::remove(out / "grains_end.csv");
+  std::ofstream(out / "forces.csv") << forces.substr(0, forces.size() / 2);
+  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(slurp(out / "forces.csv"), forces);
+  EXPECT_EQ(slurp(out / "grains_end.csv"), grainsEnd);
+  auto before = nlohmann::json::parse(summary);
+  before.erase("wall_time_s");
+  EXPECT_EQ(withoutWallTime(out / "summary.json"), before);
+  // Issue 12, defect 13: wall_time_s counts every session, not only the last (which ran no
+  // step here): at least the steps' own wall times, as steps.csv records them.
+  double stepsWall = 0.0;
+  for (double w : kerf::io::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
+  EXPECT_GE(nlohmann::json::parse(slurp(out / "summary.json"))["wall_time_s"].get<double>(),
+            stepsWall);
+}
+
+namespace {
+/// Takes the run directory's lock as a second kerf would (flock on DIR/kerf.lock) and writes
+/// this process's pid into it; -1 when the lock is held elsewhere.
+int holdRunLock(const fs::path& dir) {
+  const int fd = ::open((dir / "kerf.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) return -1;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  EXPECT_EQ(::pwrite(fd, pid.data(), pid.size(), 0), static_cast<ssize_t>(pid.size()));
+  return fd;
+}
+}  // namespace
+
+TEST(RunCli, ARunDirectoryTakesOneRunAtATime) {
+  // Issue 12, defect 2: two `kerf run` (or --resume) on one --out both went ahead and
+  // wrote every row twice. The directory is locked (flock); the second is refused with
+  // exit 2, naming the holder's pid, and nothing in the directory changes.
+  const std::string self = std::to_string(::getpid());
+  {  // A fresh run into a directory another process holds.
+    const fs::path out = freshDir("lock-fresh");
+    fs::create_directories(out);
+    const int fd = holdRunLock(out);
+    ASSERT_GE(fd, 0);
+    const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("pid " + self), std::string::npos) << r.output;
+    EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
+    ::close(fd);
+  }
+  {  // --resume and report of a run directory another process holds.
+    const fs::path out = freshDir("lock-resume");
+    ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
+    const std::string steps = slurp(out / "steps.csv"), summary = slurp(out / "summary.json");
+    const int fd = holdRunLock(out);
+    ASSERT_GE(fd, 0);
+    for (const std::string& cmd : {"run --resume --out " + out.string(), "report " + out.string()}) {
+      const CommandResult r = runKerf(cmd);
+      EXPECT_EQ(r.exitCode, 2) << cmd << "\n" << r.output;
+      EXPECT_NE(r.output.find("pid " + self), std::string::npos) << cmd << "\n" << r.output;
+    }
+    EXPECT_EQ(slurp(out / "steps.csv"), steps);
+    EXPECT_EQ(slurp(out / "summary.json"), summary);
+    ::close(fd);
+  }
+  {  // Two real runs: the second is refused while the first runs; a kill -9 leaves no lock.
+    const fs::path out = freshDir("lock-two-runs");
+    const std::string o = out.string();
+    const pid_t pid = fork();
+    if (pid == 0) {
+      execl(KERF_EXE, KERF_EXE, "run", "--preset", "tiny", "--set", "process.period_us=0.5",
+            "--set", "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o.c_str(),
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    // Wait (at most 2 minutes) until its first step is on disk: it is past its start-up.
+    for (int i = 0; i < 6000; ++i) {
+      if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 1)
+        break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    const CommandResult r = runKerf("run --resume --quiet --out " + o);
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("pid " + std::to_string(pid)), std::string::npos) << r.output;
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    const int fd = holdRunLock(out);
+    EXPECT_GE(fd, 0) << "the lock must go with the process that held it";
+    if (fd >= 0) ::close(fd);
+  }
+}
+
+namespace {
+/// Offsets (in the payload) of a few of a run checkpoint's values, found by reading it as
+/// loadRunCheckpoint does: the step, the first grain id, the first grain's x position.
+struct CheckpointOffsets {
+  std::size_t step = 0, firstId = 0, firstX = 0;
+};
+CheckpointOffsets findOffsets(const std::string& file) {
+  kerf::io::ArchiveReader r = kerf::io::parseCheckpoint(file);
+  const std::size_t payload = file.size() - kerf::io::kCheckpointHeaderBytes;
+  auto at = [&] { return payload - r.remaining(); };
+  constexpr std::size_t kHeader = 6, kCount = 8;  // item header; vector length
+  CheckpointOffsets o;
+  r.expectTag("kerf-run");
+  r.get<std::string>();
+  o.step = at() + kHeader;
+  r.get<int>();
+  o.firstId = at() + kHeader + kCount;
+  r.get<std::vector<std::uint32_t>>();  // id, shape
+  r.get<std::vector<std::uint32_t>>();
+  r.get<std::vector<std::uint8_t>>();  // material, shapeClass
+  r.get<std::vector<std::uint8_t>>();
+  for (int k = 0; k < 6; ++k) r.get<std::vector<double>>();  // mass ... dragRot
+  r.get<std::vector<kerf::Vec3>>();                           // inertia
+  o.firstX = at() + kHeader + kCount;
+  return o;
+}
+/// `file` with the header's payload length and CRC made valid again (header layout in
+/// kerf/io/checkpoint.hpp: length at byte 16, CRC at byte 24).
+std::string resealed(std::string file) {
+  const std::size_t h = kerf::io::kCheckpointHeaderBytes;
+  const std::uint64_t length = file.size() - h;
+  const std::uint32_t crc = kerf::io::crc32(file.data() + h, length);
+  std::memcpy(file.data() + 16, &length, sizeof length);
+  std::memcpy(file.data() + 24, &crc, sizeof crc);
+  return file;
+}
+/// `file` with `bytes` written at payload offset `at`, resealed.
+std::string patched(std::string file, std::size_t at, const void* bytes, std::size_t n) {
+  std::memcpy(file.data() + kerf::io::kCheckpointHeaderBytes + at, bytes, n);
+  return resealed(std::move(file));
+}
+}  // namespace
+
+TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
+  // Issue 12, defect 3: a checkpoint with a valid CRC but impossible contents was trusted
+  // (a negative step cut every CSV and exited 0; a grain index out of range crashed).
+  // Every field is checked on load; the run's files are left as they are.
+  const fs::path out = freshDir("resume-impossible");
+  const std::string args =
+      "--preset tiny --set process.max_steps=3 --set process.window_steps=2 "
+      "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
+  ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
+  fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
+  const fs::path ck = out / "checkpoint.kerf";
+  const std::string good = slurp(ck);
+  const CheckpointOffsets at = findOffsets(good);
+  std::map<std::string, std::string> csv;
+  for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "forces.csv"})
+    csv[f] = slurp(out / f);
+
+  const int negative = -1, ahead = 7;
+  const std::uint32_t badId = 0xFFFFFFF0u;
+  const double nan = std::nan("");
+  struct Case {
+    const char* what;
+    std::size_t at;
+    const void* bytes;
+    std::size_t n;
+    const char* mention;
+  };
+  const std::vector<Case> cases{{"negative step", at.step, &negative, sizeof negative, "step"},
+                                {"step ahead of its records", at.step, &ahead, sizeof ahead, "step"},
+                                {"grain id out of range", at.firstId, &badId, sizeof badId, "id"},
+                                {"NaN position", at.firstX, &nan, sizeof nan, "finite"}};
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    std::ofstream(ck, std::ios::binary) << patched(good, c.at, c.bytes, c.n);
+    const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
+    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_NE(r.output.find("impossible state"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(c.mention), std::string::npos) << r.output;
+    for (const auto& [f, text] : csv) EXPECT_EQ(slurp(out / f), text) << f;
+    EXPECT_FALSE(fs::exists(out / "summary.json"));
+  }
+  // Bytes after the last section (a reader that reads less than was written): refused.
+  {
+    // One more item: an empty section tag (kind 4, type char, size 1, length 0).
+    const std::string tag("\x04\x0c\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00", 14);
+    std::ofstream(ck, std::ios::binary) << resealed(good + tag);
+    const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
+    EXPECT_NE(r.exitCode, 0) << r.output;
+    for (const auto& [f, text] : csv) EXPECT_EQ(slurp(out / f), text) << f;
+  }
+  // The checkpoint as written resumes (here: only the end phase is left).
+  std::ofstream(ck, std::ios::binary) << good;
+  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  EXPECT_EQ(slurp(out / "steps.csv"), csv["steps.csv"]);
+  EXPECT_EQ(slurp(out / "forces.csv"), csv["forces.csv"]);
+}
+
+TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
+  // Issue 12, defect 8: the DEM steps per period overflowed an int ("-2147483648 DEM steps
+  // per process step", nothing simulated, exit 0), and a dt of inf gave 0 DEM steps. Either
+  // exit 2 naming the keys, with no outputs, or a run with a finite dt and >= 1 DEM step.
+  struct Case {
+    std::string sets;
+    std::vector<std::string> mustMention;
+  };
+  const std::vector<Case> refused{
+      {"--set contact.dt_s=1e-16 --set process.period_us=1e6", {"contact.dt_s", "1e-16", "period_us"}},
+      {"--set contact.stiffness_scale=1e300", {"contact.stiffness_scale", "DEM steps"}},
+  };
+  for (const Case& c : refused) {
+    const fs::path out = freshDir("dt-refused");
+    const CommandResult r = runKerf("run --preset tiny " + c.sets + " --quiet --out " + out.string());
+    EXPECT_EQ(r.exitCode, 2) << c.sets << "\n" << r.output;
+    for (const std::string& word : c.mustMention)
+      EXPECT_NE(r.output.find(word), std::string::npos) << c.sets << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
+  }
+  // Contacts so soft that the stability limit is far above the period: refused, or run
+  // with one DEM step per period of finite length.
+  const fs::path out = freshDir("dt-soft");
+  const CommandResult r =
+      runKerf("run --preset tiny --set contact.stiffness_scale=1e-300 --set process.max_steps=2 "
+              "--set process.window_steps=2 --set output.vtk_every=0 --threads 1 --quiet --out " +
+              out.string());
+  if (r.exitCode == 2) {
+    EXPECT_NE(r.output.find("contact.stiffness_scale"), std::string::npos) << r.output;
+  } else {
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    EXPECT_GE(j["dem_steps_per_period"].get<int>(), 1);
+    EXPECT_TRUE(std::isfinite(j["time_step_s"].get<double>()));
+  }
+}
+
+TEST(RunCli, SizesThatCannotFitInMemoryAreRefusedUpFront) {
+  // Issue 12, defect 6: sizes at 2^31 - 1 grew memory until std::bad_alloc or the OOM
+  // killer. Each is refused with exit 2 naming the key, before anything is allocated; so
+  // is a combination of allowed sizes whose estimate exceeds any machine (10^7 steps x
+  // 20017 partitions x 40 bytes of partition records: 8 TB).
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"--set grains.count=2147483647", "grains.count"},
+      {"--set wire.sides=2147483647", "wire.sides"},
+      {"--set ingot.front_partitions=2147483647", "ingot.front_partitions"},
+      {"--set ingot.flank_partitions=2147483647", "ingot.flank_partitions"},
+      {"--set ingot.elements_along_wire=2147483647", "ingot.elements_along_wire"},
+      {"--set output.force_samples=2147483647", "output.force_samples"},
+      {"--set process.max_steps=10000000 --set ingot.front_partitions=10000 "
+       "--set ingot.flank_partitions=5000",
+       "process.max_steps"},
+  };
+  for (const auto& [sets, key] : cases) {
+    const fs::path out = freshDir("too-big");
+    const CommandResult r = runKerf("run --preset tiny " + sets + " --quiet --out " + out.string());
+    EXPECT_EQ(r.exitCode, 2) << sets << "\n" << r.output;
+    EXPECT_NE(r.output.find(key), std::string::npos) << sets << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
+  }
+}
+
+TEST(RunCli, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
+  // Issue 12, defect 10: `kerf report` overwrote a good summary.json from truncated or
+  // inconsistent CSV files (rows cut at a line boundary, header only, a `nan` cell), and
+  // --resume accepted a steps.csv with rows missing before the checkpoint. The rows are
+  // checked against the steps (and the summary they would replace); nothing is changed.
+  const fs::path out = freshDir("report-cut");
+  ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
+  std::map<std::string, std::string> files;
+  for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "summary.json"})
+    files[f] = slurp(out / f);
+  auto lines = [](const std::string& text, std::size_t keep) {  // the first `keep` lines
+    std::size_t at = 0;
+    for (std::size_t k = 0; k < keep; ++k) at = text.find('\n', at) + 1;
+    return text.substr(0, at);
+  };
+  const std::string steps = files["steps.csv"], parts = files["partitions.csv"];
+  const std::string nanRow = [&] {  // the first partition row with its rate as `nan`
+    std::string p = parts;
+    const std::size_t row = p.find('\n') + 1;
+    std::size_t c = row;
+    for (int k = 0; k < 3; ++k) c = p.find(',', c) + 1;  // step,partition,angle_deg,rate
+    p.replace(c, p.find(',', c) - c, "nan");
+    return p;
+  }();
+  const std::vector<std::pair<std::string, std::string>> bad{
+      {"steps.csv", lines(steps, 3)},              // cut after two steps
+      {"steps.csv", lines(steps, 1)},              // header only
+      {"partitions.csv", nanRow},                  // a nan cell
+      {"partitions.csv", lines(parts, 1 + 41 * 4 - 1)},  // a row short
+      {"events.csv", lines(files["events.csv"], 1)},     // events that steps.csv counts gone
+  };
+  for (const auto& [file, text] : bad) {
+    if (file == "events.csv" && text == files["events.csv"]) continue;  // no events to lose
+    SCOPED_TRACE(file + ":\n" + text.substr(0, 300));
+    std::ofstream(out / file) << text;
+    const CommandResult r = runKerf("report " + out.string());
+    EXPECT_NE(r.exitCode, 0) << r.output;
+    EXPECT_EQ(slurp(out / "summary.json"), files["summary.json"]);
+    std::ofstream(out / file) << files[file];
+  }
+  // --resume with a step's row missing before the checkpoint (as if killed in its end phase).
+  fs::remove(out / "summary.json");
+  std::string gap = lines(steps, 2) + steps.substr(lines(steps, 3).size());
+  std::ofstream(out / "steps.csv") << gap;
+  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
+  EXPECT_NE(r.exitCode, 0) << r.output;
+  EXPECT_NE(r.output.find("steps.csv"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(out / "steps.csv"), gap);
+  EXPECT_EQ(slurp(out / "partitions.csv"), parts);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
 }

@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "kerf/geom/grains.hpp"
+#include "kerf/saw/process.hpp"
 
 namespace kerf::io {
 namespace {
@@ -115,6 +116,10 @@ struct KeySpec {
 #define KERF_KEY(section, member) \
 #section "." #member, [](Config & c) -> FieldRef { return &c.section.member; }
 
+// Counts that size arrays have upper bounds (issue 12): far above any useful model (the
+// paper: 4800 grains, 64 wire sides, 41 partitions, 1 element, 400 steps, 4000 samples),
+// and low enough that one key alone cannot ask for more memory than a machine has; the
+// combination is estimated before a run (io::checkRunMemory).
 const std::vector<KeySpec>& registry() {
   static const std::vector<KeySpec> keys = {
       {"name", [](Config& c) -> FieldRef { return &c.name; }, "",
@@ -129,7 +134,7 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, grit), "", "FEPA grit of the SiC grains (size distribution, MODEL 2.1)",
        anyNumber(), gritChoices},
       {KERF_KEY(grains, count), "",
-       "SiC grains in the zone (paper: 4800 F800 at L = 1 mm; other grits by eq. 8)", atLeast(1)},
+       "SiC grains in the zone (paper: 4800 F800 at L = 1 mm; other grits by eq. 8)", closed(1, 1e6)},
       {KERF_KEY(grains, shape), "",
        "grain shape: normal (cube), prolate (2x1x1), oblate (2x2x1) or a mixture (paper sec. 6)",
        anyNumber(), shapeChoices},
@@ -159,7 +164,7 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(wire, speed_m_s), "m/s", "axial wire speed v_w", positive()},
       {KERF_KEY(wire, pressure_MPa), "MPa", "lapping pressure p; lapping force p d_w L (MODEL 2.2)",
        positive()},
-      {KERF_KEY(wire, sides), "", "sides of the polygonal prisms that build the wire", atLeast(3)},
+      {KERF_KEY(wire, sides), "", "sides of the polygonal prisms that build the wire", closed(3, 4096)},
       {KERF_KEY(wire, damping_time_s), "s", "lateral damping time tau_w of the wire, c = M/tau_w",
        positive()},
       {KERF_KEY(wire, ingot_removal), "",
@@ -168,12 +173,12 @@ const std::vector<KeySpec>& registry() {
        anyNumber(), wireRemovalChoices},
 
       {KERF_KEY(ingot, flank_partitions), "", "straight partitions on each flank of the kerf",
-       atLeast(1)},
+       closed(1, 10000)},
       {KERF_KEY(ingot, front_partitions), "",
-       "partitions on the semicircular front (the sine fit uses them)", atLeast(3)},
+       "partitions on the semicircular front (the sine fit uses them)", closed(3, 10000)},
       {KERF_KEY(ingot, thickness_um), "um", "thickness of a partition brick (> any overlap)",
        positive()},
-      {KERF_KEY(ingot, elements_along_wire), "", "bricks per partition along z", atLeast(1)},
+      {KERF_KEY(ingot, elements_along_wire), "", "bricks per partition along z", closed(1, 1000)},
       {KERF_KEY(ingot, initial_gap_um), "um",
        "initial gap wire surface to kerf front, R0 = d_w/2 + gap", positive()},
       {KERF_KEY(ingot, update), "",
@@ -232,7 +237,7 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(process, stationary_tolerance), "",
        "stationary when (max - min) / mean kerf width over the window is below this",
        openClosed(0, 1)},
-      {KERF_KEY(process, max_steps), "", "process steps at most", atLeast(1)},
+      {KERF_KEY(process, max_steps), "", "process steps at most", closed(1, 1e7)},
       {KERF_KEY(process, min_steps), "", "process steps at least (no earlier stop)", atLeast(0)},
       {KERF_KEY(process, max_wire_contact_fraction), "",
        "stationary sawing: at most this fraction of the window's steps may end with the wire "
@@ -245,7 +250,7 @@ const std::vector<KeySpec>& registry() {
 
       {KERF_KEY(output, vtk_every), "",
        "VTK output every this many steps, plus start and end (0: start and end only)", atLeast(0)},
-      {KERF_KEY(output, force_samples), "", "grain-ingot force samples kept (Fig. 9)", atLeast(0)},
+      {KERF_KEY(output, force_samples), "", "grain-ingot force samples kept (Fig. 9)", closed(0, 1e7)},
   };
   return keys;
 }
@@ -713,8 +718,50 @@ void applyOverride(Config& config, std::string_view keyEqualsValue) {
   }
 }
 
+namespace {
+/// The share of a grit's truncated log-normal size distribution (geom::GritDistribution)
+/// that lies above `lowerUm`, relative to the whole of it.
+double keptShare(const geom::GritDistribution& d, double lowerUm) {
+  const auto cdf = [&d](double um) {
+    return 0.5 * std::erfc(-std::log(um * 1e-6 / d.median()) / (d.sigmaLn() * std::sqrt(2.0)));
+  };
+  const double lo = d.lower() * 1e6, hi = d.upper() * 1e6;
+  return (cdf(hi) - cdf(std::max(lo, lowerUm))) / (cdf(hi) - cdf(lo));
+}
+
+/// A lower truncation of the size distribution (grains.min_diameter_um or
+/// grains.debris_min_diameter_um) must leave something to draw from: the size sampler
+/// rejects draws below it, so at the grit's ds3 it would spin forever, and just below it
+/// nearly so. Allowed: bounds that keep at least kMinKeptShare of the distribution (at most
+/// 1000 draws a grain on average).
+void checkLowerBound(std::string_view source, std::string_view key, double valueUm,
+                     const geom::GritDistribution& d, const std::string& what) {
+  constexpr double kMinKeptShare = 1e-3;
+  if (valueUm <= 0.0 || keptShare(d, valueUm) >= kMinKeptShare) return;
+  // The largest allowed value, by bisection (the kept share falls with the bound).
+  double lo = d.lower() * 1e6, hi = d.upper() * 1e6;
+  for (int k = 0; k < 100; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (keptShare(d, mid) >= kMinKeptShare ? lo : hi) = mid;
+  }
+  throw ConfigError(fmt::format(
+      "{}: {} = {} leaves (almost) no grains to draw: {}'s sizes end at ds3 = {:.3g} um; "
+      "allowed: 0 (no truncation) up to {:.3g} um (keeping 0.1 % of the distribution)",
+      source, key, numberText(valueUm), what, d.upper() * 1e6, std::floor(lo * 100.0) / 100.0));
+}
+}  // namespace
+
 void validate(const Config& config, std::string_view source) {
   for (const auto& spec : registry()) checkField(source, spec, config);
+  if (const geom::GritSpec* grit = geom::findGrit(config.grains.grit)) {
+    const auto& g = config.grains;
+    checkLowerBound(source, "grains.min_diameter_um", g.min_diameter_um,
+                    geom::GritDistribution(*grit), "grains.grit = " + g.grit);
+    checkLowerBound(source, "grains.debris_min_diameter_um", g.debris_min_diameter_um,
+                    geom::GritDistribution(*grit, g.debris_d50_ratio),
+                    fmt::format("the debris (grains.grit = {} x grains.debris_d50_ratio = {})",
+                                g.grit, numberText(g.debris_d50_ratio)));
+  }
   const auto& r = config.removal;
   if (!(r.release_force_mN < r.critical_force_mN))
     throw ConfigError(fmt::format(
@@ -735,6 +782,14 @@ void validate(const Config& config, std::string_view source) {
     throw ConfigError(fmt::format(
         "{}: contact.dt_s = {} must be below the process period process.period_us = {} us", source,
         numberText(config.contact.dt_s), numberText(p.period_us)));
+  // The process refuses what exceeds its bound (the count per step is an int); an explicit
+  // time step is checked here already, so `kerf config` and a sweep's cases say so too.
+  if (config.contact.dt_s > 0.0 && period_s / config.contact.dt_s > saw::kMaxDemStepsPerPeriod)
+    throw ConfigError(fmt::format(
+        "{}: contact.dt_s = {} gives {:.3g} DEM steps per process step of process.period_us = {} "
+        "us; allowed: at most {:.0e} (a larger contact.dt_s or a shorter process.period_us)",
+        source, numberText(config.contact.dt_s), period_s / config.contact.dt_s,
+        numberText(p.period_us), saw::kMaxDemStepsPerPeriod));
 }
 
 std::string valueText(const Config& config, std::string_view key) {
@@ -757,15 +812,26 @@ std::string valueText(const Config& config, std::string_view key) {
       spec->field(const_cast<Config&>(config)));  // read only
 }
 
-std::vector<std::string> differencesFromPaper(const Config& config) {
-  const Config paper;
+namespace {
+std::vector<std::string> differences(const Config& a, const Config& b, std::string_view bName,
+                                     bool withTopLevel) {
   std::vector<std::string> out;
   for (const auto& spec : registry()) {
-    if (sectionOf(spec.key).empty()) continue;  // name, deviations
-    const std::string v = valueText(config, spec.key), d = valueText(paper, spec.key);
-    if (v != d) out.push_back(fmt::format("{} = {} (paper: {})", spec.key, v, d));
+    if (!withTopLevel && sectionOf(spec.key).empty()) continue;  // name, deviations
+    const std::string v = valueText(a, spec.key), d = valueText(b, spec.key);
+    if (v != d) out.push_back(fmt::format("{} = {} ({}: {})", spec.key, v, bName, d));
   }
   return out;
+}
+}  // namespace
+
+std::vector<std::string> differencesFromPaper(const Config& config) {
+  return differences(config, Config{}, "paper", false);
+}
+
+std::vector<std::string> configDifferences(const Config& a, const Config& b,
+                                           std::string_view bLabel) {
+  return differences(a, b, bLabel, true);
 }
 
 std::string toToml(const Config& config) {

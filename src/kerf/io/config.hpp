@@ -72,6 +72,10 @@ std::string valueText(const Config& config, std::string_view key);
 /// "key = value (paper: default)" for every key (except name and deviations) whose value
 /// differs from the defaults, i.e. from the paper's baseline.
 std::vector<std::string> differencesFromPaper(const Config& config);
+/// "key = value in a (bLabel: value in b)" for every key (name and deviations included)
+/// whose value differs between the two configs, in registry order.
+std::vector<std::string> configDifferences(const Config& a, const Config& b,
+                                           std::string_view bLabel);
 /// The known key closest to `key` by edit distance, or "" when none is close.
 std::string closestKey(std::string_view key);
 

@@ -190,23 +190,42 @@ Config presetConfig(std::string_view name) {
   return config;
 }
 
-Config resolveConfig(const ConfigRequest& request) {
-  std::string source;
-  Config config;
-  if (!request.preset.empty()) {
-    config = presetConfig(request.preset);
-    source = fmt::format("preset '{}'", request.preset);
-  } else if (request.file.empty()) {
-    config = presetConfig(kDefaultPreset);
-    source = fmt::format("preset '{}'", kDefaultPreset);
-  }
+Config resolveConfig(const ConfigRequest& request, std::string* from) {
+  // A file may name its base preset (`base = "quick"`, as a study does); --preset must then
+  // agree. Without either, the embedded default: a partial file never silently becomes the
+  // paper's full model.
+  toml::table fileTable;
+  std::string base;
   if (!request.file.empty()) {
-    applyFile(config, request.file);
-    source += (source.empty() ? "" : " + ") + request.file.string();
+    fileTable = readToml(request.file);
+    if (const toml::node* b = fileTable.get("base")) {
+      const std::string at = keyLocation(request.file.string(), b->source());
+      auto* s = b->as_string();
+      if (!s || !isPreset(s->get()))
+        throw ConfigError(fmt::format("{}: base = {}: expected the name of a preset; known presets: {}",
+                                      at, s ? "\"" + s->get() + "\"" : std::string("(not a string)"),
+                                      knownNames()));
+      base = s->get();
+      if (!request.preset.empty() && request.preset != base)
+        throw ConfigError(fmt::format(
+            "{}: base = \"{}\" and --preset {} disagree; give one of them", at, base,
+            request.preset));
+      fileTable.erase("base");
+    }
+  }
+  const std::string preset =
+      !request.preset.empty() ? request.preset : !base.empty() ? base : std::string(kDefaultPreset);
+  Config config = presetConfig(preset);
+  std::string source = fmt::format("preset '{}'", preset);
+  if (!request.file.empty()) {
+    config.name = request.file.stem().string();  // unless the file names itself
+    applyToml(config, fileTable, request.file.string());
+    source += " + " + request.file.string();
   }
   for (const auto& o : request.overrides) applyOverride(config, o);
   if (!request.overrides.empty()) source += " + --set";
   validate(config, source);
+  if (from != nullptr) *from = source;
   return config;
 }
 

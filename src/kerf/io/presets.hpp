@@ -33,9 +33,10 @@ struct ConfigRequest {
   std::filesystem::path file;          // "" = none
   std::vector<std::string> overrides;  // "section.key=value", applied in order
 };
-/// Resolves a request: neither preset nor file -> kDefaultPreset; a preset alone -> it; a
-/// file alone -> the file on top of the defaults (the paper's baseline); both -> the file on
-/// top of the preset (name from the file). Then the overrides, then validate().
-Config resolveConfig(const ConfigRequest& request);
+/// Resolves a request: the file on top of its base preset (a top-level `base = "NAME"` in
+/// the file, or --preset, which must then agree, or else kDefaultPreset), the name from the
+/// file (its stem unless it sets `name`); then the overrides, then validate(). `from`, when
+/// given, receives what the config was built from ("preset 'quick' + mine.toml + --set").
+Config resolveConfig(const ConfigRequest& request, std::string* from = nullptr);
 
 }  // namespace kerf::io

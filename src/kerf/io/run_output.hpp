@@ -5,7 +5,9 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -16,6 +18,33 @@
 namespace kerf::io {
 
 inline constexpr const char* kCheckpointFile = "checkpoint.kerf";
+/// The lock file of a run directory (RunDirectoryLock); it holds the last holder's pid.
+inline constexpr const char* kLockFile = "kerf.lock";
+
+/// Another process holds a run directory's lock; the message names its pid.
+struct RunDirectoryBusy : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// An exclusive lock on a run directory: flock(2) on DIR/kerf.lock, taken without waiting
+/// and released when the object goes (or the process ends, however it ends: a kill -9
+/// leaves no stale lock). The holder writes its pid into the file, so a refused process
+/// can name it. The file stays (removing it would race with a process about to lock it).
+class RunDirectoryLock {
+ public:
+  /// Locks the existing directory `dir`. Throws RunDirectoryBusy when another process
+  /// holds it, std::runtime_error (naming the file and the system error) when the lock
+  /// file cannot be created.
+  explicit RunDirectoryLock(const std::filesystem::path& dir);
+  ~RunDirectoryLock();
+  RunDirectoryLock(const RunDirectoryLock&) = delete;
+  RunDirectoryLock& operator=(const RunDirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+/// True when `dir` holds nothing but its lock file (or nothing at all).
+bool runDirectoryEmpty(const std::filesystem::path& dir);
 
 /// Writes a run's files as the run goes. Rows are appended per process step; on resume
 /// the files are cut back to the checkpoint's step first.
@@ -27,8 +56,9 @@ class RunOutput {
   void writeStart(const saw::SawingProcess& process);
   /// After each process step: rows of steps/partitions/events/profile; VTK when due.
   void writeStep(const saw::SawingProcess& process);
-  /// Atomic checkpoint of the whole state after a step.
-  void writeCheckpoint(saw::SawingProcess& process);
+  /// Atomic checkpoint of the whole state after a step; `wallSeconds`: the run's wall time
+  /// so far, over all its sessions (summary.json's wall_time_s after a resume).
+  void writeCheckpoint(saw::SawingProcess& process, double wallSeconds);
   /// End: summary.json, grains_end.csv, forces.csv, final VTK.
   void writeEnd(const saw::SawingProcess& process, const saw::Results& results, double wallSeconds);
   const std::filesystem::path& dir() const { return dir_; }
@@ -44,13 +74,35 @@ class RunOutput {
   int lastVtkStep_ = -1;
 };
 
+/// What this process may allocate, in bytes: the smallest of the physical memory, its
+/// cgroup's memory.max and RLIMIT_AS (whichever are known).
+double memoryBudgetBytes();
+/// Refuses (ConfigError naming `source` and the keys of its largest part) a run of
+/// `config` whose rough memory estimate (grains, ingot elements, step records over
+/// process.max_steps, force samples) exceeds memoryBudgetBytes(): better exit 2 now than
+/// std::bad_alloc or the OOM killer hours into a run.
+void checkRunMemory(const Config& config, std::string_view source);
+/// The estimate per grain [bytes] (shape, state, contact histories); `kerf grains` uses it too.
+inline constexpr double kBytesPerGrain = 10e3;
+
 /// Restores a process from `dir`/checkpoint.kerf; returns the step it holds. The process's
 /// config must equal the checkpoint's, unless `branch`: then only the sections that shape
 /// the saved state (domain, grains, ingot, slurry, and the wire's geometry) must agree,
 /// and the contact, removal, process, output and other wire keys may differ (a
 /// sensitivity check from one saved state, `kerf run --resume --branch`).
+/// `wallSeconds` (if given) receives the run's wall time up to the checkpoint (0 for a
+/// checkpoint written before kerf kept it). Throws CheckpointError, leaving the files alone,
+/// for a checkpoint that does not load or holds an impossible state.
 int loadRunCheckpoint(const std::filesystem::path& dir, saw::SawingProcess& process,
-                      bool branch = false);
+                      bool branch = false, double* wallSeconds = nullptr);
+
+/// Checks a run directory's tables against `steps` steps: one steps.csv row per step 1..n,
+/// one partitions.csv row per step and partition, the profile's vertices at steps 0..n,
+/// events.csv's rows per step as steps.csv counts them, rows in step order, numbers finite
+/// (a cut last line is ignored). `laterRows`: rows after step n are allowed (a resume cuts
+/// them). Throws CsvError naming the file and what is wrong.
+void checkRunTables(const std::filesystem::path& dir, const Config& config, int steps,
+                    bool laterRows);
 
 /// summary.json of a run (wall time given separately so `kerf report` can keep it).
 nlohmann::json summaryJson(const Config& config, const saw::Results& results,

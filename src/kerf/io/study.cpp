@@ -174,7 +174,8 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
                       root.get("base") ? at(file, *root.get("base")) : file, study.base, names,
                       basePath.string()));
     }
-    study.baseConfig = loadConfig(basePath);
+    // As `kerf run FILE` reads it: on top of the file's own `base` preset, or the default.
+    study.baseConfig = resolveConfig(ConfigRequest{"", basePath, {}});
   }
 
   // seeds
@@ -260,6 +261,22 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       study.cases.push_back(std::move(settings));
     }
   }
+
+  // The number of cases, counted in floating point so that it cannot wrap around (a
+  // 256^8 grid was "0 of 0 cases"): far above any study one can run, and small enough
+  // that expanding it (a resolved config each) fits in memory.
+  constexpr double kMaxCases = 100000;
+  double caseCount = static_cast<double>(study.seeds.size()) *
+                     static_cast<double>(std::max<std::size_t>(1, study.cases.size()));
+  std::string product = fmt::format("{} seed(s) x {} [[case]]", study.seeds.size(),
+                                    std::max<std::size_t>(1, study.cases.size()));
+  for (const auto& [key, values] : study.vary) {
+    caseCount *= static_cast<double>(values.size());
+    product += fmt::format(" x {} ({})", values.size(), key);
+  }
+  if (caseCount > kMaxCases)
+    throw ConfigError(fmt::format("{}: the study has {:.6g} cases ({}); allowed: at most {:.0f}",
+                                  file, caseCount, product, kMaxCases));
 
   // [plot]
   const std::vector<std::string> varied = study.variedKeys();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
@@ -159,7 +160,21 @@ SawingProcess::SawingProcess(const Config& config, int threads)
                                              config_.contact.dt_safety));
   }
   const double period = config_.process.period_us * kUm;
-  setup_.demStepsPerPeriod = static_cast<int>(std::ceil(period / dt - 1e-9));
+  // Checked before the conversion to int (which overflowed into nonsense step counts).
+  const double perPeriod = period / dt;
+  if (!(dt > 0.0) || !std::isfinite(dt) || !(perPeriod <= kMaxDemStepsPerPeriod)) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  "the DEM time step dt = %.3g s (%s, contact.stiffness_scale = %.3g) gives "
+                  "%.3g DEM steps per process step of process.period_us = %.6g; allowed: a "
+                  "finite dt > 0 and at most %.0e DEM steps per process step (dt ~ "
+                  "1/sqrt(contact.stiffness_scale); or set contact.dt_s)",
+                  dt, config_.contact.dt_s > 0.0 ? "contact.dt_s" : "from contact.dt_safety",
+                  config_.contact.stiffness_scale, perPeriod, config_.process.period_us,
+                  kMaxDemStepsPerPeriod);
+    throw SetupError(buf);
+  }
+  setup_.demStepsPerPeriod = std::max(1, static_cast<int>(std::ceil(perPeriod - 1e-9)));
   setup_.timeStep = period / setup_.demStepsPerPeriod;
   world_->setTimeStep(setup_.timeStep);
   forceSamples_.reserve(static_cast<std::size_t>(config_.output.force_samples));
@@ -775,6 +790,147 @@ Results SawingProcess::results() const {
     classes.push_back(g.shapeClass[i]);
   }
   return evaluateRun(config_, steps_, partitions_, profile_, axes, classes, grainsLost_);
+}
+
+void SawingProcess::checkRestored(int step) const {
+  // Messages name the field, the value and what is allowed (saw/ has no fmt).
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.17g", v);
+    return std::string(buf);
+  };
+  auto fail = [](const std::string& what) { throw std::runtime_error(what); };
+  auto range = [&](const std::string& field, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))  // NaN fails too
+      fail(field + " = " + num(v) + " is impossible; allowed: " + num(lo) + " to " + num(hi));
+  };
+  auto finite = [&](const std::string& field, double v) {
+    if (!std::isfinite(v)) fail(field + " = " + num(v) + " is not a finite number");
+  };
+  auto finite3 = [&](const std::string& field, const Vec3& v) {
+    for (int k = 0; k < 3; ++k) finite(field, v[k]);
+  };
+  const double templates = static_cast<double>(templates_.size());
+  range("step", step, 0, std::numeric_limits<int>::max());
+  if (step != stepsDone())
+    fail("step = " + std::to_string(step) + ", but the checkpoint holds " +
+         std::to_string(stepsDone()) + " step records");
+
+  // Grains: one entry per grain in every array, each a template's grain at most once.
+  const dem::GrainStore& g = world_->grains();
+  const std::size_t n = g.size();
+  range("grain count", static_cast<double>(n), 0, templates);
+  const std::size_t sizes[] = {g.shape.size(),   g.material.size(), g.shapeClass.size(),
+                               g.mass.size(),    g.invMass.size(),  g.radius.size(),
+                               g.lc.size(),      g.dragLin.size(),  g.dragRot.size(),
+                               g.inertia.size(), g.pos.size(),      g.vel.size(),
+                               g.angMom.size(),  g.omega.size(),    g.rot.size(),
+                               g.force.size(),   g.torque.size(),   g.fluidVel.size(),
+                               g.fluidRot.size()};
+  for (const std::size_t k : sizes)
+    if (k != n)
+      fail("grain arrays of " + std::to_string(n) + " and " + std::to_string(k) +
+           " entries (one per grain expected)");
+  std::vector<std::uint8_t> seen(templates_.size(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string grain = "grain " + std::to_string(i);
+    range(grain + " id", g.id[i], 0, templates - 1);
+    const GrainTemplate& t = templates_[g.id[i]];
+    if (seen[g.id[i]]++) fail("grain id " + std::to_string(g.id[i]) + " appears twice");
+    if (g.shape[i] != t.shape || g.material[i] != t.material || g.shapeClass[i] != t.shapeClass)
+      fail(grain + " (id " + std::to_string(g.id[i]) +
+           "): shape, material or class differ from the grain of that id");
+    for (const double v :
+         {g.mass[i], g.invMass[i], g.radius[i], g.lc[i], g.dragLin[i], g.dragRot[i]})
+      if (!(v > 0.0) || !std::isfinite(v))
+        fail(grain + ": mass, radius or drag coefficient " + num(v) +
+             " (positive and finite expected)");
+    for (const auto* arr : {&g.inertia, &g.pos, &g.vel, &g.angMom, &g.omega, &g.force, &g.torque,
+                            &g.fluidVel, &g.fluidRot})
+      finite3(grain + " vector", (*arr)[i]);
+    // A unit quaternion up to round-off accumulated over many rotations (1e-6 is far
+    // above that and far below any damage).
+    if (!g.rot[i].coeffs().allFinite() || std::abs(g.rot[i].norm() - 1.0) > 1e-6)
+      fail(grain + ": orientation is not a unit quaternion");
+  }
+  for (const std::size_t id : pending_) {
+    range("waiting grain id", static_cast<double>(id), 0, templates - 1);
+    if (seen[id]++) fail("waiting grain id " + std::to_string(id) + " is also in the zone or twice");
+  }
+
+  // Contact histories: grain pairs a < b, grain-piece pairs b a piece, images -1..1.
+  const double grains = static_cast<double>(n), pieces = static_cast<double>(world_->pieces().size());
+  for (const auto& p : world_->grainPairs()) {
+    range("grain pair: first grain", p.a, 0, grains - 1);
+    range("grain pair: second grain", p.b, p.a + 1.0, grains - 1);
+    range("grain pair: periodic image", p.shift, -1, 1);
+  }
+  for (const auto& p : world_->largePairs()) {
+    range("grain-piece pair: grain", p.a, 0, grains - 1);
+    range("grain-piece pair: piece", p.b, 0, pieces - 1);
+    range("grain-piece pair: periodic image", p.shift, -1, 1);
+  }
+
+  // Wire, clock, profile, random state.
+  const dem::WireState& w = world_->wire();
+  finite3("wire position", w.position);
+  finite3("wire velocity", w.velocity);
+  finite3("wire contact force", w.contactForce);
+  range("DEM time", world_->time(), 0, std::numeric_limits<double>::max());
+  for (const Vec2& v : profile_.vertices())
+    if (!v.allFinite()) fail("a profile vertex is not finite");
+  const auto rs = rng_.state();
+  if ((rs[0] | rs[1] | rs[2] | rs[3]) == 0) fail("the random generator's state is all zero");
+
+  // Step records: steps 1, 2, ... in order, finite, one record per partition each.
+  const int np = profile_.partitionCount();
+  for (std::size_t i = 0; i < steps_.size(); ++i) {
+    const StepRecord& r = steps_[i];
+    const std::string rec = "step record " + std::to_string(i + 1);
+    if (r.step != static_cast<int>(i) + 1) fail(rec + " holds step " + std::to_string(r.step));
+    for (const double v : {r.time, r.kerfWidth, r.crackWidth, r.maxRate, r.scale, r.feed, r.wireX,
+                           r.wireY, r.wireGap, r.removedVolume, r.wallSeconds, r.wireLoadShare,
+                           r.grainImpulse, r.wireRemovedVolume})
+      finite(rec + " value", v);
+    range(rec + " grains_lost", r.grainsLost, 0, templates);
+    range(rec + " grains_in_zone", r.grainsInZone, 0, templates);
+    range(rec + " events", r.events, 0, std::numeric_limits<int>::max());
+    if (partitions_[i].size() != static_cast<std::size_t>(np))
+      fail(rec + ": " + std::to_string(partitions_[i].size()) + " partition records for " +
+           std::to_string(np) + " partitions");
+    for (const PartitionRecord& p : partitions_[i]) {
+      for (const double v : {p.rate, p.depth, p.maxForce, p.crackDepth})
+        finite(rec + " partition value", v);
+      range(rec + " partition events", p.events, 0, std::numeric_limits<int>::max());
+    }
+  }
+  finite("feed", feed_);
+  range("grains lost", grainsLost_, 0, templates);
+  if (!steps_.empty() && steps_.back().grainsLost != grainsLost_)
+    fail("grains lost = " + std::to_string(grainsLost_) + ", but the last step record says " +
+         std::to_string(steps_.back().grainsLost));
+  for (const OpenEvent& e : detector_.openEvents()) {
+    range("open event: partition", static_cast<double>(e.key & 0xffffffffULL), 0, np - 1.0);
+    range("open event: grain id", static_cast<double>(e.key >> 32), 0, templates - 1);
+    for (const double v : {e.startTime, e.peakTime, e.maxForce, e.along})
+      finite("open event value", v);
+  }
+}
+
+void SawingProcess::restoreForceSamples(std::span<const ForceSample> samples) {
+  // Checked as checkRestored() checks the state; assign() stays within the reserved
+  // capacity, at which the sampling in runStep() stops.
+  if (samples.size() > forceSamples_.capacity())
+    throw std::runtime_error(std::to_string(samples.size()) + " force samples; allowed: at most " +
+                             std::to_string(forceSamples_.capacity()) + " (output.force_samples)");
+  const int np = profile_.partitionCount();
+  for (const ForceSample& f : samples)
+    if (!std::isfinite(f.time) || !std::isfinite(f.force) || f.partition < 0 ||
+        f.partition >= np || f.grain >= templates_.size())
+      throw std::runtime_error("a force sample of grain " + std::to_string(f.grain) +
+                               " on partition " + std::to_string(f.partition) +
+                               " is impossible (grain or partition out of range, or not finite)");
+  forceSamples_.assign(samples.begin(), samples.end());
 }
 
 void SawingProcess::restored() {

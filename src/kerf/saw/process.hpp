@@ -23,6 +23,16 @@
 
 namespace kerf::saw {
 
+/// Thrown by the constructor when the config, though every key is in its range, gives a
+/// set-up that cannot run (a time step that is not finite, or too many DEM steps per
+/// process step): bad input. The message names the keys.
+struct SetupError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
+};
+/// The most DEM steps one process step may take (an int, and weeks of computing per step
+/// at today's speeds); the paper's baseline takes about 1e6.
+inline constexpr double kMaxDemStepsPerPeriod = 1e9;
+
 /// Thrown by runStep() when the cancel flag was raised (Ctrl-C).
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
@@ -109,6 +119,15 @@ struct ForceSample {
   std::uint32_t grain;
   int partition;
   double force;  // [N], summed over the partition's elements
+
+  /// The fields in checkpoint order (the end phase's forces.csv needs the last step's).
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.time);
+    f(s.grain);
+    f(s.partition);
+    f(s.force);
+  }
 };
 
 struct Results {
@@ -251,6 +270,10 @@ class SawingProcess {
   std::span<const RemovalEvent> lastEvents() const { return detector_.events(); }
   /// Force samples of the last step.
   const std::vector<ForceSample>& lastForceSamples() const { return forceSamples_; }
+  /// After loading a checkpoint: the force samples of its last step (forces.csv of a run
+  /// resumed in its end phase). Throws std::runtime_error for more than
+  /// output.force_samples of them or one out of range (as checkRestored()).
+  void restoreForceSamples(std::span<const ForceSample> samples);
   const RemovalModel& removal() const { return removal_; }
   /// The configured profile update (ingot.update) applied to a copy.
   IngotProfile movedCopy(std::span<const double> du) const;
@@ -264,6 +287,11 @@ class SawingProcess {
   /// Polled during a DEM period; when it becomes true runStep() throws Interrupted and
   /// the state of the unfinished step is discarded (the last checkpoint stays valid).
   void setCancelFlag(const std::atomic<bool>* flag) { cancel_ = flag; }
+  /// After loading a checkpoint (serialize), before restored(): checks that the loaded
+  /// state is one this process could have written (sizes, indices in range, finite
+  /// numbers, `step` steps done); a checksum guards against damage, not against this.
+  /// Throws std::runtime_error naming the field, the value and what is allowed.
+  void checkRestored(int step) const;
   /// After loading a checkpoint: rebuild derived state (ingot pieces, gap table, lists).
   void restored();
 
@@ -400,6 +428,10 @@ void SawingProcess::serialize(Ar& ar) {
   ar(steps_);
   std::size_t ns = partitions_.size();
   ar(ns);
+  // One record per step: a damaged count must not allocate (checkRestored checks the rest).
+  if (ns != steps_.size())
+    throw std::runtime_error("checkpoint: " + std::to_string(ns) + " partition records for " +
+                             std::to_string(steps_.size()) + " steps");
   partitions_.resize(ns);
   for (auto& p : partitions_) ar(p);
   ar(feed_);
