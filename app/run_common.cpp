@@ -90,7 +90,7 @@ int runSimulation(const RunOptions& o) {
   if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
   fs::path outDir;
   Config config;
-  std::string from;  // what the config was built from (a fresh run)
+  std::string from;  // what the config was built from ("": a resume's own config.toml)
   if (o.resume) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
     outDir = o.out;
@@ -100,7 +100,7 @@ int runSimulation(const RunOptions& o) {
     // The run's own resolved config, unless the user names one again.
     config = (o.config.empty() && o.preset.empty())
                  ? resolveConfig((outDir / "config.toml").string(), "", o.sets)
-                 : resolveConfig(o.config, o.preset, o.sets);
+                 : resolveConfig(o.config, o.preset, o.sets, &from);
   } else {
     config = resolveConfig(o.config, o.preset, o.sets, &from);
     outDir = o.out.empty() ? fs::path("out") / (config.name + "-" + timestamp()) : fs::path(o.out);
@@ -178,7 +178,7 @@ int runSimulation(const RunOptions& o) {
         "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction %.2f "
         "%%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
         config.name.c_str(), outDir.string().c_str(),
-        o.resume ? "its config.toml" : ("from " + from).c_str(), setup.sicGrains,
+        (from.empty() ? std::string("its config.toml") : "from " + from).c_str(), setup.sicGrains,
         setup.debrisGrains,
         100.0 * setup.initialVolumeFraction, setup.timeStep, setup.demStepsPerPeriod,
         config.process.max_steps,
