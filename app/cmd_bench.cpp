@@ -1,13 +1,26 @@
-// `kerf bench`: the speed of the DEM engine on a dense sawing-channel scene (issue 3).
+// `kerf bench`: the speed of the DEM engine on benchmark scenes (issues 3 and 11):
+//   channel  the wire pressed into a kerf full of F800 grains (the issue 3 scene);
+//   sawing   the real process scene of a preset after the wire has closed the gap;
+//   box      F800 grains poured into a closed box under gravity and settled (the packing
+//            other DEM codes benchmark).
+// Every scene times `--steps` DEM steps after an untimed warm-up and reports grain-steps/s,
+// contacts per grain and the time split per phase of the step (dem::WorldStats).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "kerf/geom/grains.hpp"
+#include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/saw/process.hpp"
+#include "run_common.hpp"
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -15,71 +28,368 @@
 
 namespace kerf::app {
 namespace {
+constexpr double kUm = 1e-6;
 
 struct BenchOptions {
   std::string scene = "channel";
-  int grains = 2000;
+  std::string preset;             // "" the embedded default (quick)
+  std::vector<std::string> sets;  // --set KEY=VALUE on top of the preset
+  int grains = 2000;              // channel and box
   int steps = 2000;
-  int warmup = 20000;
+  int warmup = -1;  // -1: the scene's default (channel 20000, sawing 5000, box 40000)
   int threads = 0;
-  double pressure_MPa = 5.0;
+  double pressure_MPa = 5.0;  // channel
+  double gravity = 1e7;       // box [m/s^2]
   bool json = false;
+  // Which options the user gave (a scene refuses those that do not apply to it).
+  bool grainsGiven = false, pressureGiven = false, gravityGiven = false;
 };
 
-int benchCommand(const BenchOptions& o) {
-  if (o.scene != "channel") throw BadInput("--scene '" + o.scene + "': allowed: channel");
-  // F800 grains in a narrow kerf (gap 12 um, the quick preset's) at 2400 grains per mm
-  // of wire, about as dense as random placement allows there; the contact model of the
-  // quick preset (stiffness x 0.01: the cost per contact does not depend on it) and a
-  // 5 MPa lapping pressure, so that the wire crosses the gap and packs the grains against
-  // the front during the warm-up.
-  Config c = io::presetConfig("quick");
+// What a scene hands to the timing: how to advance one DEM step and the world it runs.
+struct Scene {
+  std::function<void()> step;
+  const dem::World* world = nullptr;
+  nlohmann::json setup;  // scene facts for the report (untimed preparation)
+};
+
+struct Timing {
+  double wall = 0.0;
+  double contactsPerStep = 0.0;
+  std::size_t grainGrain = 0, grainLarge = 0;  // touching pairs after the last timed step
+  dem::WorldStats before, after;
+};
+
+Timing timeSteps(const Scene& s, int steps) {
+  Timing t;
+  t.before = s.world->stats();
+  std::uint64_t contactSum = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < steps; ++k) {
+    s.step();
+    contactSum += s.world->stats().contacts;
+  }
+  t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.after = s.world->stats();
+  t.contactsPerStep = static_cast<double>(contactSum) / steps;
+  for (const dem::PairResult& r : s.world->grainResults()) t.grainGrain += r.touching ? 1 : 0;
+  for (const dem::PairResult& r : s.world->largeResults()) t.grainLarge += r.touching ? 1 : 0;
+  return t;
+}
+
+// ---------------------------------------------------------------------------------------
+// channel: F800 grains in a narrow kerf (gap 12 um, the quick preset's) at 2400 grains per
+// mm of wire, about as dense as random placement allows there; the contact model of the
+// preset (default quick: stiffness x 0.04; the cost per contact does not depend on it) and
+// a 5 MPa lapping pressure, so that the wire crosses the gap and packs the grains against
+// the front during the warm-up.
+std::unique_ptr<saw::SawingProcess> channelProcess(const BenchOptions& o, Config c) {
   c.grains.count = o.grains;
   c.domain.length_mm = std::max(0.05, o.grains / 2400.0);
   c.wire.pressure_MPa = o.pressure_MPa;
   c.process.period_us = 1.0;
-  saw::SawingProcess p(c, o.threads);
+  return std::make_unique<saw::SawingProcess>(c, o.threads);
+}
+
+// ---------------------------------------------------------------------------------------
+// sawing: the preset's own process scene once the wire has closed the initial gap. Crossing
+// the gap under the preset's lapping force takes tens of microseconds of DEM time (about
+// 10^6 DEM steps at the paper's scale), so the approach runs the same set-up under
+// kApproachBoost times the lapping pressure until the wire has stalled on the grains (its
+// velocity towards the front below kStallFraction of its peak); that state (grains, wire,
+// contact histories, through the checkpoint serializer) then continues under the preset's
+// own pressure and settles for the warm-up steps before the timed steps. The ingot stays
+// fixed (SawingProcess::advanceDem: no removal), as within one process step.
+constexpr double kApproachBoost = 10.0;
+constexpr double kStallFraction = 0.1;
+constexpr int kApproachChunk = 200;        // DEM steps between looks at the wire
+constexpr long kApproachMaxSteps = 4000000;  // a bound: a set-up whose wire never stalls
+
+double wireGap(const saw::SawingProcess& p) {
+  const Vec3& w = p.world().wire().position;
+  return p.profile().distanceTo(Vec2(w.x(), w.y())) - 0.5 * p.config().wire.diameter_um * kUm;
+}
+
+std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const Config& c,
+                                                  nlohmann::json& setup) {
+  Config fast = c;
+  fast.wire.pressure_MPa *= kApproachBoost;
+  saw::SawingProcess approach(fast, o.threads);
+  const double gap0 = wireGap(approach);
+  double peak = 0.0;
+  long steps = 0;
+  for (;;) {
+    approach.advanceDem(kApproachChunk);
+    steps += kApproachChunk;
+    const double vy = approach.world().wire().velocity.y();
+    peak = std::max(peak, vy);
+    if (peak > 0.0 && vy < kStallFraction * peak) break;
+    if (steps >= kApproachMaxSteps)
+      throw std::runtime_error(fmt::format(
+          "sawing scene: the wire did not stall on the grains within {} DEM steps of the approach "
+          "(wire gap {:.2f} um of {:.2f} um at the start)",
+          steps, wireGap(approach) * 1e6, gap0 * 1e6));
+  }
+  io::ArchiveWriter w;
+  io::ArchiveSaver saver{w};
+  approach.serialize(saver);
+  auto p = std::make_unique<saw::SawingProcess>(c, o.threads);
+  io::ArchiveReader r(w.bytes(), "sawing scene approach");
+  io::ArchiveLoader loader{r};
+  p->serialize(loader);
+  r.expectEnd();
+  p->restored();
+  setup = {{"approach_pressure_MPa", fast.wire.pressure_MPa},
+           {"approach_steps", steps},
+           {"approach_peak_wire_speed_m_s", peak},
+           {"initial_wire_gap_um", gap0 * 1e6},
+           {"wire_gap_after_approach_um", wireGap(*p) * 1e6},
+           {"pressure_MPa", c.wire.pressure_MPa},
+           {"length_mm", c.domain.length_mm},
+           {"dem_steps_per_period", p->setup().demStepsPerPeriod}};
+  return p;
+}
+
+// ---------------------------------------------------------------------------------------
+// box: N grains of the preset (grit, shapes, lower size bound, contact model) in a closed
+// steel box of width W in x and z, a floor at y = 0, open at the top; gravity along -y as
+// an external force m g on every grain. z is periodic in dem::World: a single wall slab
+// across z = 0 closes both ends (its periodic image is the far wall). The grains start at
+// random, non-overlapping positions and orientations (random sequential addition) at about
+// kStartFraction of the box's volume up to the fill height, fall and settle during the
+// warm-up. Gravity is scaled (default 1e7 m/s^2): at 9.81 m/s^2 an F800 grain needs about
+// 10^8 DEM steps to fall its own height at this time step; the cost of a step depends on
+// the packing (contacts per grain), not on g. No fluid: a dry packing, like other codes'.
+constexpr double kSettledFraction = 0.5;  // guess for the box width (a bed about W high)
+constexpr double kStartFraction = 0.35;
+constexpr int kPlacementTries = 5000;
+
+struct BoxScene {
+  std::unique_ptr<dem::World> world;
+  double width = 0.0, height = 0.0, fillHeight = 0.0, meanMass = 0.0, d50 = 0.0;
+};
+
+BoxScene makeBox(const BenchOptions& o, const Config& c) {
+  BoxScene b;
+  const geom::GritSpec* spec = geom::findGrit(c.grains.grit);
+  const auto mode = geom::parseShapeMode(c.grains.shape);
+  if (spec == nullptr || !mode) throw BadInput("box scene: the preset's grit or grain shape is unknown");
+  geom::ShapeParams shp;
+  shp.cuts = c.grains.cuts;
+  shp.cutDepthNormal = c.grains.cut_depth_normal;
+  shp.cutDepthElongated = c.grains.cut_depth_elongated;
+  geom::GritDistribution sizes(*spec);
+  if (c.grains.min_diameter_um > 0.0) sizes.setLowerBound(c.grains.min_diameter_um * kUm);
+  b.d50 = sizes.median();
+  geom::Rng rng(c.grains.seed);
+  std::vector<geom::Grain> grains;
+  double volume = 0.0, rMax = 0.0;
+  for (int i = 0; i < o.grains; ++i) {
+    grains.push_back(geom::drawGrain(*mode, sizes, shp, rng));
+    volume += grains.back().shape.volume();
+    rMax = std::max(rMax, grains.back().shape.circumradius());
+  }
+
+  dem::WorldParams wp;
+  const double skin = c.contact.skin_um * kUm;
+  const double W = std::max(std::cbrt(volume / kSettledFraction), 4.0 * rMax);
+  const double t = 2.0 * rMax + skin;  // wall thickness: no pair across a wall
+  wp.periodLength = W + 2.0 * t;
+  wp.skin = skin;
+  wp.overlapAbortFraction = c.contact.overlap_abort_fraction;
+  wp.pairs = dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
+  wp.normalLaw = dem::parseNormalLaw(c.contact.law);
+  b.world = std::make_unique<dem::World>(wp);
+  dem::World& world = *b.world;
+  const double L = wp.periodLength;
+  b.width = W;
+
+  // Random sequential addition inside the box up to the fill height, which grows by 5 %
+  // whenever a grain finds no free spot (only in boxes too small for their grains).
+  dem::GrainStore& g = world.grains();
+  g.reserve(grains.size());
+  double fill = volume / (kStartFraction * W * W);
+  const double rho = dem::kMaterials[dem::kSiliconCarbide].density;
+  for (geom::Grain& grain : grains) {
+    const std::uint32_t shape = world.addShape(std::move(grain.shape));
+    const geom::ConvexPolyhedron& s = world.shapes()[shape];
+    const double r = s.circumradius();
+    Vec3 p;
+    Quat q;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt == kPlacementTries) {
+        fill *= 1.05;
+        attempt = 0;
+      }
+      p = Vec3(rng.uniform(r, W - r), rng.uniform(r, std::max(r, fill - r)), rng.uniform(t + r, L - t - r));
+      q = rng.rotation();
+      bool clear = true;
+      for (std::size_t j = 0; j < g.size() && clear; ++j) {
+        if ((g.pos[j] - p).norm() >= g.radius[j] + r) continue;
+        const geom::ContactGeometry cg =
+            geom::intersect(s, Pose{p, q}, world.shapes()[g.shape[j]], Pose{g.pos[j], g.rot[j]});
+        clear = !(cg.overlapping && cg.volume > 0.0);
+      }
+      if (clear) break;
+    }
+    const auto& mp = s.massProperties();
+    const double m = rho * mp.volume;
+    g.id.push_back(static_cast<std::uint32_t>(g.size()));
+    g.shape.push_back(shape);
+    g.material.push_back(dem::kSiliconCarbide);
+    g.shapeClass.push_back(static_cast<std::uint8_t>(grain.shapeClass));
+    g.mass.push_back(m);
+    g.invMass.push_back(1.0 / m);
+    g.radius.push_back(r);
+    g.lc.push_back(0.5 * grain.dEq);
+    g.inertia.push_back(rho * mp.principalMoments);
+    g.pos.push_back(p);
+    g.vel.push_back(Vec3::Zero());
+    g.angMom.push_back(Vec3::Zero());
+    g.omega.push_back(Vec3::Zero());
+    g.rot.push_back(q);
+    g.force.push_back(Vec3::Zero());
+    g.torque.push_back(Vec3::Zero());
+    g.fluidVel.push_back(Vec3::Zero());
+    g.fluidRot.push_back(Vec3::Zero());
+    g.externalForce.push_back(Vec3(0.0, -m * o.gravity, 0.0));
+    b.meanMass += m / static_cast<double>(grains.size());
+  }
+  b.fillHeight = fill;
+  b.height = fill + 2.0 * rMax;
+  // Walls, up to above the fill: floor, two x walls (span the period along z), the z slab
+  // at z = 0.
+  auto wall = [&](const Vec3& lo, const Vec3& hi, bool spansZ) {
+    dem::Piece pc;
+    pc.shape = world.addShape(geom::ConvexPolyhedron::box(0.5 * (hi - lo)));
+    pc.material = dem::kSteel;
+    pc.kind = dem::PieceKind::Ingot;
+    pc.pose.position = 0.5 * (lo + hi);
+    pc.spansZ = spansZ;
+    world.pieces().push_back(pc);
+  };
+  const double zLo = -t, zHi = L + t;  // beyond the period for the spanning walls
+  wall(Vec3(-t, -t, zLo), Vec3(W + t, 0.0, zHi), true);
+  wall(Vec3(-t, 0.0, zLo), Vec3(0.0, b.height, zHi), true);
+  wall(Vec3(W, 0.0, zLo), Vec3(W + t, b.height, zHi), true);
+  wall(Vec3(-t, -t, -t), Vec3(W + t, b.height, t), false);
+
+
+  // Time step as the process sets it (MODEL.md 3): C min sqrt(m / k_ref) over the grains,
+  // with the stiffer of the grain-grain and grain-wall moduli.
+  double dt = c.contact.dt_s;
+  if (dt <= 0.0) {
+    const double e = std::max(wp.pairs(dem::kSiliconCarbide, dem::kSiliconCarbide).effectiveModulus,
+                              wp.pairs(dem::kSiliconCarbide, dem::kSteel).effectiveModulus);
+    dt = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < g.size(); ++i)
+      dt = std::min(dt, dem::contactTimeStep(wp.normalLaw, g.mass[i], e, g.lc[i], c.contact.dt_safety));
+  }
+  world.setTimeStep(dt);
+  world.prepare();
+  return b;
+}
+
+int benchCommand(const BenchOptions& o) {
+  static const std::vector<std::string> kScenes = {"channel", "sawing", "box"};
+  if (std::find(kScenes.begin(), kScenes.end(), o.scene) == kScenes.end())
+    throw BadInput("--scene '" + o.scene + "': unknown scene; allowed: channel, sawing, box");
+  if (!o.preset.empty() && !io::isPreset(o.preset)) {
+    std::string names;
+    for (const auto& p : io::presets()) names += (names.empty() ? "" : ", ") + p.name;
+    throw BadInput("--preset '" + o.preset + "': unknown preset; allowed: " + names);
+  }
+  if (o.scene == "sawing" && o.grainsGiven)
+    throw BadInput("--grains applies to --scene channel and box; the sawing scene takes its grains "
+                   "from --preset (or --set grains.count=N)");
+  if (o.scene != "channel" && o.pressureGiven)
+    throw BadInput("--pressure applies to --scene channel only; the sawing scene uses the preset's "
+                   "(--set wire.pressure_MPa=P)");
+  if (o.scene != "box" && o.gravityGiven) throw BadInput("--gravity applies to --scene box only");
+  const Config c = resolveConfig("", o.preset, o.sets);
 #ifdef _OPENMP
+  if (o.threads > 0) omp_set_num_threads(o.threads);
   const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
 #else
   const int threads = 1;
 #endif
-  p.advanceDem(o.warmup);
-  const dem::WorldStats before = p.world().stats();
-  std::uint64_t contactSum = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int s = 0; s < o.steps; ++s) {
-    p.advanceDem(1);
-    contactSum += p.world().stats().contacts;
+
+  Scene scene;
+  std::unique_ptr<saw::SawingProcess> process;
+  BoxScene box;
+  int warmup = o.warmup;
+  double timeStep = 0.0;
+  if (o.scene == "box") {
+    if (warmup < 0) warmup = 40000;
+    box = makeBox(o, c);
+    dem::World* w = box.world.get();
+    scene.world = w;
+    scene.step = [w] { w->step(); };
+    timeStep = w->params().dt;
+    for (int s = 0; s < warmup; ++s) w->step();
+    // Settled: the kinetic energy per grain against the work of gravity over one median
+    // grain diameter (m g d50); a falling grain is at ~1 and more.
+    scene.setup = {{"box_width_um", box.width * 1e6},
+                   {"period_length_um", w->params().periodLength * 1e6},
+                   {"fill_height_um", box.fillHeight * 1e6},
+                   {"gravity_m_s2", o.gravity},
+                   {"kinetic_energy_per_m_g_d50",
+                    w->kineticEnergy() / static_cast<double>(w->grains().size()) /
+                        (box.meanMass * o.gravity * box.d50)}};
+  } else {
+    if (o.scene == "channel") {
+      if (warmup < 0) warmup = 20000;
+      process = channelProcess(o, c);
+    } else {
+      if (warmup < 0) warmup = 5000;
+      process = sawingProcess(o, c, scene.setup);
+    }
+    saw::SawingProcess* p = process.get();
+    scene.world = &p->world();
+    scene.step = [p] { p->advanceDem(1); };
+    timeStep = p->setup().timeStep;
+    p->advanceDem(warmup);
+    if (o.scene == "sawing") scene.setup["wire_gap_after_warmup_um"] = wireGap(*p) * 1e6;
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const dem::WorldStats& after = p.world().stats();
-  const double n = static_cast<double>(p.world().grains().size());
-  const double stepsPerSecond = o.steps / wall;
-  const double split[4] = {after.secondsNeighbour - before.secondsNeighbour, after.secondsNarrow - before.secondsNarrow,
-                           after.secondsForces - before.secondsForces,
-                           after.secondsIntegrate - before.secondsIntegrate};
-  const double contacts = static_cast<double>(contactSum) / o.steps;
+
+  const Timing t = timeSteps(scene, o.steps);
+  const double n = static_cast<double>(scene.world->grains().size());
+  const double stepsPerSecond = o.steps / t.wall;
+  const double split[4] = {t.after.secondsNeighbour - t.before.secondsNeighbour,
+                           t.after.secondsNarrow - t.before.secondsNarrow,
+                           t.after.secondsForces - t.before.secondsForces,
+                           t.after.secondsIntegrate - t.before.secondsIntegrate};
+  // Touching pairs per grain (each pair once, grain-wall and wire-ingot pairs included),
+  // mean over the timed steps; and the coordination number of the last step: contacts
+  // per grain counted at both grains of a pair, walls once (what DEM codes usually quote).
+  const double perGrain = t.contactsPerStep / n;
+  const double coordination = (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / n;
   if (o.json) {
     nlohmann::json j{{"scene", o.scene},
+                     {"preset", c.name},
                      {"grains", n},
                      {"threads", threads},
                      {"steps", o.steps},
-                     {"contacts_per_step", contacts},
+                     {"warmup", warmup},
+                     {"contacts_per_step", t.contactsPerStep},
+                     {"contacts_per_grain", perGrain},
+                     {"coordination_number", coordination},
                      {"steps_per_s", stepsPerSecond},
                      {"grain_steps_per_s", stepsPerSecond * n},
                      {"seconds", {{"neighbour", split[0]}, {"narrow", split[1]}, {"forces", split[2]},
-                                  {"integrate", split[3]}, {"total", wall}}},
-                     {"neighbour_rebuilds", after.neighbourRebuilds - before.neighbourRebuilds},
-                     {"time_step_s", p.setup().timeStep}};
+                                  {"integrate", split[3]}, {"total", t.wall}}},
+                     {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
+                     {"time_step_s", timeStep}};
+    if (!scene.setup.is_null()) j["setup"] = scene.setup;
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf(
-        "scene %s: %d grains, %d threads, %.0f contacts/step, %.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, "
-        "narrow %.1f %%, forces %.1f %%, integration %.1f %% (%llu rebuilds)\n",
-        o.scene.c_str(), static_cast<int>(n), threads, contacts, stepsPerSecond, stepsPerSecond * n,
-        100 * split[0] / wall, 100 * split[1] / wall, 100 * split[2] / wall, 100 * split[3] / wall,
-        static_cast<unsigned long long>(after.neighbourRebuilds - before.neighbourRebuilds));
+        "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination %.2f), "
+        "%.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, narrow %.1f %%, forces %.1f %%, "
+        "integration %.1f %% (%llu rebuilds)\n",
+        o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain, coordination,
+        stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall, 100 * split[1] / t.wall,
+        100 * split[2] / t.wall, 100 * split[3] / t.wall,
+        static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds));
   }
   return kOk;
 }
@@ -87,14 +397,34 @@ int benchCommand(const BenchOptions& o) {
 void setupBench(CLI::App& root, int* code) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* sub = root.add_subcommand("bench", "Measure the DEM engine's speed on a benchmark scene");
-  sub->add_option("--scene", o->scene, "benchmark scene (channel: the wire pressed into a kerf full of F800 grains)");
-  sub->add_option("--grains", o->grains, "number of grains")->check(CLI::PositiveNumber);
+  sub->add_option("--scene", o->scene,
+                  "benchmark scene: channel (the wire pressed into a kerf full of F800 grains), sawing "
+                  "(the preset's process scene after the wire has closed the gap), box (grains poured "
+                  "into a box under gravity)");
+  sub->add_option("--preset", o->preset,
+                  "preset of the contact model and grains (sawing: the whole scene); default quick");
+  sub->add_option("--set", o->sets, "override one key of the preset, e.g. --set contact.dt_safety=0.2");
+  CLI::Option* grains = sub->add_option("--grains", o->grains, "number of grains (channel, box)")
+                            ->check(CLI::PositiveNumber);
   sub->add_option("--steps", o->steps, "timed DEM steps")->check(CLI::PositiveNumber);
-  sub->add_option("--warmup", o->warmup, "untimed DEM steps first (the wire settles)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--warmup", o->warmup,
+                  "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
+                  "settling after the approach, default 5000; box: pouring and settling, default 40000)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--pressure", o->pressure_MPa, "lapping pressure of the scene [MPa]")->check(CLI::PositiveNumber);
+  CLI::Option* pressure =
+      sub->add_option("--pressure", o->pressure_MPa, "lapping pressure of the channel scene [MPa]")
+          ->check(CLI::PositiveNumber);
+  CLI::Option* gravity =
+      sub->add_option("--gravity", o->gravity, "gravity of the box scene [m/s^2] (scaled, see bench/README.md)")
+          ->check(CLI::PositiveNumber);
   sub->add_flag("--json", o->json, "one machine-readable JSON line");
-  sub->callback([o, code] { *code = benchCommand(*o); });
+  sub->callback([o, code, grains, pressure, gravity] {
+    o->grainsGiven = grains->count() > 0;
+    o->pressureGiven = pressure->count() > 0;
+    o->gravityGiven = gravity->count() > 0;
+    *code = benchCommand(*o);
+  });
 }
 }  // namespace
 KERF_REGISTER_COMMAND(60, setupBench);

@@ -107,8 +107,35 @@ int runSimulation(const RunOptions& o) {
   }
   double stepWallSum = 0.0;
   int stepsThisSession = 0;
+  // Progress inside a process step (a paper-scale step takes minutes or more): the process
+  // reports DEM steps done every kProgressEvery steps; this prints at most every few
+  // seconds on a terminal (a line that the step's own line then overwrites), less often
+  // into a log, with the time left in the step from the rate so far.
+  constexpr int kProgressEvery = 1000;
+  const double progressInterval = tty ? 3.0 : 60.0;  // [s] of wall time
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point stepStart = Clock::now(), lastProgress = stepStart;
+  if (!o.quiet) {
+    process.setDemObserver(
+        [&](int done, int total) {
+          const Clock::time_point now = Clock::now();
+          if (std::chrono::duration<double>(now - lastProgress).count() < progressInterval) return;
+          lastProgress = now;
+          const double elapsed = std::chrono::duration<double>(now - stepStart).count();
+          const std::string line = fmt::format(
+              "step {:4d}/{}  DEM {}/{} ({:.1f} %)  {:6.0f} DEM steps/s  step left ~ {}",
+              process.stepsDone() + 1, config.process.max_steps, done, total, 100.0 * done / total,
+              done / std::max(elapsed, 1e-9), formatDuration(elapsed * (total - done) / done));
+          if (tty)
+            std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
+          else
+            std::fprintf(stderr, "%s\n", line.c_str());
+        },
+        kProgressEvery);
+  }
   try {
     while (!process.finished()) {
+      stepStart = lastProgress = Clock::now();
       const saw::StepRecord& r = process.runStep();
       output.writeStep(process);
       output.writeCheckpoint(process);

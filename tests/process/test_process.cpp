@@ -9,6 +9,8 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "kerf/geom/intersection.hpp"
 #include "kerf/io/checkpoint.hpp"
@@ -123,6 +125,43 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   // thread count leaves the bytes unchanged.
   EXPECT_TRUE(sameBytes(a.first, c.first));
   EXPECT_TRUE(sameBytes(a.second, c.second));
+}
+
+TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
+  // The progress hook of `kerf run` (issue 11): inside each process step it is called
+  // every K DEM steps with the steps done so far (K, 2K, ... below the period's total),
+  // starting again in the next step; it only observes, so the state after two steps is
+  // the same bytes as without it.
+  const Config c = tinyConfig();
+  saw::SawingProcess p(c, 1);
+  const int n = p.setup().demStepsPerPeriod;
+  constexpr int kEvery = 50;
+  ASSERT_GT(n, 3 * kEvery);  // several calls per step
+  std::vector<std::pair<int, int>> calls;
+  p.setDemObserver([&](int done, int total) { calls.emplace_back(done, total); }, kEvery);
+  p.runStep();
+  const std::size_t perStep = calls.size();
+  EXPECT_EQ(perStep, static_cast<std::size_t>((n - 1) / kEvery));
+  p.runStep();
+  ASSERT_EQ(calls.size(), 2 * perStep);
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    const std::size_t k = i % perStep;  // index within its process step
+    EXPECT_EQ(calls[i].first, static_cast<int>(k + 1) * kEvery) << "call " << i;
+    EXPECT_EQ(calls[i].second, n) << "call " << i;
+    if (k > 0) {
+      EXPECT_GT(calls[i].first, calls[i - 1].first);
+    }
+    EXPECT_LT(calls[i].first, n);
+  }
+  saw::SawingProcess q(c, 1);
+  q.runStep();
+  q.runStep();
+  EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
+  EXPECT_TRUE(sameBytes(p.world().grains().angMom, q.world().grains().angMom));
+  // An empty observer switches it off.
+  p.setDemObserver({});
+  p.runStep();
+  EXPECT_EQ(calls.size(), 2 * perStep);
 }
 
 TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {

@@ -441,6 +441,7 @@ const StepRecord& SawingProcess::runStep() {
       for (std::size_t k = 0; k < wn.size(); ++k)
         if (wn[k] > 0.0) wireImpulse_[static_cast<std::size_t>(pieces[k].partition)] += wn[k] * dt;
     }
+    if (demObserver_ && (s + 1) % demObserverEvery_ == 0 && s + 1 < n) demObserver_(s + 1, n);
   }
   demSteps_ += static_cast<std::uint64_t>(n);
   // Events still open run on into the next period (MODEL.md 5): no closeAll here, so the

@@ -2,9 +2,11 @@
 // The stepwise sawing process (MODEL.md 6, paper section 2): DEM for a period dT with
 // the ingot fixed, contact events -> partition rates -> scale -> profile moved outward,
 // repeated until the kerf width is stationary. Prints nothing, reads no files.
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -264,6 +266,16 @@ class SawingProcess {
   /// Polled during a DEM period; when it becomes true runStep() throws Interrupted and
   /// the state of the unfinished step is discarded (the last checkpoint stays valid).
   void setCancelFlag(const std::atomic<bool>* flag) { cancel_ = flag; }
+  /// Progress inside a process step (a paper-scale step takes minutes): runStep() calls
+  /// `observer(done, total)` after every `every` DEM steps of the period (done = every,
+  /// 2 every, ... < total = DEM steps per period), between DEM steps, never inside one.
+  /// The observer may read the clock and print; the process itself does neither. An empty
+  /// function (the default) turns it off.
+  using DemObserver = std::function<void(int done, int total)>;
+  void setDemObserver(DemObserver observer, int every = 1000) {
+    demObserver_ = std::move(observer);
+    demObserverEvery_ = std::max(1, every);
+  }
   /// After loading a checkpoint: rebuild derived state (ingot pieces, gap table, lists).
   void restored();
 
@@ -288,6 +300,8 @@ class SawingProcess {
 
   Config config_;
   const std::atomic<bool>* cancel_ = nullptr;
+  DemObserver demObserver_;
+  int demObserverEvery_ = 1000;
   SetupInfo setup_;
   RemovalModel removal_;
   geom::Rng rng_;

@@ -1,0 +1,96 @@
+// `kerf bench` run as a user runs it (issue 11): each scene runs a few steps at a tiny size
+// and reports grain-steps/s, contacts per grain and the split per phase in its JSON line;
+// bad options exit with 2 and name the option and what is allowed. No speed is asserted.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "common/kerf_cli.hpp"
+
+namespace {
+
+using Result = ::kerf::testing::CliResult;
+Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args, "bench_cmd"); }
+
+// The fields every scene reports, with the relations that hold whatever the machine.
+nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps) {
+  EXPECT_EQ(r.code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);  // one JSON line on stdout
+  EXPECT_EQ(j.at("scene"), scene);
+  EXPECT_EQ(j.at("steps"), steps);
+  EXPECT_GT(j.at("grains").get<double>(), 0.0);
+  EXPECT_GT(j.at("grain_steps_per_s").get<double>(), 0.0);
+  EXPECT_NEAR(j.at("grain_steps_per_s").get<double>(),
+              j.at("steps_per_s").get<double>() * j.at("grains").get<double>(),
+              1e-9 * j.at("grain_steps_per_s").get<double>());  // rounding only
+  EXPECT_GE(j.at("contacts_per_grain").get<double>(), 0.0);
+  EXPECT_NEAR(j.at("contacts_per_grain").get<double>() * j.at("grains").get<double>(),
+              j.at("contacts_per_step").get<double>(), 1e-9 * j.at("contacts_per_step").get<double>() + 1e-12);
+  EXPECT_GE(j.at("coordination_number").get<double>(), 0.0);
+  EXPECT_GT(j.at("time_step_s").get<double>(), 0.0);
+  // The phases are intervals inside the timed steps: together no longer than the total.
+  const auto& s = j.at("seconds");
+  double phases = 0.0;
+  for (const char* k : {"neighbour", "narrow", "forces", "integrate"}) {
+    EXPECT_GE(s.at(k).get<double>(), 0.0) << k;
+    phases += s.at(k).get<double>();
+  }
+  EXPECT_GT(s.at("total").get<double>(), 0.0);
+  EXPECT_LE(phases, s.at("total").get<double>());
+  return j;
+}
+
+}  // namespace
+
+TEST(BenchCommand, ChannelSceneReportsRateContactsAndPhases) {
+  const Result r = runKerf("bench --scene channel --grains 120 --steps 5 --warmup 300 --threads 1 --json");
+  const nlohmann::json j = checkedJson(r, "channel", 5);
+  EXPECT_EQ(j.at("grains"), 120);
+  EXPECT_EQ(j.at("preset"), "quick");  // the embedded default's contact model
+}
+
+TEST(BenchCommand, SawingSceneClosesTheGapBeforeTiming) {
+  // tiny's wire starts 12 um from the front; the approach ends when the wire has stalled
+  // on the grains, which then carry its load: the gap is narrower than at the start (by
+  // more than the 1 um of placement margins and chord sag) and grains touch.
+  const Result r = runKerf("bench --scene sawing --preset tiny --steps 5 --warmup 50 --threads 1 --json");
+  const nlohmann::json j = checkedJson(r, "sawing", 5);
+  EXPECT_EQ(j.at("preset"), "tiny");
+  EXPECT_EQ(j.at("grains"), 120);  // the preset's grains
+  const auto& s = j.at("setup");
+  EXPECT_GT(s.at("approach_steps").get<double>(), 0.0);
+  EXPECT_LT(s.at("wire_gap_after_approach_um").get<double>(), s.at("initial_wire_gap_um").get<double>() - 1.0);
+  EXPECT_GT(j.at("contacts_per_grain").get<double>(), 0.0);
+}
+
+TEST(BenchCommand, BoxScenePoursAndSettlesTheGrains) {
+  // 40 grains fall onto the floor and each other during the warm-up: afterwards they rest
+  // in a bed, nearly every grain touching a neighbour or a wall, and what kinetic energy is
+  // left is a small fraction of the work gravity does over one grain diameter.
+  const Result r = runKerf("bench --scene box --grains 40 --steps 5 --warmup 20000 --threads 1 --json");
+  const nlohmann::json j = checkedJson(r, "box", 5);
+  EXPECT_EQ(j.at("grains"), 40);
+  EXPECT_GT(j.at("coordination_number").get<double>(), 2.0);
+  EXPECT_LT(j.at("setup").at("kinetic_energy_per_m_g_d50").get<double>(), 0.1);
+}
+
+TEST(BenchCommand, BadOptionsExitWithTwoAndSayWhatIsAllowed) {
+  struct Case {
+    std::string args, mustContain;
+  };
+  const Case cases[] = {
+      {"--scene bogus", "--scene 'bogus': unknown scene; allowed: channel, sawing, box"},
+      {"--scene sawing --preset bogus", "--preset 'bogus': unknown preset; allowed: paper, quick"},
+      {"--scene sawing --grains 100", "--grains applies to --scene channel and box"},
+      {"--scene box --pressure 1", "--pressure applies to --scene channel only"},
+      {"--scene channel --gravity 10", "--gravity applies to --scene box only"},
+      {"--scene box --set contact.bogus=1", "contact.bogus"},
+  };
+  for (const Case& c : cases) {
+    const Result r = runKerf("bench " + c.args + " --steps 1 --warmup 0 --threads 1");
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.mustContain), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.args;
+  }
+}
