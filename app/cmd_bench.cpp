@@ -36,13 +36,15 @@ struct BenchOptions {
   std::vector<std::string> sets;  // --set KEY=VALUE on top of the preset
   int grains = 2000;              // channel and box
   int steps = 2000;
-  int warmup = -1;  // -1: the scene's default (channel 20000, sawing 5000, box 40000)
+  int repeat = 1;  // timed rounds of `steps` after one warm-up; rates are their median
+  int warmup = -1;  // -1: the scene's default (channel 20000, sawing 50000, box 40000)
   int threads = 0;
   double pressure_MPa = 5.0;  // channel
   double gravity = 1e7;       // box [m/s^2]
+  double approachBoost = 10.0;  // sawing: lapping pressure factor while the wire closes the gap
   bool json = false;
   // Which options the user gave (a scene refuses those that do not apply to it).
-  bool grainsGiven = false, pressureGiven = false, gravityGiven = false;
+  bool grainsGiven = false, pressureGiven = false, gravityGiven = false, boostGiven = false;
 };
 
 // What a scene hands to the timing: how to advance one DEM step and the world it runs.
@@ -94,12 +96,11 @@ std::unique_ptr<saw::SawingProcess> channelProcess(const BenchOptions& o, Config
 // sawing: the preset's own process scene once the wire has closed the initial gap. Crossing
 // the gap under the preset's lapping force takes tens of microseconds of DEM time (about
 // 10^6 DEM steps at the paper's scale), so the approach runs the same set-up under
-// kApproachBoost times the lapping pressure until the wire has stalled on the grains (its
+// --approach-boost (default 10) times the lapping pressure until the wire has stalled on the grains (its
 // velocity towards the front below kStallFraction of its peak); that state (grains, wire,
 // contact histories, through the checkpoint serializer) then continues under the preset's
 // own pressure and settles for the warm-up steps before the timed steps. The ingot stays
 // fixed (SawingProcess::advanceDem: no removal), as within one process step.
-constexpr double kApproachBoost = 10.0;
 constexpr double kStallFraction = 0.1;
 constexpr int kApproachChunk = 200;        // DEM steps between looks at the wire
 constexpr long kApproachMaxSteps = 4000000;  // a bound: a set-up whose wire never stalls
@@ -112,7 +113,7 @@ double wireGap(const saw::SawingProcess& p) {
 std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const Config& c,
                                                   nlohmann::json& setup) {
   Config fast = c;
-  fast.wire.pressure_MPa *= kApproachBoost;
+  fast.wire.pressure_MPa *= o.approachBoost;
   saw::SawingProcess approach(fast, o.threads);
   const double gap0 = wireGap(approach);
   double peak = 0.0;
@@ -305,6 +306,7 @@ int benchCommand(const BenchOptions& o) {
     throw BadInput("--pressure applies to --scene channel only; the sawing scene uses the preset's "
                    "(--set wire.pressure_MPa=P)");
   if (o.scene != "box" && o.gravityGiven) throw BadInput("--gravity applies to --scene box only");
+  if (o.scene != "sawing" && o.boostGiven) throw BadInput("--approach-boost applies to --scene sawing only");
   const Config c = resolveConfig("", o.preset, o.sets);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
@@ -340,7 +342,7 @@ int benchCommand(const BenchOptions& o) {
       if (warmup < 0) warmup = 20000;
       process = channelProcess(o, c);
     } else {
-      if (warmup < 0) warmup = 5000;
+      if (warmup < 0) warmup = 50000;
       process = sawingProcess(o, c, scene.setup);
     }
     saw::SawingProcess* p = process.get();
@@ -351,9 +353,28 @@ int benchCommand(const BenchOptions& o) {
     if (o.scene == "sawing") scene.setup["wire_gap_after_warmup_um"] = wireGap(*p) * 1e6;
   }
 
-  const Timing t = timeSteps(scene, o.steps);
+  // --repeat rounds after one warm-up: the rate is their median (a loaded machine slows
+  // single rounds); contacts and the phase split are over all rounds.
+  std::vector<double> roundRates;
+  Timing t;
+  for (int k = 0; k < o.repeat; ++k) {
+    const Timing r = timeSteps(scene, o.steps);
+    roundRates.push_back(o.steps / r.wall);
+    if (k == 0) {
+      t = r;
+    } else {
+      t.contactsPerStep = (t.contactsPerStep * k + r.contactsPerStep) / (k + 1);
+      t.wall += r.wall;
+      t.after = r.after;
+      t.grainGrain = r.grainGrain;
+      t.grainLarge = r.grainLarge;
+    }
+  }
+  std::vector<double> sorted = roundRates;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t mid = sorted.size() / 2;
+  const double stepsPerSecond = sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
   const double n = static_cast<double>(scene.world->grains().size());
-  const double stepsPerSecond = o.steps / t.wall;
   const double split[4] = {t.after.secondsNeighbour - t.before.secondsNeighbour,
                            t.after.secondsNarrow - t.before.secondsNarrow,
                            t.after.secondsForces - t.before.secondsForces,
@@ -369,6 +390,8 @@ int benchCommand(const BenchOptions& o) {
                      {"grains", n},
                      {"threads", threads},
                      {"steps", o.steps},
+                     {"repeat", o.repeat},
+                     {"round_steps_per_s", roundRates},
                      {"warmup", warmup},
                      {"contacts_per_step", t.contactsPerStep},
                      {"contacts_per_grain", perGrain},
@@ -406,10 +429,14 @@ void setupBench(CLI::App& root, int* code) {
   sub->add_option("--set", o->sets, "override one key of the preset, e.g. --set contact.dt_safety=0.2");
   CLI::Option* grains = sub->add_option("--grains", o->grains, "number of grains (channel, box)")
                             ->check(CLI::PositiveNumber);
-  sub->add_option("--steps", o->steps, "timed DEM steps")->check(CLI::PositiveNumber);
+  sub->add_option("--steps", o->steps, "timed DEM steps (per round)")->check(CLI::PositiveNumber);
+  sub->add_option("--repeat", o->repeat,
+                  "timed rounds of --steps after one warm-up; steps/s is their median (default 1)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--warmup", o->warmup,
                   "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
-                  "settling after the approach, default 5000; box: pouring and settling, default 40000)")
+                  "the wire slides over the packed grains after the approach, default 50000; box: pouring "
+                  "and settling, default 40000)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
   CLI::Option* pressure =
@@ -418,8 +445,14 @@ void setupBench(CLI::App& root, int* code) {
   CLI::Option* gravity =
       sub->add_option("--gravity", o->gravity, "gravity of the box scene [m/s^2] (scaled, see bench/README.md)")
           ->check(CLI::PositiveNumber);
+  CLI::Option* boost =
+      sub->add_option("--approach-boost", o->approachBoost,
+                      "sawing: the lapping pressure is this many times the preset's while the wire closes "
+                      "the gap (untimed)")
+          ->check(CLI::Range(1.0, 1e4));
   sub->add_flag("--json", o->json, "one machine-readable JSON line");
-  sub->callback([o, code, grains, pressure, gravity] {
+  sub->callback([o, code, grains, pressure, gravity, boost] {
+    o->boostGiven = boost->count() > 0;
     o->grainsGiven = grains->count() > 0;
     o->pressureGiven = pressure->count() > 0;
     o->gravityGiven = gravity->count() > 0;

@@ -3,8 +3,10 @@
 // bad options exit with 2 and name the option and what is allowed. No speed is asserted.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "common/kerf_cli.hpp"
 
@@ -44,10 +46,16 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
 }  // namespace
 
 TEST(BenchCommand, ChannelSceneReportsRateContactsAndPhases) {
-  const Result r = runKerf("bench --scene channel --grains 120 --steps 5 --warmup 300 --threads 1 --json");
+  const Result r =
+      runKerf("bench --scene channel --grains 120 --steps 5 --repeat 3 --warmup 300 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "channel", 5);
   EXPECT_EQ(j.at("grains"), 120);
   EXPECT_EQ(j.at("preset"), "quick");  // the embedded default's contact model
+  // Three timed rounds after one warm-up: steps/s is their median.
+  std::vector<double> rounds = j.at("round_steps_per_s").get<std::vector<double>>();
+  ASSERT_EQ(rounds.size(), 3u);
+  std::sort(rounds.begin(), rounds.end());
+  EXPECT_EQ(j.at("steps_per_s").get<double>(), rounds[1]);
 }
 
 TEST(BenchCommand, SawingSceneClosesTheGapBeforeTiming) {

@@ -127,6 +127,42 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   EXPECT_TRUE(sameBytes(a.second, c.second));
 }
 
+TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
+  // Above dem::kParallelMin grains the step runs in parallel (one region: kick and drift,
+  // narrow phase, slurry, kick shared among the threads; accumulation in pair order): the
+  // channel scene of `kerf bench` at a small size, grains pressed between the wire
+  // (5 MPa) and the front, so that the narrow phase and the accumulation see touching
+  // pairs. Two threads must give the bytes of one: positions, velocities, angular momenta,
+  // forces and the wire. (On a one-core machine the two threads still run as a team.)
+  Config c = tinyConfig();
+  c.grains.count = 360;
+  c.domain.length_mm = 0.15;  // 2400 grains per mm, as the channel scene
+  c.wire.pressure_MPa = 5.0;
+  struct State {
+    std::vector<Vec3> pos, vel, angMom, force;
+    Vec3 wire;
+    std::size_t contacts, pairs;
+  };
+  auto run = [&c](int threads) {
+    saw::SawingProcess p(c, threads);
+    p.advanceDem(6000);
+    const dem::World& w = p.world();
+    const dem::GrainStore& g = w.grains();
+    return State{g.pos, g.vel, g.angMom, g.force, w.wire().position, w.stats().contacts,
+                 w.grainPairs().size() + w.largePairs().size()};
+  };
+  const State one = run(1), two = run(2);
+  ASSERT_GT(static_cast<std::ptrdiff_t>(one.pos.size()), dem::kParallelMin);
+  ASSERT_GT(one.contacts, 20u) << "too few touching pairs to test the accumulation";
+  EXPECT_GT(static_cast<std::ptrdiff_t>(one.pairs), dem::kParallelMin);
+  EXPECT_TRUE(sameBytes(one.pos, two.pos));
+  EXPECT_TRUE(sameBytes(one.vel, two.vel));
+  EXPECT_TRUE(sameBytes(one.angMom, two.angMom));
+  EXPECT_TRUE(sameBytes(one.force, two.force));
+  EXPECT_EQ(std::memcmp(&one.wire, &two.wire, sizeof(Vec3)), 0);
+  EXPECT_EQ(one.contacts, two.contacts);
+}
+
 TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
   // The progress hook of `kerf run` (issue 11): inside each process step it is called
   // every K DEM steps with the steps done so far (K, 2K, ... below the period's total),

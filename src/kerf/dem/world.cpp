@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <sstream>
 
@@ -12,8 +13,6 @@
 namespace kerf::dem {
 namespace {
 using Clock = std::chrono::steady_clock;
-// Below this many items a loop runs serially: a parallel region costs microseconds.
-constexpr std::ptrdiff_t kParallelMin = 256;
 double seconds(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double>(b - a).count();
 }
@@ -269,23 +268,48 @@ void World::evaluatePair(std::size_t p) {
 }
 
 void World::computeForces() {
-  const auto t0 = Clock::now();
+  std::exception_ptr error;
+  const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(grainPairs_.size() + largePairs_.size());
+#pragma omp parallel if (pairs > kParallelMin)
+  forcesInRegion(error);
+  if (error) std::rethrow_exception(error);
+}
+
+void World::forcesInRegion(std::exception_ptr& error) {
+  // Every thread of the enclosing team runs this (or the one thread outside a region).
   const std::ptrdiff_t ng = static_cast<std::ptrdiff_t>(grainPairs_.size());
   const std::ptrdiff_t nl = static_cast<std::ptrdiff_t>(largePairs_.size());
+#pragma omp master
+  phaseStart_ = Clock::now();
   // Narrow phase: every pair writes only its own slot, so the result does not depend on
   // the thread count or the schedule.
-#pragma omp parallel if (ng + nl > kParallelMin)
-  {
 #pragma omp for schedule(dynamic, 32) nowait
-    for (std::ptrdiff_t p = 0; p < ng; ++p) evaluatePair<false>(static_cast<std::size_t>(p));
+  for (std::ptrdiff_t p = 0; p < ng; ++p) evaluatePair<false>(static_cast<std::size_t>(p));
 #pragma omp for schedule(dynamic, 8)
-    for (std::ptrdiff_t p = 0; p < nl; ++p) evaluatePair<true>(static_cast<std::size_t>(p));
+  for (std::ptrdiff_t p = 0; p < nl; ++p) evaluatePair<true>(static_cast<std::size_t>(p));
+#pragma omp single
+  {
+    try {
+      const auto t1 = Clock::now();
+      stats_.secondsNarrow += seconds(phaseStart_, t1);
+      phaseStart_ = t1;
+      accumulate();
+    } catch (...) {
+      error = std::current_exception();
+    }
   }
-  const auto t1 = Clock::now();
-  stats_.secondsNarrow += seconds(t0, t1);
+  // The slurry shares its loop among the team (orphaned worksharing in evaluate()).
+  if (!error && fluid_ != nullptr) fluid_->evaluate(grains_, wire_);
+#pragma omp master
+  {
+    const auto t2 = Clock::now();
+    stats_.secondsForces += seconds(phaseStart_, t2);
+    phaseStart_ = t2;
+  }
+}
 
+void World::accumulate() {
   // Accumulation in a fixed (pair) order: deterministic bytes for any thread count.
-  const std::size_t n = grains_.size();
   std::fill(grains_.force.begin(), grains_.force.end(), Vec3::Zero());
   std::fill(grains_.torque.begin(), grains_.torque.end(), Vec3::Zero());
   wire_.contactForce.setZero();
@@ -339,9 +363,6 @@ void World::computeForces() {
         << " %); the time step " << params_.dt << " s is too large for these forces";
     throw SimulationError(msg.str());
   }
-  if (fluid_ != nullptr) fluid_->evaluate(grains_, wire_);
-  (void)n;
-  stats_.secondsForces += seconds(t1, Clock::now());
 }
 
 std::size_t World::wireIngotContacts() {
@@ -384,10 +405,13 @@ std::size_t World::wireIngotContacts() {
   return touching;
 }
 
-void World::kick(double h) {
+void World::kickGrains(double h, double drift) {
+  // Orphaned worksharing: the team of World::step()'s region shares the grains. Each grain
+  // only reads and writes its own entries, so the bytes do not depend on the thread count.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const bool external = !grains_.externalForce.empty();
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
+  const double L = params_.periodLength;
+#pragma omp for schedule(static)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
@@ -396,7 +420,15 @@ void World::kick(double h) {
     grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i], grains_.torque[i],
                                     grains_.dragRot[i], grains_.fluidRot[i], h);
     grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
+    if (drift > 0.0) {  // the step's drift, fused into the same pass
+      grains_.pos[i] += drift * grains_.vel[i];
+      grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
+      rotateFree(grains_.rot[i], grains_.angMom[i], grains_.inertia[i], drift);
+    }
   }
+}
+
+void World::kickWire(double h) {
   if (wire_.free && wire_.mass > 0.0) {
     // M a = F_L + sum F_contact - c v in x and y (MODEL.md 2.2); the damping is implicit.
     Vec3 f = wire_.appliedForce + wire_.contactForce;
@@ -409,16 +441,7 @@ void World::kick(double h) {
   }
 }
 
-void World::drift(double h) {
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
-  const double L = params_.periodLength;
-#pragma omp parallel for schedule(static) if (n > kParallelMin)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    grains_.pos[i] += h * grains_.vel[i];
-    grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
-    rotateFree(grains_.rot[i], grains_.angMom[i], grains_.inertia[i], h);
-  }
+void World::driftWire(double h) {
   if (wire_.free) {
     wire_.position.x() += h * wire_.velocity.x();
     wire_.position.y() += h * wire_.velocity.y();
@@ -440,20 +463,45 @@ void World::checkFinite() const {
 }
 
 void World::step() {
+  // One parallel region per step (issue 11): the team does the half kick and the drift,
+  // the narrow phase, the slurry and the second half kick; one thread does the serial parts
+  // (wire, finite check, neighbour list, accumulation) between them. Errors inside the
+  // region are carried out of it and thrown after it.
   const double h = params_.dt;
   const auto t0 = Clock::now();
-  kick(0.5 * h);
-  drift(h);
-  checkFinite();
-  stats_.secondsIntegrate += seconds(t0, Clock::now());
-  const double wireMoved = (wire_.position - wireAtBuild_).norm();
-  if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
-  time_ += h;
-  ++stats_.steps;
-  computeForces();
-  const auto t1 = Clock::now();
-  kick(0.5 * h);
-  stats_.secondsIntegrate += seconds(t1, Clock::now());
+  const std::ptrdiff_t work = static_cast<std::ptrdiff_t>(
+      std::max(grains_.size(), grainPairs_.size() + largePairs_.size()));
+  std::exception_ptr error;
+#pragma omp parallel if (work > kParallelMin)
+  {
+    kickGrains(0.5 * h, h);
+#pragma omp single
+    {
+      try {
+        // The wire's half kick and drift, as the grains' (its kick reads only its own state).
+        kickWire(0.5 * h);
+        driftWire(h);
+        checkFinite();
+        stats_.secondsIntegrate += seconds(t0, Clock::now());
+        const double wireMoved = (wire_.position - wireAtBuild_).norm();
+        if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
+        time_ += h;
+        ++stats_.steps;
+      } catch (...) {
+        error = std::current_exception();
+      }
+    }
+    if (!error) forcesInRegion(error);
+    if (!error) {
+      kickGrains(0.5 * h, 0.0);
+#pragma omp single nowait
+      {
+        kickWire(0.5 * h);
+        stats_.secondsIntegrate += seconds(phaseStart_, Clock::now());
+      }
+    }
+  }
+  if (error) std::rethrow_exception(error);
 }
 
 double World::kineticEnergy() const {

@@ -2,7 +2,10 @@
 // The DEM world: free polyhedral grains (struct-of-arrays), the rigid wire (kinematic
 // along z, dynamic in x and y), the fixed ingot elements, neighbour search, contacts and
 // the velocity-Verlet step. Prints nothing, reads no files.
+#include <chrono>
+#include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -75,7 +78,10 @@ struct Piece {
 class FluidField {
  public:
   virtual ~FluidField() = default;
-  /// Fill grains.fluidVel / fluidRot for every grain from its current position.
+  /// Fill grains.fluidVel / fluidRot for every grain from its current position. Called by
+  /// every thread of the World's parallel region (or by one thread outside a region): an
+  /// implementation shares its loop with orphaned worksharing (`omp for`, `omp single`),
+  /// never a parallel region of its own, which would nest.
   virtual void evaluate(GrainStore& grains, const WireState& wire) = 0;
 };
 
@@ -117,6 +123,10 @@ struct WorldStats {
   double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0,
          secondsIntegrate = 0.0;
 };
+
+/// Below this many grains and candidate pairs a step runs on one thread: a parallel region
+/// costs microseconds.
+inline constexpr std::ptrdiff_t kParallelMin = 256;
 
 class World {
  public:
@@ -171,9 +181,18 @@ class World {
 
  private:
   void rebuildNeighbours();
+  /// Narrow phase, accumulation and slurry: inside a parallel region of its own.
   void computeForces();
-  void kick(double h);
-  void drift(double h);
+  /// The same, called by every thread of an enclosing region (World::step()'s); an error
+  /// (the overlap guard) is stored in `error` instead of thrown.
+  void forcesInRegion(std::exception_ptr& error);
+  /// Sums the pair results onto the grains and the wire in pair order; the overlap guard.
+  void accumulate();
+  /// Half kick h of the grains (orphaned `omp for`), then, if drift > 0, their drift by
+  /// `drift` in the same pass.
+  void kickGrains(double h, double drift);
+  void kickWire(double h);
+  void driftWire(double h);
   void checkFinite() const;
   std::size_t wireIngotContacts();
   template <bool kLarge>
@@ -197,6 +216,7 @@ class World {
   std::vector<double> wireIngotNormal_;
   double wireRadius_ = 0.0;    // circumradius of the wire prism(s) about their axis
   bool updateHistory_ = true;  // false while prepare() re-evaluates forces at the same time
+  std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;
 };
 

@@ -21,15 +21,18 @@ void SlurryField::assignDragCoefficients(dem::GrainStore& grains) const {
 }
 
 void SlurryField::evaluate(dem::GrainStore& grains, const dem::WireState& wire) {
+  // Called by every thread of the World's parallel region (dem::FluidField): one thread
+  // rebuilds the table, then the team shares the grains (orphaned worksharing).
   const Vec2 centre(wire.position.x(), wire.position.y());
   // The gap only changes with the wire position within a DEM period (the ingot is fixed).
+#pragma omp single
   if ((centre - builtAt_).norm() > params_.rebuildDistance) {
     table_.build(centre, params_.wireRadius, profile_);
     builtAt_ = centre;
   }
   const double vw = wire.velocity.z();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains.size());
-#pragma omp parallel for schedule(static) if (n > 256)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const Vec2 p(grains.pos[i].x(), grains.pos[i].y());
