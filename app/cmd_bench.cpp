@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -54,8 +55,16 @@ struct Scene {
   nlohmann::json setup;  // scene facts for the report (untimed preparation)
 };
 
+// CPU time of the whole process (all threads) [s]: on a loaded machine wall-clock rates
+// measure the share of the cores a run got; with one thread, steps per CPU second do not.
+double processCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Timing {
-  double wall = 0.0;
+  double wall = 0.0, cpu = 0.0;
   double contactsPerStep = 0.0;
   std::size_t grainGrain = 0, grainLarge = 0;  // touching pairs after the last timed step
   dem::WorldStats before, after;
@@ -65,12 +74,14 @@ Timing timeSteps(const Scene& s, int steps) {
   Timing t;
   t.before = s.world->stats();
   std::uint64_t contactSum = 0;
+  const double cpu0 = processCpuSeconds();
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < steps; ++k) {
     s.step();
     contactSum += s.world->stats().contacts;
   }
   t.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.cpu = processCpuSeconds() - cpu0;
   t.after = s.world->stats();
   t.contactsPerStep = static_cast<double>(contactSum) / steps;
   for (const dem::PairResult& r : s.world->grainResults()) t.grainGrain += r.touching ? 1 : 0;
@@ -365,6 +376,7 @@ int benchCommand(const BenchOptions& o) {
     } else {
       t.contactsPerStep = (t.contactsPerStep * k + r.contactsPerStep) / (k + 1);
       t.wall += r.wall;
+      t.cpu += r.cpu;
       t.after = r.after;
       t.grainGrain = r.grainGrain;
       t.grainLarge = r.grainLarge;
@@ -399,7 +411,7 @@ int benchCommand(const BenchOptions& o) {
                      {"steps_per_s", stepsPerSecond},
                      {"grain_steps_per_s", stepsPerSecond * n},
                      {"seconds", {{"neighbour", split[0]}, {"narrow", split[1]}, {"forces", split[2]},
-                                  {"integrate", split[3]}, {"total", t.wall}}},
+                                  {"integrate", split[3]}, {"total", t.wall}, {"cpu", t.cpu}}},
                      {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
                      {"time_step_s", timeStep}};
     if (!scene.setup.is_null()) j["setup"] = scene.setup;
