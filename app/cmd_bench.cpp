@@ -245,24 +245,9 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
     }
     const auto& mp = s.massProperties();
     const double m = rho * mp.volume;
-    g.id.push_back(static_cast<std::uint32_t>(g.size()));
-    g.shape.push_back(shape);
-    g.material.push_back(dem::kSiliconCarbide);
-    g.shapeClass.push_back(static_cast<std::uint8_t>(grain.shapeClass));
-    g.mass.push_back(m);
-    g.invMass.push_back(1.0 / m);
-    g.radius.push_back(r);
-    g.lc.push_back(0.5 * grain.dEq);
-    g.inertia.push_back(rho * mp.principalMoments);
-    g.pos.push_back(p);
-    g.vel.push_back(Vec3::Zero());
-    g.angMom.push_back(Vec3::Zero());
-    g.omega.push_back(Vec3::Zero());
-    g.rot.push_back(q);
-    g.force.push_back(Vec3::Zero());
-    g.torque.push_back(Vec3::Zero());
-    g.fluidVel.push_back(Vec3::Zero());
-    g.fluidRot.push_back(Vec3::Zero());
+    g.add(static_cast<std::uint32_t>(g.size()), shape, dem::kSiliconCarbide,
+          static_cast<std::uint8_t>(grain.shapeClass), m, r, 0.5 * grain.dEq,
+          rho * mp.principalMoments, p, q);
     g.externalForce.push_back(Vec3(0.0, -m * o.gravity, 0.0));
     b.meanMass += m / static_cast<double>(grains.size());
   }

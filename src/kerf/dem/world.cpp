@@ -43,6 +43,30 @@ void GrainStore::reserve(std::size_t n) {
   force.reserve(n); torque.reserve(n); fluidVel.reserve(n); fluidRot.reserve(n);
 }
 
+void GrainStore::add(std::uint32_t grainId, std::uint32_t shapeIndex, std::uint8_t materialId,
+                     std::uint8_t shapeClassId, double m, double circumRadius,
+                     double contactLength, const Vec3& principalInertia, const Vec3& position,
+                     const Quat& orientation) {
+  id.push_back(grainId);
+  shape.push_back(shapeIndex);
+  material.push_back(materialId);
+  shapeClass.push_back(shapeClassId);
+  mass.push_back(m);
+  invMass.push_back(1.0 / m);
+  radius.push_back(circumRadius);
+  lc.push_back(contactLength);
+  inertia.push_back(principalInertia);
+  pos.push_back(position);
+  vel.push_back(Vec3::Zero());
+  angMom.push_back(Vec3::Zero());
+  omega.push_back(Vec3::Zero());
+  rot.push_back(orientation);
+  force.push_back(Vec3::Zero());
+  torque.push_back(Vec3::Zero());
+  fluidVel.push_back(Vec3::Zero());
+  fluidRot.push_back(Vec3::Zero());
+}
+
 std::vector<int> GrainStore::compact(std::span<const std::uint8_t> keep) {
   std::vector<int> map(size(), -1);
   std::size_t w = 0;

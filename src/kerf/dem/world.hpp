@@ -44,6 +44,12 @@ struct GrainStore {
   std::vector<Vec3> externalForce;        // applied loads (tests, body forces); empty = none
 
   std::size_t size() const { return id.size(); }
+  /// Appends one grain at rest: its identity, mass properties and pose, every per-grain
+  /// array but `externalForce` (empty = none) and the drag coefficients (World::prepare
+  /// sizes those). The one place that lists the arrays a new grain needs.
+  void add(std::uint32_t grainId, std::uint32_t shapeIndex, std::uint8_t materialId,
+           std::uint8_t shapeClassId, double m, double circumRadius, double contactLength,
+           const Vec3& principalInertia, const Vec3& position, const Quat& orientation);
   void reserve(std::size_t n);
   /// Keeps the grains with keep[i] != 0, in order; returns old->new index (-1 removed).
   std::vector<int> compact(std::span<const std::uint8_t> keep);

@@ -321,24 +321,8 @@ std::size_t SawingProcess::placeGrains(std::span<const std::size_t> which,
       if (!clear) continue;
       const double rho = dem::kMaterials[tp.material].density;
       const auto& mp = shape.massProperties();
-      g.id.push_back(static_cast<std::uint32_t>(t));
-      g.shape.push_back(tp.shape);
-      g.material.push_back(tp.material);
-      g.shapeClass.push_back(tp.shapeClass);
-      g.mass.push_back(rho * mp.volume);
-      g.invMass.push_back(1.0 / (rho * mp.volume));
-      g.radius.push_back(r);
-      g.lc.push_back(0.5 * tp.dEq);
-      g.inertia.push_back(rho * mp.principalMoments);
-      g.pos.push_back(p);
-      g.vel.push_back(Vec3::Zero());
-      g.angMom.push_back(Vec3::Zero());
-      g.omega.push_back(Vec3::Zero());
-      g.rot.push_back(rot);
-      g.force.push_back(Vec3::Zero());
-      g.torque.push_back(Vec3::Zero());
-      g.fluidVel.push_back(Vec3::Zero());
-      g.fluidRot.push_back(Vec3::Zero());
+      g.add(static_cast<std::uint32_t>(t), tp.shape, tp.material, tp.shapeClass, rho * mp.volume,
+            r, 0.5 * tp.dEq, rho * mp.principalMoments, p, rot);
       placed = true;
     }
     if (!placed) {
