@@ -425,23 +425,25 @@ void setupBench(CLI::App& root, int* code) {
                   "preset of the contact model and grains (sawing: the whole scene); default quick");
   sub->add_option("--set", o->sets, "override one key of the preset, e.g. --set contact.dt_safety=0.2");
   CLI::Option* grains = sub->add_option("--grains", o->grains, "number of grains (channel, box)")
-                            ->check(CLI::PositiveNumber);
-  sub->add_option("--steps", o->steps, "timed DEM steps (per round)")->check(CLI::PositiveNumber);
+                            ->check(integerIn(1, 1000000));
+  sub->add_option("--steps", o->steps, "timed DEM steps (per round)")
+      ->check(integerIn(1, std::numeric_limits<int>::max()));
   sub->add_option("--repeat", o->repeat,
                   "timed rounds of --steps after one warm-up; steps/s is their median (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(integerIn(1, 1000000));
   sub->add_option("--warmup", o->warmup,
                   "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
                   "the wire slides over the packed grains after the approach, default 50000; box: pouring "
                   "and settling, default 40000)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")->check(CLI::NonNegativeNumber);
+      ->check(integerIn(0, std::numeric_limits<int>::max()));
+  sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")
+      ->check(integerIn(0, kMaxThreads));
   CLI::Option* pressure =
       sub->add_option("--pressure", o->pressure_MPa, "lapping pressure of the channel scene [MPa]")
-          ->check(CLI::PositiveNumber);
+          ->check(numberIn(0.0, 10.0, true));  // as wire.pressure_MPa
   CLI::Option* gravity =
       sub->add_option("--gravity", o->gravity, "gravity of the box scene [m/s^2] (scaled, see bench/README.md)")
-          ->check(CLI::PositiveNumber);
+          ->check(numberIn(0.0, 1e12, true));
   CLI::Option* boost =
       sub->add_option("--approach-boost", o->approachBoost,
                       "sawing: the lapping pressure is this many times the preset's while the wire closes "

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -14,6 +14,8 @@
 
 #include "command.hpp"
 #include "kerf/geom/grains.hpp"
+#include "kerf/io/config.hpp"
+#include "kerf/io/output_dir.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/io/vtk.hpp"
@@ -58,25 +60,43 @@ double quantile(const std::vector<double>& sorted, double q) {
   return sorted[i] + (pos - static_cast<double>(i)) * (sorted[j] - sorted[i]);
 }
 
+/// The grit of --grit, spelt exactly as grains.grit must be (the config refuses "f800":
+/// `kerf grains` said yes to what a run then refused).
+const geom::GritSpec& checkedGrit(const std::string& name) {
+  const auto& names = io::allowedGrits();
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string hint;
+    if (const std::string near = io::closestName(name, names); !near.empty())
+      hint = fmt::format(" (did you mean '{}'?)", near);
+    throw BadInput(
+        fmt::format("--grit '{}': unknown grit{}; allowed: {}", name, hint, allowedGrits()));
+  }
+  return *geom::findGrit(name);
+}
+
+/// Count and memory of --count (as grains.count, io::checkRunMemory).
+void checkCount(int count) {
+  if (count <= 0 || count > kMaxCount)
+    throw BadInput(fmt::format("--count {}: must be an integer from 1 to {}", count, kMaxCount));
+  // Grains, their table and their VTK polygons in memory (about io::kBytesPerGrain each).
+  if (const double need = count * io::kBytesPerGrain, have = io::memoryBudgetBytes(); need > have)
+    throw BadInput(fmt::format(
+        "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
+        count, need / 1e9, have / 1e9));
+}
 
 int grainsCommand(const GrainsOptions& o) {
-  const geom::GritSpec* grit = geom::findGrit(o.grit);
-  if (!grit)
-    throw BadInput(fmt::format("--grit '{}': unknown grit; allowed: {}", o.grit, allowedGrits()));
+  const geom::GritSpec* grit = &checkedGrit(o.grit);
+  const auto& shapes = io::allowedShapes();
   const auto mode = geom::parseShapeMode(o.shape);
-  if (!mode)
+  if (!mode || std::find(shapes.begin(), shapes.end(), o.shape) == shapes.end())
     throw BadInput(
         fmt::format("--shape '{}': unknown shape; allowed: normal, prolate, oblate, "
                     "mixture",
                     o.shape));
-  if (o.count <= 0 || o.count > kMaxCount)
-    throw BadInput(fmt::format("--count {}: must be an integer from 1 to {}", o.count, kMaxCount));
-  // Grains, their table and their VTK polygons in memory (about io::kBytesPerGrain each).
-  if (const double need = o.count * io::kBytesPerGrain, have = io::memoryBudgetBytes();
-      need > have)
-    throw BadInput(fmt::format(
-        "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
-        o.count, need / 1e9, have / 1e9));
+  checkCount(o.count);
+  if (const std::string problem = io::outputDirectoryProblem(o.out); !problem.empty())
+    throw BadInput(fmt::format("--out '{}': {}; nothing was written", o.out, problem));
 
   const std::uint64_t seed = parseSeed(o.seed);
   const geom::GritDistribution sizes(*grit);
@@ -89,7 +109,9 @@ int grainsCommand(const GrainsOptions& o) {
   const std::filesystem::path dir(o.out);
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  if (ec)
+    throw BadInput(
+        fmt::format("--out '{}': cannot create the directory: {}", dir.string(), ec.message()));
 
   // Table: one row a grain, lengths in um.
   constexpr double um = 1e6;

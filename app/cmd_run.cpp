@@ -36,7 +36,7 @@ void setupRun(CLI::App& root, int* code) {
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");
   sub->add_option("--out", opts->out, "output directory (default out/<config name>-<time>)");
   sub->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integerIn(0, kMaxThreads));
   sub->add_flag("--resume", opts->resume, "continue the run in --out from its last checkpoint");
   sub->add_flag("--branch", opts->branch,
                 "with --resume: continue under changed contact, removal, process or output keys, "

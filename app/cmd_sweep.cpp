@@ -22,6 +22,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <limits>
 #include <string>
 #include <thread>
 #include <vector>
@@ -758,12 +759,12 @@ void setupSweep(CLI::App& root, int* code) {
   sub->add_option("--out", opts->out,
                   "sweep directory (default out/<study name>); re-running it resumes");
   sub->add_option("--jobs", opts->jobs, "cases run at once on this machine (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(integerIn(1, kMaxThreads));
   sub->add_option("--case", opts->caseIndex,
                   "run only case K (0-based; for batch-array schedulers)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integerIn(0, std::numeric_limits<int>::max()));
   sub->add_option("--threads", opts->threads, "OpenMP threads per case (default cores / jobs)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integerIn(0, kMaxThreads));
   sub->add_flag("--aggregate", opts->aggregateOnly,
                 "only rewrite sweep.csv, sweep_mean.csv and figures");
   sub->add_flag("--quiet", opts->quiet, "no progress output (failures are still reported)");

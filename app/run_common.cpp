@@ -4,21 +4,24 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/config.hpp"
 #include "kerf/io/figures.hpp"
+#include "kerf/io/output_dir.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
+#include "kerf/io/run_resume.hpp"
 
 namespace kerf::app {
 
@@ -73,6 +76,87 @@ std::string notEmptyMessage(const fs::path& dir) {
       dir.string());
 }
 
+/// `name` as one safe component of the default output path out/<name>-<time>: letters,
+/// digits, '-', '_' and '.' kept, anything else (a '/', "..") made '_', no leading dot, at
+/// most 100 characters (issue 12: `name = "../../x"` wrote outside out/).
+std::string safeName(const std::string& name) {
+  std::string s;
+  for (const char ch : name) {
+    const bool keep = std::isalnum(static_cast<unsigned char>(ch)) != 0 || ch == '-' || ch == '_' ||
+                      (ch == '.' && !s.empty());
+    s += keep ? ch : '_';
+  }
+  if (s.size() > 100) s.resize(100);
+  return s.empty() ? std::string("run") : s;
+}
+
+/// The output directory of a fresh run, checked before anything is written: an existing
+/// directory must be empty, and it (or where it is to be created) must take files.
+fs::path freshOutputDir(const RunOptions& o, const Config& config) {
+  const fs::path dir = o.out.empty() ? fs::path("out") / (safeName(config.name) + "-" + timestamp())
+                                     : fs::path(o.out);
+  std::error_code ec;
+  if (fs::is_directory(dir, ec) && !io::runDirectoryEmpty(dir)) {
+    // A run going on in it: say whose (its lock); otherwise leave the directory untouched.
+    if (fs::exists(dir / io::kLockFile, ec)) lockRunDirectory(dir);
+    throw BadInput(notEmptyMessage(dir));
+  }
+  if (const std::string problem = io::outputDirectoryProblem(dir); !problem.empty())
+    throw BadInput(fmt::format("--out '{}': {}; nothing was written", dir.string(), problem));
+  return dir;
+}
+
+/// The config of `kerf run --resume --out DIR`: the one named again (CONFIG, --preset), else
+/// DIR/config.toml, else the checkpoint's own (config.toml deleted), each with --set. A plain
+/// resume must match the checkpoint; the keys that differ are named.
+Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from) {
+  const fs::path file = dir / io::kCheckpointFile;
+  std::error_code ec;
+  if (!fs::exists(file, ec))
+    throw BadInput(
+        fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, dir.string()));
+  if (!fs::is_regular_file(file, ec))
+    throw BadInput(
+        fmt::format("--resume: '{}' is not a checkpoint file (a directory?)", file.string()));
+  std::string saved;
+  try {
+    saved = io::checkpointConfigToml(dir);
+  } catch (const io::CheckpointError& e) {
+    throw BadInput(fmt::format("--resume: {}; the run's files are left as they are", e.what()));
+  }
+  Config config;
+  if (!o.config.empty() || !o.preset.empty()) {
+    config = resolveConfig(o.config, o.preset, o.sets, from);
+  } else if (fs::exists(dir / "config.toml", ec)) {
+    config = resolveConfig((dir / "config.toml").string(), "", o.sets);
+  } else {
+    try {
+      config = io::parseConfig(saved, file.string());
+      for (const auto& set : o.sets) io::applyOverride(config, set);
+      io::validate(config, file.string() + (o.sets.empty() ? "" : " + --set"));
+    } catch (const io::ConfigError& e) {
+      throw BadInput(e.what());
+    }
+    *from = "its checkpoint (config.toml is missing)";
+  }
+  if (o.branch) return config;
+  std::vector<std::string> diffs;
+  try {
+    diffs = io::differencesFromCheckpoint(config, saved);
+  } catch (const io::CheckpointError& e) {
+    throw BadInput(fmt::format("--resume: {}; the run's files are left as they are", e.what()));
+  }
+  if (!diffs.empty()) {
+    std::string list;
+    for (const auto& d : diffs) list += (list.empty() ? "" : "; ") + d;
+    throw BadInput(fmt::format(
+        "--resume: the checkpoint in '{}' was written with another configuration: {}. Resume "
+        "with the run's own config (no CONFIG, --preset or changing --set), continue under "
+        "changed keys with --branch, or start a new output directory",
+        dir.string(), list));
+  }
+  return config;
+}
 }  // namespace
 
 std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
@@ -94,21 +178,10 @@ int runSimulation(const RunOptions& o) {
   if (o.resume) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
     outDir = o.out;
-    if (!fs::exists(outDir / io::kCheckpointFile))
-      throw BadInput(
-          fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, outDir.string()));
-    // The run's own resolved config, unless the user names one again.
-    config = (o.config.empty() && o.preset.empty())
-                 ? resolveConfig((outDir / "config.toml").string(), "", o.sets)
-                 : resolveConfig(o.config, o.preset, o.sets, &from);
+    config = resumeConfig(o, outDir, &from);
   } else {
     config = resolveConfig(o.config, o.preset, o.sets, &from);
-    outDir = o.out.empty() ? fs::path("out") / (config.name + "-" + timestamp()) : fs::path(o.out);
-    if (fs::exists(outDir) && !io::runDirectoryEmpty(outDir)) {
-      // A run going on in it: say whose (its lock); otherwise leave the directory untouched.
-      if (fs::exists(outDir / io::kLockFile)) lockRunDirectory(outDir);
-      throw BadInput(notEmptyMessage(outDir));
-    }
+    outDir = freshOutputDir(o, config);
   }
 
   try {
@@ -127,13 +200,27 @@ int runSimulation(const RunOptions& o) {
   }
   saw::SawingProcess& process = *built;
   // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
-  if (!o.resume) fs::create_directories(outDir);
+  if (!o.resume) {
+    std::error_code ec;
+    fs::create_directories(outDir, ec);
+    if (ec)
+      throw BadInput(fmt::format("--out '{}': cannot create the directory: {}", outDir.string(),
+                                 ec.message()));
+  }
   const auto lock = lockRunDirectory(outDir);
   // Another run may have started (and ended) in it since the check above.
   if (!o.resume && !io::runDirectoryEmpty(outDir)) throw BadInput(notEmptyMessage(outDir));
   int resumeStep = -1;
   double priorWall = 0.0;  // wall time of the run's earlier sessions
-  if (o.resume) resumeStep = io::loadRunCheckpoint(outDir, process, o.branch, &priorWall);
+  if (o.resume) {
+    try {
+      resumeStep = io::loadRunCheckpoint(outDir, process, o.branch, &priorWall);
+    } catch (const io::CheckpointError& e) {
+      // A checkpoint that does not load, or does not fit the config, is bad input: nothing
+      // was run and the run's files are left as they are (issue 12's exit-code rule).
+      throw BadInput(e.what());
+    }
+  }
   const auto wallSoFar = [&] {
     return priorWall +
            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -160,8 +247,10 @@ int runSimulation(const RunOptions& o) {
     return kOk;
   }
   io::RunOutput output(outDir, config, resumeStep);
-  // A branch runs under its own config from here on: record it for --resume and report.
-  if (o.branch) io::writeFileAtomic(outDir / "config.toml", io::toToml(config));
+  // A branch runs under its own config from here on: record it for --resume and report;
+  // a resume whose config.toml was deleted restores it (from the checkpoint's config).
+  if (o.branch || (o.resume && !fs::exists(outDir / "config.toml")))
+    io::writeFileAtomic(outDir / "config.toml", io::toToml(config));
   if (!o.resume) {
     output.writeStart(process);
     output.writeCheckpoint(process, wallSoFar());
@@ -179,9 +268,8 @@ int runSimulation(const RunOptions& o) {
         "%%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
         config.name.c_str(), outDir.string().c_str(),
         (from.empty() ? std::string("its config.toml") : "from " + from).c_str(), setup.sicGrains,
-        setup.debrisGrains,
-        100.0 * setup.initialVolumeFraction, setup.timeStep, setup.demStepsPerPeriod,
-        config.process.max_steps,
+        setup.debrisGrains, 100.0 * setup.initialVolumeFraction, setup.timeStep,
+        setup.demStepsPerPeriod, config.process.max_steps,
         o.resume ? fmt::format(" (resumed at step {})", resumeStep).c_str() : "");
   }
   double stepWallSum = 0.0;

@@ -94,7 +94,7 @@ TEST(ConfigCommand, BadInputExitsWithTwoAndSaysWhy) {
       {"config --preset nope", "known presets: paper, quick, reduced, tiny"},
       {"config '" + (dir / "absent.toml").string() + "'", "absent.toml: file not found"},
       {"config '" + (dir / "slow.toml").string() + "'",
-       "slow.toml:2: wire.speed_m_s = 0 is out of range; allowed: > 0 m/s"},
+       "slow.toml:2: wire.speed_m_s = 0 is out of range; allowed: in [0.01, 100] m/s"},
   };
   for (const auto& c : cases) {
     const Result r = kerf(c.args);

@@ -343,38 +343,42 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
     const char* allowed;  // what the message must say is allowed
   };
   const Case cases[] = {
-      {"wire", "speed_m_s", "0", "> 0 m/s"},
-      {"wire", "speed_m_s", "-5", "> 0 m/s"},
-      {"wire", "pressure_MPa", "0", "> 0 MPa"},
-      {"wire", "diameter_um", "-140", "> 0 um"},
+      {"wire", "speed_m_s", "0", "in [0.01, 100] m/s"},
+      {"wire", "speed_m_s", "-5", "in [0.01, 100] m/s"},
+      {"wire", "pressure_MPa", "0", "in [0.001, 10] MPa"},
+      {"wire", "diameter_um", "-140", "in [10, 1000] um"},
       {"wire", "sides", "2", "an integer in [3, 4096]"},
       {"wire", "sides", "2147483647", "an integer in [3, 4096]"},
-      {"wire", "damping_time_s", "0", "> 0 s"},
+      {"wire", "damping_time_s", "0", "in [1e-09, 1] s"},
       {"grains", "count", "0", "an integer in [1, 1000000]"},
       {"grains", "count", "3000000000", "an integer in [1, 1000000]"},
       {"grains", "seed", "-1", "an integer in [0, 9007199254740992]"},
       {"grains", "debris_volume_fraction", "-0.01", "in [0, 1]"},
       {"grains", "cut_depth_normal", "1", "in [0, 1)"},
-      {"domain", "length_mm", "0", "> 0 mm"},
-      {"slurry", "viscosity_Pa_s", "-0.1", "> 0 Pa s"},
+      {"domain", "length_mm", "0", "in [0.01, 100] mm"},
+      {"slurry", "viscosity_Pa_s", "-0.1", "in [1e-05, 100] Pa s"},
       {"contact", "restitution", "0", "in (0, 1]"},
       {"contact", "restitution", "1.5", "in (0, 1]"},
-      {"contact", "friction", "-0.1", ">= 0"},
-      {"contact", "stiffness_scale", "0", "> 0"},
-      {"contact", "dt_s", "-0.5", ">= 0 s"},
-      {"ingot", "thickness_um", "0", "> 0 um"},
+      {"contact", "friction", "-0.1", "in [0, 10]"},
+      {"contact", "stiffness_scale", "0", "in [1e-06, 10]"},
+      {"contact", "dt_s", "-0.5", "in [0, 1e-06] s"},
+      {"ingot", "thickness_um", "0", "in [0.1, 1000] um"},
       {"ingot", "front_partitions", "2", "an integer in [3, 10000]"},
       {"ingot", "flank_partitions", "2147483647", "an integer in [1, 10000]"},
       {"ingot", "elements_along_wire", "2147483647", "an integer in [1, 1000]"},
       {"output", "force_samples", "2147483647", "an integer in [0, 10000000]"},
-      {"removal", "critical_force_mN", "0", "> 0 mN"},
-      {"removal", "half_angle_deg", "90", "in (0, 90) deg"},
-      {"removal", "hardness_GPa", "nan", "> 0 GPa"},
-      {"process", "period_us", "0", "> 0 us"},
-      {"process", "max_depth_um", "-2", "> 0 um"},
-      {"process", "window_steps", "1", "an integer >= 2"},
+      {"removal", "critical_force_mN", "0", "in [0.0001, 1000] mN"},
+      {"removal", "half_angle_deg", "90", "in [10, 85] deg"},
+      {"removal", "hardness_GPa", "nan", "in [0.1, 100] GPa"},
+      {"process", "period_us", "0", "in [0.0001, 10000] us"},
+      {"process", "max_depth_um", "-2", "in [0.0001, 50] um"},
+      {"process", "window_steps", "1", "an integer in [2, 10000000]"},
       {"process", "max_steps", "0", "an integer in [1, 10000000]"},
-      {"wire", "pressure_MPa", "inf", "> 0 MPa"},
+      {"wire", "pressure_MPa", "inf", "in [0.001, 10] MPa"},
+      // Issue 12, defect 11: physical keys had no upper bounds.
+      {"removal", "alpha", "1e+300", "in [0.01, 100]"},
+      {"process", "max_depth_um", "1e+300", "in [0.0001, 50] um"},
+      {"wire", "diameter_um", "1e+300", "in [10, 1000] um"},
   };
   for (const auto& c : cases) {
     const std::string toml = std::string("[") + c.section + "]\n" + c.key + " = " + c.value + "\n";
@@ -418,8 +422,8 @@ TEST(ConfigErrors, CrossKeyRules) {
   EXPECT_NE(minSteps.find("process.min_steps = 500 exceeds process.max_steps = 400"),
             std::string::npos)
       << minSteps;
-  const std::string dt = parseError("[contact]\ndt_s = 3e-5\n");  // > 25 us
-  EXPECT_NE(dt.find("contact.dt_s = 3e-05 must be below"), std::string::npos) << dt;
+  const std::string dt = parseError("[contact]\ndt_s = 5e-7\n[process]\nperiod_us = 0.4\n");
+  EXPECT_NE(dt.find("contact.dt_s = 5e-07 must be below"), std::string::npos) << dt;
 }
 
 TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {

@@ -189,7 +189,7 @@ TEST(StudyErrors, EveryClassNamesTheFileKeyAndValue) {
        "/studies/s.toml:2: [vary] unknown key 'wire.presure_MPa' (did you mean "
        "'wire.pressure_MPa'?)"},
       {"[vary]\n\"wire.pressure_MPa\" = [0.1, -0.3]\n",
-       "/studies/s.toml:2: wire.pressure_MPa = -0.3 is out of range; allowed: > 0 MPa"},
+       "/studies/s.toml:2: wire.pressure_MPa = -0.3 is out of range; allowed: in [0.001, 10] MPa"},
       {"[vary]\n\"wire.speed_m_s\" = [5, \"fast\"]\n",
        "wire.speed_m_s: expected a number, got string \"fast\""},
       {"[vary]\n\"wire.speed_m_s\" = 5\n",

@@ -505,7 +505,7 @@ TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
     SCOPED_TRACE(c.what);
     std::ofstream(ck, std::ios::binary) << patched(good, c.at, c.bytes, c.n);
     const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-    EXPECT_EQ(r.exitCode, 1) << r.output;
+    EXPECT_EQ(r.exitCode, 2) << r.output;  // bad input (issue 12's exit-code rule), was 1
     EXPECT_NE(r.output.find("impossible state"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(c.mention), std::string::npos) << r.output;
     for (const auto& [f, text] : csv) EXPECT_EQ(slurp(out / f), text) << f;
@@ -537,8 +537,9 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
     std::vector<std::string> mustMention;
   };
   const std::vector<Case> refused{
-      {"--set contact.dt_s=1e-16 --set process.period_us=1e6", {"contact.dt_s", "1e-16", "period_us"}},
-      {"--set contact.stiffness_scale=1e300", {"contact.stiffness_scale", "DEM steps"}},
+      {"--set contact.dt_s=1e-16 --set process.period_us=1e4", {"contact.dt_s", "1e-16", "period_us"}},
+      // Beyond the key's range since defect 11 (before: refused for its DEM step count).
+      {"--set contact.stiffness_scale=1e300", {"contact.stiffness_scale", "1e+300", "allowed"}},
   };
   for (const Case& c : refused) {
     const fs::path out = freshDir("dt-refused");

@@ -1,389 +1,24 @@
-// The configuration key registry and TOML reading/writing (MODEL.md "Config").
+// Reading and writing configs (MODEL.md "Config"): TOML files, --set overrides, `kerf
+// config`'s text, comparisons. The key registry is in config_keys.cpp, the checks in
+// config_check.cpp.
 #include "kerf/io/config.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cmath>
 #include <cstdint>
 #include <fstream>
 #include <limits>
 #include <sstream>
 #include <variant>
 
-#include "kerf/geom/grains.hpp"
-#include "kerf/saw/process.hpp"
+#include "kerf/io/config_registry.hpp"
 
 namespace kerf::io {
-namespace {
+using namespace detail;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// ---------------------------------------------------------------------------------------
-// Allowed values
-
-/// Closed or open interval of allowed numbers (ints use it too).
-struct Range {
-  double lo = -kInf, hi = kInf;
-  bool loOpen = false, hiOpen = false;
-
-  bool contains(double v) const {
-    if (!std::isfinite(v)) return false;  // also rejects NaN
-    if (loOpen ? !(v > lo) : !(v >= lo)) return false;
-    if (hiOpen ? !(v < hi) : !(v <= hi)) return false;
-    return true;
-  }
-  std::string text() const {
-    const bool hasLo = std::isfinite(lo), hasHi = std::isfinite(hi);
-    if (hasLo && hasHi)
-      return fmt::format("in {}{}, {}{}", loOpen ? '(' : '[', lo, hi, hiOpen ? ')' : ']');
-    if (hasLo) return fmt::format("{} {}", loOpen ? ">" : ">=", lo);
-    if (hasHi) return fmt::format("{} {}", hiOpen ? "<" : "<=", hi);
-    return "any finite number";
-  }
-};
-constexpr Range anyNumber() {
-  return {};
-}
-constexpr Range positive() {
-  return {0.0, kInf, true, false};
-}
-constexpr Range atLeast(double lo) {
-  return {lo, kInf, false, false};
-}
-constexpr Range closed(double lo, double hi) {
-  return {lo, hi, false, false};
-}
-constexpr Range openClosed(double lo, double hi) {
-  return {lo, hi, true, false};
-}
-constexpr Range closedOpen(double lo, double hi) {
-  return {lo, hi, false, true};
-}
-constexpr Range open(double lo, double hi) {
-  return {lo, hi, true, true};
-}
-// Seeds up to 2^53: exact as doubles (range checks) and as TOML (signed 64-bit) integers.
-constexpr Range seedRange() {
-  return {0.0, 9007199254740992.0, false, false};
-}
-
-const std::vector<std::string>* gritChoices() {
-  return &allowedGrits();
-}
-const std::vector<std::string>* shapeChoices() {
-  return &allowedShapes();
-}
-const std::vector<std::string>* updateChoices() {
-  static const std::vector<std::string> c = {"radial", "normal"};
-  return &c;
-}
-const std::vector<std::string>* lawChoices() {
-  static const std::vector<std::string> c = {"nassauer_kuna", "volumetric"};
-  return &c;
-}
-const std::vector<std::string>* wireRemovalChoices() {
-  static const std::vector<std::string> c = {"preston", "none"};
-  return &c;
-}
-const std::vector<std::string>* eventForceChoices() {
-  static const std::vector<std::string> c = {"elastic", "total"};
-  return &c;
-}
-
-// ---------------------------------------------------------------------------------------
-// The registry
-
-using FieldRef =
-    std::variant<double*, int*, std::uint64_t*, bool*, std::string*, std::vector<std::string>*>;
-
-struct KeySpec {
-  std::string_view key;  // "section.key" (or "name", "deviations")
-  FieldRef (*field)(Config&);
-  std::string_view unit;
-  std::string_view meaning;
-  Range range = anyNumber();                               // numeric keys
-  const std::vector<std::string>* (*choices)() = nullptr;  // string keys with a fixed set
-
-  KeyType type() const {
-    Config scratch;
-    return static_cast<KeyType>(field(scratch).index());
-  }
-};
-
-// Key name and accessor from the struct member, so a key is always spelled as its field.
-#define KERF_KEY(section, member) \
-#section "." #member, [](Config & c) -> FieldRef { return &c.section.member; }
-
-// Counts that size arrays have upper bounds (issue 12): far above any useful model (the
-// paper: 4800 grains, 64 wire sides, 41 partitions, 1 element, 400 steps, 4000 samples),
-// and low enough that one key alone cannot ask for more memory than a machine has; the
-// combination is estimated before a run (io::checkRunMemory).
-const std::vector<KeySpec>& registry() {
-  static const std::vector<KeySpec> keys = {
-      {"name", [](Config& c) -> FieldRef { return &c.name; }, "",
-       "name of the config, used for the default output directory (a file without it takes "
-       "its file name)"},
-      {"deviations", [](Config& c) -> FieldRef { return &c.deviations; }, "",
-       "deviations from the paper's baseline, one line each (reported in summary.json)"},
-
-      {KERF_KEY(domain, length_mm), "mm", "periodic length L of the zone along the wire (z)",
-       positive()},
-
-      {KERF_KEY(grains, grit), "",
-       "FEPA grit of the SiC grains (size distribution, docs/MODEL.md 5)",
-       anyNumber(), gritChoices},
-      {KERF_KEY(grains, count), "",
-       "SiC grains in the zone (paper: 4800 F800 at L = 1 mm; other grits by eq. 8)", closed(1, 1e6)},
-      {KERF_KEY(grains, shape), "",
-       "grain shape: normal (cube), prolate (2x1x1), oblate (2x2x1) or a mixture (paper sec. 6)",
-       anyNumber(), shapeChoices},
-      {KERF_KEY(grains, seed), "", "random seed of grain shapes, sizes and placement", seedRange()},
-      {KERF_KEY(grains, debris_volume_fraction), "",
-       "Si debris volume / SiC volume (paper: 0, 0.0567, 0.1137)", closed(0, 1)},
-      {KERF_KEY(grains, replenish), "", "re-insert grains that leave through the flank ends"},
-      {KERF_KEY(grains, cuts), "", "random cutting planes per grain (docs/MODEL.md 5)",
-       closed(0, 64)},
-      {KERF_KEY(grains, cut_depth_normal), "",
-       "largest fraction of a normal grain's extent one cut removes", closedOpen(0, 1)},
-      {KERF_KEY(grains, cut_depth_elongated), "", "the same for prolate and oblate grains",
-       closedOpen(0, 1)},
-      {KERF_KEY(grains, debris_d50_ratio), "", "median size of the Si debris / SiC median",
-       openClosed(0, 1)},
-      {KERF_KEY(grains, min_diameter_um), "um",
-       "lower truncation of the SiC size distribution; 0 = the grit's ds94 (reduced models only)",
-       atLeast(0)},
-      {KERF_KEY(grains, zone_behind_wire_um), "um",
-       "the zone ends this far behind the wire centre and moves with it (grains beyond have "
-       "left); 0 = at the initial flank ends (docs/MODEL.md 5)",
-       atLeast(0)},
-      {KERF_KEY(grains, debris_min_diameter_um), "um",
-       "lower truncation of the debris size distribution; 0 = its own ds94 (reduced models only)",
-       atLeast(0)},
-
-      {KERF_KEY(wire, diameter_um), "um", "wire diameter d_w", positive()},
-      {KERF_KEY(wire, speed_m_s), "m/s", "axial wire speed v_w", positive()},
-      {KERF_KEY(wire, pressure_MPa), "MPa",
-       "lapping pressure p; lapping force p d_w L (docs/MODEL.md 6)",
-       positive()},
-      {KERF_KEY(wire, sides), "", "sides of the polygonal prisms that build the wire", closed(3, 4096)},
-      {KERF_KEY(wire, damping_time_s), "s", "lateral damping time tau_w of the wire, c = M/tau_w",
-       positive()},
-      {KERF_KEY(wire, ingot_removal), "",
-       "what a wire-ingot contact removes: preston (as much per unit normal impulse as the "
-       "run's grains remove per unit of theirs) or none (it only carries load)",
-       anyNumber(), wireRemovalChoices},
-
-      {KERF_KEY(ingot, flank_partitions), "", "straight partitions on each flank of the kerf",
-       closed(1, 10000)},
-      {KERF_KEY(ingot, front_partitions), "",
-       "partitions on the semicircular front (the sine fit uses them)", closed(3, 10000)},
-      {KERF_KEY(ingot, thickness_um), "um", "thickness of a partition brick (> any overlap)",
-       positive()},
-      {KERF_KEY(ingot, elements_along_wire), "", "bricks per partition along z", closed(1, 1000)},
-      {KERF_KEY(ingot, initial_gap_um), "um",
-       "initial gap wire surface to kerf front, R0 = d_w/2 + gap", positive()},
-      {KERF_KEY(ingot, update), "",
-       "profile update: radial (the paper: vertices move radially, front elements widen) or "
-       "normal (along each partition's normal with mitred joints; the earlier choice)",
-       anyNumber(), updateChoices},
-
-      {KERF_KEY(slurry, viscosity_Pa_s), "Pa s", "slurry viscosity eta (Stokes drag, eqs. 1-2)",
-       positive()},
-      {KERF_KEY(slurry, literal_shear_torque), "",
-       "true: the paper's literal shear rate in the torque; false: half the vorticity"},
-
-      {KERF_KEY(contact, restitution), "", "normal coefficient of restitution e", openClosed(0, 1)},
-      {KERF_KEY(contact, friction), "", "Coulomb friction coefficient mu", atLeast(0)},
-      {KERF_KEY(contact, stiffness_scale), "",
-       "factor on E* of every contact (1 = real stiffness; < 1 softer, larger dt)", positive()},
-      {KERF_KEY(contact, dt_safety), "",
-       "C in dt = C min sqrt(m / k_ref), k_ref the law's reference stiffness (docs/MODEL.md 1)",
-       openClosed(0, 1)},
-      {KERF_KEY(contact, dt_s), "s", "DEM time step; 0 = automatic from dt_safety", atLeast(0)},
-      {KERF_KEY(contact, skin_um), "um", "Verlet skin of the neighbour list", atLeast(0)},
-      {KERF_KEY(contact, overlap_abort_fraction), "",
-       "stop the run (exit 1) when an overlap exceeds this share of a grain's volume", openClosed(0, 1)},
-      {KERF_KEY(contact, law), "",
-       "normal force law: nassauer_kuna (F = k(x) E* sqrt(V delta), docs/MODEL.md 1) or volumetric "
-       "(F = E* V / L_c, the earlier choice)",
-       anyNumber(), lawChoices},
-
-      {KERF_KEY(removal, critical_force_mN), "mN", "normal force that starts a removal event",
-       positive()},
-      {KERF_KEY(removal, release_force_mN), "mN",
-       "force below which an event ends (< critical_force_mN)", positive()},
-      {KERF_KEY(removal, alpha), "", "alpha in h = sqrt(alpha F / H) / tan(phi) (Table 2)",
-       positive()},
-      {KERF_KEY(removal, beta_star_um_per_N_n), "um/N^n", "beta* in c_L = beta* F^n (Table 2)",
-       positive()},
-      {KERF_KEY(removal, half_angle_deg), "deg", "indenter half angle phi (Table 2)", open(0, 90)},
-      {KERF_KEY(removal, hardness_GPa), "GPa", "hardness H of Si (Table 2)", positive()},
-      {KERF_KEY(removal, n), "", "exponent n in c_L = beta* F^n (Table 2)", positive()},
-      {KERF_KEY(removal, crack_beta), "", "beta in crack depth l_c = (beta F / K_Ic)^(2/3)",
-       positive()},
-      {KERF_KEY(removal, toughness_MPa_sqrt_m), "MPa m^0.5", "fracture toughness K_Ic of Si",
-       positive()},
-      {KERF_KEY(removal, event_force), "",
-       "force an event records: elastic (the elastic normal force) or total (with the dashpot)",
-       anyNumber(), eventForceChoices},
-      {KERF_KEY(removal, footprint_diameters), "",
-       "width, in grain diameters, over which one event's V0 is spread along the profile "
-       "about its contact point; 0 = all into the partition hit",
-       closed(0, 10)},
-
-      {KERF_KEY(process, period_us), "us", "DEM time per process step, Delta T", positive()},
-      {KERF_KEY(process, max_depth_um), "um", "largest depth a partition moves per step, du*",
-       positive()},
-      {KERF_KEY(process, window_steps), "", "steps of the stationarity and evaluation window",
-       atLeast(2)},
-      {KERF_KEY(process, stationary_tolerance), "",
-       "stationary when (max - min) / mean kerf width over the window is below this",
-       openClosed(0, 1)},
-      {KERF_KEY(process, max_steps), "", "process steps at most", closed(1, 1e7)},
-      {KERF_KEY(process, min_steps), "", "process steps at least (no earlier stop)", atLeast(0)},
-      {KERF_KEY(process, max_wire_contact_fraction), "",
-       "stationary sawing: at most this fraction of the window's steps may end with the wire "
-       "resting on the ingot",
-       closed(0, 1)},
-      {KERF_KEY(process, max_front_lag_fraction), "",
-       "stationary sawing: the wire-ingot gap may change over the window by less than this "
-       "fraction of the wire's feed (the front advances with the wire)",
-       positive()},
-
-      {KERF_KEY(output, vtk_every), "",
-       "VTK output every this many steps, plus start and end (0: start and end only)", atLeast(0)},
-      {KERF_KEY(output, force_samples), "", "grain-ingot force samples kept (Fig. 9)", closed(0, 1e7)},
-  };
-  return keys;
-}
-#undef KERF_KEY
-
-const KeySpec* findSpec(std::string_view key) {
-  for (const auto& s : registry())
-    if (s.key == key) return &s;
-  return nullptr;
-}
-
-std::string_view sectionOf(std::string_view key) {
-  const auto dot = key.find('.');
-  return dot == std::string_view::npos ? std::string_view{} : key.substr(0, dot);
-}
-
-bool isSection(std::string_view name) {
-  const auto& s = configSections();
-  return std::find(s.begin(), s.end(), name) != s.end();
-}
-
-// ---------------------------------------------------------------------------------------
-// Text helpers
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (auto& ch : out) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-  return out;
-}
-
-std::size_t editDistance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
-/// Closest of `candidates` (case-insensitive edit distance; a candidate that extends the
-/// typed name, as "wire.speed" -> "wire.speed_m_s" when the unit was left off, counts as
-/// closest). "" when nothing is within about a third of the name.
-std::string closest(std::string_view typed, const std::vector<std::string>& candidates) {
-  const std::string t = lower(typed);
-  std::string best;
-  std::size_t bestDist = std::numeric_limits<std::size_t>::max();
-  for (const auto& c : candidates) {
-    const std::string lc = lower(c);
-    // Doubled distances, so that an extension (distance 1/2) beats an equal edit distance.
-    std::size_t d = 2 * editDistance(t, lc);
-    if (t.size() >= 3 && lc.rfind(t, 0) == 0) d = std::min<std::size_t>(d, 1);
-    if (d < bestDist) bestDist = d, best = c;
-  }
-  // A name of one or two letters is too short to guess from: only an exact match.
-  const std::size_t limit = t.size() < 3 ? 0 : 2 * std::max<std::size_t>(2, t.size() / 3);
-  return bestDist <= limit ? best : std::string{};
-}
-
-std::string joined(const std::vector<std::string>& v, std::string_view sep = ", ") {
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) out += sep;
-    out += v[i];
-  }
-  return out;
-}
-
-/// TOML basic string with escapes.
-std::string tomlString(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
-          out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(ch)));
-        else
-          out += ch;
-    }
-  }
-  return out + "\"";
-}
-
-/// Shortest text that reads back as the same double ("0.3", "2e-06", "10").
-std::string numberText(double v) {
-  return fmt::format("{}", v);
-}
-
-/// The same, but always a TOML float ("10.0", not "10").
-std::string tomlFloat(double v) {
-  std::string s = numberText(v);
-  if (s.find_first_of(".eEni") == std::string::npos) s += ".0";  // n, i: nan, inf
-  return s;
-}
-
-std::string listText(const std::vector<std::string>& v) {
-  std::vector<std::string> q;
-  for (const auto& s : v) q.push_back(tomlString(s));
-  std::string out = "[";  // appended piecewise: GCC 12 warns (-Wrestrict) on "[" + s + "]"
-  out += joined(q);
-  out += ']';
-  return out;
-}
-
+namespace detail {
 /// What a TOML node holds, for "expected a number, got string \"fast\"".
 std::string describe(const toml::node& node) {
   std::ostringstream text;
@@ -396,75 +31,19 @@ std::string describe(const toml::node& node) {
   if (node.is_array()) return "array " + text.str();
   return "date/time " + text.str();
 }
+}  // namespace detail
+
+namespace {
+
+bool isSection(std::string_view name) {
+  const auto& s = configSections();
+  return std::find(s.begin(), s.end(), name) != s.end();
+}
 
 /// "file.toml:12" when the node knows its line, else just the source.
 std::string where(std::string_view source, const toml::source_region& region) {
   if (region.begin.line > 0 && region.path) return fmt::format("{}:{}", source, region.begin.line);
   return std::string(source);
-}
-
-std::string unitSuffix(const KeySpec& spec) {
-  return spec.unit.empty() ? std::string{} : fmt::format(" {}", spec.unit);
-}
-
-/// What a key allows; with the unit for error messages ("> 0 m/s"), without it where the
-/// unit is printed beside it.
-std::string allowedText(const KeySpec& spec, bool withUnit = true) {
-  switch (spec.type()) {
-    case KeyType::Bool:
-      return "true or false";
-    case KeyType::StringList:
-      return "a list of strings";
-    case KeyType::String:
-      return spec.choices ? "one of " + joined(*spec.choices()) : "any string";
-    case KeyType::Int:
-    case KeyType::UInt64:
-      return "an integer " + spec.range.text();
-    case KeyType::Double:
-      return spec.range.text() + (withUnit ? unitSuffix(spec) : "");
-  }
-  return {};
-}
-
-[[noreturn]] void typeError(std::string_view at, const KeySpec& spec, std::string_view expected,
-                            const toml::node& node) {
-  throw ConfigError(
-      fmt::format("{}: {}: expected {}, got {}", at, spec.key, expected, describe(node)));
-}
-
-[[noreturn]] void rangeError(std::string_view at, const KeySpec& spec, std::string_view value) {
-  throw ConfigError(fmt::format("{}: {} = {} is out of range; allowed: {}", at, spec.key, value,
-                                allowedText(spec)));
-}
-
-void checkNumber(std::string_view at, const KeySpec& spec, double v, std::string_view text) {
-  if (!spec.range.contains(v)) rangeError(at, spec, text);
-}
-
-void checkString(std::string_view at, const KeySpec& spec, const std::string& v) {
-  if (!spec.choices) return;
-  const auto& c = *spec.choices();
-  if (std::find(c.begin(), c.end(), v) != c.end()) return;
-  std::string hint;
-  if (auto near = closest(v, c); !near.empty()) hint = fmt::format(" (did you mean '{}'?)", near);
-  throw ConfigError(fmt::format("{}: {} = {} is not allowed{}; allowed: one of {}", at, spec.key,
-                                tomlString(v), hint, joined(c)));
-}
-
-/// Checks one field's current value (validate(): configs built in code skip applyValue).
-void checkField(std::string_view at, const KeySpec& spec, const Config& config) {
-  const FieldRef ref = spec.field(const_cast<Config&>(config));  // read only
-  std::visit(
-      [&](auto* p) {
-        using T = std::remove_pointer_t<decltype(p)>;
-        if constexpr (std::is_same_v<T, double> || std::is_same_v<T, int>)
-          checkNumber(at, spec, static_cast<double>(*p), numberText(static_cast<double>(*p)));
-        else if constexpr (std::is_same_v<T, std::uint64_t>)
-          checkNumber(at, spec, static_cast<double>(*p), fmt::format("{}", *p));
-        else if constexpr (std::is_same_v<T, std::string>)
-          checkString(at, spec, *p);
-      },
-      ref);
 }
 
 [[noreturn]] void unknownKey(std::string_view at, std::string_view key) {
@@ -502,21 +81,6 @@ void flattenInto(const toml::table& table, const std::string& prefix,
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-
-const std::vector<std::string>& allowedGrits() {
-  // The grits whose size data geom/ has (FEPA 42-2 micrograins), coarse to fine.
-  static const std::vector<std::string> grits = [] {
-    std::vector<std::string> v;
-    for (const auto& g : geom::knownGrits()) v.push_back(g.name);
-    return v;
-  }();
-  return grits;
-}
-
-const std::vector<std::string>& allowedShapes() {
-  static const std::vector<std::string> shapes = {"normal", "prolate", "oblate", "mixture"};
-  return shapes;
-}
 
 const std::vector<KeyInfo>& configKeys() {
   static const std::vector<KeyInfo> infos = [] {
@@ -720,80 +284,6 @@ void applyOverride(Config& config, std::string_view keyEqualsValue) {
   } else {
     applyValue(config, key, toml::value<std::string>(std::string(raw)), "--set");
   }
-}
-
-namespace {
-/// The share of a grit's truncated log-normal size distribution (geom::GritDistribution)
-/// that lies above `lowerUm`, relative to the whole of it.
-double keptShare(const geom::GritDistribution& d, double lowerUm) {
-  const auto cdf = [&d](double um) {
-    return 0.5 * std::erfc(-std::log(um * 1e-6 / d.median()) / (d.sigmaLn() * std::sqrt(2.0)));
-  };
-  const double lo = d.lower() * 1e6, hi = d.upper() * 1e6;
-  return (cdf(hi) - cdf(std::max(lo, lowerUm))) / (cdf(hi) - cdf(lo));
-}
-
-/// A lower truncation of the size distribution (grains.min_diameter_um or
-/// grains.debris_min_diameter_um) must leave something to draw from: the size sampler
-/// rejects draws below it, so at the grit's ds3 it would spin forever, and just below it
-/// nearly so. Allowed: bounds that keep at least kMinKeptShare of the distribution (at most
-/// 1000 draws a grain on average).
-void checkLowerBound(std::string_view source, std::string_view key, double valueUm,
-                     const geom::GritDistribution& d, const std::string& what) {
-  constexpr double kMinKeptShare = 1e-3;
-  if (valueUm <= 0.0 || keptShare(d, valueUm) >= kMinKeptShare) return;
-  // The largest allowed value, by bisection (the kept share falls with the bound).
-  double lo = d.lower() * 1e6, hi = d.upper() * 1e6;
-  for (int k = 0; k < 100; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (keptShare(d, mid) >= kMinKeptShare ? lo : hi) = mid;
-  }
-  throw ConfigError(fmt::format(
-      "{}: {} = {} leaves (almost) no grains to draw: {}'s sizes end at ds3 = {:.3g} um; "
-      "allowed: 0 (no truncation) up to {:.3g} um (keeping 0.1 % of the distribution)",
-      source, key, numberText(valueUm), what, d.upper() * 1e6, std::floor(lo * 100.0) / 100.0));
-}
-}  // namespace
-
-void validate(const Config& config, std::string_view source) {
-  for (const auto& spec : registry()) checkField(source, spec, config);
-  if (const geom::GritSpec* grit = geom::findGrit(config.grains.grit)) {
-    const auto& g = config.grains;
-    checkLowerBound(source, "grains.min_diameter_um", g.min_diameter_um,
-                    geom::GritDistribution(*grit), "grains.grit = " + g.grit);
-    checkLowerBound(source, "grains.debris_min_diameter_um", g.debris_min_diameter_um,
-                    geom::GritDistribution(*grit, g.debris_d50_ratio),
-                    fmt::format("the debris (grains.grit = {} x grains.debris_d50_ratio = {})",
-                                g.grit, numberText(g.debris_d50_ratio)));
-  }
-  const auto& r = config.removal;
-  if (!(r.release_force_mN < r.critical_force_mN))
-    throw ConfigError(fmt::format(
-        "{}: removal.release_force_mN = {} must be below removal.critical_force_mN = {} "
-        "(an event starts above the critical force and ends below the release force)",
-        source, numberText(r.release_force_mN), numberText(r.critical_force_mN)));
-  const auto& p = config.process;
-  if (p.window_steps > p.max_steps)
-    throw ConfigError(fmt::format(
-        "{}: process.window_steps = {} exceeds process.max_steps = {} (the evaluation window "
-        "must fit in the run)",
-        source, p.window_steps, p.max_steps));
-  if (p.min_steps > p.max_steps)
-    throw ConfigError(fmt::format("{}: process.min_steps = {} exceeds process.max_steps = {}",
-                                  source, p.min_steps, p.max_steps));
-  const double period_s = p.period_us * 1e-6;
-  if (config.contact.dt_s >= period_s)
-    throw ConfigError(fmt::format(
-        "{}: contact.dt_s = {} must be below the process period process.period_us = {} us", source,
-        numberText(config.contact.dt_s), numberText(p.period_us)));
-  // The process refuses what exceeds its bound (the count per step is an int); an explicit
-  // time step is checked here already, so `kerf config` and a sweep's cases say so too.
-  if (config.contact.dt_s > 0.0 && period_s / config.contact.dt_s > saw::kMaxDemStepsPerPeriod)
-    throw ConfigError(fmt::format(
-        "{}: contact.dt_s = {} gives {:.3g} DEM steps per process step of process.period_us = {} "
-        "us; allowed: at most {:.0e} (a larger contact.dt_s or a shorter process.period_us)",
-        source, numberText(config.contact.dt_s), period_s / config.contact.dt_s,
-        numberText(p.period_us), saw::kMaxDemStepsPerPeriod));
 }
 
 std::string valueText(const Config& config, std::string_view key) {

@@ -253,18 +253,10 @@ std::string_view figureScript() {
 
 void makeFigures(const std::filesystem::path& runDir) {
   const std::string python = findPython({"matplotlib", "numpy"});
-  static std::atomic<int> counter{0};
-  const std::filesystem::path script =
-      std::filesystem::temp_directory_path() /
-      ("kerf-figures-" + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".py");
-  {
-    std::ofstream out(script, std::ios::binary);
-    out << kScript;
-    if (!out) throw std::runtime_error("cannot write the figure script '" + script.string() + "'");
-  }
-  const ProcessResult r = runProcess({python, script.string(), runDir.string()});
-  std::error_code ec;
-  std::filesystem::remove(script, ec);
+  // The script goes in as `python -c SCRIPT RUN_DIR` (sys.argv = ['-c', RUN_DIR]), not as
+  // a temporary file: a kill while the figures are drawn leaves nothing behind in /tmp
+  // (issue 12, defect 16).
+  const ProcessResult r = runProcess({python, "-c", std::string(kScript), runDir.string()});
   if (r.exitCode != 0) {
     constexpr std::size_t kTail = 2000;  // the traceback's end says what went wrong
     const std::string tail =

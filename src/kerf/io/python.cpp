@@ -29,10 +29,12 @@ struct TempFile {
     if (fd < 0)
       throw std::runtime_error(std::string("cannot create a temporary file: ") +
                                std::strerror(errno));
+    // Unlinked at once, used through its descriptor: nothing stays in /tmp however this
+    // process ends (a kill -9 while a child runs left kerf-proc-* behind).
+    ::unlink(path.c_str());
   }
   ~TempFile() {
     if (fd >= 0) ::close(fd);
-    ::unlink(path.c_str());
   }
   TempFile(const TempFile&) = delete;
   TempFile& operator=(const TempFile&) = delete;
