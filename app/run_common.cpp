@@ -210,6 +210,8 @@ int runSimulation(const RunOptions& o) {
   const auto lock = lockRunDirectory(outDir);
   // Another run may have started (and ended) in it since the check above.
   if (!o.resume && !io::runDirectoryEmpty(outDir)) throw BadInput(notEmptyMessage(outDir));
+  // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
+  if (o.resume) io::removeStaleTempFiles(outDir);
   int resumeStep = -1;
   double priorWall = 0.0;  // wall time of the run's earlier sessions
   if (o.resume) {

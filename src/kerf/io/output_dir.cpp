@@ -7,6 +7,7 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <vector>
@@ -85,6 +86,24 @@ std::string outputDirectoryProblem(const fs::path& dir) {
       return fmt::format("the name '{}' has {} characters; the file system allows {}",
                          shortName(name), name.size(), nameMax);
   return probe(base);
+}
+
+int removeStaleTempFiles(const fs::path& dir) {
+  int removed = 0;
+  for (const fs::path& d : {dir, dir / "vtk", dir / "figures"}) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(d, ec)) {
+      const std::string name = e.path().filename().string();
+      const auto at = name.rfind(".tmp.");
+      if (at == std::string::npos || at == 0 || at + 5 == name.size()) continue;
+      bool digits = true;
+      for (std::size_t i = at + 5; i < name.size(); ++i)
+        digits = digits && std::isdigit(static_cast<unsigned char>(name[i])) != 0;
+      std::error_code rm;
+      if (digits && e.is_regular_file(rm) && fs::remove(e.path(), rm)) ++removed;
+    }
+  }
+  return removed;
 }
 
 }  // namespace kerf::io

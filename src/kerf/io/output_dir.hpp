@@ -18,4 +18,9 @@ inline constexpr std::size_t kLongestRunFile = 64;
 /// which is the only reliable test of permissions, quotas and read-only mounts.
 std::string outputDirectoryProblem(const std::filesystem::path& dir);
 
+/// Removes what an atomic write killed between its write and its rename leaves in a run
+/// directory (`NAME.tmp.PID`, table.hpp's writeFileAtomic) from `dir`, `dir`/vtk and
+/// `dir`/figures; call it only while holding the directory's lock. Returns how many.
+int removeStaleTempFiles(const std::filesystem::path& dir);
+
 }  // namespace kerf::io
