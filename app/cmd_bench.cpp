@@ -16,6 +16,7 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/checkpoint.hpp"

@@ -31,7 +31,7 @@ struct GrainsOptions {
   std::string out = "kerf-grains";
 };
 
-// As grains.seed (io/config.cpp): exact as a double and as a TOML integer.
+// As grains.seed (io/config_keys.cpp): exact as a double and as a TOML integer.
 constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
 
 std::uint64_t parseSeed(const std::string& text) {
@@ -43,7 +43,7 @@ std::uint64_t parseSeed(const std::string& text) {
   return v;
 }
 
-// As grains.count's upper bound (io/config.cpp): 10^7 grains needed about 93 GB.
+// As grains.count's upper bound (io/config_keys.cpp): 10^7 grains needed about 93 GB.
 constexpr int kMaxCount = 1'000'000;
 
 std::string allowedGrits() {

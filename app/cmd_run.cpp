@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/config.hpp"

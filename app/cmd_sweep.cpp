@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli_checks.hpp"
 #include "command.hpp"
 #include "kerf/io/config.hpp"
 #include "kerf/io/python.hpp"

@@ -242,3 +242,21 @@ TEST(Messages, AResumeNeedsNoConfigTomlTheCheckpointHoldsIt) {
   after.erase("wall_time_s");
   EXPECT_EQ(after.dump(), before.dump());
 }
+
+TEST(Messages, ACorruptCheckpointIsBadInput) {
+  // Issue 12's exit-code rule: a checkpoint that does not load is bad input (exit 2, was 1),
+  // named, with the run's files left as they are.
+  const fs::path out = freshDir("i12b-corrupt");
+  ASSERT_EQ(runKerf("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
+  fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
+  std::string bytes = slurp(out / "checkpoint.kerf");
+  bytes[bytes.size() / 2] ^= 0x5a;  // one byte of the payload: the checksum no longer fits
+  std::ofstream(out / "checkpoint.kerf", std::ios::binary) << bytes;
+  const std::string steps = slurp(out / "steps.csv");
+  const CommandResult r = runKerf("run --resume --quiet --out " + sh(out.string()));
+  EXPECT_EQ(r.exitCode, 2) << r.output;
+  EXPECT_NE(r.output.find("checkpoint.kerf"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("left as they are"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(out / "steps.csv"), steps);
+  EXPECT_FALSE(fs::exists(out / "summary.json"));
+}

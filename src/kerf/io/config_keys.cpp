@@ -111,8 +111,7 @@ const std::vector<KeySpec>& registry() {
       // debris would outnumber the grains by 10^4
       {KERF_KEY(grains, debris_d50_ratio), "", "median size of the Si debris / SiC median",
        closed(0.05, 1)},
-      // 12x the coarsest grit's largest grain (F230 ds3 = 82 um); the grit's own ds3 is a cross-key
-      // rule
+      // 12x the coarsest grit's largest grain (F230 ds3 = 82 um); the grit's ds3: cross-key
       {KERF_KEY(grains, min_diameter_um), "um",
        "lower truncation of the SiC size distribution; 0 = the grit's ds94 (reduced models only)",
        closed(0, 1000)},
