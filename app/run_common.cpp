@@ -101,8 +101,11 @@ fs::path freshOutputDir(const RunOptions& o, const Config& config) {
     if (fs::exists(dir / io::kLockFile, ec)) lockRunDirectory(dir);
     throw BadInput(notEmptyMessage(dir));
   }
-  if (const std::string problem = io::outputDirectoryProblem(dir); !problem.empty())
-    throw BadInput(fmt::format("--out '{}': {}; nothing was written", dir.string(), problem));
+  if (const std::string problem = io::outputDirectoryProblem(dir); !problem.empty()) {
+    std::string shown = dir.string();  // a 4000-character path is not read: its ends are
+    if (shown.size() > 160) shown = shown.substr(0, 80) + "..." + shown.substr(shown.size() - 60);
+    throw BadInput(fmt::format("--out '{}': {}; nothing was written", shown, problem));
+  }
   return dir;
 }
 

@@ -6,8 +6,10 @@
 // memory estimate; only those that pass are run through the CLI, plus every seventh
 // refused one, to check that the CLI refuses them the same way.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -22,6 +24,18 @@ using namespace kerf;
 using namespace kerf::testing;
 
 namespace {
+/// Figures by a stand-in Python (KERF_PYTHON, inherited by every kerf these tests start): it
+/// passes kerf's import check and draws nothing, so each run costs its simulation only
+/// (matplotlib takes seconds a run).
+[[maybe_unused]] const bool kNoFigures = [] {
+  const std::filesystem::path python = freshDir("i12b-python-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(python);
+  std::ofstream(python / "python") << "#!/bin/sh\nexit 0\n";
+  std::filesystem::permissions(python / "python", std::filesystem::perms::owner_all);
+  ::setenv("KERF_PYTHON", (python / "python").c_str(), 1);
+  return true;
+}();
+
 // The smallest run: 2 process steps (window_steps >= 2) of 0.05 us, a few hundred DEM steps.
 const std::vector<std::string> kBase{"process.max_steps=2", "process.window_steps=2",
                                      "process.min_steps=0", "process.period_us=0.05",

@@ -51,11 +51,11 @@ struct Outcome {
 };
 
 /// Runs `kerf ARGS` (stdout/stderr into `log`, KERF_PYTHON = `python`) while watching
-/// `dir`; kills it with SIGKILL at the `killAt`-th event (0: never) or at the first event
-/// on a file whose name starts with `killOn` ("" none).
+/// `dir`; kills it with SIGKILL `delayMs` after its `killAt`-th event (0: never), or at once
+/// at the first event on a file whose name starts with `killOn` ("" none).
 Outcome runWatched(const std::vector<std::string>& args, const fs::path& dir,
                    const fs::path& python, const fs::path& log, long killAt,
-                   const std::string& killOn) {
+                   const std::string& killOn, int delayMs = 0) {
   const int in = inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
   EXPECT_GE(in, 0);
   EXPECT_GE(
@@ -92,9 +92,12 @@ Outcome runWatched(const std::vector<std::string>& args, const fs::path& dir,
         off += static_cast<ssize_t>(sizeof(inotify_event) + ev->len);
         ++o.events;
         const std::string name = ev->len > 0 ? ev->name : "";
-        if ((killAt > 0 && o.events >= killAt) || (!killOn.empty() && name.rfind(killOn, 0) == 0)) {
-          ::kill(pid, SIGKILL);
-          o.killed = true;
+        const bool onName = !killOn.empty() && name.rfind(killOn, 0) == 0;
+        if (onName || (killAt > 0 && o.events >= killAt)) {
+          // A moment inside the computation that follows the event (a DEM step, a
+          // placement), unless kerf ends first.
+          pollfd child{pidfd, POLLIN, 0};
+          if (onName || delayMs == 0 || ::poll(&child, 1, delayMs) == 0) ::kill(pid, SIGKILL);
           done = true;
         }
       }
@@ -171,18 +174,19 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   fresh.insert(fresh.end(), {"--out", run.string()});
   const Outcome r = runWatched(freshRef, ref, python, log, 0, "");
   ASSERT_EQ(r.exitCode, 0) << slurp(log);
-  ASSERT_GT(r.events, 60);  // ~10 files written per step: enough moments to choose from
+  ASSERT_GT(r.events, 60);  // ~7 file events per step, ~25 at the start, ~15 at the end
 
   // One step of the sequence: a fresh start while no checkpoint exists (a run killed
   // before its first one starts again, as a sweep does), else a resume.
   int kills = 0;
-  const auto segment = [&](long killAt, const std::string& killOn) {
+  const auto segment = [&](long killAt, const std::string& killOn, int delayMs = 0) {
     if (!fs::exists(run / "checkpoint.kerf")) {
       fs::remove_all(run);
       fs::create_directories(run);
     }
     const bool isResume = fs::exists(run / "checkpoint.kerf");
-    const Outcome o = runWatched(isResume ? resume : fresh, run, python, log, killAt, killOn);
+    const Outcome o =
+        runWatched(isResume ? resume : fresh, run, python, log, killAt, killOn, delayMs);
     if (o.killed) {
       ++kills;
     } else {
@@ -190,13 +194,18 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
     }
     return o;
   };
-  // 24 kills at seeded random moments, each within the first 1/30 of the events of a whole
-  // run after its start, so that together they cannot finish it.
+  // 20 kills at seeded random moments: a few file events into each session (a session's
+  // start writes 3-25, a process step ~7) and 0-30 ms after it. None gets past the start of
+  // the end phase (grains_end.csv), which the kills below take apart.
   std::mt19937 rng(12);
-  std::uniform_int_distribution<long> moment(1, std::max<long>(1, r.events / 30));
-  for (int i = 0; i < 24; ++i) EXPECT_TRUE(segment(moment(rng), "").killed) << "kill " << i;
-  // The end phase: as grains_end.csv, forces.csv and the summary's temporary file appear.
+  std::uniform_int_distribution<long> moment(1, 12);
+  std::uniform_int_distribution<int> delay(0, 30);
+  for (int i = 0; i < 20; ++i) {
+    const long k = moment(rng);
+    EXPECT_TRUE(segment(k, "grains_end.csv", delay(rng)).killed) << "kill " << i;
+  }
   fs::remove(mark);
+  // The end phase: as grains_end.csv, forces.csv and the summary's temporary file appear.
   for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"})
     EXPECT_TRUE(segment(0, file).killed) << "no kill at " << file;
   // The figures (the stand-in kills kerf once, then draws nothing), then to the end.
@@ -204,7 +213,7 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   EXPECT_TRUE(fs::exists(mark));
   for (int i = 0; i < 3 && segment(0, "").killed; ++i) {
   }
-  EXPECT_GE(kills, 20 + 4);
+  EXPECT_GE(kills, 20 + 4);  // 20 random, 3 in the end phase, 1 while drawing
 
   // Every file of the uninterrupted run, and no other (no NAME.tmp.PID left behind).
   ASSERT_EQ(filesBelow(run), filesBelow(ref));

@@ -17,6 +17,18 @@ namespace fs = std::filesystem;
 using namespace kerf::testing;
 
 namespace {
+/// Figures by a stand-in Python (KERF_PYTHON, inherited by every kerf these tests start): it
+/// passes kerf's import check and draws nothing, so each run costs its simulation only
+/// (matplotlib takes seconds a run).
+[[maybe_unused]] const bool kNoFigures = [] {
+  const std::filesystem::path python = freshDir("i12b-python-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(python);
+  std::ofstream(python / "python") << "#!/bin/sh\nexit 0\n";
+  std::filesystem::permissions(python / "python", std::filesystem::perms::owner_all);
+  ::setenv("KERF_PYTHON", (python / "python").c_str(), 1);
+  return true;
+}();
+
 // The shortest run of the tiny preset the config allows: 2 process steps of 0.5 us.
 const std::string kRun =
     "--preset tiny --set process.max_steps=2 --set process.window_steps=2 "

@@ -69,8 +69,8 @@ std::string outputDirectoryProblem(const fs::path& dir) {
   while (::stat(base.c_str(), &st) != 0) {
     const int err = errno;
     if (err == EACCES) return fmt::format("no permission to enter '{}'", base.string());
-    if (err == ENAMETOOLONG) return "a name in the path is too long for the file system";
-    if (err != ENOENT && err != ENOTDIR)
+    // ENAMETOOLONG: a name to be created is too long; said below, with its length.
+    if (err != ENOENT && err != ENOTDIR && err != ENAMETOOLONG)
       return fmt::format("cannot look at '{}': {}", base.string(), std::strerror(err));
     if (!base.has_relative_path()) return fmt::format("'{}' does not exist", base.string());
     missing.push_back(base.filename().string());
