@@ -200,6 +200,16 @@ int runSimulation(const RunOptions& o) {
     built.emplace(config, o.threads);
   } catch (const saw::SetupError& e) {
     throw BadInput(e.what());
+  } catch (const std::runtime_error& e) {
+    // The set-up failed on what the config asks for (nothing was run): bad input, with the
+    // keys that decide whether the grains fit (the config fuzz test found
+    // grains.zone_behind_wire_um = 1 refused as "failed", exit 1, naming other keys).
+    const std::string what = e.what();
+    if (what.find("could not place") == std::string::npos) throw;
+    throw BadInput(what +
+                   "; the grains are set by grains.count and grains.debris_volume_fraction, "
+                   "their room by ingot.initial_gap_um, domain.length_mm and "
+                   "grains.zone_behind_wire_um");
   }
   saw::SawingProcess& process = *built;
   // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
