@@ -194,14 +194,17 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
     }
     return o;
   };
-  // 20 kills at seeded random moments: a few file events into each session (a session's
-  // start writes 3-25, a process step ~7) and 0-30 ms after it. None gets past the start of
-  // the end phase (grains_end.csv), which the kills below take apart.
+  // 20 kills at seeded random moments: at the k-th file event of a session and 0-30 ms
+  // later (inside the computation that follows). A fresh start writes ~25 events before its
+  // first checkpoint, k in [1, 40]; a resume ~3 at its start and ~7 at the end of each
+  // process step, k in [1, 10], so that some of the sessions finish a step and
+  // the kills spread over the run. None gets past the start of the end phase
+  // (grains_end.csv), which the kills below take apart.
   std::mt19937 rng(12);
-  std::uniform_int_distribution<long> moment(1, 12);
+  std::uniform_int_distribution<long> freshMoment(1, 40), resumeMoment(1, 10);
   std::uniform_int_distribution<int> delay(0, 30);
   for (int i = 0; i < 20; ++i) {
-    const long k = moment(rng);
+    const long k = fs::exists(run / "checkpoint.kerf") ? resumeMoment(rng) : freshMoment(rng);
     EXPECT_TRUE(segment(k, "grains_end.csv", delay(rng)).killed) << "kill " << i;
   }
   fs::remove(mark);
