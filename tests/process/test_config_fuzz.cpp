@@ -115,7 +115,10 @@ TEST(ConfigFuzzSlow, EveryNumericKeyIsRefusedNamingItOrRunsToFiniteResults) {
         EXPECT_NE(r.output.find(k.key), std::string::npos) << r.output;
         continue;
       }
-      ASSERT_EQ(r.exitCode, 0) << r.output;
+      if (r.exitCode != 0) {  // 1: failed (a blow-up), 124: hung, 128+: crashed
+        ADD_FAILURE() << "exit " << r.exitCode << ": " << r.output;
+        continue;
+      }
       const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
       std::string where;
       EXPECT_TRUE(allFinite(summary, where)) << "summary.json: " << where << " is not finite";
