@@ -160,6 +160,38 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from)
   }
   return config;
 }
+/// Builds the run's process before anything is written: a set-up that cannot be built is
+/// bad input, with no outputs.
+void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config, int threads) {
+  try {
+    built.emplace(config, threads);
+  } catch (const saw::SetupError& e) {
+    throw BadInput(e.what());
+  } catch (const std::runtime_error& e) {
+    // The set-up failed on what the config asks for (nothing was run): bad input, with the
+    // keys that decide whether the grains fit (the config fuzz test found
+    // grains.zone_behind_wire_um = 1 refused as "failed", exit 1, naming other keys).
+    const std::string what = e.what();
+    if (what.find("could not place") == std::string::npos) throw;
+    throw BadInput(what +
+                   "; the grains are set by grains.count and grains.debris_volume_fraction, "
+                   "their room by ingot.initial_gap_um, domain.length_mm and "
+                   "grains.zone_behind_wire_um");
+  }
+}
+
+/// Restores `dir`'s checkpoint into `process`; one that does not load, or does not fit the
+/// config, is bad input: nothing was run and the run's files are left as they are (issue
+/// 12's exit-code rule).
+int restoreCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool branch,
+                      double* wallSeconds) {
+  try {
+    return io::loadRunCheckpoint(dir, process, branch, wallSeconds);
+  } catch (const io::CheckpointError& e) {
+    throw BadInput(e.what());
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
@@ -196,21 +228,7 @@ int runSimulation(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   // Built before anything is written: a set-up that cannot run is bad input, no outputs.
   std::optional<saw::SawingProcess> built;
-  try {
-    built.emplace(config, o.threads);
-  } catch (const saw::SetupError& e) {
-    throw BadInput(e.what());
-  } catch (const std::runtime_error& e) {
-    // The set-up failed on what the config asks for (nothing was run): bad input, with the
-    // keys that decide whether the grains fit (the config fuzz test found
-    // grains.zone_behind_wire_um = 1 refused as "failed", exit 1, naming other keys).
-    const std::string what = e.what();
-    if (what.find("could not place") == std::string::npos) throw;
-    throw BadInput(what +
-                   "; the grains are set by grains.count and grains.debris_volume_fraction, "
-                   "their room by ingot.initial_gap_um, domain.length_mm and "
-                   "grains.zone_behind_wire_um");
-  }
+  buildProcess(built, config, o.threads);
   saw::SawingProcess& process = *built;
   // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
   if (!o.resume) {
@@ -227,15 +245,7 @@ int runSimulation(const RunOptions& o) {
   if (o.resume) io::removeStaleTempFiles(outDir);
   int resumeStep = -1;
   double priorWall = 0.0;  // wall time of the run's earlier sessions
-  if (o.resume) {
-    try {
-      resumeStep = io::loadRunCheckpoint(outDir, process, o.branch, &priorWall);
-    } catch (const io::CheckpointError& e) {
-      // A checkpoint that does not load, or does not fit the config, is bad input: nothing
-      // was run and the run's files are left as they are (issue 12's exit-code rule).
-      throw BadInput(e.what());
-    }
-  }
+  if (o.resume) resumeStep = restoreCheckpoint(outDir, process, o.branch, &priorWall);
   const auto wallSoFar = [&] {
     return priorWall +
            std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
