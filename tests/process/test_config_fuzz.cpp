@@ -24,17 +24,19 @@ using namespace kerf;
 using namespace kerf::testing;
 
 namespace {
-/// Figures by a stand-in Python (KERF_PYTHON, inherited by every kerf these tests start): it
-/// passes kerf's import check and draws nothing, so each run costs its simulation only
-/// (matplotlib takes seconds a run).
-[[maybe_unused]] const bool kNoFigures = [] {
-  const std::filesystem::path python = freshDir("i12b-python-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(python);
-  std::ofstream(python / "python") << "#!/bin/sh\nexit 0\n";
-  std::filesystem::permissions(python / "python", std::filesystem::perms::owner_all);
-  ::setenv("KERF_PYTHON", (python / "python").c_str(), 1);
-  return true;
-}();
+/// Figures by a stand-in Python (KERF_PYTHON on the command lines of these tests only: the
+/// other tests of this binary draw real ones): it passes kerf's import check and draws
+/// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
+const std::string& noFigures() {
+  static const std::string env = [] {
+    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
+    std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
+    return "KERF_PYTHON='" + (dir / "python").string() + "' ";
+  }();
+  return env;
+}
 
 // The smallest run: 2 process steps (window_steps >= 2) of 0.05 us, a few hundred DEM steps.
 const std::vector<std::string> kBase{"process.max_steps=2", "process.window_steps=2",
@@ -59,7 +61,7 @@ bool allFinite(const nlohmann::json& j, std::string& where) {
 /// `kerf ARGS` under timeout(1): a hang fails with 124 instead of stopping the suite (600 s
 /// is far above the few seconds such a run takes on a loaded core).
 CommandResult kerfWithTimeout(const std::string& args) {
-  const std::string cmd = std::string("timeout 600 ") + KERF_EXE + " " + args + " 2>&1";
+  const std::string cmd = noFigures() + "timeout 600 " + KERF_EXE + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];

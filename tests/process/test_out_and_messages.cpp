@@ -17,17 +17,19 @@ namespace fs = std::filesystem;
 using namespace kerf::testing;
 
 namespace {
-/// Figures by a stand-in Python (KERF_PYTHON, inherited by every kerf these tests start): it
-/// passes kerf's import check and draws nothing, so each run costs its simulation only
-/// (matplotlib takes seconds a run).
-[[maybe_unused]] const bool kNoFigures = [] {
-  const std::filesystem::path python = freshDir("i12b-python-" + std::to_string(::getpid()));
-  std::filesystem::create_directories(python);
-  std::ofstream(python / "python") << "#!/bin/sh\nexit 0\n";
-  std::filesystem::permissions(python / "python", std::filesystem::perms::owner_all);
-  ::setenv("KERF_PYTHON", (python / "python").c_str(), 1);
-  return true;
-}();
+/// Figures by a stand-in Python (KERF_PYTHON on the command lines of these tests only: the
+/// other tests of this binary draw real ones): it passes kerf's import check and draws
+/// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
+const std::string& noFigures() {
+  static const std::string env = [] {
+    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
+    std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
+    return "KERF_PYTHON='" + (dir / "python").string() + "' ";
+  }();
+  return env;
+}
 
 // The shortest run of the tiny preset the config allows: 2 process steps of 0.5 us.
 const std::string kRun =
@@ -61,6 +63,11 @@ CommandResult shell(const std::string& cmd) {
   const int status = p != nullptr ? pclose(p) : -1;
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
+
+/// `kerf ARGS` with the stand-in Python.
+CommandResult kerfRun(const std::string& args) {
+  return shell(noFigures() + KERF_EXE + " " + args);
+}
 }  // namespace
 
 TEST(OutDirectory, AFileProcAndTooLongNamesAreRefusedUpFront) {
@@ -69,20 +76,20 @@ TEST(OutDirectory, AFileProcAndTooLongNamesAreRefusedUpFront) {
   // An empty file where the directory should be: left as it was.
   const fs::path file = base / "empty-file";
   std::ofstream(file).close();
-  expectRefusedOut(runKerf("run " + kRun + " --out " + sh(file.string())), "file",
+  expectRefusedOut(kerfRun("run " + kRun + " --out " + sh(file.string())), "file",
                    "not a directory");
-  expectRefusedOut(runKerf("run " + kRun + " --out " + sh((file / "sub").string())), "file/sub",
+  expectRefusedOut(kerfRun("run " + kRun + " --out " + sh((file / "sub").string())), "file/sub",
                    "not a directory");
-  expectRefusedOut(runKerf("grains --count 3 --out " + sh(file.string())), "grains file",
+  expectRefusedOut(kerfRun("grains --count 3 --out " + sh(file.string())), "grains file",
                    "not a directory");
   EXPECT_TRUE(fs::is_regular_file(file));
   EXPECT_EQ(fs::file_size(file), 0u);
   // A kernel file system.
-  expectRefusedOut(runKerf("run " + kRun + " --out /proc/kerf-test-run"), "/proc",
+  expectRefusedOut(kerfRun("run " + kRun + " --out /proc/kerf-test-run"), "/proc",
                    "kernel file system");
   // A name longer than the file system allows (255 bytes).
   const fs::path longName = base / std::string(300, 'a');
-  expectRefusedOut(runKerf("run " + kRun + " --out " + sh(longName.string())), "long name",
+  expectRefusedOut(kerfRun("run " + kRun + " --out " + sh(longName.string())), "long name",
                    "300 characters");
   // A 4085-character path: it fits the system's limit, the run's files do not. It used to
   // leave partial directories that then blocked a retry; now nothing is created.
@@ -90,7 +97,7 @@ TEST(OutDirectory, AFileProcAndTooLongNamesAreRefusedUpFront) {
   while (deep.string().size() < 4085 - 201) deep /= std::string(200, 'd');
   deep /= std::string(4085 - deep.string().size() - 1, 'e');
   ASSERT_EQ(deep.string().size(), 4085u);
-  expectRefusedOut(runKerf("run " + kRun + " --out " + sh(deep.string())), "4085 chars",
+  expectRefusedOut(kerfRun("run " + kRun + " --out " + sh(deep.string())), "4085 chars",
                    "characters long");
   EXPECT_EQ(entries(base), std::vector<std::string>{"empty-file"}) << "nothing may be created";
 }
@@ -106,8 +113,8 @@ TEST(OutDirectory, NoPermissionIsRefusedUpFront) {
       GTEST_SKIP() << "running as root and setpriv cannot drop to nobody";
     prefix = "setpriv --reuid=65534 --regid=65534 --clear-groups ";
   }
-  const CommandResult r =
-      shell(prefix + KERF_EXE + " run " + kRun + " --out " + sh((base / "run").string()));
+  const CommandResult r = shell(noFigures() + prefix + KERF_EXE + " run " + kRun + " --out " +
+                                sh((base / "run").string()));
   ::chmod(base.c_str(), 0755);
   expectRefusedOut(r, "read-only directory", "no permission");
   EXPECT_TRUE(entries(base).empty());
@@ -127,7 +134,7 @@ TEST(OutDirectory, AReadOnlyFileSystemIsRefusedUpFront) {
 }
 
 TEST(Messages, AnUnknownCommandNamesTheCandidates) {
-  const CommandResult r = runKerf("runn --preset tiny");
+  const CommandResult r = kerfRun("runn --preset tiny");
   EXPECT_EQ(r.exitCode, 2);
   for (const char* word : {"unknown command 'runn'", "did you mean 'run'?", "sweep", "grains"})
     EXPECT_NE(r.output.find(word), std::string::npos) << word << ": " << r.output;
@@ -146,7 +153,7 @@ TEST(Messages, CommandLineRangesAreReadable) {
       {"bench --pressure 0", "--pressure: 0 is out of range; allowed: a number > 0"},
   };
   for (const auto& [args, expected] : cases) {
-    const CommandResult r = runKerf(args);
+    const CommandResult r = kerfRun(args);
     EXPECT_EQ(r.exitCode, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(expected), std::string::npos) << args << ": " << r.output;
     EXPECT_FALSE(std::regex_search(r.output, std::regex("[0-9]{20}"))) << args << ": " << r.output;
@@ -157,7 +164,7 @@ TEST(Messages, AHugeWireDiameterIsBadInput) {
   // It was simulated and reported as a blow-up (exit 1).
   const fs::path out = freshDir("i12b-wire");
   const CommandResult r =
-      runKerf("run " + kRun + " --set wire.diameter_um=1e300 --out " + sh(out.string()));
+      kerfRun("run " + kRun + " --set wire.diameter_um=1e300 --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("wire.diameter_um = 1e+300 is out of range; allowed: in [10, 1000] um"),
             std::string::npos)
@@ -169,7 +176,7 @@ TEST(Messages, ADirectoryNamedCheckpointIsNotACheckpoint) {
   // It said "... starts with ''" (exit 1).
   const fs::path out = freshDir("i12b-ckdir");
   fs::create_directories(out / "checkpoint.kerf");
-  const CommandResult r = runKerf("run --resume --quiet --out " + sh(out.string()));
+  const CommandResult r = kerfRun("run --resume --quiet --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("is not a checkpoint file (a directory?)"), std::string::npos)
       << r.output;
@@ -178,20 +185,20 @@ TEST(Messages, ADirectoryNamedCheckpointIsNotACheckpoint) {
 TEST(Messages, GrainsTakesTheGritsTheConfigTakes) {
   // `kerf grains --grit f800` was accepted while grains.grit = "f800" is refused.
   const fs::path out = freshDir("i12b-grit");
-  const CommandResult r = runKerf("grains --grit f800 --count 3 --out " + sh(out.string()));
+  const CommandResult r = kerfRun("grains --grit f800 --count 3 --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("--grit 'f800': unknown grit (did you mean 'F800'?)"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(out));
-  EXPECT_EQ(runKerf("grains --grit F800 --count 3 --out " + sh(out.string())).exitCode, 0);
+  EXPECT_EQ(kerfRun("grains --grit F800 --count 3 --out " + sh(out.string())).exitCode, 0);
 }
 
 TEST(Messages, TheNameKeyStaysInsideOut) {
   // name = "../../x" wrote the default output directory out/../../x-<time>.
   const fs::path cwd = freshDir("i12b-name") / "a" / "b";
   fs::create_directories(cwd);
-  const CommandResult r =
-      shell("cd " + sh(cwd.string()) + " && " + KERF_EXE + " run " + kRun + " --set name=../../x");
+  const CommandResult r = shell("cd " + sh(cwd.string()) + " && " + noFigures() + KERF_EXE +
+                                " run " + kRun + " --set name=../../x");
   ASSERT_EQ(r.exitCode, 0) << r.output;
   const std::vector<std::string> made = entries(cwd / "out");
   ASSERT_EQ(made.size(), 1u);
@@ -209,7 +216,7 @@ TEST(Messages, AKillWhileTheFiguresAreDrawnLeavesNothingInTmp) {
   const fs::path dir = freshDir("i12b-figtmp");
   const fs::path run = dir / "run", tmp = dir / "tmp", python = dir / "python";
   fs::create_directories(tmp);
-  ASSERT_EQ(runKerf("run " + kRun + " --out " + sh(run.string())).exitCode, 0);
+  ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(run.string())).exitCode, 0);
   std::ofstream(python) << "#!/bin/sh\ncase \"$2\" in \"import sys\"*) exit 0;; esac\n"
                            "kill -KILL $PPID\nexit 0\n";
   fs::permissions(python, fs::perms::owner_all);
@@ -223,9 +230,9 @@ TEST(Messages, AKillWhileTheFiguresAreDrawnLeavesNothingInTmp) {
 
 TEST(Messages, AResumeWithAnotherConfigNamesTheKeys) {
   const fs::path out = freshDir("i12b-mismatch");
-  ASSERT_EQ(runKerf("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
+  ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   const std::string steps = slurp(out / "steps.csv");
-  const CommandResult r = runKerf("run --resume --quiet --out " + sh(out.string()) +
+  const CommandResult r = kerfRun("run --resume --quiet --out " + sh(out.string()) +
                                   " --set process.max_steps=3 --set removal.alpha=3");
   EXPECT_EQ(r.exitCode, 2) << r.output;
   for (const char* word : {"another configuration", "process.max_steps = 3 (checkpoint: 2)",
@@ -239,12 +246,12 @@ TEST(Messages, AResumeNeedsNoConfigTomlTheCheckpointHoldsIt) {
   // its end phase: the resume redoes it from the checkpoint's config, to the same summary,
   // and writes config.toml again.
   const fs::path out = freshDir("i12b-noconfig");
-  ASSERT_EQ(runKerf("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
+  ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   const std::string config = slurp(out / "config.toml");
   auto before = nlohmann::json::parse(slurp(out / "summary.json"));
   fs::remove(out / "config.toml");
   fs::remove(out / "summary.json");
-  const CommandResult r = runKerf("run --resume --out " + sh(out.string()));
+  const CommandResult r = kerfRun("run --resume --out " + sh(out.string()));
   ASSERT_EQ(r.exitCode, 0) << r.output;
   EXPECT_NE(r.output.find("from its checkpoint (config.toml is missing)"), std::string::npos)
       << r.output;
@@ -259,13 +266,13 @@ TEST(Messages, ACorruptCheckpointIsBadInput) {
   // Issue 12's exit-code rule: a checkpoint that does not load is bad input (exit 2, was 1),
   // named, with the run's files left as they are.
   const fs::path out = freshDir("i12b-corrupt");
-  ASSERT_EQ(runKerf("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
+  ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
   std::string bytes = slurp(out / "checkpoint.kerf");
   bytes[bytes.size() / 2] ^= 0x5a;  // one byte of the payload: the checksum no longer fits
   std::ofstream(out / "checkpoint.kerf", std::ios::binary) << bytes;
   const std::string steps = slurp(out / "steps.csv");
-  const CommandResult r = runKerf("run --resume --quiet --out " + sh(out.string()));
+  const CommandResult r = kerfRun("run --resume --quiet --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("checkpoint.kerf"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("left as they are"), std::string::npos) << r.output;
