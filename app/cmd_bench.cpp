@@ -210,6 +210,8 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   wp.overlapAbortFraction = c.contact.overlap_abort_fraction;
   wp.pairs = dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
   wp.normalLaw = dem::parseNormalLaw(c.contact.law);
+  wp.damping = dem::parseDampingModel(c.contact.damping);
+  wp.tangential = dem::parseTangentialModel(c.contact.tangential);
   b.world = std::make_unique<dem::World>(wp);
   dem::World& world = *b.world;
   const double L = wp.periodLength;

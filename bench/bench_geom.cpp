@@ -219,8 +219,8 @@ void BM_ContactKernelF800(benchmark::State& state, dem::NormalLaw law) {
     const auto g = intersect(A.shape, p.pa, B.shape, p.pb);
     const double mA = rho * A.shape.volume(), mB = rho * B.shape.volume();
     const double lc = 0.5 * std::min(A.dEq, B.dEq);
-    const auto f =
-        dem::contactForce(g, relVel, pp, law, lc, mA * mB / (mA + mB), 1e-10, springs[i]);
+    const auto f = dem::contactForce(g, relVel, pp, dem::ContactModel{law}, lc, mA * mB / (mA + mB),
+                                     1e-10, springs[i]);
     benchmark::DoNotOptimize(f);
     i = (i + 1) % s.pairs.size();
   }
@@ -242,7 +242,8 @@ void BM_ContactLawOnlyF800(benchmark::State& state, dem::NormalLaw law) {
   const Vec3 relVel(0.01, -0.05, 0.02);
   std::size_t i = 0;
   for (auto _ : state) {
-    const auto f = dem::contactForce(geoms[i], relVel, pp, law, 3e-6, 1e-13, 1e-10, springs[i]);
+    const auto f = dem::contactForce(geoms[i], relVel, pp, dem::ContactModel{law}, 3e-6, 1e-13,
+                                     1e-10, springs[i]);
     benchmark::DoNotOptimize(f);
     i = (i + 1) % geoms.size();
   }

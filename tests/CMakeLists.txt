@@ -2,8 +2,21 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 # One test executable per folder: tests/<dir>/*.cpp -> test_<dir>, linked only
 # against the module it tests (and what that module depends on).
+#
+# Every test runs under ctest with OMP_WAIT_POLICY=passive (idle OpenMP threads sleep
+# instead of spinning: on a loaded machine spinning threads multiply the suite's time) and
+# a TIMEOUT of 300 s (a test that needs more is too slow: split it).
+#
+# The `slow` label, by one convention: every gtest suite whose name ends in `Slow` (runs of
+# the kerf binary or of the process for more than a few seconds) is labelled `slow`, so
+# `ctest -LE slow` runs the fast rest and `ctest -L slow` the end-to-end tests.
+#
+# FIXTURE name SETUP filter USERS filter (gtest filters of slow suites): the tests matching
+# SETUP run once, first (ctest FIXTURES_SETUP); those matching USERS require them
+# (FIXTURES_REQUIRED) and read what they wrote instead of redoing it.
+set(KERF_TEST_PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=passive)
 function(kerf_test_dir dir)
-  cmake_parse_arguments(KT "NEEDS_EXE" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(KT "NEEDS_EXE" "FIXTURE;SETUP;USERS" "LIBS" ${ARGN})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
   if(NOT _src)
     return()
@@ -17,7 +30,20 @@ function(kerf_test_dir dir)
     add_dependencies(test_${dir} kerf)
     target_compile_definitions(test_${dir} PRIVATE KERF_EXE="$<TARGET_FILE:kerf>")
   endif()
-  gtest_discover_tests(test_${dir} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1200)
+  set(_slow "*Slow.*")
+  if(KT_FIXTURE)
+    gtest_discover_tests(test_${dir} TEST_FILTER "${KT_SETUP}" TEST_LIST test_${dir}_setup
+                         DISCOVERY_TIMEOUT 60 PROPERTIES ${KERF_TEST_PROPERTIES} LABELS slow
+                         FIXTURES_SETUP ${KT_FIXTURE})
+    gtest_discover_tests(test_${dir} TEST_FILTER "${KT_USERS}" TEST_LIST test_${dir}_users
+                         DISCOVERY_TIMEOUT 60 PROPERTIES ${KERF_TEST_PROPERTIES} LABELS slow
+                         FIXTURES_REQUIRED ${KT_FIXTURE})
+    set(_slow "${_slow}-${KT_SETUP}:${KT_USERS}")
+  endif()
+  gtest_discover_tests(test_${dir} TEST_FILTER "${_slow}" TEST_LIST test_${dir}_slow
+                       DISCOVERY_TIMEOUT 60 PROPERTIES ${KERF_TEST_PROPERTIES} LABELS slow)
+  gtest_discover_tests(test_${dir} TEST_FILTER "-*Slow.*" TEST_LIST test_${dir}_fast
+                       DISCOVERY_TIMEOUT 60 PROPERTIES ${KERF_TEST_PROPERTIES})
 endfunction()
 kerf_test_dir(geom LIBS kerf_geom)
 kerf_test_dir(dem LIBS kerf_dem)
@@ -27,4 +53,17 @@ kerf_test_dir(saw LIBS kerf_saw)
 kerf_test_dir(io LIBS kerf_io)
 kerf_test_dir(physics LIBS kerf_dem)
 kerf_test_dir(process LIBS kerf_io NEEDS_EXE)
-kerf_test_dir(app LIBS kerf_io NEEDS_EXE)
+kerf_test_dir(app LIBS kerf_io NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSlow.*"
+              USERS "SweepSlow.*")
+
+# The sources in the repository's style (.clang-format): clang-format --dry-run -Werror over
+# src, app, tests and bench (tests/check_format.cmake).
+find_program(KERF_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(KERF_CLANG_FORMAT)
+  add_test(NAME Format.SourcesFollowTheRepositoryClangFormat
+           COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${KERF_CLANG_FORMAT}
+                   -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+  set_tests_properties(Format.SourcesFollowTheRepositoryClangFormat PROPERTIES TIMEOUT 300)
+else()
+  message(STATUS "clang-format not found: the format check is not part of the suite")
+endif()

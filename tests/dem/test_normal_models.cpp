@@ -195,7 +195,7 @@ TEST(ContactForceComposition, DashpotAndTangentialSpringUseTheLawsStiffness) {
     const NormalResponse nr = normalResponse(law, g, kEstar, lc);
     Vec3 spring = Vec3::Zero();
     const Vec3 vRel(1e-4, -0.01, 0.0);  // approaching, slow slip in x: stays stuck
-    const ContactForce f = contactForce(g, vRel, pp, law, lc, meff, dt, spring);
+    const ContactForce f = contactForce(g, vRel, pp, ContactModel{law}, lc, meff, dt, spring);
     EXPECT_EQ(f.elastic, nr.elastic);
     EXPECT_EQ(f.stiffness, nr.stiffness);
     EXPECT_NEAR(f.normal, nr.elastic + 2.0 * 0.2 * std::sqrt(meff * nr.stiffness) * 0.01,
@@ -231,8 +231,7 @@ double sphereImpactRestitution(double e, double v0, bool viaLaw) {
     g.area = c.area;
     g.normal = Vec3::UnitZ();  // from the sphere (A) into the half-space (B)
     Vec3 spring = Vec3::Zero();
-    const ContactForce f =
-        contactForce(g, Vec3(0, 0, -v), pp, NormalLaw::NassauerKuna, R, m, dt, spring);
+    const ContactForce f = contactForce(g, Vec3(0, 0, -v), pp, ContactModel{}, R, m, dt, spring);
     return -f.normal / m;
   };
   double d = 0.0, v = v0, a = accel(d, v);

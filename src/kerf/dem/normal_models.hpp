@@ -1,42 +1,27 @@
 #pragma once
 // Normal contact sub-models (MODEL.md 3), in the style of LAMMPS GRANULAR's sub-models:
 // each is a small pure kernel of the overlap geometry returning the elastic normal force
-// and its local stiffness k_eff = dF_n/d(delta); contactForce (contact_law.hpp) composes
-// the chosen one with the shared dashpot and tangential spring, both of which use k_eff.
+// and its local stiffness k_eff = dF_n/d(delta), plus the stiffness its time step is based
+// on; contactForce (contact_law.hpp) composes the chosen one with the damping
+// (damping_models.hpp) and tangential (tangential_models.hpp) sub-models, which use k_eff.
+// A new law: its kernels (in their own header, included here), a value of NormalLaw and
+// one entry of kNormalModels.
+#include <array>
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <stdexcept>
-#include <string>
 #include <string_view>
 
+#include "kerf/dem/model_table.hpp"
 #include "kerf/geom/intersection.hpp"
 
 namespace kerf::dem {
 
-/// The normal law: `contact.law` in the configuration.
+/// The normal law: `contact.law` in the configuration (names in kNormalModels).
 enum class NormalLaw {
   NassauerKuna,  // "nassauer_kuna" (default): Nassauer & Kuna, Granular Matter 15 (2013)
   Volumetric,    // "volumetric": F_n = E* V / L_c, the earlier choice, kept for comparison
 };
-
-/// "nassauer_kuna" or "volumetric"; anything else throws std::invalid_argument.
-inline NormalLaw parseNormalLaw(std::string_view name) {
-  if (name == "nassauer_kuna") return NormalLaw::NassauerKuna;
-  if (name == "volumetric") return NormalLaw::Volumetric;
-  throw std::invalid_argument("unknown contact law \"" + std::string(name) +
-                              "\" (expected \"nassauer_kuna\" or \"volumetric\")");
-}
-
-inline std::string_view normalLawName(NormalLaw law) {
-  switch (law) {
-    case NormalLaw::NassauerKuna:
-      return "nassauer_kuna";
-    case NormalLaw::Volumetric:
-      return "volumetric";
-  }
-  throw std::invalid_argument("invalid NormalLaw value");
-}
 
 /// What a normal sub-model returns.
 struct NormalResponse {
@@ -86,33 +71,72 @@ inline NormalResponse volumetricNormal(double volume, double area, double effect
   return {effectiveModulus * volume / lc, effectiveModulus * area / lc};
 }
 
-/// The chosen sub-model on an overlap from geom::intersect().
-inline NormalResponse normalResponse(NormalLaw law, const geom::ContactGeometry& g,
-                                     double effectiveModulus, double lc) {
-  if (law == NormalLaw::Volumetric) return volumetricNormal(g.volume, g.area, effectiveModulus, lc);
-  return nassauerKunaNormal(g.volume, g.surface, g.depth, g.area, effectiveModulus);
-}
-
 /// The stiffness the time step is based on: dt = C sqrt(m / k_ref) (MODEL.md 3).
-/// Volumetric: k_ref = E* L_c, the classic sqrt(m / (E* L_c)).
 /// Nassauer & Kuna: its stiffness grows with the overlap, so it is taken at a reference
 /// overlap, the deepest one the run should see: a Hertz sphere of radius R = L_c on a
 /// plane, pressed until V = pi R delta^2 is 1 % of the grain's volume (4/3) pi R^3 (the
 /// overlap guard's level, MODEL.md 3), i.e. delta_ref = R sqrt(0.04/3). There x = 4 and
 /// k_eff = 1.5 F/delta = 1.5 k(4) E* sqrt(pi R delta_ref) ~ 0.680 E* R, so dt is ~1.21x
 /// the volumetric one for the same C.
-inline double referenceStiffness(NormalLaw law, double effectiveModulus, double lc) {
-  if (law == NormalLaw::Volumetric) return effectiveModulus * lc;
+inline double nassauerKunaReferenceStiffness(double effectiveModulus, double lc) {
   const double deltaRef = lc * std::sqrt(0.04 / 3.0);
   return 1.5 * nassauerKunaCoefficient(4.0) * effectiveModulus *
          std::sqrt(std::numbers::pi * lc * deltaRef);
+}
+
+/// Volumetric: k_ref = E* L_c, the classic dt = C sqrt(m / (E* L_c)).
+inline double volumetricReferenceStiffness(double effectiveModulus, double lc) {
+  return effectiveModulus * lc;
+}
+
+/// One normal law: its config name and kernels on an overlap from geom::intersect()
+/// (E* already scaled; lc the pair's smaller volume-equivalent radius).
+struct NormalModel {
+  std::string_view name;
+  NormalLaw model;
+  NormalResponse (*response)(const geom::ContactGeometry& g, double effectiveModulus, double lc);
+  double (*referenceStiffness)(double effectiveModulus, double lc);
+};
+
+/// The normal laws, in NormalLaw order: `contact.law`'s allowed values.
+inline constexpr std::array<NormalModel, 2> kNormalModels{{
+    {"nassauer_kuna", NormalLaw::NassauerKuna,
+     [](const geom::ContactGeometry& g, double e, double) {
+       return nassauerKunaNormal(g.volume, g.surface, g.depth, g.area, e);
+     },
+     &nassauerKunaReferenceStiffness},
+    {"volumetric", NormalLaw::Volumetric,
+     [](const geom::ContactGeometry& g, double e, double lc) {
+       return volumetricNormal(g.volume, g.area, e, lc);
+     },
+     &volumetricReferenceStiffness},
+}};
+static_assert(inEnumOrder(kNormalModels));
+
+/// "nassauer_kuna" or "volumetric"; anything else throws std::invalid_argument.
+inline NormalLaw parseNormalLaw(std::string_view name) {
+  return parseModel(kNormalModels, name, "contact law");
+}
+
+inline std::string_view normalLawName(NormalLaw law) {
+  return modelName(kNormalModels, law);
+}
+
+/// The chosen sub-model on an overlap from geom::intersect().
+inline NormalResponse normalResponse(NormalLaw law, const geom::ContactGeometry& g,
+                                     double effectiveModulus, double lc) {
+  return kNormalModels[static_cast<std::size_t>(law)].response(g, effectiveModulus, lc);
+}
+
+/// The stiffness the time step is based on (see nassauerKunaReferenceStiffness).
+inline double referenceStiffness(NormalLaw law, double effectiveModulus, double lc) {
+  return kNormalModels[static_cast<std::size_t>(law)].referenceStiffness(effectiveModulus, lc);
 }
 
 /// Critical time step of a contact: dt = C sqrt(m / k_ref) (MODEL.md 3, see
 /// referenceStiffness). For Volumetric the very expression C sqrt(m / (E* L_c)).
 inline double contactTimeStep(NormalLaw law, double mass, double effectiveModulus, double lc,
                               double safety) {
-  if (law == NormalLaw::Volumetric) return safety * std::sqrt(mass / (effectiveModulus * lc));
   return safety * std::sqrt(mass / referenceStiffness(law, effectiveModulus, lc));
 }
 

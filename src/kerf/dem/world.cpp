@@ -281,8 +281,9 @@ void World::evaluatePair(std::size_t p) {
   const double lc = std::min(grains_.lc[a], lcB);
   Vec3 springCopy = ps.spring;
   Vec3& spring = updateHistory_ ? ps.spring : springCopy;
+  const ContactModel model{params_.normalLaw, params_.damping, params_.tangential};
   const ContactForce f = contactForce(g, vB - vA, params_.pairs(grains_.material[a], materialB),
-                                      params_.normalLaw, lc, meff, params_.dt, spring);
+                                      model, lc, meff, params_.dt, spring);
   res.force = f.onB;
   res.point = g.centroid;
   res.normal = f.normal;
@@ -391,8 +392,9 @@ void World::accumulate() {
 
 std::size_t World::wireIngotContacts() {
   // Wire against ingot elements: a plain contact (no removal, MODEL.md / issue 4), normal
-  // elastic force and dashpot only: the wire's axial motion is prescribed and its
-  // lateral sliding on the ingot is resisted by its damping, so friction is left out.
+  // elastic force and damping only: the wire's axial motion is prescribed and its
+  // lateral sliding on the ingot is resisted by its damping, so the contact is
+  // frictionless (the tangential sub-model "none", whatever contact.tangential says).
   wireIngotForce_.setZero();
   wireIngotNormal_.assign(pieces_.size(), 0.0);  // no allocation once sized
   if (!wire_.free) return 0;
@@ -414,13 +416,12 @@ std::size_t World::wireIngotContacts() {
       if (!g.overlapping || g.volume <= 0.0 || g.area <= 0.0) continue;
       ++touching;
       const double lc = std::min(0.5 * sw.equivalentDiameter(), 0.5 * sk.equivalentDiameter());
-      PairProperties pp = params_.pairs(pieces_[w].material, pk.material);
-      pp.friction = 0.0;
+      const PairProperties& pp = params_.pairs(pieces_[w].material, pk.material);
+      const ContactModel model{params_.normalLaw, params_.damping, TangentialModel::None};
       Vec3 spring = Vec3::Zero();
       Vec3 vRel = -wire_.velocity;  // ingot minus wire
       vRel.z() = 0.0;
-      const ContactForce f =
-          contactForce(g, vRel, pp, params_.normalLaw, lc, wire_.mass, params_.dt, spring);
+      const ContactForce f = contactForce(g, vRel, pp, model, lc, wire_.mass, params_.dt, spring);
       wireIngotForce_ -= f.onB;  // the wire is body A
       wireIngotNormal_[k] += f.elastic;
     }

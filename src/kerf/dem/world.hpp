@@ -117,6 +117,8 @@ struct WorldParams {
   double overlapWarnFraction = 0.01;   // MODEL.md 3: warn above 1 % of the grain volume
   double overlapAbortFraction = 0.25;  // stop the run: the time step is far too large
   NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 3)
+  DampingModel damping = DampingModel::Viscous;   // contact.damping
+  TangentialModel tangential = TangentialModel::Spring;  // contact.tangential
   PairTable pairs;
 };
 

@@ -12,6 +12,7 @@
 #include <sstream>
 #include <variant>
 
+#include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/saw/process.hpp"
 
@@ -80,7 +81,15 @@ const std::vector<std::string>* updateChoices() {
   return &c;
 }
 const std::vector<std::string>* lawChoices() {
-  static const std::vector<std::string> c = {"nassauer_kuna", "volumetric"};
+  static const std::vector<std::string> c = dem::modelNames(dem::kNormalModels);
+  return &c;
+}
+const std::vector<std::string>* dampingChoices() {
+  static const std::vector<std::string> c = dem::modelNames(dem::kDampingModels);
+  return &c;
+}
+const std::vector<std::string>* tangentialChoices() {
+  static const std::vector<std::string> c = dem::modelNames(dem::kTangentialModels);
   return &c;
 }
 const std::vector<std::string>* wireRemovalChoices() {
@@ -209,6 +218,14 @@ const std::vector<KeySpec>& registry() {
        "normal force law: nassauer_kuna (F = k(x) E* sqrt(V delta), docs/MODEL.md 1) or volumetric "
        "(F = E* V / L_c, the earlier choice)",
        anyNumber(), lawChoices},
+      {KERF_KEY(contact, damping), "",
+       "normal damping: viscous (dashpot -2 zeta sqrt(m k_eff) v_n from restitution, "
+       "docs/MODEL.md 1) or none (elastic contacts)",
+       anyNumber(), dampingChoices},
+      {KERF_KEY(contact, tangential), "",
+       "tangential force: spring (k_t = 0.8 k_eff capped by friction |F_n|, docs/MODEL.md 1) or "
+       "none (frictionless)",
+       anyNumber(), tangentialChoices},
 
       {KERF_KEY(removal, critical_force_mN), "mN", "normal force that starts a removal event",
        positive()},

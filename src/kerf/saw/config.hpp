@@ -75,6 +75,12 @@ struct ContactConfig {
   /// Normal force law (MODEL.md 3): "nassauer_kuna" (the paper's, F = k(x) E* sqrt(V delta))
   /// or "volumetric" (F = E* V / L_c, the earlier choice).
   std::string law = "nassauer_kuna";
+  /// Normal damping (MODEL.md 3): "viscous" (the dashpot tuned to `restitution`) or "none"
+  /// (elastic contacts).
+  std::string damping = "viscous";
+  /// Tangential force (MODEL.md 3): "spring" (incremental spring capped by Coulomb with
+  /// `friction`) or "none" (frictionless).
+  std::string tangential = "spring";
 };
 
 struct RemovalConfig {

@@ -68,6 +68,8 @@ SawingProcess::SawingProcess(const Config& config, int threads)
   wp.pairs = dem::PairTable(config_.contact.stiffness_scale, config_.contact.friction,
                             config_.contact.restitution);
   wp.normalLaw = dem::parseNormalLaw(config_.contact.law);
+  wp.damping = dem::parseDampingModel(config_.contact.damping);
+  wp.tangential = dem::parseTangentialModel(config_.contact.tangential);
   radialUpdate_ = config_.ingot.update != "normal";
   elasticEventForce_ = config_.removal.event_force != "total";
   prestonWire_ = config_.wire.ingot_removal == "preston";
