@@ -24,7 +24,7 @@ using namespace kerf;
 
 namespace {
 constexpr double kUm = 1e-6;
-constexpr std::uint64_t kGoldenHash = 0x0ULL;  // set from main at 8562e2a
+constexpr std::uint64_t kGoldenHash = 0x027ceefde595f296ULL;  // main at 8562e2a
 
 // FNV-1a over raw bytes.
 struct Hash {
@@ -53,13 +53,13 @@ class ShearFlow : public dem::FluidField {
   }
 };
 
-struct Run {
+struct SceneRun {
   std::uint64_t hash = 0;
   int largestTeam = 0;
   std::size_t grains = 0, pairs = 0, contacts = 0;
 };
 
-Run run(int threads) {
+SceneRun runScene(int threads) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const double L = 50 * kUm;
@@ -91,7 +91,7 @@ Run run(int threads) {
   w.setFluid(&flow);
   w.prepare();
   for (int s = 0; s < 150; ++s) w.step();
-  Run r;
+  SceneRun r;
   r.grains = g.size();
   r.pairs = w.grainPairs().size() + w.largePairs().size();
   r.contacts = w.stats().contacts;
@@ -113,7 +113,7 @@ Run run(int threads) {
 
 TEST(DeterminismGolden, ParallelStepsGiveTheGoldenBytesOnOneTwoAndFourThreads) {
   for (int t : {1, 2, 4}) {
-    const Run r = run(t);
+    const SceneRun r = runScene(t);
     SCOPED_TRACE(t);
     // Every loop parallel: more grains and candidate pairs than the serial threshold, and
     // the step's region really ran with t threads (the flow saw the team).
