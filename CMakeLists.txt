@@ -34,7 +34,8 @@ if(KERF_SANITIZE)
 endif()
 
 include(cmake/KerfModule.cmake)
-# Dependencies point one way: geom <- dem <- {slurry, saw} <- analysis <- io <- app.
+# Dependencies point one way: geom <- dem <- slurry <- saw <- io <- app, and
+# analysis (Eigen only) <- saw (docs/ARCHITECTURE.md).
 kerf_module(geom DEPS Eigen3::Eigen)
 kerf_module(dem DEPS kerf_geom OpenMP::OpenMP_CXX)
 kerf_module(slurry DEPS kerf_dem)

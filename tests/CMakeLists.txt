@@ -13,7 +13,8 @@ include(GoogleTest)
 #
 # FIXTURE name SETUP filter USERS filter (gtest filters of slow suites): the tests matching
 # SETUP run once, first (ctest FIXTURES_SETUP); those matching USERS require them
-# (FIXTURES_REQUIRED) and read what they wrote instead of redoing it.
+# (FIXTURES_REQUIRED) and read what they wrote instead of redoing it, one at a time
+# (RESOURCE_LOCK: some of them run kerf again in that directory).
 set(KERF_TEST_PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=passive)
 function(kerf_test_dir dir)
   cmake_parse_arguments(KT "NEEDS_EXE" "FIXTURE;SETUP;USERS" "LIBS" ${ARGN})
@@ -37,7 +38,7 @@ function(kerf_test_dir dir)
                          FIXTURES_SETUP ${KT_FIXTURE})
     gtest_discover_tests(test_${dir} TEST_FILTER "${KT_USERS}" TEST_LIST test_${dir}_users
                          DISCOVERY_TIMEOUT 60 PROPERTIES ${KERF_TEST_PROPERTIES} LABELS slow
-                         FIXTURES_REQUIRED ${KT_FIXTURE})
+                         FIXTURES_REQUIRED ${KT_FIXTURE} RESOURCE_LOCK ${KT_FIXTURE})
     set(_slow "${_slow}-${KT_SETUP}:${KT_USERS}")
   endif()
   gtest_discover_tests(test_${dir} TEST_FILTER "${_slow}" TEST_LIST test_${dir}_slow

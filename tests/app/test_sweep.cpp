@@ -64,23 +64,57 @@ bool isPng(const fs::path& p) {
   return b.size() > 8 && b.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
 }
 
-class Sweep : public ::testing::Test {
+// The plain study (kStudy) runs once per ctest run: SweepSetupSlow.RunsThePlainStudy is a
+// ctest FIXTURES_SETUP (tests/CMakeLists.txt) that every SweepSlow test requires; they read
+// its directory and what it printed. Run outside ctest (the test binary alone), a SweepSlow
+// suite runs the study itself when no result newer than the kerf executable is there.
+fs::path sharedDir() {
+  return fs::path(KERF_BINARY_DIR) / "test_work" / "sweep_study";
+}
+
+Result runPlainStudy() {
+  const fs::path dir = sharedDir();
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir / "pressure.toml") << kStudy;
+  const Result r = kerf("sweep '" + (dir / "pressure.toml").string() + "' --out '" +
+                        (dir / "plain").string() + "' --jobs 2");
+  std::ofstream(dir / "out.txt") << r.out;
+  std::ofstream(dir / "err.txt") << r.err;
+  std::ofstream(dir / "code.txt") << r.code;  // last: the mark that the study finished
+  return r;
+}
+
+Result plainStudy() {
+  const fs::path code = sharedDir() / "code.txt";
+  if (!fs::exists(code) || fs::last_write_time(code) < fs::last_write_time(KERF_EXE))
+    return runPlainStudy();
+  Result r;
+  r.code = std::stoi(slurp(code));
+  r.out = slurp(sharedDir() / "out.txt");
+  r.err = slurp(sharedDir() / "err.txt");
+  return r;
+}
+
+TEST(SweepSetupSlow, RunsThePlainStudy) {
+  const Result r = runPlainStudy();
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+}
+
+class SweepSlow : public ::testing::Test {
  protected:
-  // The plain sweep runs once; the other tests compare with it.
   static void SetUpTestSuite() {
-    dir_ = workDir() / "plain";
-    fs::remove_all(dir_);
-    study_ = workDir() / "pressure.toml";
-    std::ofstream(study_) << kStudy;
-    first_ = kerf("sweep '" + study_.string() + "' --out '" + dir_.string() + "' --jobs 2");
+    dir_ = sharedDir() / "plain";
+    study_ = sharedDir() / "pressure.toml";
+    first_ = plainStudy();
   }
   static fs::path dir_, study_;
   static Result first_;
 };
-fs::path Sweep::dir_, Sweep::study_;
-Result Sweep::first_;
+fs::path SweepSlow::dir_, SweepSlow::study_;
+Result SweepSlow::first_;
 
-TEST_F(Sweep, RunsEveryCaseAndAggregates) {
+TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
   ASSERT_EQ(first_.code, 0) << first_.out << first_.err;
   EXPECT_NE(first_.out.find("case 4/4"), std::string::npos)
       << first_.out;  // progress, one line a case
@@ -126,7 +160,7 @@ TEST_F(Sweep, RunsEveryCaseAndAggregates) {
   EXPECT_TRUE(isPng(dir_ / "figures" / "fig_widths.png"));
 }
 
-TEST_F(Sweep, ACaseIsExactlyKerfRunOfItsConfig) {
+TEST_F(SweepSlow, ACaseIsExactlyKerfRunOfItsConfig) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   const fs::path caseDir = dir_ / "cases" / "c001-wire.pressure_MPa=0.5-s2";
   const fs::path alone = workDir() / "alone";
@@ -149,7 +183,7 @@ TEST_F(Sweep, ACaseIsExactlyKerfRunOfItsConfig) {
   }
 }
 
-TEST_F(Sweep, ReRunSkipsFinishedCases) {
+TEST_F(SweepSlow, ReRunSkipsFinishedCases) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   const std::string before = slurp(dir_ / "sweep.csv");
   // Every case's files as they are: a re-run must not touch them (nothing is simulated).
@@ -172,7 +206,7 @@ TEST_F(Sweep, ReRunSkipsFinishedCases) {
   EXPECT_EQ(files, stamps.size());
 }
 
-TEST_F(Sweep, ABrokenCaseIsReportedAndTheOthersFinish) {
+TEST(SweepFailureSlow, ABrokenCaseIsReportedAndTheOthersFinish) {
   const fs::path study = workDir() / "broken.toml";
   // The second case is invalid only in combination (its evaluation window of 2 steps does
   // not fit in its 1-step run), so the study loads and only that case's build fails. (A
@@ -195,7 +229,7 @@ TEST_F(Sweep, ABrokenCaseIsReportedAndTheOthersFinish) {
   EXPECT_EQ(all.numbers("steps"), (std::vector<double>{2, 3}));
 }
 
-TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
+TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
   // A batch scheduler's SIGTERM in the middle of a case: the sweep forwards it, exits 130
   // and keeps the case's checkpoint; the re-run resumes that case and the aggregate is the
   // uninterrupted sweep's (tests/process checks that a resumed run is byte-identical).
@@ -245,7 +279,7 @@ TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
     }
 }
 
-TEST(SweepResume, InterruptOfTheSweepAloneStopsTheRunningCase) {
+TEST(SweepResumeSlow, InterruptOfTheSweepAloneStopsTheRunningCase) {
   // Issue 12, defect 7: `kill -INT <sweep pid>` (not a terminal's Ctrl-C, which reaches the
   // whole process group) did not reach the running case; the sweep waited for it to end,
   // hours for real cases. SIGINT is forwarded like SIGTERM: the case stops at its next
@@ -281,7 +315,7 @@ TEST(SweepResume, InterruptOfTheSweepAloneStopsTheRunningCase) {
   EXPECT_NE(slurp(steps.parent_path() / "run.log").find("interrupted"), std::string::npos);
 }
 
-TEST(SweepResume, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
+TEST(SweepResumeSlow, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
   // Issue 12, defect 12: a case whose summary.json was unreadable (cut by a crash or a full
   // disk) was counted done, silently left out of sweep.csv, exit 0. It is not done: the
   // re-run resumes it (only its end phase is left) and sweep.csv has every case again.
@@ -311,7 +345,7 @@ TEST(SweepResume, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
   }
 }
 
-TEST(SweepResume, AnEditedStudyIsNotMixedWithTheOldResults) {
+TEST(SweepResumeSlow, AnEditedStudyIsNotMixedWithTheOldResults) {
   // Issue 12, defect 9: after editing the study's [set], a re-run skipped the cases run
   // under the old values as done (case ids do not include [set]) and overwrote
   // DIR/study.toml, so the record no longer matched the results. It is refused, naming
@@ -342,7 +376,7 @@ TEST(SweepResume, AnEditedStudyIsNotMixedWithTheOldResults) {
   EXPECT_NE(same.out.find("1 of 1 cases already done"), std::string::npos) << same.out;
 }
 
-TEST_F(Sweep, UnderMpirunGivesTheSameSweepCsv) {
+TEST_F(SweepSlow, UnderMpirunGivesTheSameSweepCsv) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   if (!fs::exists("/usr/bin/mpirun")) GTEST_SKIP() << "no /usr/bin/mpirun (Debian openmpi-bin)";
   const fs::path dir = workDir() / "mpi";
