@@ -29,8 +29,10 @@ struct Drop {
   dem::World world;
   explicit Drop(dem::NormalLaw law, double e, double mu, double dt, const Vec3& v0,
                 const Quat& rot = Quat::Identity(), const Vec3& omega = Vec3::Zero(),
-                double height = 5.002 * kUm)
-      : world(kerf::testing::params(kL, dt, e, mu, 0.5e-6, law)) {
+                double height = 5.002 * kUm,
+                dem::DampingModel damping = dem::DampingModel::Viscous,
+                dem::TangentialModel tangential = dem::TangentialModel::Spring)
+      : world(kerf::testing::params(kL, dt, e, mu, 0.5e-6, law, damping, tangential)) {
     addBrick(world, Vec3(-50 * kUm, -20 * kUm, -10 * kUm), Vec3(50 * kUm, 0.0, kL + 10 * kUm));
     addGrain(world, geom::ConvexPolyhedron::box(Vec3::Constant(5 * kUm)), dem::kSiliconCarbide,
              Vec3(0, height, 0.5 * kL), v0, rot, omega);
@@ -129,6 +131,40 @@ TEST_P(ContactPhysics, SlidingGrainDeceleratesAtMuTimesLoadOverMass) {
   ASSERT_GT(g.vel[0].x(), 0.0) << "still sliding at the end of the measurement";
   // 2 %: the normal force oscillates slightly about W (damped, e = 0.5).
   EXPECT_NEAR(-a, mu * W / m, 0.02 * mu * W / m);
+}
+
+TEST_P(ContactPhysics, UndampedImpactRestitutesOneWhateverTheRestitution) {
+  // contact.damping = "none" in the World: the face-on drop of
+  // NormalImpactRestitutionMatchesSetValue at e = 0.3 bounces back at its impact speed.
+  // 1e-3: the linear spring's Verlet energy error, O(dt^2) at C = 0.02, and the slab law's
+  // k(x) drift (4e-5).
+  Drop d(GetParam(), 0.3, 0.0, cubeTimeStep(GetParam()), Vec3(0, -0.2, 0), Quat::Identity(),
+         Vec3::Zero(), 5.002 * kUm, dem::DampingModel::None);
+  bool touched = false;
+  for (int s = 0; s < 400000; ++s) {
+    d.world.step();
+    touched = touched || d.world.stats().contacts > 0;
+    if (touched && d.world.stats().contacts == 0) break;
+  }
+  ASSERT_TRUE(touched);
+  EXPECT_NEAR(d.world.grains().vel[0].y() / 0.2, 1.0, 1e-3);
+}
+
+TEST_P(ContactPhysics, FrictionlessGrainSlidesWithoutSlowingDown) {
+  // contact.tangential = "none" in the World: the loaded sliding cube of
+  // SlidingGrainDeceleratesAtMuTimesLoadOverMass (mu = 0.3 set, but no tangential force)
+  // keeps its speed. 1e-9 relative: the face-on contact's normal is y up to the clipper's
+  // round-off, so only that leaks into x.
+  const double W = 1e-6;
+  Drop d(GetParam(), 0.5, 0.3, cubeTimeStep(GetParam()), Vec3(1.0, 0, 0), Quat::Identity(),
+         Vec3::Zero(), 5.0 * kUm, dem::DampingModel::Viscous, dem::TangentialModel::None);
+  auto& g = d.world.grains();
+  g.externalForce.assign(1, Vec3(0, -W, 0));
+  d.world.prepare();
+  for (int s = 0; s < 20000; ++s) d.world.step();
+  EXPECT_GT(d.world.stats().contacts, 0u);  // still pressed on the brick
+  EXPECT_NEAR(g.vel[0].x(), 1.0, 1e-9);
+  for (const auto& ps : d.world.largePairs()) EXPECT_EQ(ps.spring, Vec3::Zero());
 }
 
 TEST_P(ContactPhysics, ContactAcrossPeriodicBoundaryEqualsContactInTheMiddle) {

@@ -52,9 +52,13 @@ inline void addBrick(dem::World& w, const Vec3& lo, const Vec3& hi, bool spansZ 
 
 inline dem::WorldParams params(double L, double dt, double restitution, double friction,
                                double skin = 0.5e-6,
-                               dem::NormalLaw law = dem::NormalLaw::NassauerKuna) {
+                               dem::NormalLaw law = dem::NormalLaw::NassauerKuna,
+                               dem::DampingModel damping = dem::DampingModel::Viscous,
+                               dem::TangentialModel tangential = dem::TangentialModel::Spring) {
   dem::WorldParams p;
   p.normalLaw = law;
+  p.damping = damping;
+  p.tangential = tangential;
   p.periodLength = L;
   p.dt = dt;
   p.skin = skin;

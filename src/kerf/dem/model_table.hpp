@@ -27,13 +27,16 @@ template <class Table>
 auto parseModel(const Table& table, std::string_view name, std::string_view what) {
   for (const auto& entry : table)
     if (entry.name == name) return entry.model;
-  std::string allowed;
+  // Appended piece by piece (GCC 12 warns, wrongly, on operator+ of a literal and a
+  // temporary string).
+  std::string msg("unknown ");
+  msg.append(what).append(" \"").append(name).append("\" (expected ");
   for (std::size_t i = 0; i < table.size(); ++i) {
-    if (i > 0) allowed += i + 1 == table.size() ? " or " : ", ";
-    allowed += "\"" + std::string(table[i].name) + "\"";
+    if (i > 0) msg.append(i + 1 == table.size() ? " or " : ", ");
+    msg.append("\"").append(table[i].name).append("\"");
   }
-  throw std::invalid_argument("unknown " + std::string(what) + " \"" + std::string(name) +
-                              "\" (expected " + allowed + ")");
+  msg.append(")");
+  throw std::invalid_argument(msg);
 }
 
 /// The name of `model` in `table`; an enum value outside the table throws.
