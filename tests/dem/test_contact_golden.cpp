@@ -1,9 +1,10 @@
 // Golden force data for the contact kernels (as LAMMPS keeps YAML regressions of its pair
 // styles): tests/data/contact_golden.csv holds, for a few overlap geometries and
 // kinematics, what contactForce gives under every combination of normal law, damping and
-// tangential sub-model (and each law's reference stiffness). The table was computed from
-// the kernels of main at 8562e2a (before the sub-model split; "none" damping = zeta 0,
-// "none" tangential = friction 0 there). A change of any kernel's arithmetic shows up here.
+// tangential sub-model (and each law's reference stiffness). Its values are those of the
+// kernels of main at 8562e2a, before the sub-model split, computed with that code ("none"
+// damping as zeta = 0, "none" tangential as friction = 0 there; equal but for the sign of
+// some zeros). A change of any kernel's arithmetic shows up here.
 //
 // Regenerate (only when a kernel is meant to change, and say so in the commit):
 //   KERF_WRITE_GOLDEN=1 build/release/tests/test_dem --gtest_filter='ContactGolden.*'

@@ -129,7 +129,7 @@ TEST(ContactModelComposition, ElasticFrictionlessContactIsTheNormalLawAlone) {
     const NormalResponse nr = normalResponse(law, g, pp.effectiveModulus, 5e-6);
     Vec3 spring(1e-9, 0.0, 0.0);
     const ContactForce f = contactForce(
-        g, Vec3(0.3, -0.01, 0.2), pp, ContactModel{law, DampingModel::None, TangentialModel::None},
+        g, Vec3(0.3, -0.2, 0.05), pp, ContactModel{law, DampingModel::None, TangentialModel::None},
         5e-6, 1e-12, 1e-10, spring);
     EXPECT_EQ(f.normal, nr.elastic);
     EXPECT_EQ(f.onB, Vec3(nr.elastic * g.normal));
@@ -137,7 +137,7 @@ TEST(ContactModelComposition, ElasticFrictionlessContactIsTheNormalLawAlone) {
     // The defaults are the viscous dashpot and the spring: the same law, more force.
     Vec3 spring2 = Vec3::Zero();
     const ContactForce d =
-        contactForce(g, Vec3(0.3, -0.01, 0.2), pp, ContactModel{law}, 5e-6, 1e-12, 1e-10, spring2);
+        contactForce(g, Vec3(0.3, -0.2, 0.05), pp, ContactModel{law}, 5e-6, 1e-12, 1e-10, spring2);
     EXPECT_GT(d.normal, f.normal);                         // approaching: the dashpot adds
     EXPECT_GT((d.onB - d.normal * g.normal).norm(), 0.0);  // and friction acts
   }
