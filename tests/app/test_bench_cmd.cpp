@@ -45,7 +45,7 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
 
 }  // namespace
 
-TEST(BenchCommand, ChannelSceneReportsRateContactsAndPhases) {
+TEST(BenchCommandSlow, ChannelSceneReportsRateContactsAndPhases) {
   const Result r =
       runKerf("bench --scene channel --grains 120 --steps 5 --repeat 3 --warmup 300 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "channel", 5);
@@ -58,7 +58,7 @@ TEST(BenchCommand, ChannelSceneReportsRateContactsAndPhases) {
   EXPECT_EQ(j.at("steps_per_s").get<double>(), rounds[1]);
 }
 
-TEST(BenchCommand, SawingSceneClosesTheGapBeforeTiming) {
+TEST(BenchCommandSlow, SawingSceneClosesTheGapBeforeTiming) {
   // tiny's wire starts 12 um from the front; the approach ends when the wire has stalled
   // on the grains, which then carry its load: the gap is narrower than at the start (by
   // more than the 1 um of placement margins and chord sag) and grains touch.
@@ -72,7 +72,7 @@ TEST(BenchCommand, SawingSceneClosesTheGapBeforeTiming) {
   EXPECT_GT(j.at("contacts_per_grain").get<double>(), 0.0);
 }
 
-TEST(BenchCommand, BoxScenePoursAndSettlesTheGrains) {
+TEST(BenchCommandSlow, BoxScenePoursAndSettlesTheGrains) {
   // 40 grains fall onto the floor and each other during the warm-up: afterwards they rest
   // in a bed, nearly every grain touching a neighbour or a wall, and what kinetic energy is
   // left is a small fraction of the work gravity does over one grain diameter.

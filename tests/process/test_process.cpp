@@ -34,7 +34,7 @@ bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
 }
 }  // namespace
 
-TEST(Process, PaperInitialVolumeFractionIsAsReported) {
+TEST(ProcessSlow, PaperInitialVolumeFractionIsAsReported) {
   // Paper section 3: 4800 F800 grains at L = 1 mm fill 7.67 % of the initial gap. kerf's
   // default gap (22 um) was chosen from the mean grain volume of the truncated
   // log-normal; the sampled fraction varies with the seed by ~1 % relative (4800 grains,
@@ -48,7 +48,7 @@ TEST(Process, PaperInitialVolumeFractionIsAsReported) {
   EXPECT_NEAR(p.setup().lappingForce, 0.014, 1e-12);
 }
 
-TEST(Process, DensePackingsArePlacedLargestFirstWithoutOverlap) {
+TEST(ProcessSlow, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   // tiny's 120 grains fill 7.6 % of its gap in random order; twice as many (the paper's 9600
   // against 4800) jam random sequential addition, and the placement starts again with the
   // largest grains first. Every grain must be placed, inside the gap, without any overlap.
@@ -111,7 +111,7 @@ TEST(Process, DebrisLowerSizeBoundDropsOnlyTheFinestDebris) {
     EXPECT_GE(p->setup().debrisVolume, 0.1137 * p->setup().sicVolume);
 }
 
-TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
+TEST(ProcessSlow, SameInputSameBytesAndThreadCountDoesNotMatter) {
   auto run = [](int threads) {
     saw::SawingProcess p(tinyConfig(), threads);
     p.runStep();
@@ -127,7 +127,7 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   EXPECT_TRUE(sameBytes(a.second, c.second));
 }
 
-TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
+TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
   // Above dem::kParallelMin grains the step runs in parallel (one region: kick and drift,
   // narrow phase, slurry, kick shared among the threads; accumulation in pair order): the
   // channel scene of `kerf bench` at a small size, grains pressed between the wire
@@ -163,7 +163,7 @@ TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
   EXPECT_EQ(one.contacts, two.contacts);
 }
 
-TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
+TEST(ProcessSlow, DemObserverSeesIncreasingCountsAndChangesNothing) {
   // The progress hook of `kerf run` (issue 11): inside each process step it is called
   // every K DEM steps with the steps done so far (K, 2K, ... below the period's total),
   // starting again in the next step; it only observes, so the state after two steps is
@@ -200,7 +200,7 @@ TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
   EXPECT_EQ(calls.size(), 2 * perStep);
 }
 
-TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
+TEST(ProcessSlow, CheckpointOfTheSameStateIsTheSameFile) {
   // A run's checkpoint, restored into a fresh process and written again, gives the same
   // bytes: restoring loses nothing that saving stores. (Padding bytes in the file would
   // come back from it unchanged; CheckpointTest.PaddingBytesNeverReachTheFile is the
@@ -236,7 +236,7 @@ TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Process, ZoneBehindTheWireFollowsTheWire) {
+TEST(ProcessSlow, ZoneBehindTheWireFollowsTheWire) {
   // grains.zone_behind_wire_um: the zone ends that far behind the wire centre and moves
   // with it. Grains are placed only ahead of that line; grains found behind it after a
   // step have left, and with replenish they are put back into the gap.
@@ -291,7 +291,7 @@ TEST(Process, ZoneBehindTheWireFollowsTheWire) {
   EXPECT_EQ(below(*refilled), 0);
 }
 
-TEST(Process, WireAdvancesUnderItsLoadAndGrainsStayInTheGap) {
+TEST(ProcessSlow, WireAdvancesUnderItsLoadAndGrainsStayInTheGap) {
   saw::SawingProcess p(tinyConfig(), 0);
   for (int s = 0; s < 3; ++s) p.runStep();
   const auto& st = p.steps();
@@ -335,7 +335,7 @@ RunTotals smallRun(double pressure_MPa, std::uint64_t seed) {
 }
 }  // namespace
 
-TEST(Process, SmallRunRemovesAtTheFrontAndPrestonsTrendHolds) {
+TEST(ProcessSlow, SmallRunRemovesAtTheFrontAndPrestonsTrendHolds) {
   // Two seeds per pressure: at 0.1 MPa a 20-step run has a handful of events, at 0.5 MPa
   // tens (measured 3 vs 30 for seed 1), so a factor 2 in removed volume is far outside
   // seed-to-seed noise while still a clear Preston trend (removal grows with pressure).
@@ -382,7 +382,7 @@ TEST(Process, WireAndIngotCoverTheWholePeriod) {
   }
 }
 
-TEST(Process, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
+TEST(ProcessSlow, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
   // A sparse zone and a narrow gap under a high load: the wire lands on the ingot within a
   // few steps. With wire.ingot_removal = "preston" its contact then removes, per unit of
   // normal impulse, the run's grain removal per unit of grain impulse (docs/MODEL.md 2);

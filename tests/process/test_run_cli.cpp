@@ -64,7 +64,7 @@ TEST(RunCli, ExistingOutputDirectoryIsLeftUntouched) {
   EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
 }
 
-TEST(RunCli, ShortRunWritesOutputsThatParse) {
+TEST(RunCliSlow, ShortRunWritesOutputsThatParse) {
   const fs::path out = freshDir("short");
   const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
   ASSERT_EQ(r.exitCode, 0) << r.output;
@@ -119,7 +119,7 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
   }
 }
 
-TEST(RunCli, ReportReproducesTheSummary) {
+TEST(RunCliSlow, ReportReproducesTheSummary) {
   // Two runs: the short one ends at max_steps; the second stops as stationary (a tolerance
   // of 100 % over a 2-step window: the first window in which a step removed material; the
   // front may lag the wire by up to 2x the feed, since a tiny run is still crossing its
@@ -200,7 +200,7 @@ TEST(RunCli, ReportReproducesTheSummary) {
   }
 }
 
-TEST(RunCli, KilledRunResumesToTheSameResult) {
+TEST(RunCliSlow, KilledRunResumesToTheSameResult) {
   const std::string args =
       "--preset tiny --set process.max_steps=6 --set process.window_steps=3 "
       "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
@@ -251,7 +251,7 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
   EXPECT_EQ(a.dump(), b.dump());
 }
 
-TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
+TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
   // A sensitivity check from one saved state (kerf run --resume --branch): the branch takes
   // the new model key (an event threshold here: cheap, where a stiffer contact would need
   // more DEM steps) and records it in config.toml; a plain --resume of a changed config
@@ -283,7 +283,7 @@ TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
   EXPECT_EQ(slurp(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
 }
 
-TEST(RunCli, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
+TEST(RunCliSlow, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
   // profile.csv with more vertices in its last block than the config's partitions (issue
   // 12, defect 5: the report read past a buffer and wrote nonsense): a clear error, a
   // non-zero exit, and the run's summary.json left as it was.
@@ -313,7 +313,7 @@ nlohmann::json withoutWallTime(const fs::path& summary) {
 }
 }  // namespace
 
-TEST(RunCli, ResumingAFinishedRunKeepsItsResults) {
+TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
   // Issue 12, defect 1: --resume of a run whose last step is checkpointed emptied
   // forces.csv (the force samples were not in the checkpoint), redrew Fig. 9 from nothing
   // and reset wall_time_s. A finished run is left as it is; one killed in its end phase
@@ -368,7 +368,7 @@ int holdRunLock(const fs::path& dir) {
 }
 }  // namespace
 
-TEST(RunCli, ARunDirectoryTakesOneRunAtATime) {
+TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
   // Issue 12, defect 2: two `kerf run` (or --resume) on one --out both went ahead and
   // wrote every row twice. The directory is locked (flock); the second is refused with
   // exit 2, naming the holder's pid, and nothing in the directory changes.
@@ -470,7 +470,7 @@ std::string patched(std::string file, std::size_t at, const void* bytes, std::si
 }
 }  // namespace
 
-TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
+TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
   // Issue 12, defect 3: a checkpoint with a valid CRC but impossible contents was trusted
   // (a negative step cut every CSV and exited 0; a grain index out of range crashed).
   // Every field is checked on load; the run's files are left as they are.
@@ -590,7 +590,7 @@ TEST(RunCli, SizesThatCannotFitInMemoryAreRefusedUpFront) {
   }
 }
 
-TEST(RunCli, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
+TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
   // Issue 12, defect 10: `kerf report` overwrote a good summary.json from truncated or
   // inconsistent CSV files (rows cut at a line boundary, header only, a `nan` cell), and
   // --resume accepted a steps.csv with rows missing before the checkpoint. The rows are
