@@ -150,7 +150,7 @@ TEST_P(ContactPhysics, UndampedImpactRestitutesOneWhateverTheRestitution) {
   EXPECT_NEAR(d.world.grains().vel[0].y() / 0.2, 1.0, 1e-3);
 }
 
-TEST_P(ContactPhysics, FrictionlessGrainSlidesWithoutSlowingDown) {
+TEST_P(ContactPhysics, FrictionlessGrainKeepsItsSlidingSpeed) {
   // contact.tangential = "none" in the World: the loaded sliding cube of
   // SlidingGrainDeceleratesAtMuTimesLoadOverMass (mu = 0.3 set, but no tangential force)
   // keeps its speed. 1e-9 relative: the face-on contact's normal is y up to the clipper's
