@@ -392,9 +392,8 @@ void World::accumulate() {
 
 std::size_t World::wireIngotContacts() {
   // Wire against ingot elements: a plain contact (no removal, MODEL.md / issue 4), normal
-  // elastic force and damping only: the wire's axial motion is prescribed and its
-  // lateral sliding on the ingot is resisted by its damping, so the contact is
-  // frictionless (the tangential sub-model "none", whatever contact.tangential says).
+  // force and damping only: the wire's axial motion is prescribed and its lateral sliding
+  // is resisted by its damping, so it is frictionless (tangential model "none", always).
   wireIngotForce_.setZero();
   wireIngotNormal_.assign(pieces_.size(), 0.0);  // no allocation once sized
   if (!wire_.free) return 0;
