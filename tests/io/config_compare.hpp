@@ -43,6 +43,9 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.contact.dt_safety, b.contact.dt_safety);
   EXPECT_EQ(a.contact.dt_s, b.contact.dt_s);
   EXPECT_EQ(a.contact.skin_um, b.contact.skin_um);
+  EXPECT_EQ(a.contact.law, b.contact.law);
+  EXPECT_EQ(a.contact.damping, b.contact.damping);
+  EXPECT_EQ(a.contact.tangential, b.contact.tangential);
   EXPECT_EQ(a.removal.critical_force_mN, b.removal.critical_force_mN);
   EXPECT_EQ(a.removal.release_force_mN, b.removal.release_force_mN);
   EXPECT_EQ(a.removal.alpha, b.removal.alpha);
@@ -101,6 +104,9 @@ inline Config everyFieldChanged() {
   c.contact.dt_safety = 0.05;
   c.contact.dt_s = 1e-9;
   c.contact.skin_um = 0.5;
+  c.contact.law = "volumetric";
+  c.contact.damping = "none";
+  c.contact.tangential = "none";
   c.removal.critical_force_mN = 4.0;
   c.removal.release_force_mN = 1.5;
   c.removal.alpha = 2.5;
