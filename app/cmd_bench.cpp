@@ -100,7 +100,7 @@ std::unique_ptr<saw::SawingProcess> channelProcess(const BenchOptions& o, Config
   c.domain.length_mm = std::max(0.05, o.grains / 2400.0);
   c.wire.pressure_MPa = o.pressure_MPa;
   c.process.period_us = 1.0;
-  return std::make_unique<saw::SawingProcess>(c, o.threads);
+  return std::make_unique<saw::SawingProcess>(c);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -125,7 +125,7 @@ std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const C
                                                   nlohmann::json& setup) {
   Config fast = c;
   fast.wire.pressure_MPa *= o.approachBoost;
-  saw::SawingProcess approach(fast, o.threads);
+  saw::SawingProcess approach(fast);
   const double gap0 = wireGap(approach);
   double peak = 0.0;
   long steps = 0;
@@ -144,7 +144,7 @@ std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const C
   io::ArchiveWriter w;
   io::ArchiveSaver saver{w};
   approach.serialize(saver);
-  auto p = std::make_unique<saw::SawingProcess>(c, o.threads);
+  auto p = std::make_unique<saw::SawingProcess>(c);
   io::ArchiveReader r(w.bytes(), "sawing scene approach");
   io::ArchiveLoader loader{r};
   p->serialize(loader);
@@ -248,9 +248,11 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
     g.add(static_cast<std::uint32_t>(g.size()), shape, dem::kSiliconCarbide,
           static_cast<std::uint8_t>(grain.shapeClass), m, r, 0.5 * grain.dEq,
           rho * mp.principalMoments, p, q);
-    g.externalForce.push_back(Vec3(0.0, -m * o.gravity, 0.0));
     b.meanMass += m / static_cast<double>(grains.size());
   }
+  // Gravity m g on every grain (an Applied array: one entry per grain once in use).
+  g.externalForce.resize(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i) g.externalForce[i] = Vec3(0.0, -g.mass[i] * o.gravity, 0.0);
   b.fillHeight = fill;
   b.height = fill + 2.0 * rMax;
   // Walls, up to above the fill: floor, two x walls (span the period along z), the z slab

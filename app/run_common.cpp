@@ -12,6 +12,9 @@
 #include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
@@ -120,8 +123,12 @@ int runSimulation(const RunOptions& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   // Built before anything is written: a set-up that cannot run is bad input, no outputs.
   std::optional<saw::SawingProcess> built;
+#ifdef _OPENMP
+  // --threads: the app's choice, process-wide (the core sets nothing global).
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+#endif
   try {
-    built.emplace(config, o.threads);
+    built.emplace(config);
   } catch (const saw::SetupError& e) {
     throw BadInput(e.what());
   }

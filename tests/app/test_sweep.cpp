@@ -405,7 +405,7 @@ TEST(SweepExamples, EveryExampleCaseCanPlaceItsGrains) {
                                           c.config.ingot.initial_gap_um, c.config.domain.length_mm);
       if (!built.insert(key).second) continue;
       SCOPED_TRACE(e.path().filename().string() + ": " + c.id);
-      EXPECT_NO_THROW(saw::SawingProcess(c.config, 1));
+      EXPECT_NO_THROW(saw::SawingProcess(c.config));
     }
   }
 }

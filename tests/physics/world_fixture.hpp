@@ -13,28 +13,13 @@ inline std::size_t addGrain(dem::World& w, const geom::ConvexPolyhedron& shape, 
   const auto& mp = shape.massProperties();
   const double rho = dem::kMaterials[material].density;
   dem::GrainStore& g = w.grains();
-  g.id.push_back(static_cast<std::uint32_t>(g.size()));
-  g.shape.push_back(sid);
-  g.material.push_back(static_cast<std::uint8_t>(material));
-  g.shapeClass.push_back(0);
-  g.mass.push_back(rho * mp.volume);
-  g.invMass.push_back(1.0 / (rho * mp.volume));
-  g.radius.push_back(shape.circumradius());
-  g.lc.push_back(0.5 * shape.equivalentDiameter());
-  g.dragLin.push_back(0.0);
-  g.dragRot.push_back(0.0);
   const Vec3 inertia = rho * mp.principalMoments;
-  g.inertia.push_back(inertia);
-  g.pos.push_back(pos);
-  g.vel.push_back(vel);
-  g.rot.push_back(rot);
+  g.add(static_cast<std::uint32_t>(g.size()), sid, static_cast<std::uint8_t>(material), 0,
+        rho * mp.volume, shape.circumradius(), 0.5 * shape.equivalentDiameter(), inertia, pos, rot);
+  g.vel.back() = vel;
   // L = R I R^T omega
-  g.angMom.push_back(rot * (inertia.asDiagonal() * (rot.conjugate() * omega)));
-  g.omega.push_back(omega);
-  g.force.push_back(Vec3::Zero());
-  g.torque.push_back(Vec3::Zero());
-  g.fluidVel.push_back(Vec3::Zero());
-  g.fluidRot.push_back(Vec3::Zero());
+  g.angMom.back() = rot * (inertia.asDiagonal() * (rot.conjugate() * omega));
+  g.omega.back() = omega;
   return g.size() - 1;
 }
 

@@ -50,18 +50,18 @@ TEST(RunCheckpoint, ConfigIsComparedByValueNotByItsComments) {
   const Config config = presetConfig("tiny");
   const fs::path dir = ::kerf::testing::freshDir("checkpoint_config");
   fs::create_directories(dir);
-  saw::SawingProcess saved(config, 1);
+  saw::SawingProcess saved(config);
 
   const std::string reworded = withOtherComments(toToml(config));
   ASSERT_NE(reworded, toToml(config));  // the text differs, the values do not
   writeCheckpointWithConfigText(dir, saved, reworded);
-  saw::SawingProcess resumed(config, 1);
+  saw::SawingProcess resumed(config);
   EXPECT_EQ(loadRunCheckpoint(dir, resumed), 0);
 
   Config other = config;
   other.removal.critical_force_mN = 0.2;  // a value, not a comment
   writeCheckpointWithConfigText(dir, saved, toToml(other));
-  saw::SawingProcess refused(config, 1);
+  saw::SawingProcess refused(config);
   EXPECT_THROW(loadRunCheckpoint(dir, refused), CheckpointError);
 }
 

@@ -41,7 +41,7 @@ TEST(Process, PaperInitialVolumeFractionIsAsReported) {
   // sigma_ln ~ 0.4), and the shapes differ from the paper's: 5 % relative tolerance.
   Config c = io::presetConfig("paper");
   c.process.period_us = 0.001;
-  const saw::SawingProcess p(c, 1);
+  const saw::SawingProcess p(c);
   EXPECT_EQ(p.setup().sicGrains, 4800);
   EXPECT_NEAR(p.setup().initialVolumeFraction, 0.0767, 0.05 * 0.0767);
   // F_L = p d_w L = 0.1 MPa * 140 um * 1 mm = 14 mN.
@@ -54,11 +54,11 @@ TEST(Process, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   // largest grains first. Every grain must be placed, inside the gap, without any overlap.
   Config c = tinyConfig();
   {
-    const saw::SawingProcess p(c, 1);
+    const saw::SawingProcess p(c);
     EXPECT_EQ(p.setup().placement, "random");
   }
   c.grains.count = 240;
-  const saw::SawingProcess p(c, 1);
+  const saw::SawingProcess p(c);
   EXPECT_EQ(p.setup().placement, "largest first");
   EXPECT_EQ(p.setup().sicGrains, 240);
   const dem::GrainStore& g = p.world().grains();
@@ -80,7 +80,7 @@ TEST(Process, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   // Far more grains than the gap holds: a clear error, not a hang or a partial set-up.
   c.grains.count = 2000;
   try {
-    const saw::SawingProcess q(c, 1);
+    const saw::SawingProcess q(c);
     ADD_FAILURE() << "2000 grains fitted into tiny's gap";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("even largest first"), std::string::npos) << e.what();
@@ -100,9 +100,9 @@ TEST(Process, DebrisLowerSizeBoundDropsOnlyTheFinestDebris) {
       if (g.material[i] == dem::kSilicon) d = std::min(d, 2.0 * g.lc[i]);
     return d;
   };
-  const saw::SawingProcess plain(c, 1);
+  const saw::SawingProcess plain(c);
   c.grains.debris_min_diameter_um = 2.0;
-  const saw::SawingProcess cut(c, 1);
+  const saw::SawingProcess cut(c);
   ASSERT_GT(plain.setup().debrisGrains, 10);
   EXPECT_LT(finest(plain), 2e-6);
   EXPECT_GE(finest(cut), 2e-6 * (1.0 - 1e-12));  // d_eq is recomputed from the scaled volume
@@ -113,7 +113,8 @@ TEST(Process, DebrisLowerSizeBoundDropsOnlyTheFinestDebris) {
 
 TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   auto run = [](int threads) {
-    saw::SawingProcess p(tinyConfig(), threads);
+    omp_set_num_threads(threads);  // the caller's choice (kerf run --threads)
+    saw::SawingProcess p(tinyConfig());
     p.runStep();
     p.runStep();
     return std::pair{p.world().grains().pos, p.world().grains().angMom};
@@ -125,6 +126,18 @@ TEST(Process, SameInputSameBytesAndThreadCountDoesNotMatter) {
   // thread count leaves the bytes unchanged.
   EXPECT_TRUE(sameBytes(a.first, c.first));
   EXPECT_TRUE(sameBytes(a.second, c.second));
+}
+
+TEST(Process, TheCoreLeavesTheThreadCountToTheCaller) {
+  // No process-wide side effect in the core (issue 13): building and stepping a process
+  // leaves OpenMP's thread count as the caller (kerf run --threads) set it.
+  omp_set_num_threads(3);
+  saw::SawingProcess p(tinyConfig());
+  p.runStep();
+  EXPECT_EQ(omp_get_max_threads(), 3);
+  omp_set_num_threads(1);
+  saw::SawingProcess q(tinyConfig());
+  EXPECT_EQ(omp_get_max_threads(), 1);
 }
 
 TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
@@ -144,7 +157,8 @@ TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
     std::size_t contacts, pairs;
   };
   auto run = [&c](int threads) {
-    saw::SawingProcess p(c, threads);
+    omp_set_num_threads(threads);  // the caller's choice (kerf run --threads)
+    saw::SawingProcess p(c);
     p.advanceDem(6000);
     const dem::World& w = p.world();
     const dem::GrainStore& g = w.grains();
@@ -169,7 +183,7 @@ TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
   // starting again in the next step; it only observes, so the state after two steps is
   // the same bytes as without it.
   const Config c = tinyConfig();
-  saw::SawingProcess p(c, 1);
+  saw::SawingProcess p(c);
   const int n = p.setup().demStepsPerPeriod;
   constexpr int kEvery = 50;
   ASSERT_GT(n, 3 * kEvery);  // several calls per step
@@ -189,7 +203,7 @@ TEST(Process, DemObserverSeesIncreasingCountsAndChangesNothing) {
     }
     EXPECT_LT(calls[i].first, n);
   }
-  saw::SawingProcess q(c, 1);
+  saw::SawingProcess q(c);
   q.runStep();
   q.runStep();
   EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
@@ -208,14 +222,14 @@ TEST(Process, CheckpointOfTheSameStateIsTheSameFile) {
   const Config c = tinyConfig();
   const auto dir = std::filesystem::path(KERF_BINARY_DIR) / "test-runs" / "ckpt-same-file";
   std::filesystem::remove_all(dir);
-  saw::SawingProcess p(c, 1);
+  saw::SawingProcess p(c);
   p.runStep();
   p.runStep();
   {
     io::RunOutput out(dir / "a", c, -1);
     out.writeCheckpoint(p, 12.5);  // the run's wall time so far travels with it
   }
-  saw::SawingProcess q(c, 1);
+  saw::SawingProcess q(c);
   double wall = 0.0;
   ASSERT_EQ(io::loadRunCheckpoint(dir / "a", q, false, &wall), 2);
   EXPECT_EQ(wall, 12.5);
@@ -249,11 +263,11 @@ TEST(Process, ZoneBehindTheWireFollowsTheWire) {
     return n;
   };
   c.grains.zone_behind_wire_um = 0.0;
-  saw::SawingProcess off(c, 1);
+  saw::SawingProcess off(c);
   ASSERT_GT(below(off), 3) << "without the key grains fill the flanks to their ends";
   c.grains.zone_behind_wire_um = behind;
   {
-    const saw::SawingProcess on(c, 1);
+    const saw::SawingProcess on(c);
     EXPECT_EQ(static_cast<int>(on.world().grains().size()), c.grains.count);
     for (const Vec3& q : on.world().grains().pos) EXPECT_GT(q.y() * 1e6, -behind);
   }
@@ -265,7 +279,7 @@ TEST(Process, ZoneBehindTheWireFollowsTheWire) {
   auto withKey = [&](bool replenish) {
     Config k = c;
     k.grains.replenish = replenish;
-    auto p = std::make_unique<saw::SawingProcess>(k, 1);
+    auto p = std::make_unique<saw::SawingProcess>(k);
     io::ArchiveReader r(w.bytes());
     io::ArchiveLoader load{r};
     p->serialize(load);
@@ -292,7 +306,7 @@ TEST(Process, ZoneBehindTheWireFollowsTheWire) {
 }
 
 TEST(Process, WireAdvancesUnderItsLoadAndGrainsStayInTheGap) {
-  saw::SawingProcess p(tinyConfig(), 0);
+  saw::SawingProcess p(tinyConfig());
   for (int s = 0; s < 3; ++s) p.runStep();
   const auto& st = p.steps();
   // The lapping force pushes the wire towards the front (+y): the feed grows.
@@ -319,7 +333,7 @@ RunTotals smallRun(double pressure_MPa, std::uint64_t seed) {
   Config c = io::presetConfig("tiny");
   c.wire.pressure_MPa = pressure_MPa;
   c.grains.seed = seed;
-  saw::SawingProcess p(c, 1);  // one thread: ctest runs two tests at once on two cores
+  saw::SawingProcess p(c);  // 120 grains: below dem::kParallelMin, one thread
   RunTotals t;
   for (int s = 0; s < 20; ++s) {
     p.runStep();
@@ -367,7 +381,7 @@ TEST(Process, WireAndIngotCoverTheWholePeriod) {
   // Regression: the wire prism was once placed at z = L instead of L/2, so grains in the
   // lower half of the period passed through the wire unseen.
   const Config c = tinyConfig();
-  const saw::SawingProcess p(c, 1);
+  const saw::SawingProcess p(c);
   const double L = c.domain.length_mm * 1e-3;
   const auto& w = p.world();
   for (std::size_t k = 0; k < w.pieces().size(); ++k) {
@@ -395,7 +409,7 @@ TEST(Process, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
   c.process.period_us = 1.0;
   Config none = c;
   none.wire.ingot_removal = "none";
-  saw::SawingProcess p(c, 1), q(none, 1);
+  saw::SawingProcess p(c), q(none);
   bool checked = false;
   for (int s = 0; s < 30 && !checked; ++s) {
     const saw::StepRecord& r = p.runStep();

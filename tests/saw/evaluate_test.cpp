@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "kerf/saw/config.hpp"
-#include "kerf/saw/process.hpp"
+#include "kerf/saw/evaluate.hpp"
 #include "kerf/saw/removal.hpp"
 
 namespace kerf::saw {

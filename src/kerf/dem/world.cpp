@@ -35,56 +35,6 @@ void mergeHistory(const std::vector<PairState>& old, std::vector<PairState>& fre
 }
 }  // namespace
 
-void GrainStore::reserve(std::size_t n) {
-  id.reserve(n); shape.reserve(n); material.reserve(n); shapeClass.reserve(n);
-  mass.reserve(n); invMass.reserve(n); radius.reserve(n); lc.reserve(n);
-  dragLin.reserve(n); dragRot.reserve(n); inertia.reserve(n); pos.reserve(n);
-  vel.reserve(n); angMom.reserve(n); omega.reserve(n); rot.reserve(n);
-  force.reserve(n); torque.reserve(n); fluidVel.reserve(n); fluidRot.reserve(n);
-}
-
-void GrainStore::add(std::uint32_t grainId, std::uint32_t shapeIndex, std::uint8_t materialId,
-                     std::uint8_t shapeClassId, double m, double circumRadius,
-                     double contactLength, const Vec3& principalInertia, const Vec3& position,
-                     const Quat& orientation) {
-  id.push_back(grainId);
-  shape.push_back(shapeIndex);
-  material.push_back(materialId);
-  shapeClass.push_back(shapeClassId);
-  mass.push_back(m);
-  invMass.push_back(1.0 / m);
-  radius.push_back(circumRadius);
-  lc.push_back(contactLength);
-  inertia.push_back(principalInertia);
-  pos.push_back(position);
-  vel.push_back(Vec3::Zero());
-  angMom.push_back(Vec3::Zero());
-  omega.push_back(Vec3::Zero());
-  rot.push_back(orientation);
-  force.push_back(Vec3::Zero());
-  torque.push_back(Vec3::Zero());
-  fluidVel.push_back(Vec3::Zero());
-  fluidRot.push_back(Vec3::Zero());
-}
-
-std::vector<int> GrainStore::compact(std::span<const std::uint8_t> keep) {
-  std::vector<int> map(size(), -1);
-  std::size_t w = 0;
-  auto move = [&](auto& v) {
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < v.size(); ++i)
-      if (keep[i]) v[k++] = v[i];
-    v.resize(k);
-  };
-  for (std::size_t i = 0; i < size(); ++i)
-    if (keep[i]) map[i] = static_cast<int>(w++);
-  move(id); move(shape); move(material); move(shapeClass); move(mass); move(invMass);
-  move(radius); move(lc); move(dragLin); move(dragRot); move(inertia); move(pos); move(vel);
-  move(angMom); move(omega); move(rot); move(force); move(torque); move(fluidVel); move(fluidRot);
-  if (!externalForce.empty()) move(externalForce);
-  return map;
-}
-
 World::World(const WorldParams& params) : params_(params) {
   neighbours_.configure(params_.skin, params_.periodLength);
 }
@@ -106,41 +56,13 @@ Pose World::piecePose(std::size_t k) const {
   return pc.pose;
 }
 
-void World::setPairHistory(std::vector<PairState> grainPairs, std::vector<PairState> largePairs) {
-  grainPairs_ = std::move(grainPairs);
-  largePairs_ = std::move(largePairs);
-}
-
-void World::remapGrains(std::span<const int> oldToNew) {
-  auto remap = [&](std::vector<PairState>& v, bool bIsGrain) {
-    std::size_t k = 0;
-    for (auto& p : v) {
-      const int a = oldToNew[p.a];
-      const int b = bIsGrain ? oldToNew[p.b] : static_cast<int>(p.b);
-      if (a < 0 || b < 0) continue;
-      PairState q = p;
-      q.a = static_cast<std::uint32_t>(a);
-      q.b = static_cast<std::uint32_t>(b);
-      if (bIsGrain && q.a > q.b) continue;  // order is preserved by compaction; never happens
-      v[k++] = q;
-    }
-    v.resize(k);
-  };
-  remap(grainPairs_, true);
-  remap(largePairs_, false);
-}
-
 void World::prepare() {
+  // Every array already holds one entry per grain (GrainStore::add, compact, the
+  // checkpoint); a state that does not is a programming error, named here.
+  grains_.checkArrays();
   const std::size_t n = grains_.size();
   grainVolume_.resize(n);
   for (std::size_t i = 0; i < n; ++i) grainVolume_[i] = shapes_[grains_.shape[i]].volume();
-  grains_.omega.resize(n);
-  grains_.force.resize(n);
-  grains_.torque.resize(n);
-  grains_.fluidVel.resize(n, Vec3::Zero());
-  grains_.fluidRot.resize(n, Vec3::Zero());
-  grains_.dragLin.resize(n, 0.0);
-  grains_.dragRot.resize(n, 0.0);
   for (std::size_t i = 0; i < n; ++i)
     grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
   rebuildNeighbours();
@@ -427,114 +349,6 @@ std::size_t World::wireIngotContacts() {
   }
   wire_.contactForce += wireIngotForce_;
   return touching;
-}
-
-void World::kickGrains(double h, double drift) {
-  // Orphaned worksharing: the team of World::step()'s region shares the grains. Each grain
-  // only reads and writes its own entries, so the bytes do not depend on the thread count.
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
-  const bool external = !grains_.externalForce.empty();
-  const double L = params_.periodLength;
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
-    grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
-                                grains_.fluidVel[i], h);
-    grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i], grains_.torque[i],
-                                    grains_.dragRot[i], grains_.fluidRot[i], h);
-    grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
-    if (drift > 0.0) {  // the step's drift, fused into the same pass
-      grains_.pos[i] += drift * grains_.vel[i];
-      grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
-      rotateFree(grains_.rot[i], grains_.angMom[i], grains_.inertia[i], drift);
-    }
-  }
-}
-
-void World::kickWire(double h) {
-  if (wire_.free && wire_.mass > 0.0) {
-    // M a = F_L + sum F_contact - c v in x and y (MODEL.md 2.2); the damping is implicit.
-    Vec3 f = wire_.appliedForce + wire_.contactForce;
-    f.z() = 0.0;
-    const double vz = wire_.velocity.z();
-    Vec3 v = wire_.velocity;
-    v.z() = 0.0;
-    v = kickLinear(v, f, 1.0 / wire_.mass, wire_.damping, Vec3::Zero(), h);
-    wire_.velocity = {v.x(), v.y(), vz};
-  }
-}
-
-void World::driftWire(double h) {
-  if (wire_.free) {
-    wire_.position.x() += h * wire_.velocity.x();
-    wire_.position.y() += h * wire_.velocity.y();
-  }
-}
-
-void World::checkFinite() const {
-  for (std::size_t i = 0; i < grains_.size(); ++i) {
-    if (!grains_.pos[i].allFinite() || !grains_.vel[i].allFinite() || !grains_.angMom[i].allFinite()) {
-      std::ostringstream msg;
-      msg << "blow-up at DEM step " << stats_.steps << " (t = " << time_ << " s): grain " << grains_.id[i]
-          << " has a non-finite position or velocity";
-      throw SimulationError(msg.str());
-    }
-  }
-  if (!wire_.position.allFinite() || !wire_.velocity.allFinite())
-    throw SimulationError("blow-up at DEM step " + std::to_string(stats_.steps) +
-                          ": the wire has a non-finite position or velocity");
-}
-
-void World::step() {
-  // One parallel region per step (issue 11): the team does the half kick and the drift,
-  // the narrow phase, the slurry and the second half kick; one thread does the serial parts
-  // (wire, finite check, neighbour list, accumulation) between them. Errors inside the
-  // region are carried out of it and thrown after it.
-  const double h = params_.dt;
-  const auto t0 = Clock::now();
-  const std::ptrdiff_t work = static_cast<std::ptrdiff_t>(
-      std::max(grains_.size(), grainPairs_.size() + largePairs_.size()));
-  std::exception_ptr error;
-#pragma omp parallel if (work > kParallelMin)
-  {
-    kickGrains(0.5 * h, h);
-#pragma omp single
-    {
-      try {
-        // The wire's half kick and drift, as the grains' (its kick reads only its own state).
-        kickWire(0.5 * h);
-        driftWire(h);
-        checkFinite();
-        stats_.secondsIntegrate += seconds(t0, Clock::now());
-        const double wireMoved = (wire_.position - wireAtBuild_).norm();
-        if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
-        time_ += h;
-        ++stats_.steps;
-      } catch (...) {
-        error = std::current_exception();
-      }
-    }
-    if (!error) forcesInRegion(error);
-    if (!error) {
-      kickGrains(0.5 * h, 0.0);
-#pragma omp single nowait
-      {
-        kickWire(0.5 * h);
-        stats_.secondsIntegrate += seconds(phaseStart_, Clock::now());
-      }
-    }
-  }
-  if (error) std::rethrow_exception(error);
-}
-
-double World::kineticEnergy() const {
-  double e = 0.0;
-  for (std::size_t i = 0; i < grains_.size(); ++i) {
-    e += 0.5 * grains_.mass[i] * grains_.vel[i].squaredNorm();
-    e += 0.5 * grains_.angMom[i].dot(grains_.omega[i]);
-  }
-  return e;
 }
 
 }  // namespace kerf::dem

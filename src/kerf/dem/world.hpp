@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kerf/dem/contact_law.hpp"
+#include "kerf/dem/grain_store.hpp"
 #include "kerf/dem/materials.hpp"
 #include "kerf/dem/neighbour_list.hpp"
 #include "kerf/geom/convex_polyhedron.hpp"
@@ -23,36 +24,6 @@ namespace kerf::dem {
 /// step, the grain and the pair.
 struct SimulationError : std::runtime_error {
   using std::runtime_error::runtime_error;
-};
-
-/// Free grains as struct-of-arrays; index i is the same grain in every array. `id` is
-/// stable for the whole run (contact history, events and outputs use it).
-struct GrainStore {
-  std::vector<std::uint32_t> id;
-  std::vector<std::uint32_t> shape;      // index into World::shapes()
-  std::vector<std::uint8_t> material;    // MaterialId
-  std::vector<std::uint8_t> shapeClass;  // geom::ShapeClass (for outputs)
-  std::vector<double> mass, invMass;
-  std::vector<double> radius;            // circumscribed radius about the centroid (neighbours, drag)
-  std::vector<double> lc;                // volume-equivalent radius (contact length L_c)
-  std::vector<double> dragLin, dragRot;  // Stokes coefficients 6 pi eta R, 8 pi eta R^3
-  std::vector<Vec3> inertia;             // principal moments, body frame
-  std::vector<Vec3> pos, vel, angMom, omega;  // world; angMom is the state, omega derived
-  std::vector<Quat> rot;
-  std::vector<Vec3> force, torque;        // contact forces of the last evaluation
-  std::vector<Vec3> fluidVel, fluidRot;   // slurry at the grain centre (from FluidField)
-  std::vector<Vec3> externalForce;        // applied loads (tests, body forces); empty = none
-
-  std::size_t size() const { return id.size(); }
-  /// Appends one grain at rest: its identity, mass properties and pose, every per-grain
-  /// array but `externalForce` (empty = none) and the drag coefficients (World::prepare
-  /// sizes those). The one place that lists the arrays a new grain needs.
-  void add(std::uint32_t grainId, std::uint32_t shapeIndex, std::uint8_t materialId,
-           std::uint8_t shapeClassId, double m, double circumRadius, double contactLength,
-           const Vec3& principalInertia, const Vec3& position, const Quat& orientation);
-  void reserve(std::size_t n);
-  /// Keeps the grains with keep[i] != 0, in order; returns old->new index (-1 removed).
-  std::vector<int> compact(std::span<const std::uint8_t> keep);
 };
 
 /// The wire as one rigid body: translation in x, y under the lapping force, contacts and
@@ -99,6 +70,28 @@ struct PairState {
   Vec3 spring = Vec3::Zero();
   bool touching = false;       // overlapped at the last evaluation: skip the separation test
 };
+
+/// A pair's history as the checkpoint stores it: PairState with the Eigen members spelled
+/// out, field by field (io's archive stores a Record without its padding).
+struct PairRecord {
+  std::uint32_t a = 0, b = 0;
+  std::int8_t shift = 0;
+  bool cacheValid = false, touching = false;
+  double axis[3] = {0, 0, 0}, spring[3] = {0, 0, 0};
+
+  template <class S, class F>
+  static void fields(S& s, F&& f) {
+    f(s.a);
+    f(s.b);
+    f(s.shift);
+    f(s.cacheValid);
+    f(s.touching);
+    f(s.axis);
+    f(s.spring);
+  }
+};
+std::vector<PairRecord> toRecords(std::span<const PairState> pairs);
+std::vector<PairState> fromRecords(std::span<const PairRecord> records);
 
 /// What one pair gave in the last force evaluation.
 struct PairResult {
@@ -185,6 +178,20 @@ class World {
   /// Kinetic energy of the grains (translation + rotation) [J].
   double kineticEnergy() const;
 
+  /// Checkpoint of the dem state: the grains' State arrays (GrainStore::forEachArray), the
+  /// wire's position, velocity and contact force, the clock, the step counters and the
+  /// pair histories, in this order (checkpoint format 3). `Ar` is a functor archive (io/
+  /// supplies a saver and a loader): ar(x) for each field. Saving passes the histories
+  /// through their records too, so a saved and a resumed run step on from the same state.
+  /// Shapes, pieces and derived state are the owner's (it rebuilds them, then prepare()).
+  template <class Ar>
+  void serialize(Ar& ar);
+  /// After loading: checks that the state is one a run could have written: the grain
+  /// arrays (checkArrays), masses, radii and drag positive and finite, vectors finite,
+  /// orientations unit quaternions, pair indices in range, the wire and the clock finite.
+  /// Throws std::runtime_error naming the field, the value and what is allowed.
+  void checkState() const;
+
  private:
   void rebuildNeighbours();
   /// Narrow phase, accumulation and slurry: inside a parallel region of its own.
@@ -225,5 +232,23 @@ class World {
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;
 };
+
+template <class Ar>
+void World::serialize(Ar& ar) {
+  GrainStore::forEachArray(grains_, [&ar](const char*, auto& v, GrainArray kind) {
+    if (kind == GrainArray::State) ar(v);
+  });
+  ar(wire_.position);
+  ar(wire_.velocity);
+  ar(wire_.contactForce);
+  ar(time_);
+  ar(stats_.steps);
+  ar(stats_.neighbourRebuilds);
+  ar(stats_.overlapWarnings);
+  std::vector<PairRecord> grainPairs = toRecords(grainPairs_), largePairs = toRecords(largePairs_);
+  ar(grainPairs);
+  ar(largePairs);
+  setPairHistory(fromRecords(grainPairs), fromRecords(largePairs));
+}
 
 }  // namespace kerf::dem

@@ -1,0 +1,129 @@
+// The velocity-Verlet step of the World (one OpenMP parallel region per step) and the
+// integration kernels' loops over the grains and the wire.
+#include <algorithm>
+#include <chrono>
+#include <exception>
+#include <sstream>
+#include <string>
+
+#include "kerf/dem/integrator.hpp"
+#include "kerf/dem/periodic.hpp"
+#include "kerf/dem/world.hpp"
+
+namespace kerf::dem {
+namespace {
+using Clock = std::chrono::steady_clock;
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+}  // namespace
+
+void World::kickGrains(double h, double drift) {
+  // Orphaned worksharing: the team of World::step()'s region shares the grains. Each grain
+  // only reads and writes its own entries, so the bytes do not depend on the thread count.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
+  const bool external = !grains_.externalForce.empty();
+  const double L = params_.periodLength;
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
+    grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
+                                grains_.fluidVel[i], h);
+    grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i], grains_.torque[i],
+                                    grains_.dragRot[i], grains_.fluidRot[i], h);
+    grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
+    if (drift > 0.0) {  // the step's drift, fused into the same pass
+      grains_.pos[i] += drift * grains_.vel[i];
+      grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
+      rotateFree(grains_.rot[i], grains_.angMom[i], grains_.inertia[i], drift);
+    }
+  }
+}
+
+void World::kickWire(double h) {
+  if (wire_.free && wire_.mass > 0.0) {
+    // M a = F_L + sum F_contact - c v in x and y (MODEL.md 2.2); the damping is implicit.
+    Vec3 f = wire_.appliedForce + wire_.contactForce;
+    f.z() = 0.0;
+    const double vz = wire_.velocity.z();
+    Vec3 v = wire_.velocity;
+    v.z() = 0.0;
+    v = kickLinear(v, f, 1.0 / wire_.mass, wire_.damping, Vec3::Zero(), h);
+    wire_.velocity = {v.x(), v.y(), vz};
+  }
+}
+
+void World::driftWire(double h) {
+  if (wire_.free) {
+    wire_.position.x() += h * wire_.velocity.x();
+    wire_.position.y() += h * wire_.velocity.y();
+  }
+}
+
+void World::checkFinite() const {
+  for (std::size_t i = 0; i < grains_.size(); ++i) {
+    if (!grains_.pos[i].allFinite() || !grains_.vel[i].allFinite() || !grains_.angMom[i].allFinite()) {
+      std::ostringstream msg;
+      msg << "blow-up at DEM step " << stats_.steps << " (t = " << time_ << " s): grain " << grains_.id[i]
+          << " has a non-finite position or velocity";
+      throw SimulationError(msg.str());
+    }
+  }
+  if (!wire_.position.allFinite() || !wire_.velocity.allFinite())
+    throw SimulationError("blow-up at DEM step " + std::to_string(stats_.steps) +
+                          ": the wire has a non-finite position or velocity");
+}
+
+void World::step() {
+  // One parallel region per step (issue 11): the team does the half kick and the drift,
+  // the narrow phase, the slurry and the second half kick; one thread does the serial parts
+  // (wire, finite check, neighbour list, accumulation) between them. Errors inside the
+  // region are carried out of it and thrown after it.
+  const double h = params_.dt;
+  const auto t0 = Clock::now();
+  const std::ptrdiff_t work = static_cast<std::ptrdiff_t>(
+      std::max(grains_.size(), grainPairs_.size() + largePairs_.size()));
+  std::exception_ptr error;
+#pragma omp parallel if (work > kParallelMin)
+  {
+    kickGrains(0.5 * h, h);
+#pragma omp single
+    {
+      try {
+        // The wire's half kick and drift, as the grains' (its kick reads only its own state).
+        kickWire(0.5 * h);
+        driftWire(h);
+        checkFinite();
+        stats_.secondsIntegrate += secondsSince(t0);
+        const double wireMoved = (wire_.position - wireAtBuild_).norm();
+        if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
+        time_ += h;
+        ++stats_.steps;
+      } catch (...) {
+        error = std::current_exception();
+      }
+    }
+    if (!error) forcesInRegion(error);
+    if (!error) {
+      kickGrains(0.5 * h, 0.0);
+#pragma omp single nowait
+      {
+        kickWire(0.5 * h);
+        stats_.secondsIntegrate += secondsSince(phaseStart_);
+      }
+    }
+  }
+  if (error) std::rethrow_exception(error);
+}
+
+double World::kineticEnergy() const {
+  double e = 0.0;
+  for (std::size_t i = 0; i < grains_.size(); ++i) {
+    e += 0.5 * grains_.mass[i] * grains_.vel[i].squaredNorm();
+    e += 0.5 * grains_.angMom[i].dot(grains_.omega[i]);
+  }
+  return e;
+}
+
+}  // namespace kerf::dem

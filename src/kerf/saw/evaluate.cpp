@@ -1,0 +1,215 @@
+#include "kerf/saw/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "kerf/analysis/stationarity.hpp"
+#include "kerf/geom/grains.hpp"
+#include "kerf/saw/removal.hpp"
+
+namespace kerf::saw {
+
+bool wireOnIngot(const StepRecord& s) {
+  return s.wireGap <= 0.0 || s.wireLoadShare > kWireBearingShare;
+}
+
+namespace {
+// The front must advance with the wire: the wire moved forward over the window, and the
+// wire-ingot gap (the mean over the window's first and last quarters, to average out the
+// step-to-step noise) changed by less than max_front_lag_fraction of that feed. A wire
+// still closing its initial gap, or sinking into a front that lags, fails here. Returns
+// what failed, or "" when the front keeps up.
+std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
+                     std::size_t first) {
+  const int window = config.process.window_steps;
+  const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
+  const double feed = steps.back().feed - feedStart;
+  const std::size_t quarter = std::max<std::size_t>(1, static_cast<std::size_t>(window) / 4);
+  double gapStart = 0.0, gapEnd = 0.0;
+  for (std::size_t i = 0; i < quarter; ++i) {
+    gapStart += steps[first + i].wireGap / static_cast<double>(quarter);
+    gapEnd += steps[steps.size() - 1 - i].wireGap / static_cast<double>(quarter);
+  }
+  const double drift = std::abs(gapEnd - gapStart);
+  if (!(feed > 0.0)) return "the wire did not advance over the window";
+  if (!(drift < config.process.max_front_lag_fraction * feed))
+    return "the front did not advance with the wire (the wire-ingot gap changed by more than "
+           "process.max_front_lag_fraction of the window's feed)";
+  return "";
+}
+}  // namespace
+
+StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) {
+  StopCheck out;
+  const int window = config.process.window_steps;
+  const int have = static_cast<int>(steps.size());
+  if (have < std::max(window, config.process.min_steps)) {
+    out.reason = "fewer steps than process.window_steps and process.min_steps";
+    return out;
+  }
+  const std::size_t first = steps.size() - static_cast<std::size_t>(window);
+  // A kerf that does not move is not a stationary sawing state: at least half of the
+  // window's steps must have removed material (choice).
+  int moved = 0, resting = 0;
+  for (std::size_t i = first; i < steps.size(); ++i) {
+    moved += steps[i].moved ? 1 : 0;
+    resting += wireOnIngot(steps[i]) ? 1 : 0;
+  }
+  if (2 * moved < window) {
+    out.reason = "the profile moved in fewer than half of the window's steps";
+    return out;
+  }
+  std::vector<double> widths(steps.size());
+  for (std::size_t i = 0; i < steps.size(); ++i) widths[i] = steps[i].kerfWidth;
+  if (!analysis::isStationary(widths, window, config.process.stationary_tolerance)) {
+    out.reason = "the kerf width changed by more than process.stationary_tolerance over the window";
+    return out;
+  }
+  // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
+  if (resting > config.process.max_wire_contact_fraction * window) {
+    out.reason =
+        "the wire rested on the ingot (ended the step on it, or carried more than half "
+        "the lapping load through it) in " +
+        std::to_string(resting) + " of " + std::to_string(window) +
+        " window steps (process.max_wire_contact_fraction)";
+    return out;
+  }
+  out.reason = frontLag(config, steps, first);
+  if (!out.reason.empty()) return out;
+  out.stationary = true;
+  out.reason = "stationary_sawing";
+  return out;
+}
+
+bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps) {
+  return stopCheck(config, steps).stationary;
+}
+
+namespace {
+void setStopReason(Results& r, const Config& config, const std::vector<StepRecord>& steps) {
+  const StopCheck stop = stopCheck(config, steps);
+  r.converged = stop.stationary;
+  if (stop.stationary) {
+    r.stopReason = "stationary_sawing";
+    r.stopDetail =
+        "kerf width stationary over the window, the profile moving, the wire off the "
+        "ingot and the front advancing with it";
+  } else if (r.steps >= config.process.max_steps) {
+    r.stopReason = "max_steps";
+    r.stopDetail = "process.max_steps reached; not stationary sawing: " + stop.reason;
+  } else {
+    r.stopReason = "running";
+    r.stopDetail = stop.reason;
+  }
+}
+
+// The sums over the window (and the run's removal): rates, forces, events, kerf width,
+// wire contact, removed volumes. Returns the depth moved per partition over the window.
+std::vector<double> windowSums(Results& r, const Config& config,
+                               const std::vector<StepRecord>& steps,
+                               const std::vector<std::vector<PartitionRecord>>& partitions,
+                               int np) {
+  const int window = r.windowSteps;
+  r.meanRate.assign(np, 0.0);
+  r.windowMaxForce.assign(np, 0.0);
+  std::vector<double> windowDepth(static_cast<std::size_t>(np), 0.0);
+  double wireV = 0.0, grainV = 0.0;
+  const double period = config.process.period_us * 1e-6;
+  for (int s = r.steps - window; s < r.steps; ++s) {
+    r.windowProcessTime += steps[s].scale * period;
+    r.windowWireLoadShare += steps[s].wireLoadShare / window;
+    wireV += steps[s].wireRemovedVolume;
+    grainV += steps[s].removedVolume;
+    for (int k = 0; k < np; ++k) {
+      windowDepth[k] += partitions[s][k].depth;
+      r.meanRate[k] += partitions[s][k].rate / window;
+      r.windowMaxForce[k] = std::max(r.windowMaxForce[k], partitions[s][k].maxForce);
+      r.windowEvents += partitions[s][k].events;
+    }
+    r.meanKerfWidth += steps[s].kerfWidth / window;
+    r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
+    r.windowWireBearingSteps += wireOnIngot(steps[s]) ? 1 : 0;
+    r.windowRemovalRate += steps[s].removedVolume;
+  }
+  for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
+  r.windowWireRemovalShare = wireV + grainV > 0.0 ? wireV / (wireV + grainV) : 0.0;
+  for (const StepRecord& s : steps) r.removedVolume += s.removedVolume;
+  if (r.steps > 0) {
+    const double t0 = r.steps > window ? steps[r.steps - window - 1].time : 0.0;
+    const double tw = steps.back().time - t0;
+    r.windowRemovalRate = tw > 0.0 ? r.windowRemovalRate / tw : 0.0;
+    r.runRemovalRate = steps.back().time > 0.0 ? r.removedVolume / steps.back().time : 0.0;
+  }
+  return windowDepth;
+}
+
+// Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
+// in the layout (MODEL.md 6), not the direction its element faces after many updates;
+// then the time-consistent feed rate.
+void frontRates(Results& r, const Config& config, const std::vector<StepRecord>& steps,
+                std::span<const double> windowDepth, int np) {
+  std::vector<double> theta, rate, timeRate;
+  const int frontFirst = config.ingot.flank_partitions;
+  const int frontCount = config.ingot.front_partitions;
+  for (int j = 0; j < frontCount && frontFirst + j < np; ++j) {
+    const int k = frontFirst + j;
+    theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
+    rate.push_back(r.meanRate[k]);
+    timeRate.push_back(r.windowProcessTime > 0.0 ? windowDepth[k] / r.windowProcessTime : 0.0);
+    r.frontMeanRate += r.meanRate[k];
+  }
+  if (!rate.empty()) r.frontMeanRate /= static_cast<double>(rate.size());
+  if (r.windowSteps > 0 && rate.size() >= 3) {
+    r.fit = analysis::fitSine(theta, rate);
+    r.sawingRate = r.fit.maximum;
+    r.timeWeightedSawingRate = analysis::fitSine(theta, timeRate).maximum;
+  }
+  if (r.steps > 0 && r.windowProcessTime > 0.0) {
+    const int first = r.steps - r.windowSteps;
+    const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
+    r.feedRate = (steps.back().feed - feedStart) / r.windowProcessTime;
+  }
+  r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
+}
+
+// Orientation of the long axes relative to the wire axis (paper Fig. 17).
+void orientations(Results& r, std::span<const Vec3> longAxes,
+                  std::span<const std::uint8_t> shapeClass) {
+  std::vector<Vec3> prolate;
+  for (std::size_t i = 0; i < longAxes.size(); ++i)
+    if (shapeClass[i] == static_cast<std::uint8_t>(geom::ShapeClass::Prolate))
+      prolate.push_back(longAxes[i]);
+  r.orientationAll = analysis::orientationStats(longAxes, Vec3::UnitZ());
+  r.orientationProlate = analysis::orientationStats(prolate, Vec3::UnitZ());
+  r.prolateCount = static_cast<int>(prolate.size());
+}
+}  // namespace
+
+Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
+                    const std::vector<std::vector<PartitionRecord>>& partitions,
+                    const IngotProfile& finalProfile, std::span<const Vec3> longAxes,
+                    std::span<const std::uint8_t> shapeClass, int grainsLost) {
+  Results r;
+  const RemovalModel removal(config.removal);
+  const int np = finalProfile.partitionCount();
+  r.steps = static_cast<int>(steps.size());
+  setStopReason(r, config, steps);
+  r.grainsLost = grainsLost;
+  r.windowSteps = std::min(config.process.window_steps, r.steps);
+  const std::vector<double> windowDepth = windowSums(r, config, steps, partitions, np);
+  r.crackDepth.assign(np, 0.0);
+  for (int k = 0; k < np; ++k)
+    r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
+  frontRates(r, config, steps, windowDepth, np);
+  r.kerfWidth = finalProfile.kerfWidth();
+  r.crackWidth = (config.ingot.update == "normal"
+                      ? finalProfile.offsetCopy(r.crackDepth)
+                      : finalProfile.moveRadialFromCopy(
+                            r.crackDepth, Vec2(steps.empty() ? 0.0 : steps.back().wireX, 0.0)))
+                     .kerfWidth();
+  orientations(r, longAxes, shapeClass);
+  return r;
+}
+
+}  // namespace kerf::saw
