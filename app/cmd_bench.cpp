@@ -118,7 +118,7 @@ constexpr long kApproachMaxSteps = 4000000;  // a bound: a set-up whose wire nev
 
 double wireGap(const saw::SawingProcess& p) {
   const Vec3& w = p.world().wire().position;
-  return p.profile().distanceTo(Vec2(w.x(), w.y())) - 0.5 * p.config().wire.diameter_um * kUm;
+  return p.profile().distanceTo(Vec2(w.x(), w.y())) - p.params().wireRadius;
 }
 
 std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const Config& c,
@@ -180,6 +180,48 @@ struct BoxScene {
   double width = 0.0, height = 0.0, fillHeight = 0.0, meanMass = 0.0, d50 = 0.0;
 };
 
+// Random sequential addition of `grains` into the box of width W (walls of thickness t,
+// period L of the world) up to the fill height, which grows by 5 % whenever a grain finds
+// no free spot (only in boxes too small for their grains). Returns the mean grain mass.
+double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom::Rng& rng,
+                      double W, double t, double& fill) {
+  dem::GrainStore& g = world.grains();
+  g.reserve(grains.size());
+  const double L = world.params().periodLength;
+  double meanMass = 0.0;
+  const double rho = dem::kMaterials[dem::kSiliconCarbide].density;
+  for (geom::Grain& grain : grains) {
+    const std::uint32_t shape = world.addShape(std::move(grain.shape));
+    const geom::ConvexPolyhedron& s = world.shapes()[shape];
+    const double r = s.circumradius();
+    Vec3 p;
+    Quat q;
+    for (int attempt = 0;; ++attempt) {
+      if (attempt == kPlacementTries) {
+        fill *= 1.05;
+        attempt = 0;
+      }
+      p = Vec3(rng.uniform(r, W - r), rng.uniform(r, std::max(r, fill - r)), rng.uniform(t + r, L - t - r));
+      q = rng.rotation();
+      bool clear = true;
+      for (std::size_t j = 0; j < g.size() && clear; ++j) {
+        if ((g.pos[j] - p).norm() >= g.radius[j] + r) continue;
+        const geom::ContactGeometry cg =
+            geom::intersect(s, Pose{p, q}, world.shapes()[g.shape[j]], Pose{g.pos[j], g.rot[j]});
+        clear = !(cg.overlapping && cg.volume > 0.0);
+      }
+      if (clear) break;
+    }
+    const auto& mp = s.massProperties();
+    const double m = rho * mp.volume;
+    g.add(static_cast<std::uint32_t>(g.size()), shape, dem::kSiliconCarbide,
+          static_cast<std::uint8_t>(grain.shapeClass), m, r, 0.5 * grain.dEq,
+          rho * mp.principalMoments, p, q);
+    meanMass += m / static_cast<double>(grains.size());
+  }
+  return meanMass;
+}
+
 BoxScene makeBox(const BenchOptions& o, const Config& c) {
   BoxScene b;
   const geom::GritSpec* spec = geom::findGrit(c.grains.grit);
@@ -215,44 +257,14 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   const double L = wp.periodLength;
   b.width = W;
 
-  // Random sequential addition inside the box up to the fill height, which grows by 5 %
-  // whenever a grain finds no free spot (only in boxes too small for their grains).
-  dem::GrainStore& g = world.grains();
-  g.reserve(grains.size());
+  // Random sequential addition inside the box up to the fill height.
   double fill = volume / (kStartFraction * W * W);
-  const double rho = dem::kMaterials[dem::kSiliconCarbide].density;
-  for (geom::Grain& grain : grains) {
-    const std::uint32_t shape = world.addShape(std::move(grain.shape));
-    const geom::ConvexPolyhedron& s = world.shapes()[shape];
-    const double r = s.circumradius();
-    Vec3 p;
-    Quat q;
-    for (int attempt = 0;; ++attempt) {
-      if (attempt == kPlacementTries) {
-        fill *= 1.05;
-        attempt = 0;
-      }
-      p = Vec3(rng.uniform(r, W - r), rng.uniform(r, std::max(r, fill - r)), rng.uniform(t + r, L - t - r));
-      q = rng.rotation();
-      bool clear = true;
-      for (std::size_t j = 0; j < g.size() && clear; ++j) {
-        if ((g.pos[j] - p).norm() >= g.radius[j] + r) continue;
-        const geom::ContactGeometry cg =
-            geom::intersect(s, Pose{p, q}, world.shapes()[g.shape[j]], Pose{g.pos[j], g.rot[j]});
-        clear = !(cg.overlapping && cg.volume > 0.0);
-      }
-      if (clear) break;
-    }
-    const auto& mp = s.massProperties();
-    const double m = rho * mp.volume;
-    g.add(static_cast<std::uint32_t>(g.size()), shape, dem::kSiliconCarbide,
-          static_cast<std::uint8_t>(grain.shapeClass), m, r, 0.5 * grain.dEq,
-          rho * mp.principalMoments, p, q);
-    b.meanMass += m / static_cast<double>(grains.size());
-  }
+  b.meanMass = placeBoxGrains(world, grains, rng, W, t, fill);
+  const dem::GrainStore& g = world.grains();
   // Gravity m g on every grain (an Applied array: one entry per grain once in use).
-  g.externalForce.resize(g.size());
-  for (std::size_t i = 0; i < g.size(); ++i) g.externalForce[i] = Vec3(0.0, -g.mass[i] * o.gravity, 0.0);
+  world.grains().externalForce.resize(g.size());
+  for (std::size_t i = 0; i < g.size(); ++i)
+    world.grains().externalForce[i] = Vec3(0.0, -g.mass[i] * o.gravity, 0.0);
   b.fillHeight = fill;
   b.height = fill + 2.0 * rMax;
   // Walls, up to above the fill: floor, two x walls (span the period along z), the z slab
@@ -272,7 +284,6 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   wall(Vec3(W, 0.0, zLo), Vec3(W + t, b.height, zHi), true);
   wall(Vec3(-t, -t, -t), Vec3(W + t, b.height, t), false);
 
-
   // Time step as the process sets it (MODEL.md 3): C min sqrt(m / k_ref) over the grains,
   // with the stiffer of the grain-grain and grain-wall moduli.
   double dt = c.contact.dt_s;
@@ -288,7 +299,8 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   return b;
 }
 
-int benchCommand(const BenchOptions& o) {
+// The options a scene does not take are refused (exit 2), naming the option.
+void checkBenchOptions(const BenchOptions& o) {
   static const std::vector<std::string> kScenes = {"channel", "sawing", "box"};
   if (std::find(kScenes.begin(), kScenes.end(), o.scene) == kScenes.end())
     throw BadInput("--scene '" + o.scene + "': unknown scene; allowed: channel, sawing, box");
@@ -305,26 +317,30 @@ int benchCommand(const BenchOptions& o) {
                    "(--set wire.pressure_MPa=P)");
   if (o.scene != "box" && o.gravityGiven) throw BadInput("--gravity applies to --scene box only");
   if (o.scene != "sawing" && o.boostGiven) throw BadInput("--approach-boost applies to --scene sawing only");
-  const Config c = resolveConfig("", o.preset, o.sets);
-#ifdef _OPENMP
-  if (o.threads > 0) omp_set_num_threads(o.threads);
-  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
-#else
-  const int threads = 1;
-#endif
+}
 
+// A scene built and warmed up: what is timed, and what keeps it alive.
+struct PreparedScene {
   Scene scene;
   std::unique_ptr<saw::SawingProcess> process;
   BoxScene box;
-  int warmup = o.warmup;
+  int warmup = 0;
   double timeStep = 0.0;
+};
+
+PreparedScene prepareScene(const BenchOptions& o, const Config& c) {
+  PreparedScene ps;
+  Scene& scene = ps.scene;
+  int& warmup = ps.warmup;
+  warmup = o.warmup;
   if (o.scene == "box") {
     if (warmup < 0) warmup = 40000;
-    box = makeBox(o, c);
+    ps.box = makeBox(o, c);
+    const BoxScene& box = ps.box;
     dem::World* w = box.world.get();
     scene.world = w;
     scene.step = [w] { w->step(); };
-    timeStep = w->params().dt;
+    ps.timeStep = w->params().dt;
     for (int s = 0; s < warmup; ++s) w->step();
     // Settled: the kinetic energy per grain against the work of gravity over one median
     // grain diameter (m g d50); a falling grain is at ~1 and more.
@@ -338,22 +354,24 @@ int benchCommand(const BenchOptions& o) {
   } else {
     if (o.scene == "channel") {
       if (warmup < 0) warmup = 20000;
-      process = channelProcess(o, c);
+      ps.process = channelProcess(o, c);
     } else {
       if (warmup < 0) warmup = 50000;
-      process = sawingProcess(o, c, scene.setup);
+      ps.process = sawingProcess(o, c, scene.setup);
     }
-    saw::SawingProcess* p = process.get();
+    saw::SawingProcess* p = ps.process.get();
     scene.world = &p->world();
     scene.step = [p] { p->advanceDem(1); };
-    timeStep = p->setup().timeStep;
+    ps.timeStep = p->setup().timeStep;
     p->advanceDem(warmup);
     if (o.scene == "sawing") scene.setup["wire_gap_after_warmup_um"] = wireGap(*p) * 1e6;
   }
+  return ps;
+}
 
-  // --repeat rounds after one warm-up: the rate is their median (a loaded machine slows
-  // single rounds); contacts and the phase split are over all rounds.
-  std::vector<double> roundRates;
+// --repeat rounds after one warm-up: the rate is their median (a loaded machine slows
+// single rounds); contacts and the phase split are over all rounds.
+Timing timeRounds(const Scene& scene, const BenchOptions& o, std::vector<double>& roundRates) {
   Timing t;
   for (int k = 0; k < o.repeat; ++k) {
     const Timing r = timeSteps(scene, o.steps);
@@ -369,6 +387,24 @@ int benchCommand(const BenchOptions& o) {
       t.grainLarge = r.grainLarge;
     }
   }
+  return t;
+}
+
+int benchCommand(const BenchOptions& o) {
+  checkBenchOptions(o);
+  const Config c = resolveConfig("", o.preset, o.sets);
+#ifdef _OPENMP
+  if (o.threads > 0) omp_set_num_threads(o.threads);
+  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
+#else
+  const int threads = 1;
+#endif
+  const PreparedScene prepared = prepareScene(o, c);
+  const Scene& scene = prepared.scene;
+  const int warmup = prepared.warmup;
+  const double timeStep = prepared.timeStep;
+  std::vector<double> roundRates;
+  const Timing t = timeRounds(scene, o, roundRates);
   std::vector<double> sorted = roundRates;
   std::sort(sorted.begin(), sorted.end());
   const std::size_t mid = sorted.size() / 2;

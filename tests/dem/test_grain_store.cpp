@@ -73,17 +73,19 @@ TEST(GrainStore, CompactMovesEveryArrayAlike) {
   // Every array filled with values that differ per array and grain: after dropping the
   // middle grain, entry 1 of every array (State or Applied) holds what entry 2 held.
   GrainStore g;
-  testing::fillDistinct(g, 3);
-  const auto third = testing::arrayBytes(g, 2), first = testing::arrayBytes(g, 0);
+  kerf::testing::fillDistinct(g, 3);
+  const auto third = kerf::testing::arrayBytes(g, 2), first = kerf::testing::arrayBytes(g, 0);
   const std::vector<std::uint8_t> keep{1, 0, 1};
   const std::vector<int> map = g.compact(keep);
   EXPECT_EQ(map, (std::vector<int>{0, -1, 1}));
-  EXPECT_EQ(testing::arrayBytes(g, 1), third);
-  EXPECT_EQ(testing::arrayBytes(g, 0), first);
+  EXPECT_EQ(kerf::testing::arrayBytes(g, 1), third);
+  EXPECT_EQ(kerf::testing::arrayBytes(g, 0), first);
   EXPECT_NO_THROW(g.checkArrays());
   g.reserve(50);
   GrainStore::forEachArray(g, [](const char* name, const auto& v, GrainArray kind) {
-    if (kind == GrainArray::State) EXPECT_GE(v.capacity(), 50u) << name;
+    if (kind == GrainArray::State) {
+      EXPECT_GE(v.capacity(), 50u) << name;
+    }
   });
 }
 
@@ -111,7 +113,7 @@ TEST(GrainStore, EveryStateArrayReachesTheCheckpoint) {
   // one: loads belong to the scene that applies them). A new array added to the list is
   // covered here without a change to this test; tests/io's round trip checks the bytes.
   dem::World w(dem::WorldParams{});
-  testing::fillDistinct(w.grains(), 2);
+  kerf::testing::fillDistinct(w.grains(), 2);
   w.grains().externalForce.clear();
   AddressArchive ar;
   w.serialize(ar);

@@ -18,7 +18,7 @@ using namespace kerf;
 namespace {
 dem::World sampleWorld() {
   dem::World w(dem::WorldParams{});
-  testing::fillDistinct(w.grains(), 3);
+  kerf::testing::fillDistinct(w.grains(), 3);
   w.grains().externalForce.clear();  // Applied: not part of the state
   w.wire().position = Vec3(1e-6, -2e-6, 5e-4);
   w.wire().velocity = Vec3(0.1, 0.2, 5.0);
@@ -74,7 +74,7 @@ TEST(WorldCheckpoint, EveryStateArrayAndTheWorldStateRoundTripBitExact) {
   reader.expectEnd();
   // Every State array of the list, by name: a new one in the list is checked here too.
   auto stateOnly = [](const dem::GrainStore& g) {
-    auto all = testing::arrayBytes(g);
+    auto all = kerf::testing::arrayBytes(g);
     dem::GrainStore::forEachArray(g, [&all](const char* name, const auto&, dem::GrainArray kind) {
       if (kind != dem::GrainArray::State) all.erase(name);
     });

@@ -33,6 +33,45 @@ void mergeHistory(const std::vector<PairState>& old, std::vector<PairState>& fre
     }
   }
 }
+
+// Body b of a pair as the narrow phase and the contact law see it: a grain, or a large
+// piece (infinite mass and contact length; moving with the wire's velocity if it is the
+// wire), at the periodic image of the pair.
+struct PairBody {
+  Pose pose;
+  const geom::ConvexPolyhedron* shape;
+  Vec3 vel, omega = Vec3::Zero(), centre;
+  int material;
+  double lc, mass;
+};
+template <bool kLarge>
+PairBody pairBody(const World& w, const PairState& ps) {
+  PairBody body;
+  if constexpr (kLarge) {
+    const Piece& pc = w.pieces()[ps.b];
+    body.pose = w.piecePose(ps.b);
+    body.pose.position.z() += ps.shift * w.params().periodLength;
+    body.shape = &w.shapes()[pc.shape];
+    body.vel = pc.kind == PieceKind::Wire ? w.wire().velocity : Vec3::Zero();
+    body.centre = body.pose.position;
+    body.material = pc.material;
+    body.lc = std::numeric_limits<double>::infinity();
+    body.mass = std::numeric_limits<double>::infinity();
+  } else {
+    const GrainStore& g = w.grains();
+    const std::uint32_t b = ps.b;
+    body.pose = {g.pos[b], g.rot[b]};
+    body.pose.position.z() += ps.shift * w.params().periodLength;
+    body.shape = &w.shapes()[g.shape[b]];
+    body.vel = g.vel[b];
+    body.omega = g.omega[b];
+    body.centre = body.pose.position;
+    body.material = g.material[b];
+    body.lc = g.lc[b];
+    body.mass = g.mass[b];
+  }
+  return body;
+}
 }  // namespace
 
 World::World(const WorldParams& params) : params_(params) {
@@ -124,33 +163,12 @@ void World::evaluatePair(std::size_t p) {
   const std::uint32_t a = ps.a;
   const Pose poseA{grains_.pos[a], grains_.rot[a]};
   const geom::ConvexPolyhedron& shapeA = shapes_[grains_.shape[a]];
-  Pose poseB;
-  const geom::ConvexPolyhedron* shapeB;
-  Vec3 velB, omegaB = Vec3::Zero(), centreB;
-  int materialB;
-  double lcB, massB;
-  if constexpr (kLarge) {
-    const Piece& pc = pieces_[ps.b];
-    poseB = piecePose(ps.b);
-    poseB.position.z() += ps.shift * params_.periodLength;
-    shapeB = &shapes_[pc.shape];
-    velB = pc.kind == PieceKind::Wire ? wire_.velocity : Vec3::Zero();
-    centreB = poseB.position;
-    materialB = pc.material;
-    lcB = std::numeric_limits<double>::infinity();
-    massB = std::numeric_limits<double>::infinity();
-  } else {
-    const std::uint32_t b = ps.b;
-    poseB = {grains_.pos[b], grains_.rot[b]};
-    poseB.position.z() += ps.shift * params_.periodLength;
-    shapeB = &shapes_[grains_.shape[b]];
-    velB = grains_.vel[b];
-    omegaB = grains_.omega[b];
-    centreB = poseB.position;
-    materialB = grains_.material[b];
-    lcB = grains_.lc[b];
-    massB = grains_.mass[b];
-  }
+  const PairBody body = pairBody<kLarge>(*this, ps);
+  const Pose& poseB = body.pose;
+  const geom::ConvexPolyhedron* shapeB = body.shape;
+  const Vec3 &velB = body.vel, &omegaB = body.omega, &centreB = body.centre;
+  const int materialB = body.material;
+  const double lcB = body.lc, massB = body.mass;
   if constexpr (kLarge) {
     // The wire spans the period: its bounding cylinder about the z axis rejects most
     // grains for the price of one 2D distance.
