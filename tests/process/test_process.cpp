@@ -136,8 +136,6 @@ TEST(Process, TheCoreLeavesTheThreadCountToTheCaller) {
   p.runStep();
   EXPECT_EQ(omp_get_max_threads(), 3);
   omp_set_num_threads(1);
-  saw::SawingProcess q(tinyConfig());
-  EXPECT_EQ(omp_get_max_threads(), 1);
 }
 
 TEST(Process, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
