@@ -14,6 +14,10 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/config.hpp"
@@ -163,8 +167,14 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from)
 /// Builds the run's process before anything is written: a set-up that cannot be built is
 /// bad input, with no outputs.
 void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config, int threads) {
+#ifdef _OPENMP
+  // --threads: the app's choice, process-wide (the core sets nothing global).
+  if (threads > 0) omp_set_num_threads(threads);
+#else
+  (void)threads;
+#endif
   try {
-    built.emplace(config, threads);
+    built.emplace(config);
   } catch (const saw::SetupError& e) {
     throw BadInput(e.what());
   } catch (const std::runtime_error& e) {

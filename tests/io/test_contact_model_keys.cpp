@@ -54,10 +54,10 @@ TEST(ContactModelKeys, TheChosenModelsReachTheWorld) {
   Config c = presetConfig("tiny");
   c.contact.damping = "none";
   c.contact.tangential = "none";
-  const saw::SawingProcess p(c, 1);
+  const saw::SawingProcess p(c);
   EXPECT_EQ(p.world().params().damping, dem::DampingModel::None);
   EXPECT_EQ(p.world().params().tangential, dem::TangentialModel::None);
-  const saw::SawingProcess q(presetConfig("tiny"), 1);
+  const saw::SawingProcess q(presetConfig("tiny"));
   EXPECT_EQ(q.world().params().damping, dem::DampingModel::Viscous);
   EXPECT_EQ(q.world().params().tangential, dem::TangentialModel::Spring);
 }
