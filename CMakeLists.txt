@@ -22,6 +22,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 find_package(CLI11 CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)  # crc32 of the checkpoint payload
 if(KERF_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
@@ -34,13 +35,25 @@ if(KERF_SANITIZE)
 endif()
 
 include(cmake/KerfModule.cmake)
-# Dependencies point one way: geom <- dem <- {slurry, saw} <- analysis <- io <- app.
+include(cmake/EmbedText.cmake)
+# Dependencies point one way (docs/ARCHITECTURE.md):
+#   geom <- dem <- slurry <- saw <- io <- study <- app;  analysis <- saw.
 kerf_module(geom DEPS Eigen3::Eigen)
 kerf_module(dem DEPS kerf_geom OpenMP::OpenMP_CXX)
 kerf_module(slurry DEPS kerf_dem)
 kerf_module(analysis DEPS Eigen3::Eigen)
 kerf_module(saw DEPS kerf_dem kerf_slurry kerf_analysis)
-kerf_module(io DEPS kerf_saw fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP)
+kerf_module(io DEPS kerf_saw fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP ZLIB::ZLIB)
+kerf_embed_text(kerf_io HEADER kerf/io/python_scripts.hpp NAMESPACE kerf::io::scripts
+                FILES src/kerf/io/python/run_figures.py)
+# study: `kerf sweep`'s ranks, case runner and aggregation, above io.
+kerf_module(study DEPS kerf_io)
+kerf_embed_text(kerf_study HEADER kerf/study/python_scripts.hpp NAMESPACE kerf::study::scripts
+                FILES src/kerf/study/python/sweep_figures.py)
+if(KERF_WITH_MPI AND MPI_CXX_FOUND)
+  target_link_libraries(kerf_study PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(kerf_study PRIVATE KERF_HAVE_MPI=1)
+endif()
 
 add_subdirectory(app)
 if(KERF_BUILD_TESTS)

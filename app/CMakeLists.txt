@@ -1,7 +1,3 @@
 file(GLOB _app CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(kerf ${_app})
-target_link_libraries(kerf PRIVATE kerf_io kerf_saw kerf_analysis kerf_slurry kerf_dem kerf_geom CLI11::CLI11 fmt::fmt kerf_warnings)
-if(KERF_WITH_MPI AND MPI_CXX_FOUND)
-  target_link_libraries(kerf PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(kerf PRIVATE KERF_HAVE_MPI=1)
-endif()
+target_link_libraries(kerf PRIVATE kerf_study kerf_io kerf_saw kerf_analysis kerf_slurry kerf_dem kerf_geom CLI11::CLI11 fmt::fmt kerf_warnings)

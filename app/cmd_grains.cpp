@@ -93,21 +93,23 @@ int grainsCommand(const GrainsOptions& o) {
 
   // Table: one row a grain, lengths in um.
   constexpr double um = 1e6;
-  std::string csv = "id,shape,d_eq_um,volume_um3,circumradius_um,faces,vertices,aspect_ratio\n";
+  auto csv = io::CsvWriter::inMemory({"id", "shape", "d_eq_um", "volume_um3", "circumradius_um",
+                                      "faces", "vertices", "aspect_ratio"},
+                                     dir / "grains.csv");
+  auto six = [](double v) { return io::CsvValue::rounded(v, 6); };  // a table for people
   std::vector<double> d, ar;
   double rMax = 0.0;
   for (int i = 0; i < o.count; ++i) {
     const auto& g = grains[i];
     const double a = geom::aspectRatio(g.shape);
-    csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{},{},{:.6g}\n", i,
-                       geom::shapeClassName(g.shapeClass), g.dEq * um,
-                       g.shape.volume() * um * um * um, g.shape.circumradius() * um,
-                       g.shape.faces().size(), g.shape.vertices().size(), a);
+    csv.writeRow({i, geom::shapeClassName(g.shapeClass), six(g.dEq * um),
+                  six(g.shape.volume() * um * um * um), six(g.shape.circumradius() * um),
+                  g.shape.faces().size(), g.shape.vertices().size(), six(a)});
     d.push_back(g.dEq * um);
     ar.push_back(a);
     rMax = std::max(rMax, g.shape.circumradius());
   }
-  io::writeFileAtomic(dir / "grains.csv", csv);  // checked to the last byte
+  io::writeFileAtomic(dir / "grains.csv", csv.text());  // checked to the last byte
 
   // Shapes on a cubic grid, principal axes along x, y, z, in um.
   io::PolyDataBuilder vtp;

@@ -5,11 +5,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "kerf/io/exit_codes.hpp"
+
 namespace kerf::app {
 
-/// Exit codes shared by every command (issue 5): 0 done, 1 the run failed,
-/// 2 bad input, 130 interrupted after saving a checkpoint.
-enum ExitCode : int { kOk = 0, kFailed = 1, kBadInput = 2, kInterrupted = 130 };
+/// Exit codes shared by every command (issue 5): kOk, kFailed, kBadInput, kInterrupted.
+using io::ExitCode;
+using enum io::ExitCode;
 
 /// Thrown for bad user input; main prints it and exits with kBadInput.
 struct BadInput : std::runtime_error {

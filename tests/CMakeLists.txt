@@ -26,5 +26,13 @@ kerf_test_dir(analysis LIBS kerf_analysis)
 kerf_test_dir(saw LIBS kerf_saw)
 kerf_test_dir(io LIBS kerf_io)
 kerf_test_dir(physics LIBS kerf_dem)
+kerf_test_dir(study LIBS kerf_study)
 kerf_test_dir(process LIBS kerf_io NEEDS_EXE)
 kerf_test_dir(app LIBS kerf_io NEEDS_EXE)
+
+# The Python figure scripts are real files (embedded in kerf at build time): each must
+# compile. The figure tests (test_io, test_process, test_app) then check what they draw.
+file(GLOB _py CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/kerf/*/python/*.py)
+add_test(NAME python_scripts_compile COMMAND /usr/bin/python3 -m py_compile ${_py})
+set_tests_properties(python_scripts_compile PROPERTIES
+                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")

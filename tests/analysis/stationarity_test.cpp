@@ -10,6 +10,38 @@
 namespace kerf::analysis {
 namespace {
 
+TEST(SampleStats, KnownValuesAndTheEdgeCases) {
+  // Seeds of a sweep point: 1, 2, 4 -> mean 7/3, squares about it 14/3, n - 1 = 2.
+  const std::vector<double> x{1.0, 2.0, 4.0};
+  const SampleStats s = sampleStats(x);
+  EXPECT_EQ(s.count, 3);
+  EXPECT_DOUBLE_EQ(s.mean, 7.0 / 3.0);
+  EXPECT_DOUBLE_EQ(s.stddev, std::sqrt(7.0 / 3.0));
+  EXPECT_EQ(s.min, 1.0);
+  EXPECT_EQ(s.max, 4.0);
+  const std::vector<double> one{5.0};
+  EXPECT_EQ(sampleStats(one).stddev, 0.0);  // no spread from one value
+  EXPECT_EQ(sampleStats(one).mean, 5.0);
+  EXPECT_EQ(sampleStats(std::vector<double>{}).count, 0);
+  // A field a summary lacks is NaN: it makes the mean NaN, not a number.
+  const std::vector<double> gap{1.0, std::nan("")};
+  EXPECT_TRUE(std::isnan(sampleStats(gap).mean));
+  // Nearly constant values: the two-pass spread has no cancellation. Here every step is
+  // exact in doubles (the mean and the deviations are whole ulps of 1e9), so the result is
+  // the exact spread of the two stored values; a one-pass sum of squares loses it.
+  const double a = 1e9, b = 1e9 + 1e-6;
+  EXPECT_DOUBLE_EQ(sampleStats(std::vector<double>{a, b}).stddev, (b - a) / std::sqrt(2.0));
+}
+
+TEST(WindowStats, IsSampleStatsOfTheWindow) {
+  const std::vector<double> s{100.0, 1.0, 2.0, 3.0, 4.0};
+  const WindowStats w = windowStats(s, 3);
+  const SampleStats t = sampleStats(std::vector<double>{2.0, 3.0, 4.0});
+  EXPECT_EQ(w.mean, t.mean);
+  EXPECT_EQ(w.stddev, t.stddev);
+  EXPECT_EQ(w.count, 3);
+}
+
 TEST(WindowStats, KnownValues) {
   const std::vector<double> s{100.0, 1.0, 2.0, 3.0, 4.0};
   const WindowStats w = windowStats(s, 4);  // the 100 lies outside the window

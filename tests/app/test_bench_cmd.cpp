@@ -13,7 +13,7 @@
 namespace {
 
 using Result = ::kerf::testing::CliResult;
-Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args, "bench_cmd"); }
+Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
 
 // The fields every scene reports, with the relations that hold whatever the machine.
 nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps) {

@@ -99,7 +99,7 @@ std::string listed(const Options& o) {
 }
 
 ::kerf::testing::CliResult kerf(const std::string& args) {
-  return ::kerf::testing::runKerfCli(args, "cli_docs");
+  return ::kerf::testing::runKerfCli(args);
 }
 
 TEST(CliDocs, ParsersReadHelpTextsAndTableRows) {

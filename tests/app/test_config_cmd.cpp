@@ -20,7 +20,7 @@ namespace {
 
 using Result = ::kerf::testing::CliResult;
 std::filesystem::path workDir() { return ::kerf::testing::processDir("config_cmd"); }
-Result kerf(const std::string& args) { return ::kerf::testing::runKerfCli(args, "config_cmd"); }
+Result kerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
 
 TEST(ConfigCommand, PrintsEveryPresetSoThatItParsesBack) {
   for (const auto& p : presets()) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "common/kerf_cli.hpp"
+#include "kerf/io/table.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -18,8 +19,8 @@ namespace {
 
 using Result = ::kerf::testing::CliResult;
 std::filesystem::path workDir() { return ::kerf::testing::processDir("grains_cmd"); }
-std::string slurp(const std::filesystem::path& p) { return ::kerf::testing::readText(p); }
-Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args, "grains_cmd"); }
+std::string slurp(const std::filesystem::path& p) { return ::kerf::io::readFile(p); }
+Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
 
 std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
   std::ifstream in(p);

@@ -34,11 +34,11 @@ fs::path workDir() {
   return ::kerf::testing::processDir("sweep");
 }
 
-std::string slurp(const fs::path& p) { return ::kerf::testing::readText(p); }
+std::string slurp(const fs::path& p) { return readFile(p); }
 
 /// Runs `PREFIX kerf ARGS` (already shell-quoted), capturing output and exit code.
 Result kerf(const std::string& args, const std::string& prefix = "") {
-  return ::kerf::testing::runKerfCli(args, "sweep", prefix);
+  return ::kerf::testing::runKerfCli(args, prefix);
 }
 
 // Two pressures x two seeds of the tiny preset, two process steps each: seconds per case.
@@ -210,12 +210,8 @@ TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
   fs::remove_all(cut);
   ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + ref.string() + "' --quiet").code, 0);
 
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(KERF_EXE, KERF_EXE, "sweep", study.c_str(), "--out", cut.c_str(), "--quiet",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid =
+      ::kerf::testing::startKerf({"sweep", study.string(), "--out", cut.string(), "--quiet"});
   // Stop once the second case has two steps on disk (its checkpoint is written each step).
   const fs::path steps = cut / "cases" / "c001-wire.pressure_MPa=0.5-s1" / "steps.csv";
   for (int i = 0; i < 6000; ++i) {
@@ -226,10 +222,7 @@ TEST(SweepResume, TerminatedSweepResumesToTheSameSweepCsv) {
     }
   }
   ::kill(pid, SIGTERM);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(waitProcess(pid), 130);
   EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
   EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json"));
 
@@ -256,12 +249,8 @@ TEST(SweepResume, InterruptOfTheSweepAloneStopsTheRunningCase) {
                           "\"process.min_steps\" = 40\n\"process.window_steps\" = 2\n";
   const fs::path dir = workDir() / "interrupt";
   fs::remove_all(dir);
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    ::execl(KERF_EXE, KERF_EXE, "sweep", study.c_str(), "--out", dir.c_str(), "--quiet",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
+  const pid_t pid =
+      ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string(), "--quiet"});
   const fs::path steps = dir / "cases" / "c000-s1" / "steps.csv";
   for (int i = 0; i < 6000; ++i) {  // until the case is past its start-up (at most 2 min)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -271,10 +260,7 @@ TEST(SweepResume, InterruptOfTheSweepAloneStopsTheRunningCase) {
     }
   }
   ::kill(pid, SIGINT);  // the sweep only, as `kill -INT` does
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(waitProcess(pid), 130);
   EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
   EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json")) << "the case ran to its end";
   EXPECT_LT(CsvReader(steps).rowCount(), 40u);

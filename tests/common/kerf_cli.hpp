@@ -1,19 +1,22 @@
 #pragma once
-// Running the real `kerf` executable from a test: stdout, stderr and the exit code.
-#include <sys/wait.h>
+// Running the real `kerf` executable from a test: the tests' one runner. It goes through
+// kerf's own child-process helper (src/kerf/io/process.hpp), so tests and kerf start
+// processes the same way.
 #include <unistd.h>
 
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+#include <vector>
+
+#include "kerf/io/process.hpp"
 
 namespace kerf::testing {
 
 struct CliResult {
   int code = -1;
   std::string out, err;
+  /// stdout then stderr, for messages that may be on either.
+  std::string output() const { return out + err; }
 };
 
 /// A directory of this test process alone (ctest runs the tests of a file at once).
@@ -23,24 +26,22 @@ inline std::filesystem::path processDir(const std::string& tag) {
   return dir;
 }
 
-inline std::string readText(const std::filesystem::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
+/// Runs `PREFIX kerf ARGS` through /bin/sh (ARGS already shell-quoted; PREFIX e.g. an
+/// mpirun command line) and waits for it.
+inline CliResult runKerfCli(const std::string& args, const std::string& prefix = "") {
+  const io::ProcessResult r =
+      io::runProcess({"/bin/sh", "-c", prefix + " '" + KERF_EXE + "' " + args});
+  return {r.exitCode, r.out, r.err};
 }
 
-/// Runs `PREFIX kerf ARGS` (ARGS already shell-quoted; PREFIX e.g. an mpirun command line).
-inline CliResult runKerfCli(const std::string& args, const std::string& tag, const std::string& prefix = "") {
-  const auto dir = processDir(tag);
-  const std::string cmd = prefix + " '" + KERF_EXE + "' " + args + " >'" + (dir / "out.txt").string() +
-                          "' 2>'" + (dir / "err.txt").string() + "'";
-  const int status = std::system(cmd.c_str());
-  CliResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readText(dir / "out.txt");
-  r.err = readText(dir / "err.txt");
-  return r;
+/// Starts `kerf ARGS` (one argument each, no shell) without waiting, its output discarded
+/// unless `log` is given; io::waitProcess(pid) collects its exit code.
+inline pid_t startKerf(const std::vector<std::string>& args, const std::filesystem::path& log = "/dev/null") {
+  std::vector<std::string> argv{KERF_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  io::ChildOutput out;
+  out.log = log;
+  return io::startProcess(argv, out);
 }
 
 }  // namespace kerf::testing

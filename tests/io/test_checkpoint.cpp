@@ -338,3 +338,27 @@ TEST_F(CheckpointTest, StaleTempFromACrashDoesNotMatter) {
   EXPECT_FALSE(fs::exists(ownTemp));
   EXPECT_TRUE(fs::exists(stale));  // another process's temp is not ours to remove
 }
+
+TEST(CheckpointCompatibility, ACheckpointWrittenBeforeZlibStillPassesItsCrc) {
+  // tests/io/data/checkpoint_8562e2a.kerf: the checkpoint of a 2-step tiny run (3 grains)
+  // written by kerf 8562e2a, whose CRC-32 was its own table (polynomial 0xEDB88320). zlib's
+  // crc32 must give the stored value, so every checkpoint written before still loads.
+  const std::string file =
+      readFile(fs::path(KERF_SOURCE_DIR) / "tests" / "io" / "data" / "checkpoint_8562e2a.kerf");
+  ASSERT_GT(file.size(), kCheckpointHeaderBytes);
+  std::uint32_t stored = 0;
+  std::memcpy(&stored, file.data() + 24, sizeof stored);
+  EXPECT_EQ(crc32(file.data() + kCheckpointHeaderBytes, file.size() - kCheckpointHeaderBytes),
+            stored);
+  // The whole header check too. The CRC covers the payload only, so a later format version
+  // (a new field) is read here under this kerf's version number: what is tested is the
+  // checksum, not the payload's layout.
+  std::string same = file;
+  const std::uint32_t version = kCheckpointVersion;
+  std::memcpy(same.data() + 8, &version, sizeof version);
+  ArchiveReader r = parseCheckpoint(same, "checkpoint_8562e2a.kerf");
+  EXPECT_NO_THROW(r.expectTag("kerf-run"));
+  // One flipped payload bit is caught: the check is real.
+  same[kCheckpointHeaderBytes + 100] ^= 0x01;
+  EXPECT_THROW((void)parseCheckpoint(same, "flipped"), CheckpointError);
+}

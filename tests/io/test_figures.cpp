@@ -210,3 +210,10 @@ TEST_F(FiguresTest, MissingFileFailsWithPythonsMessage) {
     EXPECT_NE(std::string(e.what()).find("partitions.csv"), std::string::npos) << e.what();
   }
 }
+
+TEST(FigureScript, IsTheSourceFileEmbeddedAtBuildTime) {
+  // The binary carries src/kerf/io/python/run_figures.py (no file is looked up at run time);
+  // the build regenerates the embedded copy whenever the file changes.
+  EXPECT_EQ(std::string(figureScript()),
+            readFile(fs::path(KERF_SOURCE_DIR) / "src" / "kerf" / "io" / "python" / "run_figures.py"));
+}

@@ -5,6 +5,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <random>
@@ -206,5 +207,33 @@ TEST_F(TableTest, WriteFileAtomicReplacesWholeFileAndLeavesNoTemp) {
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TableTest, InMemoryTableHasTheFileWritersBytes) {
+  // One writer, two targets: the table built in memory (sweep.csv, grains.csv) is byte for
+  // byte what the file writer writes for the same rows, quoting included.
+  const fs::path file = dir_ / "steps.csv";
+  {
+    CsvWriter w(file, kSteps);
+    w.writeRow({1, 0.1, 184.7, "plain"});
+    w.writeRow({2, 1e-300, -0.0, "with, comma and \"quotes\""});
+  }
+  CsvWriter m = CsvWriter::inMemory(kSteps, "steps.csv");
+  m.writeRow({1, 0.1, 184.7, "plain"});
+  m.writeRow({2, 1e-300, -0.0, "with, comma and \"quotes\""});
+  EXPECT_EQ(m.text(), readFile(file));
+  EXPECT_EQ(m.rowCount(), 2u);
+  EXPECT_THROW(m.writeRow({3, 0.2}), CsvError);  // a row must fill the header
+}
+
+TEST_F(TableTest, RoundedValuesArePrintfsSignificantDigits) {
+  // grains.csv keeps its 6 significant digits (%.6g), as before it was written by CsvWriter.
+  for (double v : {184.7123456, 1.0, 0.000123456789, 1234567.0, 1e-300, -2.5e17, 0.0}) {
+    std::string s;
+    CsvValue::rounded(v, 6).appendTo(s);
+    char ref[64];
+    std::snprintf(ref, sizeof ref, "%.6g", v);
+    EXPECT_EQ(s, ref) << v;
   }
 }

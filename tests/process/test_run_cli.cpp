@@ -46,10 +46,10 @@ TEST(RunCli, BadInputNamesKeyValueAndAllowedAndExitsTwo) {
   };
   for (const Case& c : cases) {
     const fs::path out = freshDir("bad-out");
-    const CommandResult r = runKerf("run " + c.args + " --out " + out.string());
-    EXPECT_EQ(r.exitCode, 2) << c.args << "\n" << r.output;
+    const CliResult r = runKerfCli("run " + c.args + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output();
     for (const std::string& word : c.mustMention)
-      EXPECT_NE(r.output.find(word), std::string::npos) << c.args << ": " << r.output;
+      EXPECT_NE(r.output().find(word), std::string::npos) << c.args << ": " << r.output();
     EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
   }
 }
@@ -58,16 +58,16 @@ TEST(RunCli, ExistingOutputDirectoryIsLeftUntouched) {
   const fs::path out = freshDir("existing");
   fs::create_directories(out);
   { std::ofstream(out / "precious.txt") << "keep me"; }
-  const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
-  EXPECT_EQ(r.exitCode, 2) << r.output;
-  EXPECT_EQ(slurp(out / "precious.txt"), "keep me");
+  const CliResult r = runKerfCli(std::string("run ") + kShortRun + " --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.output();
+  EXPECT_EQ(kerf::io::readFile(out / "precious.txt"), "keep me");
   EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
 }
 
 TEST(RunCli, ShortRunWritesOutputsThatParse) {
   const fs::path out = freshDir("short");
-  const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const CliResult r = runKerfCli(std::string("run ") + kShortRun + " --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output();
   // CSV with units in the headers, one row per step.
   const kerf::io::CsvReader steps(out / "steps.csv");
   EXPECT_EQ(steps.rowCount(), 4u);
@@ -77,7 +77,7 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
   EXPECT_EQ(parts.rowCount(), 4u * 41u);
   EXPECT_TRUE(kerf::io::CsvReader(out / "events.csv").hasColumn("max_force_mN"));
   // JSON summary with the contract's fields.
-  const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+  const auto j = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
   for (const char* k :
        {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um", "converged",
         "steps", "grains_lost", "wall_time_s", "deviations"})
@@ -105,7 +105,7 @@ TEST(RunCli, ShortRunWritesOutputsThatParse) {
   // PNG figures: signature and a plausible size from the IHDR chunk.
   for (const char* png : {"fig05_cross_section.png", "fig06_kerf_width.png",
                           "fig07_partition_rates.png", "fig09_normal_forces.png"}) {
-    const std::string bytes = slurp(out / "figures" / png);
+    const std::string bytes = kerf::io::readFile(out / "figures" / png);
     ASSERT_GT(bytes.size(), 24u) << png;
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
     auto be32 = [&](std::size_t o) {
@@ -132,12 +132,12 @@ TEST(RunCli, ReportReproducesTheSummary) {
   for (const std::string& args : {std::string(kShortRun), stationary}) {
     SCOPED_TRACE(args);
     const fs::path out = freshDir("report");
-    ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
-    const auto before = nlohmann::json::parse(slurp(out / "summary.json"));
+    ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
+    const auto before = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
     fs::remove_all(out / "figures");
-    const CommandResult r = runKerf("report " + out.string());
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    const auto after = nlohmann::json::parse(slurp(out / "summary.json"));
+    const CliResult r = runKerfCli("report " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output();
+    const auto after = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
     // The CSV files store um and mN: converting back to SI rounds in the last bit, hence 1e-12.
     for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um",
                           "crack_width_um", "front_mean_rate_um_s", "max_event_force_mN"})
@@ -187,8 +187,8 @@ TEST(RunCli, ReportReproducesTheSummary) {
       in.close();
       std::ofstream(out / "steps.csv") << cut.str();
     }
-    ASSERT_EQ(runKerf("report " + out.string()).exitCode, 0);
-    const auto old = nlohmann::json::parse(slurp(out / "summary.json"));
+    ASSERT_EQ(runKerfCli("report " + out.string()).code, 0);
+    const auto old = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
     // Rebuilt from profile.csv's vertices (um, read back bit-exact, converted to m): the
     // same distance up to the conversions' round-off, far below 1e-9 um.
     EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
@@ -205,17 +205,13 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
       "--preset tiny --set process.max_steps=6 --set process.window_steps=3 "
       "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
   const fs::path ref = freshDir("resume-ref");
-  ASSERT_EQ(runKerf("run " + args + " --out " + ref.string()).exitCode, 0);
+  ASSERT_EQ(runKerfCli("run " + args + " --out " + ref.string()).code, 0);
 
   const fs::path out = freshDir("resume-cut");
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const std::string o = out.string();
-    execl(KERF_EXE, KERF_EXE, "run", "--preset", "tiny", "--set", "process.max_steps=6", "--set",
-          "process.window_steps=3", "--set", "process.period_us=0.5", "--set", "output.vtk_every=0",
-          "--threads", "1", "--quiet", "--out", o.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  const pid_t pid = startKerf({"run", "--preset", "tiny", "--set", "process.max_steps=6", "--set",
+                               "process.window_steps=3", "--set", "process.period_us=0.5", "--set",
+                               "output.vtk_every=0", "--threads", "1", "--quiet", "--out",
+                               out.string()});
   // Interrupt once three steps are on disk.
   for (int i = 0; i < 6000; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -223,13 +219,10 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
       break;
   }
   kill(pid, SIGINT);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFEXITED(status));
-  EXPECT_EQ(WEXITSTATUS(status), 130);
+  EXPECT_EQ(kerf::io::waitProcess(pid), 130);
   EXPECT_FALSE(fs::exists(out / "summary.json"));
-  const CommandResult r = runKerf("run --resume --threads 1 --quiet --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
+  const CliResult r = runKerfCli("run --resume --threads 1 --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output();
   // Same bytes except the wall-clock columns.
   auto strip = [](const fs::path& f) {
     const kerf::io::CsvReader c(f);
@@ -244,8 +237,8 @@ TEST(RunCli, KilledRunResumesToTheSameResult) {
   for (const char* f :
        {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "grains_end.csv"})
     EXPECT_EQ(strip(out / f), strip(ref / f)) << f;
-  auto a = nlohmann::json::parse(slurp(out / "summary.json"));
-  auto b = nlohmann::json::parse(slurp(ref / "summary.json"));
+  auto a = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+  auto b = nlohmann::json::parse(kerf::io::readFile(ref / "summary.json"));
   a.erase("wall_time_s");
   b.erase("wall_time_s");
   EXPECT_EQ(a.dump(), b.dump());
@@ -261,26 +254,26 @@ TEST(RunCli, BranchContinuesASavedStateUnderChangedModelKeys) {
       "output.vtk_every=0 "
       "--threads 1 --quiet";
   const fs::path out = freshDir("branch");
-  ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
-  const std::string stepsBefore = slurp(out / "steps.csv");
-  const CommandResult plain = runKerf("run --resume --out " + out.string() +
+  ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
+  const std::string stepsBefore = kerf::io::readFile(out / "steps.csv");
+  const CliResult plain = runKerfCli("run --resume --out " + out.string() +
                                       " --set removal.critical_force_mN=0.2 --quiet");
-  EXPECT_NE(plain.exitCode, 0);
-  EXPECT_NE(plain.output.find("another configuration"), std::string::npos) << plain.output;
-  const CommandResult grains = runKerf("run --resume --branch --out " + out.string() +
+  EXPECT_NE(plain.code, 0);
+  EXPECT_NE(plain.output().find("another configuration"), std::string::npos) << plain.output();
+  const CliResult grains = runKerfCli("run --resume --branch --out " + out.string() +
                                        " --set grains.count=100 --set process.max_steps=3 --quiet");
-  EXPECT_NE(grains.exitCode, 0);
-  EXPECT_NE(grains.output.find("--branch may change only"), std::string::npos) << grains.output;
-  EXPECT_EQ(slurp(out / "steps.csv"), stepsBefore);
-  const CommandResult branch =
-      runKerf("run --resume --branch --out " + out.string() +
+  EXPECT_NE(grains.code, 0);
+  EXPECT_NE(grains.output().find("--branch may change only"), std::string::npos) << grains.output();
+  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), stepsBefore);
+  const CliResult branch =
+      runKerfCli("run --resume --branch --out " + out.string() +
               " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
-  ASSERT_EQ(branch.exitCode, 0) << branch.output;
-  EXPECT_NE(slurp(out / "config.toml").find("critical_force_mN = 0.2"), std::string::npos);
-  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  ASSERT_EQ(branch.code, 0) << branch.output();
+  EXPECT_NE(kerf::io::readFile(out / "config.toml").find("critical_force_mN = 0.2"), std::string::npos);
+  const auto summary = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
   EXPECT_EQ(summary["steps"], 3);
   // The first two steps are the saved run's, bit for bit.
-  EXPECT_EQ(slurp(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
+  EXPECT_EQ(kerf::io::readFile(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
 }
 
 TEST(RunCli, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
@@ -288,15 +281,15 @@ TEST(RunCli, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
   // 12, defect 5: the report read past a buffer and wrote nonsense): a clear error, a
   // non-zero exit, and the run's summary.json left as it was.
   const fs::path out = freshDir("report-bad-profile");
-  ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
-  const std::string summary = slurp(out / "summary.json");
-  std::string profile = slurp(out / "profile.csv");
+  ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
+  const std::string summary = kerf::io::readFile(out / "summary.json");
+  std::string profile = kerf::io::readFile(out / "profile.csv");
   const std::string lastRow = profile.substr(profile.rfind('\n', profile.size() - 2) + 1);
   std::ofstream(out / "profile.csv", std::ios::app) << lastRow;  // one vertex too many
-  const CommandResult r = runKerf("report " + out.string());
-  EXPECT_NE(r.exitCode, 0);
-  EXPECT_NE(r.output.find("do not belong together"), std::string::npos) << r.output;
-  EXPECT_EQ(slurp(out / "summary.json"), summary);
+  const CliResult r = runKerfCli("report " + out.string());
+  EXPECT_NE(r.code, 0);
+  EXPECT_NE(r.output().find("do not belong together"), std::string::npos) << r.output();
+  EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);
 }
 
 namespace {
@@ -307,7 +300,7 @@ const std::string kFinishedRun =
     "--threads 1 --quiet";
 
 nlohmann::json withoutWallTime(const fs::path& summary) {
-  auto j = nlohmann::json::parse(slurp(summary));
+  auto j = nlohmann::json::parse(kerf::io::readFile(summary));
   j.erase("wall_time_s");
   return j;
 }
@@ -319,28 +312,28 @@ TEST(RunCli, ResumingAFinishedRunKeepsItsResults) {
   // and reset wall_time_s. A finished run is left as it is; one killed in its end phase
   // (before summary.json) gets the same end files back.
   const fs::path out = freshDir("resume-finished");
-  ASSERT_EQ(runKerf("run " + kFinishedRun + " --out " + out.string()).exitCode, 0);
-  const std::string forces = slurp(out / "forces.csv");
-  const std::string summary = slurp(out / "summary.json");
-  const std::string grainsEnd = slurp(out / "grains_end.csv");
+  ASSERT_EQ(runKerfCli("run " + kFinishedRun + " --out " + out.string()).code, 0);
+  const std::string forces = kerf::io::readFile(out / "forces.csv");
+  const std::string summary = kerf::io::readFile(out / "summary.json");
+  const std::string grainsEnd = kerf::io::readFile(out / "grains_end.csv");
   ASSERT_GT(kerf::io::CsvReader(out / "forces.csv").rowCount(), 0u) << "no force samples to keep";
 
   for (int again = 0; again < 2; ++again) {  // resuming twice changes nothing either
-    const CommandResult r = runKerf("run --resume --out " + out.string());
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_NE(r.output.find("already finished"), std::string::npos) << r.output;
-    EXPECT_EQ(slurp(out / "forces.csv"), forces);
-    EXPECT_EQ(slurp(out / "summary.json"), summary);  // wall_time_s included
+    const CliResult r = runKerfCli("run --resume --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output();
+    EXPECT_NE(r.output().find("already finished"), std::string::npos) << r.output();
+    EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), forces);
+    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);  // wall_time_s included
   }
 
   // Killed in the end phase: forces.csv cut, grains_end.csv and summary.json not yet written.
   fs::remove(out / "summary.json");
   fs::remove(out / "grains_end.csv");
   std::ofstream(out / "forces.csv") << forces.substr(0, forces.size() / 2);
-  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_EQ(slurp(out / "forces.csv"), forces);
-  EXPECT_EQ(slurp(out / "grains_end.csv"), grainsEnd);
+  const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output();
+  EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), forces);
+  EXPECT_EQ(kerf::io::readFile(out / "grains_end.csv"), grainsEnd);
   auto before = nlohmann::json::parse(summary);
   before.erase("wall_time_s");
   EXPECT_EQ(withoutWallTime(out / "summary.json"), before);
@@ -348,7 +341,7 @@ TEST(RunCli, ResumingAFinishedRunKeepsItsResults) {
   // step here): at least the steps' own wall times, as steps.csv records them.
   double stepsWall = 0.0;
   for (double w : kerf::io::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
-  EXPECT_GE(nlohmann::json::parse(slurp(out / "summary.json"))["wall_time_s"].get<double>(),
+  EXPECT_GE(nlohmann::json::parse(kerf::io::readFile(out / "summary.json"))["wall_time_s"].get<double>(),
             stepsWall);
 }
 
@@ -378,49 +371,43 @@ TEST(RunCli, ARunDirectoryTakesOneRunAtATime) {
     fs::create_directories(out);
     const int fd = holdRunLock(out);
     ASSERT_GE(fd, 0);
-    const CommandResult r = runKerf(std::string("run ") + kShortRun + " --out " + out.string());
-    EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("pid " + self), std::string::npos) << r.output;
+    const CliResult r = runKerfCli(std::string("run ") + kShortRun + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << r.output();
+    EXPECT_NE(r.output().find("pid " + self), std::string::npos) << r.output();
     EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
     ::close(fd);
   }
   {  // --resume and report of a run directory another process holds.
     const fs::path out = freshDir("lock-resume");
-    ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
-    const std::string steps = slurp(out / "steps.csv"), summary = slurp(out / "summary.json");
+    ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
+    const std::string steps = kerf::io::readFile(out / "steps.csv"), summary = kerf::io::readFile(out / "summary.json");
     const int fd = holdRunLock(out);
     ASSERT_GE(fd, 0);
     for (const std::string& cmd : {"run --resume --out " + out.string(), "report " + out.string()}) {
-      const CommandResult r = runKerf(cmd);
-      EXPECT_EQ(r.exitCode, 2) << cmd << "\n" << r.output;
-      EXPECT_NE(r.output.find("pid " + self), std::string::npos) << cmd << "\n" << r.output;
+      const CliResult r = runKerfCli(cmd);
+      EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output();
+      EXPECT_NE(r.output().find("pid " + self), std::string::npos) << cmd << "\n" << r.output();
     }
-    EXPECT_EQ(slurp(out / "steps.csv"), steps);
-    EXPECT_EQ(slurp(out / "summary.json"), summary);
+    EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), steps);
+    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);
     ::close(fd);
   }
   {  // Two real runs: the second is refused while the first runs; a kill -9 leaves no lock.
     const fs::path out = freshDir("lock-two-runs");
     const std::string o = out.string();
-    const pid_t pid = fork();
-    if (pid == 0) {
-      execl(KERF_EXE, KERF_EXE, "run", "--preset", "tiny", "--set", "process.period_us=0.5",
-            "--set", "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o.c_str(),
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    const pid_t pid = startKerf({"run", "--preset", "tiny", "--set", "process.period_us=0.5", "--set",
+                                 "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o});
     // Wait (at most 2 minutes) until its first step is on disk: it is past its start-up.
     for (int i = 0; i < 6000; ++i) {
       if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 1)
         break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    const CommandResult r = runKerf("run --resume --quiet --out " + o);
-    EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("pid " + std::to_string(pid)), std::string::npos) << r.output;
+    const CliResult r = runKerfCli("run --resume --quiet --out " + o);
+    EXPECT_EQ(r.code, 2) << r.output();
+    EXPECT_NE(r.output().find("pid " + std::to_string(pid)), std::string::npos) << r.output();
     kill(pid, SIGKILL);
-    int status = 0;
-    waitpid(pid, &status, 0);
+    (void)kerf::io::waitProcess(pid);
     const int fd = holdRunLock(out);
     EXPECT_GE(fd, 0) << "the lock must go with the process that held it";
     if (fd >= 0) ::close(fd);
@@ -478,14 +465,14 @@ TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
   const std::string args =
       "--preset tiny --set process.max_steps=3 --set process.window_steps=2 "
       "--set process.period_us=0.5 --set output.vtk_every=0 --threads 1 --quiet";
-  ASSERT_EQ(runKerf("run " + args + " --out " + out.string()).exitCode, 0);
+  ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
   fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
   const fs::path ck = out / "checkpoint.kerf";
-  const std::string good = slurp(ck);
+  const std::string good = kerf::io::readFile(ck);
   const CheckpointOffsets at = findOffsets(good);
   std::map<std::string, std::string> csv;
   for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "forces.csv"})
-    csv[f] = slurp(out / f);
+    csv[f] = kerf::io::readFile(out / f);
 
   const int negative = -1, ahead = 7;
   const std::uint32_t badId = 0xFFFFFFF0u;
@@ -504,11 +491,11 @@ TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     std::ofstream(ck, std::ios::binary) << patched(good, c.at, c.bytes, c.n);
-    const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-    EXPECT_EQ(r.exitCode, 1) << r.output;
-    EXPECT_NE(r.output.find("impossible state"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find(c.mention), std::string::npos) << r.output;
-    for (const auto& [f, text] : csv) EXPECT_EQ(slurp(out / f), text) << f;
+    const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
+    EXPECT_EQ(r.code, 1) << r.output();
+    EXPECT_NE(r.output().find("impossible state"), std::string::npos) << r.output();
+    EXPECT_NE(r.output().find(c.mention), std::string::npos) << r.output();
+    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::io::readFile(out / f), text) << f;
     EXPECT_FALSE(fs::exists(out / "summary.json"));
   }
   // Bytes after the last section (a reader that reads less than was written): refused.
@@ -516,16 +503,16 @@ TEST(RunCli, ResumeRefusesACheckpointWithImpossibleContents) {
     // One more item: an empty section tag (kind 4, type char, size 1, length 0).
     const std::string tag("\x04\x0c\x01\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00\x00", 14);
     std::ofstream(ck, std::ios::binary) << resealed(good + tag);
-    const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-    EXPECT_NE(r.exitCode, 0) << r.output;
-    for (const auto& [f, text] : csv) EXPECT_EQ(slurp(out / f), text) << f;
+    const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
+    EXPECT_NE(r.code, 0) << r.output();
+    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::io::readFile(out / f), text) << f;
   }
   // The checkpoint as written resumes (here: only the end phase is left).
   std::ofstream(ck, std::ios::binary) << good;
-  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-  ASSERT_EQ(r.exitCode, 0) << r.output;
-  EXPECT_EQ(slurp(out / "steps.csv"), csv["steps.csv"]);
-  EXPECT_EQ(slurp(out / "forces.csv"), csv["forces.csv"]);
+  const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output();
+  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), csv["steps.csv"]);
+  EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), csv["forces.csv"]);
 }
 
 TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
@@ -542,24 +529,24 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
   };
   for (const Case& c : refused) {
     const fs::path out = freshDir("dt-refused");
-    const CommandResult r = runKerf("run --preset tiny " + c.sets + " --quiet --out " + out.string());
-    EXPECT_EQ(r.exitCode, 2) << c.sets << "\n" << r.output;
+    const CliResult r = runKerfCli("run --preset tiny " + c.sets + " --quiet --out " + out.string());
+    EXPECT_EQ(r.code, 2) << c.sets << "\n" << r.output();
     for (const std::string& word : c.mustMention)
-      EXPECT_NE(r.output.find(word), std::string::npos) << c.sets << ": " << r.output;
+      EXPECT_NE(r.output().find(word), std::string::npos) << c.sets << ": " << r.output();
     EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
   }
   // Contacts so soft that the stability limit is far above the period: refused, or run
   // with one DEM step per period of finite length.
   const fs::path out = freshDir("dt-soft");
-  const CommandResult r =
-      runKerf("run --preset tiny --set contact.stiffness_scale=1e-300 --set process.max_steps=2 "
+  const CliResult r =
+      runKerfCli("run --preset tiny --set contact.stiffness_scale=1e-300 --set process.max_steps=2 "
               "--set process.window_steps=2 --set output.vtk_every=0 --threads 1 --quiet --out " +
               out.string());
-  if (r.exitCode == 2) {
-    EXPECT_NE(r.output.find("contact.stiffness_scale"), std::string::npos) << r.output;
+  if (r.code == 2) {
+    EXPECT_NE(r.output().find("contact.stiffness_scale"), std::string::npos) << r.output();
   } else {
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
+    ASSERT_EQ(r.code, 0) << r.output();
+    const auto j = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
     EXPECT_GE(j["dem_steps_per_period"].get<int>(), 1);
     EXPECT_TRUE(std::isfinite(j["time_step_s"].get<double>()));
   }
@@ -583,9 +570,9 @@ TEST(RunCli, SizesThatCannotFitInMemoryAreRefusedUpFront) {
   };
   for (const auto& [sets, key] : cases) {
     const fs::path out = freshDir("too-big");
-    const CommandResult r = runKerf("run --preset tiny " + sets + " --quiet --out " + out.string());
-    EXPECT_EQ(r.exitCode, 2) << sets << "\n" << r.output;
-    EXPECT_NE(r.output.find(key), std::string::npos) << sets << ": " << r.output;
+    const CliResult r = runKerfCli("run --preset tiny " + sets + " --quiet --out " + out.string());
+    EXPECT_EQ(r.code, 2) << sets << "\n" << r.output();
+    EXPECT_NE(r.output().find(key), std::string::npos) << sets << ": " << r.output();
     EXPECT_FALSE(fs::exists(out)) << "bad input must not create outputs";
   }
 }
@@ -596,10 +583,10 @@ TEST(RunCli, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
   // --resume accepted a steps.csv with rows missing before the checkpoint. The rows are
   // checked against the steps (and the summary they would replace); nothing is changed.
   const fs::path out = freshDir("report-cut");
-  ASSERT_EQ(runKerf(std::string("run ") + kShortRun + " --out " + out.string()).exitCode, 0);
+  ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
   std::map<std::string, std::string> files;
   for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "summary.json"})
-    files[f] = slurp(out / f);
+    files[f] = kerf::io::readFile(out / f);
   auto lines = [](const std::string& text, std::size_t keep) {  // the first `keep` lines
     std::size_t at = 0;
     for (std::size_t k = 0; k < keep; ++k) at = text.find('\n', at) + 1;
@@ -625,19 +612,19 @@ TEST(RunCli, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
     if (file == "events.csv" && text == files["events.csv"]) continue;  // no events to lose
     SCOPED_TRACE(file + ":\n" + text.substr(0, 300));
     std::ofstream(out / file) << text;
-    const CommandResult r = runKerf("report " + out.string());
-    EXPECT_NE(r.exitCode, 0) << r.output;
-    EXPECT_EQ(slurp(out / "summary.json"), files["summary.json"]);
+    const CliResult r = runKerfCli("report " + out.string());
+    EXPECT_NE(r.code, 0) << r.output();
+    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), files["summary.json"]);
     std::ofstream(out / file) << files[file];
   }
   // --resume with a step's row missing before the checkpoint (as if killed in its end phase).
   fs::remove(out / "summary.json");
   std::string gap = lines(steps, 2) + steps.substr(lines(steps, 3).size());
   std::ofstream(out / "steps.csv") << gap;
-  const CommandResult r = runKerf("run --resume --quiet --out " + out.string());
-  EXPECT_NE(r.exitCode, 0) << r.output;
-  EXPECT_NE(r.output.find("steps.csv"), std::string::npos) << r.output;
-  EXPECT_EQ(slurp(out / "steps.csv"), gap);
-  EXPECT_EQ(slurp(out / "partitions.csv"), parts);
+  const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
+  EXPECT_NE(r.code, 0) << r.output();
+  EXPECT_NE(r.output().find("steps.csv"), std::string::npos) << r.output();
+  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), gap);
+  EXPECT_EQ(kerf::io::readFile(out / "partitions.csv"), parts);
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }

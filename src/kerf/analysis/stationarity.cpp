@@ -6,23 +6,28 @@
 
 namespace kerf::analysis {
 
-WindowStats windowStats(std::span<const double> series, int window) {
-  WindowStats s;
-  if (window <= 0 || series.empty()) return s;
-  const std::size_t m = std::min(series.size(), static_cast<std::size_t>(window));
-  const auto tail = series.last(m);
+SampleStats sampleStats(std::span<const double> values) {
+  SampleStats s;
+  if (values.empty()) return s;
+  const std::size_t m = values.size();
   s.count = static_cast<int>(m);
-  s.min = *std::min_element(tail.begin(), tail.end());
-  s.max = *std::max_element(tail.begin(), tail.end());
+  s.min = *std::min_element(values.begin(), values.end());
+  s.max = *std::max_element(values.begin(), values.end());
   double sum = 0.0;
-  for (double v : tail) sum += v;
+  for (double v : values) sum += v;
   s.mean = sum / static_cast<double>(m);
   if (m > 1) {
     double ss = 0.0;  // two-pass: no cancellation for nearly constant series
-    for (double v : tail) ss += (v - s.mean) * (v - s.mean);
+    for (double v : values) ss += (v - s.mean) * (v - s.mean);
     s.stddev = std::sqrt(ss / static_cast<double>(m - 1));
   }
   return s;
+}
+
+WindowStats windowStats(std::span<const double> series, int window) {
+  if (window <= 0 || series.empty()) return {};
+  const std::size_t m = std::min(series.size(), static_cast<std::size_t>(window));
+  return sampleStats(series.last(m));
 }
 
 bool isStationary(std::span<const double> series, int window, double tolerance) {

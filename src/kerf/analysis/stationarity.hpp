@@ -6,12 +6,19 @@
 
 namespace kerf::analysis {
 
-struct WindowStats {
+/// Mean and spread of a sample: kerf's one mean/standard-deviation routine (the stop
+/// rule's window, the seeds of a sweep point).
+struct SampleStats {
   double mean = 0.0;
   double stddev = 0.0;  // sample standard deviation (n - 1); 0 for one value
   double min = 0.0, max = 0.0;
-  int count = 0;  // values used: min(window, series size)
+  int count = 0;  // values used
 };
+using WindowStats = SampleStats;
+
+/// Statistics of `values` (all zero when empty); the sum runs in order, the spread in a
+/// second pass (no cancellation for nearly constant samples).
+SampleStats sampleStats(std::span<const double> values);
 
 /// Statistics of the last `window` values (all of them when the series is shorter).
 WindowStats windowStats(std::span<const double> series, int window);

@@ -1,5 +1,7 @@
 #include "kerf/io/checkpoint.hpp"
 
+#include <zlib.h>
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -78,17 +80,6 @@ std::string describe(std::uint8_t kind, std::uint8_t code, std::uint32_t size) {
   return s;
 }
 
-constexpr std::array<std::uint32_t, 256> makeCrcTable() {
-  std::array<std::uint32_t, 256> t{};
-  for (std::uint32_t i = 0; i < 256; ++i) {
-    std::uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
-constexpr auto kCrcTable = makeCrcTable();
-
 template <class T>
 void storeLE(std::byte* at, T v) {
   std::memcpy(at, &v, sizeof v);  // little-endian host (static_assert in the header)
@@ -109,10 +100,9 @@ std::string hex32(std::uint32_t v) {
 }  // namespace
 
 std::uint32_t crc32(const void* data, std::size_t size) {
-  const auto* p = static_cast<const unsigned char*>(data);
-  std::uint32_t c = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < size; ++i) c = kCrcTable[(c ^ p[i]) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+  // zlib's CRC-32 (the polynomial 0xEDB88320 kerf's own table used: the same bytes).
+  return static_cast<std::uint32_t>(
+      ::crc32_z(::crc32_z(0L, Z_NULL, 0), static_cast<const Bytef*>(data), size));
 }
 
 // ---------------------------------------------------------------------------------------

@@ -277,7 +277,7 @@ struct ArchiveLoader {
   }
 };
 
-/// CRC-32 (IEEE 802.3, as zlib's crc32) of `size` bytes.
+/// CRC-32 (IEEE 802.3) of `size` bytes: zlib's crc32.
 std::uint32_t crc32(const void* data, std::size_t size);
 
 /// Writes header + payload atomically (writeFileAtomic): after a crash at any point the

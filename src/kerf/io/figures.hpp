@@ -22,7 +22,8 @@ inline constexpr std::array<std::string_view, 4> kFigureFiles = {
 /// Python's error output when a file is missing or malformed or Python is not found.
 void makeFigures(const std::filesystem::path& runDir);
 
-/// The embedded Python script (to debug a figure: save it, run `python3 it.py RUN_DIR`).
+/// The embedded Python script, src/kerf/io/python/run_figures.py as it was at build time
+/// (to debug a figure: save it, run `python3 it.py RUN_DIR`).
 std::string_view figureScript();
 
 }  // namespace kerf::io

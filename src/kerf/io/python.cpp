@@ -1,92 +1,12 @@
 #include "kerf/io/python.hpp"
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cerrno>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 
-extern char** environ;
-
 namespace kerf::io {
-
-namespace {
-
-// A temporary file that is removed when it goes out of scope.
-struct TempFile {
-  std::string path;
-  int fd = -1;
-  TempFile() {
-    path = (std::filesystem::temp_directory_path() / "kerf-proc-XXXXXX").string();
-    fd = ::mkostemp(path.data(), O_CLOEXEC);  // the child gets only the dup2 copies
-    if (fd < 0)
-      throw std::runtime_error(std::string("cannot create a temporary file: ") +
-                               std::strerror(errno));
-  }
-  ~TempFile() {
-    if (fd >= 0) ::close(fd);
-    ::unlink(path.c_str());
-  }
-  TempFile(const TempFile&) = delete;
-  TempFile& operator=(const TempFile&) = delete;
-  std::string contents() const {
-    std::string s;
-    char buf[4096];
-    ::lseek(fd, 0, SEEK_SET);
-    for (;;) {
-      const ssize_t n = ::read(fd, buf, sizeof buf);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) break;
-      s.append(buf, static_cast<std::size_t>(n));
-    }
-    return s;
-  }
-};
-
-}  // namespace
-
-ProcessResult runProcess(const std::vector<std::string>& argv) {
-  ProcessResult result;
-  if (argv.empty()) return result;
-  // Output goes to files rather than pipes: no deadlock when the child writes a lot.
-  TempFile out, err;
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_adddup2(&actions, out.fd, STDOUT_FILENO);
-  posix_spawn_file_actions_adddup2(&actions, err.fd, STDERR_FILENO);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) {
-    result.err = "cannot run '" + argv[0] + "': " + std::strerror(rc);
-    return result;
-  }
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) {
-      result.err = std::string("waitpid failed: ") + std::strerror(errno);
-      return result;
-    }
-  }
-  if (WIFEXITED(status))
-    result.exitCode = WEXITSTATUS(status);
-  else if (WIFSIGNALED(status))
-    result.exitCode = 128 + WTERMSIG(status);
-  result.out = out.contents();
-  result.err = err.contents();
-  // posix_spawnp reports a missing program as exit code 127 from the child on glibc.
-  return result;
-}
 
 std::string findPython(const std::vector<std::string>& modules) {
   static std::mutex mutex;

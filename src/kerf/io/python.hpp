@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "kerf/io/process.hpp"  // runProcess, which runs the interpreter
+
 namespace kerf::io {
 
 /// A Python 3 interpreter that imports every module in `modules`. Tried in order:
@@ -12,15 +14,5 @@ namespace kerf::io {
 /// list. Throws std::runtime_error naming the modules, the interpreters tried, and the
 /// Debian packages that provide them.
 std::string findPython(const std::vector<std::string>& modules);
-
-/// Result of a child process: its exit status (-1 when it could not be run; 128 + signal
-/// when killed) and what it wrote to stdout and stderr.
-struct ProcessResult {
-  int exitCode = -1;
-  std::string out;
-  std::string err;
-};
-/// Runs argv[0] (looked up on PATH) with the arguments, without a shell, and waits.
-ProcessResult runProcess(const std::vector<std::string>& argv);
 
 }  // namespace kerf::io

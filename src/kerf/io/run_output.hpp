@@ -96,6 +96,10 @@ inline constexpr double kBytesPerGrain = 10e3;
 int loadRunCheckpoint(const std::filesystem::path& dir, saw::SawingProcess& process,
                       bool branch = false, double* wallSeconds = nullptr);
 
+/// A run's table as far as whole lines go (a crash mid-row leaves a cut last line); throws
+/// CsvError naming the file.
+CsvReader wholeLines(const std::filesystem::path& file);
+
 /// Checks a run directory's tables against `steps` steps: one steps.csv row per step 1..n,
 /// one partitions.csv row per step and partition, the profile's vertices at steps 0..n,
 /// events.csv's rows per step as steps.csv counts them, rows in step order, numbers finite

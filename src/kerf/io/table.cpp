@@ -215,6 +215,12 @@ void CsvValue::appendTo(std::string& out) const {
     case Kind::Text:
       appendText(out, text_);
       break;
+    case Kind::Rounded: {
+      char buf[48];
+      const auto res = std::to_chars(buf, buf + sizeof buf, real_, std::chars_format::general, digits_);
+      out.append(buf, res.ptr);
+      break;
+    }
   }
 }
 
@@ -230,6 +236,18 @@ CsvWriter::CsvWriter(const std::filesystem::path& file, std::vector<std::string>
   // The header is not a data row.
   writeLine();
   rows_ = 0;
+}
+
+CsvWriter CsvWriter::inMemory(std::vector<std::string> columns, std::filesystem::path name) {
+  if (columns.empty()) throw CsvError("CSV '" + name.string() + "': no columns given");
+  CsvWriter w;
+  w.path_ = std::move(name);
+  w.columns_ = std::move(columns);
+  w.inMemory_ = true;
+  for (const auto& c : w.columns_) w.add(CsvValue(c));
+  w.writeLine();
+  w.rows_ = 0;
+  return w;
 }
 
 CsvWriter CsvWriter::append(const std::filesystem::path& file, std::vector<std::string> columns) {
@@ -270,6 +288,18 @@ std::pair<std::string, std::size_t> keptPrefix(const std::filesystem::path& file
 
 }  // namespace
 
+CsvWriter CsvWriter::reopen(const std::filesystem::path& file, std::vector<std::string> columns,
+                            const std::string& text, const std::string& kept, std::size_t rows) {
+  if (kept.empty()) return CsvWriter(file, std::move(columns));
+  if (kept.size() != text.size()) writeFileAtomic(file, kept);
+  CsvWriter w;
+  w.path_ = file;
+  w.columns_ = std::move(columns);
+  w.rows_ = rows;
+  w.openAppend();
+  return w;
+}
+
 CsvWriter CsvWriter::resume(const std::filesystem::path& file, std::vector<std::string> columns,
                             std::size_t keepRows) {
   std::error_code ec;
@@ -287,14 +317,7 @@ CsvWriter CsvWriter::resume(const std::filesystem::path& file, std::vector<std::
     throw CsvError("CSV '" + file.string() + "': cannot resume with " + std::to_string(keepRows) +
                    " rows, the file holds only " + std::to_string(rows) + " complete rows");
   }
-  if (prefix.empty()) return CsvWriter(file, std::move(columns));
-  if (prefix.size() != text.size()) writeFileAtomic(file, prefix);
-  CsvWriter w;
-  w.path_ = file;
-  w.columns_ = std::move(columns);
-  w.rows_ = rows;
-  w.openAppend();
-  return w;
+  return reopen(file, std::move(columns), text, prefix, rows);
 }
 
 CsvWriter CsvWriter::resumeUpTo(const std::filesystem::path& file, std::vector<std::string> columns,
@@ -321,14 +344,7 @@ CsvWriter CsvWriter::resumeUpTo(const std::filesystem::path& file, std::vector<s
         }
         return v <= maxValue;
       });
-  if (prefix.empty()) return CsvWriter(file, std::move(columns));
-  if (prefix.size() != text.size()) writeFileAtomic(file, prefix);
-  CsvWriter w;
-  w.path_ = file;
-  w.columns_ = std::move(columns);
-  w.rows_ = rows;
-  w.openAppend();
-  return w;
+  return reopen(file, std::move(columns), text, prefix, rows);
 }
 
 void CsvWriter::openAppend() {
@@ -340,6 +356,8 @@ CsvWriter::CsvWriter(CsvWriter&& other) noexcept
     : path_(std::move(other.path_)),
       columns_(std::move(other.columns_)),
       fd_(std::exchange(other.fd_, -1)),
+      inMemory_(other.inMemory_),
+      text_(std::move(other.text_)),
       line_(std::move(other.line_)),
       cellsInLine_(other.cellsInLine_),
       rows_(other.rows_) {}
@@ -350,6 +368,8 @@ CsvWriter& CsvWriter::operator=(CsvWriter&& other) noexcept {
     path_ = std::move(other.path_);
     columns_ = std::move(other.columns_);
     fd_ = std::exchange(other.fd_, -1);
+    inMemory_ = other.inMemory_;
+    text_ = std::move(other.text_);
     line_ = std::move(other.line_);
     cellsInLine_ = other.cellsInLine_;
     rows_ = other.rows_;
@@ -388,7 +408,8 @@ void CsvWriter::writeLine() {
   line_.push_back('\n');
   // One write() per row: the kernel has the whole row before we return, so a crash of
   // this process cannot leave half a row behind.
-  const bool ok = fd_ >= 0 && writeAll(fd_, line_.data(), line_.size());
+  if (inMemory_) text_ += line_;
+  const bool ok = inMemory_ || (fd_ >= 0 && writeAll(fd_, line_.data(), line_.size()));
   line_.clear();
   cellsInLine_ = 0;
   if (!ok) throw CsvError(systemError("cannot write CSV", path_));

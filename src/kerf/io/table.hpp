@@ -40,24 +40,39 @@ class CsvValue {
   CsvValue(std::string_view s) : kind_(Kind::Text), text_(s) {}                    // NOLINT
   CsvValue(const char* s) : kind_(Kind::Text), text_(s) {}                         // NOLINT
   CsvValue(const std::string& s) : kind_(Kind::Text), text_(s) {}                  // NOLINT
+  /// A number written with `significantDigits` significant digits (printf's %.Ng), for
+  /// tables meant to be read by people rather than read back bit-exact.
+  static CsvValue rounded(double v, int significantDigits) {
+    CsvValue c(v);
+    c.kind_ = Kind::Rounded;
+    c.digits_ = significantDigits;
+    return c;
+  }
 
   /// Appends the CSV text of this value (quoted where RFC 4180 needs it) to `out`.
   void appendTo(std::string& out) const;
 
  private:
-  enum class Kind { Real, Integer, Text };
+  enum class Kind { Real, Integer, Text, Rounded };
   Kind kind_;
+  int digits_ = 0;  // Rounded only
   double real_ = 0.0;
   std::int64_t integer_ = 0;
   std::string_view text_;
 };
 
-/// Writes a CSV file row by row. Each completed row goes to the file in one write()
-/// call (no stdio buffering), so after a crash the file holds whole rows only.
+/// kerf's one CSV writer. Writes a CSV file row by row: each completed row goes to the
+/// file in one write() call (no stdio buffering), so after a crash the file holds whole
+/// rows only. Or, made by inMemory(), builds the text of a whole table, for a file that
+/// is replaced atomically (writeFileAtomic) once complete (sweep.csv, grains.csv).
 class CsvWriter {
  public:
   /// Creates (or truncates) `file` and writes the header line.
   CsvWriter(const std::filesystem::path& file, std::vector<std::string> columns);
+  /// A table held in memory (header included), read with text(); `name` names it in errors.
+  static CsvWriter inMemory(std::vector<std::string> columns, std::filesystem::path name);
+  /// The text written so far: the whole table (inMemory() only; empty for a file).
+  const std::string& text() const { return text_; }
   /// Re-opens an existing file for appending (resume). The header must equal `columns`
   /// (CsvError otherwise, naming both). A trailing incomplete line (a crash mid-row) is
   /// dropped. A missing or empty file is created with the header.
@@ -92,12 +107,17 @@ class CsvWriter {
 
  private:
   CsvWriter() = default;
+  // The file cut to `kept` (its first `rows` data rows, a prefix of `text`), for appending.
+  static CsvWriter reopen(const std::filesystem::path& file, std::vector<std::string> columns,
+                          const std::string& text, const std::string& kept, std::size_t rows);
   void openAppend();
   void writeLine();  // writes line_ + '\n'
 
   std::filesystem::path path_;
   std::vector<std::string> columns_;
   int fd_ = -1;
+  bool inMemory_ = false;
+  std::string text_;  // inMemory() only
   std::string line_;  // the row being built, reused (no allocation once warm)
   std::size_t cellsInLine_ = 0;
   std::size_t rows_ = 0;

@@ -1,0 +1,256 @@
+#include "kerf/study/case_runner.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "kerf/io/config.hpp"
+#include "kerf/io/exit_codes.hpp"
+#include "kerf/io/process.hpp"
+#include "kerf/io/run_output.hpp"
+#include "kerf/io/table.hpp"
+
+namespace kerf::study {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+std::atomic<int> gSignal{0};
+void onSignal(int sig) {  // C++ linkage: app/run_common.cpp has its own extern "C" one
+  gSignal = sig;
+}
+
+// SIGINT and SIGTERM set gSignal while this lives; the previous handlers come back after.
+class SignalScope {
+ public:
+  SignalScope() {
+    gSignal = 0;
+    struct sigaction sa {};
+    sa.sa_handler = onSignal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, &oldInt_);
+    sigaction(SIGTERM, &sa, &oldTerm_);
+  }
+  ~SignalScope() {
+    sigaction(SIGINT, &oldInt_, nullptr);
+    sigaction(SIGTERM, &oldTerm_, nullptr);
+  }
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+
+ private:
+  struct sigaction oldInt_ {
+  }, oldTerm_{};
+};
+
+class Progress {
+ public:
+  Progress(int total, bool quiet, bool live)
+      : total_(total), quiet_(quiet), tty_(live && !quiet && ::isatty(1)) {}
+  void line(const std::string& text) {
+    if (quiet_) return;
+    clearLive();
+    std::fputs((text + "\n").c_str(), stdout);
+    std::fflush(stdout);
+  }
+  void finished(const SweepCase& c, const Summary& s, double seconds) {
+    ++done_;
+    line(
+        fmt::format("case {}/{} {} done: rate {:.4g} um/s, rate/speed {:.4g}, kerf {:.4g} um, "
+                    "crack {:.4g} um ({:.0f} s)",
+                    done_, total_, c.study.id, s.values.at("sawing_rate_um_s"),
+                    s.values.at("rate_per_wire_speed"), s.values.at("kerf_width_um"),
+                    s.values.at("crack_width_um"), seconds));
+  }
+  void failed(const SweepCase& c, int code, const std::string& tail) {
+    ++done_;
+    ++failed_;
+    // Failures are shown even with --quiet: they decide the exit code.
+    clearLive();
+    std::fputs(fmt::format("case {}/{} {} FAILED (exit {}); log: {}\n{}\n", done_, total_,
+                           c.study.id, code, "cases/" + c.study.id + "/run.log", tail)
+                   .c_str(),
+               stderr);
+    std::fflush(stderr);
+  }
+  void live(int running, Clock::time_point t0) {
+    if (!tty_) return;
+    const auto s = std::chrono::duration_cast<std::chrono::seconds>(Clock::now() - t0).count();
+    std::fputs(fmt::format("\r\033[K  {}/{} cases done, {} running, {} failed, {}:{:02} elapsed",
+                           done_, total_, running, failed_, s / 60, s % 60)
+                   .c_str(),
+               stdout);
+    std::fflush(stdout);
+    liveShown_ = true;
+  }
+  int failures() const { return failed_; }
+
+ private:
+  void clearLive() {
+    if (liveShown_) std::fputs("\r\033[K", stdout);
+    liveShown_ = false;
+  }
+  int total_, done_ = 0, failed_ = 0;
+  bool quiet_, tty_, liveShown_ = false;
+};
+
+// The files of a case while it runs: its log and its config, next to its directory (the
+// run directory must be empty when a run starts); both move into it when it ends.
+fs::path caseLog(const fs::path& dir, const SweepCase& c) {
+  return dir / "cases" / (c.study.id + ".log");
+}
+fs::path caseToml(const fs::path& dir, const SweepCase& c) {
+  return dir / "cases" / (c.study.id + ".toml");
+}
+
+class Runner {
+ public:
+  Runner(const fs::path& dir, const CaseRunOptions& o, Progress& progress)
+      : dir_(dir), o_(o), progress_(progress) {}
+  CaseRunResult run(const std::vector<const SweepCase*>& todo);
+
+ private:
+  struct Running {
+    pid_t pid = -1;
+    const SweepCase* c = nullptr;
+    Clock::time_point start;
+  };
+  void start(const SweepCase& c);
+  void finish(const Running& r, int code);
+
+  const fs::path& dir_;
+  const CaseRunOptions& o_;
+  Progress& progress_;
+  std::vector<Running> running_;
+};
+
+// A case with a checkpoint was interrupted: it resumes. Any other starts from nothing.
+void Runner::start(const SweepCase& c) {
+  const fs::path cdir = caseDir(dir_, c.study);
+  const fs::path log = caseLog(dir_, c);
+  fs::remove(log);
+  if (!c.error.empty()) {
+    fs::create_directories(cdir);
+    const std::string msg = "kerf sweep: this case cannot be built: " + c.error + "\n";
+    std::ofstream(cdir / "run.log", std::ios::app) << msg;
+    progress_.failed(c, io::kBadInput, lastLines(msg, 5));
+    return;
+  }
+  std::vector<std::string> args{"kerf", "run"};
+  if (fs::exists(cdir / io::kCheckpointFile)) {
+    args.insert(args.end(), {"--resume", "--out", cdir.string()});
+  } else {
+    fs::remove_all(cdir);
+    const fs::path toml = caseToml(dir_, c);
+    io::writeFileAtomic(toml, io::toToml(c.study.config));
+    args.insert(args.end(), {toml.string(), "--out", cdir.string()});
+  }
+  args.insert(args.end(), {"--threads", std::to_string(o_.threads), "--quiet"});
+  io::ChildOutput out;
+  out.log = log;
+  running_.push_back({io::startProcess(args, out, o_.exe), &c, Clock::now()});
+}
+
+void Runner::finish(const Running& r, int code) {
+  const SweepCase& c = *r.c;
+  const double seconds = std::chrono::duration<double>(Clock::now() - r.start).count();
+  const fs::path cdir = caseDir(dir_, c.study);
+  const fs::path log = caseLog(dir_, c);
+  fs::create_directories(cdir);
+  const std::string text = fs::exists(log) ? io::readFile(log) : std::string();
+  std::ofstream(cdir / "run.log", std::ios::app | std::ios::binary) << text;
+  fs::remove(log);
+  if (const fs::path toml = caseToml(dir_, c); fs::exists(toml)) fs::rename(toml, cdir / "case.toml");
+  if (code == 0) {
+    progress_.finished(c, readSummary(cdir), seconds);
+  } else if (code == io::kInterrupted) {
+    progress_.line(
+        fmt::format("case {} interrupted; its checkpoint is kept, a re-run resumes it", c.study.id));
+  } else {
+    progress_.failed(c, code, lastLines(text, 5));
+  }
+}
+
+CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
+  const SignalScope signals;
+  const auto t0 = Clock::now();
+  std::size_t next = 0;
+  bool forwarded = false;
+  fs::create_directories(dir_ / "cases");
+  // After Ctrl-C / SIGTERM nothing new starts: wait for the running cases, then stop.
+  while ((gSignal == 0 && next < todo.size()) || !running_.empty()) {
+    while (gSignal == 0 && next < todo.size() && static_cast<int>(running_.size()) < o_.jobs)
+      start(*todo[next++]);
+    // Forwarded, SIGINT too: Ctrl-C in a terminal reaches the children by itself, but a
+    // `kill -INT` of the sweep alone does not (a second SIGINT does a child no harm).
+    if (gSignal != 0 && !forwarded) {
+      for (const auto& r : running_) ::kill(r.pid, gSignal);
+      forwarded = true;
+    }
+    const io::Finished f = io::reapFinished();
+    if (f.pid == 0) {
+      progress_.live(static_cast<int>(running_.size()), t0);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      continue;
+    }
+    auto it = std::find_if(running_.begin(), running_.end(),
+                           [&f](const Running& r) { return r.pid == f.pid; });
+    if (it == running_.end()) continue;
+    const Running r = *it;
+    running_.erase(it);
+    finish(r, f.exitCode);
+  }
+  return {gSignal != 0, progress_.failures()};
+}
+
+}  // namespace
+
+CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir,
+                       const CaseRunOptions& options) {
+  // Finished cases (summary.json) are skipped: a re-run only does what is missing.
+  std::vector<const SweepCase*> todo;
+  for (const auto* c : mine)
+    if (!caseDone(dir, *c)) todo.push_back(c);
+  const std::size_t skipped = mine.size() - todo.size();
+  Progress progress(static_cast<int>(todo.size()), options.quiet, options.live);
+  if (skipped > 0)
+    progress.line(fmt::format("{} of {} cases already done (skipped)", skipped, mine.size()));
+  if (todo.empty()) return {};
+  progress.line(fmt::format("running {} cases, {} at a time, {} thread{} each", todo.size(),
+                            options.jobs, options.threads, options.threads == 1 ? "" : "s"));
+  Runner runner(dir, options, progress);
+  return runner.run(todo);
+}
+
+std::string foreignResults(const std::vector<SweepCase>& cases, const fs::path& dir) {
+  for (const auto& c : cases) {
+    const fs::path ran = caseDir(dir, c.study) / "config.toml";
+    if (!c.error.empty() || !fs::exists(ran)) continue;
+    std::vector<std::string> diff;
+    try {
+      diff = io::configDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
+                                   "this study");
+    } catch (const std::exception& e) {
+      diff = {e.what()};
+    }
+    if (diff.empty()) continue;
+    return fmt::format(
+        "--out '{}' holds results of another version of this study: case {} ran with {}{}; "
+        "they are left untouched (and study.toml with them): choose another --out, or delete "
+        "{} to run it again",
+        dir.string(), c.study.id, diff.front(),
+        diff.size() > 1 ? fmt::format(" and {} more difference(s)", diff.size() - 1) : "",
+        caseDir(dir, c.study).string());
+  }
+  return "";
+}
+
+}  // namespace kerf::study

@@ -1,0 +1,38 @@
+#pragma once
+// Running the cases of a sweep (issue 6): every case (parameter point x seed) is one
+// ordinary `kerf run` in DIR/cases/<id>/, run as a child process of this one, so a case's
+// run is byte-for-byte what `kerf run` gives and a crash of one case cannot take the
+// others down. At most `jobs` run at once; finished cases are skipped, interrupted ones
+// resumed from their checkpoint.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kerf/study/aggregate.hpp"
+
+namespace kerf::study {
+
+struct CaseRunOptions {
+  std::filesystem::path exe;  // the kerf executable the cases run (this one)
+  int jobs = 1;               // cases at once
+  int threads = 1;            // OpenMP threads of each case
+  bool quiet = false;         // no progress lines (failures are still shown)
+  bool live = false;          // a live status line when stdout is a terminal
+};
+
+struct CaseRunResult {
+  bool interrupted = false;  // SIGINT/SIGTERM: running cases were stopped, none started
+  int failed = 0;            // cases that ended with an error
+};
+
+/// Runs `mine` (cases of `dir`'s study), printing a line a finished case. SIGINT and
+/// SIGTERM are forwarded to the running cases, which keep their checkpoints.
+CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const std::filesystem::path& dir,
+                       const CaseRunOptions& options);
+
+/// Results in DIR must be this study's: a case run before under other keys (the study's
+/// [set] edited since) would be skipped as done and aggregated as if it were this study's.
+/// Returns the message that says so for the first such case, "" when there is none.
+std::string foreignResults(const std::vector<SweepCase>& cases, const std::filesystem::path& dir);
+
+}  // namespace kerf::study
