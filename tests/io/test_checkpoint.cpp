@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 
+#include "common/temp_dir.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/table.hpp"
 
@@ -19,17 +20,9 @@ using namespace kerf::io;
 
 namespace {
 
-class CheckpointTest : public ::testing::Test {
+class CheckpointTest : public ::kerf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kerf-ckpt-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  CheckpointTest() : TempDirTest("ckpt") {}
 };
 
 enum class Phase : std::uint8_t { Dem = 3, Removal = 7 };

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <random>
 
+#include "common/temp_dir.hpp"
 #include "kerf/io/figures.hpp"
 #include "kerf/io/python.hpp"
 #include "kerf/io/table.hpp"
@@ -143,20 +144,13 @@ PngInfo pngInfo(const fs::path& file) {
   return info;
 }
 
-class FiguresTest : public ::testing::Test {
+class FiguresTest : public ::kerf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kerf-figures-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
+  // Keep the figures of a failed test (or with KERF_KEEP_FIGURES set) to look at.
+  FiguresTest() : TempDirTest("figures", true) {}
   void TearDown() override {
-    // Keep the figures of a failed test (or with KERF_KEEP_FIGURES set) to look at.
-    if (!HasFailure() && !std::getenv("KERF_KEEP_FIGURES")) fs::remove_all(dir_);
+    if (!std::getenv("KERF_KEEP_FIGURES")) TempDirTest::TearDown();
   }
-  fs::path dir_;
 };
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include <limits>
 #include <random>
 
+#include "common/temp_dir.hpp"
 #include "kerf/io/table.hpp"
 
 namespace fs = std::filesystem;
@@ -18,17 +19,9 @@ using namespace kerf::io;
 namespace {
 
 // A fresh directory per test, removed afterwards.
-class TableTest : public ::testing::Test {
+class TableTest : public ::kerf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kerf-table-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  TableTest() : TempDirTest("table") {}
 };
 
 const std::vector<std::string> kSteps = {"step", "time_s", "kerf_width_um", "note"};

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 
+#include "common/temp_dir.hpp"
 #include "kerf/geom/convex_polyhedron.hpp"
 #include "kerf/io/python.hpp"
 #include "kerf/io/table.hpp"
@@ -101,17 +102,9 @@ json runPython(const char* script, const std::vector<fs::path>& files) {
   return json::parse(r.out);
 }
 
-class VtkTest : public ::testing::Test {
+class VtkTest : public ::kerf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kerf-vtk-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  VtkTest() : TempDirTest("vtk") {}
 };
 
 geom::ConvexPolyhedron tetrahedron() {

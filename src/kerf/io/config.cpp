@@ -13,6 +13,7 @@
 #include <variant>
 
 #include "kerf/geom/grains.hpp"
+#include "kerf/io/table.hpp"  // readFile
 #include "kerf/saw/process.hpp"
 
 namespace kerf::io {
@@ -672,11 +673,13 @@ toml::table readToml(const std::filesystem::path& file) {
     throw ConfigError(fmt::format("{}: file not found", name));
   if (std::filesystem::is_directory(file, ec))
     throw ConfigError(fmt::format("{}: is a directory, not a TOML file", name));
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  if (in) text << in.rdbuf();
-  if (!in || in.bad()) throw ConfigError(fmt::format("{}: cannot read the file", name));
-  return parseTable(text.str(), name);
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::runtime_error&) {
+    throw ConfigError(fmt::format("{}: cannot read the file", name));
+  }
+  return parseTable(text, name);
 }
 
 void applyFile(Config& config, const std::filesystem::path& file) {

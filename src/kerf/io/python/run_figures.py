@@ -1,6 +1,6 @@
 """kerf figures (paper Figs. 5, 6, 7, 9) from the files of a run directory.
 
-Usage: python3 kerf_figures.py RUN_DIR   -> RUN_DIR/figures/fig*.png
+Usage: python3 run_figures.py RUN_DIR   -> RUN_DIR/figures/fig*.png
 Embedded in kerf at build time (kerf report, kerf run); needs numpy and matplotlib (Agg backend).
 """
 import csv
@@ -13,7 +13,7 @@ REQUIRED = ["steps.csv", "partitions.csv", "profile.csv", "forces.csv"]
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:
-        raise SystemExit("usage: kerf_figures.py RUN_DIR")
+        raise SystemExit("usage: run_figures.py RUN_DIR")
     # Check the inputs before the (slow) matplotlib import, to fail fast and clearly.
     missing = [f for f in REQUIRED if not os.path.isfile(os.path.join(sys.argv[1], f))]
     if missing:
@@ -55,6 +55,16 @@ def read_csv(path, required):
 def save(fig, out_dir, name):
     fig.savefig(os.path.join(out_dir, name), dpi=DPI)
     plt.close(fig)
+
+
+def finish(ax, fig, out_dir, name, xlabel, ylabel, title, loc="best"):
+    """Labels, grid and legend of a one-panel figure; then it is saved."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.legend(fontsize=9, loc=loc)
+    save(fig, out_dir, name)
 
 
 def grains_patches(grains):
@@ -126,12 +136,8 @@ def fig06_kerf_width(run, out_dir, summary):
     ax.plot(step[w], kerf[w], "o", color="#1f4e9c", ms=3.5,
             label=f"evaluation window (last {min(window, len(step))} steps)")
     ax.plot(step[w], crack[w], "o", color="#c0392b", ms=3.5)
-    ax.set_xlabel("process step")
-    ax.set_ylabel("width [µm]")
-    ax.set_title("Kerf width per process step (paper Fig. 6)")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize=9)
-    save(fig, out_dir, "fig06_kerf_width.png")
+    finish(ax, fig, out_dir, "fig06_kerf_width.png", "process step", "width [µm]",
+           "Kerf width per process step (paper Fig. 6)")
 
 
 def front_mask(run, part, angle, summary):
@@ -180,12 +186,8 @@ def fig07_partition_rates(run, out_dir, summary):
             peak = math.hypot(a, b) + c
             ax.axhline(peak, color="#c0392b", lw=0.6, ls=":",
                        label=f"fitted maximum {peak:.3g} µm/s")
-    ax.set_xlabel("partition")
-    ax.set_ylabel("material removal rate [µm/s]")
-    ax.set_title("Removal rate of the partitions (paper Fig. 7)")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize=9)
-    save(fig, out_dir, "fig07_partition_rates.png")
+    finish(ax, fig, out_dir, "fig07_partition_rates.png", "partition",
+           "material removal rate [µm/s]", "Removal rate of the partitions (paper Fig. 7)")
 
 
 def fig09_normal_forces(run, out_dir, summary):
@@ -199,13 +201,9 @@ def fig09_normal_forces(run, out_dir, summary):
     ax.plot(t_ms[above], force[above], ".", ms=3, color="#c0392b",
             label=f"above the critical force ({int(above.sum())})")
     ax.axhline(crit, color="#c0392b", lw=1.2, ls="--", label=f"critical force {crit:g} mN")
-    ax.set_xlabel("time [ms]")
-    ax.set_ylabel("normal contact force [mN]")
     ax.set_ylim(bottom=0.0)
-    ax.set_title("Normal contact forces, grains on the ingot (paper Fig. 9)")
-    ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(fontsize=9, loc="upper right")
-    save(fig, out_dir, "fig09_normal_forces.png")
+    finish(ax, fig, out_dir, "fig09_normal_forces.png", "time [ms]", "normal contact force [mN]",
+           "Normal contact forces, grains on the ingot (paper Fig. 9)", loc="upper right")
 
 
 def main():
