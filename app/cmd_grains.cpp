@@ -59,12 +59,12 @@ double quantile(const std::vector<double>& sorted, double q) {
 }
 
 
-int grainsCommand(const GrainsOptions& o) {
+// The options checked before anything is drawn (exit 2 with the option, value and range).
+const geom::GritSpec& checkOptions(const GrainsOptions& o) {
   const geom::GritSpec* grit = geom::findGrit(o.grit);
   if (!grit)
     throw BadInput(fmt::format("--grit '{}': unknown grit; allowed: {}", o.grit, allowedGrits()));
-  const auto mode = geom::parseShapeMode(o.shape);
-  if (!mode)
+  if (!geom::parseShapeMode(o.shape))
     throw BadInput(
         fmt::format("--shape '{}': unknown shape; allowed: normal, prolate, oblate, "
                     "mixture",
@@ -77,64 +77,63 @@ int grainsCommand(const GrainsOptions& o) {
     throw BadInput(fmt::format(
         "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
         o.count, need / 1e9, have / 1e9));
+  return *grit;
+}
 
-  const std::uint64_t seed = parseSeed(o.seed);
-  const geom::GritDistribution sizes(*grit);
-  const geom::ShapeParams params;
-  geom::Rng rng(seed);
-  std::vector<geom::Grain> grains;
-  grains.reserve(static_cast<std::size_t>(o.count));
-  for (int i = 0; i < o.count; ++i) grains.push_back(geom::drawGrain(*mode, sizes, params, rng));
+constexpr double kUm = 1e6;
 
-  const std::filesystem::path dir(o.out);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
-
-  // Table: one row a grain, lengths in um.
-  constexpr double um = 1e6;
+// grains.csv: one row a grain, lengths in um, 6 significant digits (a table for people).
+void writeTable(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
   auto csv = io::CsvWriter::inMemory({"id", "shape", "d_eq_um", "volume_um3", "circumradius_um",
                                       "faces", "vertices", "aspect_ratio"},
-                                     dir / "grains.csv");
-  auto six = [](double v) { return io::CsvValue::rounded(v, 6); };  // a table for people
-  std::vector<double> d, ar;
-  double rMax = 0.0;
-  for (int i = 0; i < o.count; ++i) {
+                                     file);
+  auto six = [](double v) { return io::CsvValue::rounded(v, 6); };
+  for (std::size_t i = 0; i < grains.size(); ++i) {
     const auto& g = grains[i];
-    const double a = geom::aspectRatio(g.shape);
-    csv.writeRow({i, geom::shapeClassName(g.shapeClass), six(g.dEq * um),
-                  six(g.shape.volume() * um * um * um), six(g.shape.circumradius() * um),
-                  g.shape.faces().size(), g.shape.vertices().size(), six(a)});
-    d.push_back(g.dEq * um);
-    ar.push_back(a);
-    rMax = std::max(rMax, g.shape.circumradius());
+    csv.writeRow({i, geom::shapeClassName(g.shapeClass), six(g.dEq * kUm),
+                  six(g.shape.volume() * kUm * kUm * kUm), six(g.shape.circumradius() * kUm),
+                  g.shape.faces().size(), g.shape.vertices().size(),
+                  six(geom::aspectRatio(g.shape))});
   }
-  io::writeFileAtomic(dir / "grains.csv", csv.text());  // checked to the last byte
+  io::writeFileAtomic(file, csv.text());  // checked to the last byte
+}
 
-  // Shapes on a cubic grid, principal axes along x, y, z, in um.
+// grains.vtp: the shapes on a cubic grid, principal axes along x, y, z, in um.
+void writeShapes(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
+  double rMax = 0.0;
+  for (const auto& g : grains) rMax = std::max(rMax, g.shape.circumradius());
   io::PolyDataBuilder vtp;
-  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(o.count)) - 1e-9));
+  const int count = static_cast<int>(grains.size());
+  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(count)) - 1e-9));
   const double spacing = 2.2 * rMax;
-  for (int i = 0; i < o.count; ++i) {
+  for (int i = 0; i < count; ++i) {
     Pose pose;
     pose.position = spacing * Vec3(i % side, (i / side) % side, i / (side * side));
-    const int n = vtp.addPolyhedron(grains[i].shape, pose, um);
+    const int n = vtp.addPolyhedron(grains[i].shape, pose, kUm);
     vtp.addCellScalar("id", i, n);
-    vtp.addCellScalar("d_eq_um", grains[i].dEq * um, n);
+    vtp.addCellScalar("d_eq_um", grains[i].dEq * kUm, n);
     vtp.addCellScalar("shape", static_cast<double>(grains[i].shapeClass), n);
   }
-  vtp.write(dir / "grains.vtp");
+  vtp.write(file);
+}
 
-  // Summary. FEPA's ds3 is the size that 3 % of the grains exceed (the 97 % quantile of
-  // d), ds94 the size that 94 % exceed (the 6 % quantile).
-  std::sort(d.begin(), d.end());
+// summary.json and the line printed. FEPA's ds3 is the size that 3 % of the grains exceed
+// (the 97 % quantile of d), ds94 the size that 94 % exceed (the 6 % quantile).
+void writeSummary(const GrainsOptions& o, const geom::GritSpec& grit, std::uint64_t seed,
+                  const geom::GritDistribution& sizes, const std::vector<geom::Grain>& grains,
+                  const std::filesystem::path& dir) {
+  std::vector<double> d;
   double arSum = 0.0;
-  for (double x : ar) arSum += x;
   int classCount[3] = {0, 0, 0};
-  for (const auto& g : grains) ++classCount[static_cast<int>(g.shapeClass)];
+  for (const auto& g : grains) {
+    d.push_back(g.dEq * kUm);
+    arSum += geom::aspectRatio(g.shape);
+    ++classCount[static_cast<int>(g.shapeClass)];
+  }
+  std::sort(d.begin(), d.end());
   nlohmann::json j;
   j["count"] = o.count;
-  j["grit"] = grit->name;
+  j["grit"] = grit.name;
   j["shape"] = o.shape;
   j["seed"] = seed;
   j["d_eq_um_ds3"] = quantile(d, 0.97);
@@ -146,18 +145,37 @@ int grainsCommand(const GrainsOptions& o) {
       "ds3 = size exceeded by 3 % of grains (97th percentile of d_eq), ds50 = median, "
       "ds94 = size exceeded by 94 % (6th percentile); d_eq = volume-equivalent diameter";
   j["fepa_limits_um"] = {
-      {"ds3_max", grit->ds3_max_um}, {"ds50", grit->ds50_um}, {"ds94_min", grit->ds94_min_um}};
+      {"ds3_max", grit.ds3_max_um}, {"ds50", grit.ds50_um}, {"ds94_min", grit.ds94_min_um}};
   j["sigma_ln"] = sizes.sigmaLn();
   j["mean_aspect_ratio"] = arSum / o.count;
   j["shape_counts"] = {
       {"normal", classCount[0]}, {"prolate", classCount[1]}, {"oblate", classCount[2]}};
   io::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
-
   fmt::print(
       "kerf grains: {} {} grains ({}), seed {}: d_eq ds94/ds50/ds3 = {:.2f}/{:.2f}/{:.2f} um "
       "(FEPA {:g}/{:g}/{:g}), mean aspect ratio {:.2f} -> {}\n",
-      o.count, o.shape, grit->name, seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
-      grit->ds94_min_um, grit->ds50_um, grit->ds3_max_um, arSum / o.count, dir.string());
+      o.count, o.shape, grit.name, seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
+      grit.ds94_min_um, grit.ds50_um, grit.ds3_max_um, arSum / o.count, dir.string());
+}
+
+int grainsCommand(const GrainsOptions& o) {
+  const geom::GritSpec& grit = checkOptions(o);
+  const auto mode = geom::parseShapeMode(o.shape);
+  const std::uint64_t seed = parseSeed(o.seed);
+  const geom::GritDistribution sizes(grit);
+  const geom::ShapeParams params;
+  geom::Rng rng(seed);
+  std::vector<geom::Grain> grains;
+  grains.reserve(static_cast<std::size_t>(o.count));
+  for (int i = 0; i < o.count; ++i) grains.push_back(geom::drawGrain(*mode, sizes, params, rng));
+
+  const std::filesystem::path dir(o.out);
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create " + dir.string() + ": " + ec.message());
+  writeTable(grains, dir / "grains.csv");
+  writeShapes(grains, dir / "grains.vtp");
+  writeSummary(o, grit, seed, sizes, grains, dir);
   return kOk;
 }
 

@@ -13,6 +13,8 @@
 #include <string_view>
 #include <vector>
 
+#include "kerf/io/files.hpp"  // writeFileAtomic, readFile
+
 namespace kerf::io {
 
 /// A CSV file that cannot be opened, written, or parsed; the message names the file
@@ -20,14 +22,6 @@ namespace kerf::io {
 struct CsvError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
-
-/// Replaces `path` by `bytes` so that a crash at any moment leaves either the old file
-/// or the new one, never a mix: writes `path.tmp.<pid>`, fsyncs it, renames it over
-/// `path` and fsyncs the directory. Throws std::runtime_error (naming the path and the
-/// system error) on failure, after removing the temporary file.
-void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes);
-/// The whole file as bytes; throws std::runtime_error naming the path.
-std::string readFile(const std::filesystem::path& path);
 
 /// One cell value of a row: a number or a string. Strings are referenced, not copied,
 /// so a row is built from temporaries without allocating.
