@@ -208,6 +208,6 @@ TEST_F(FiguresTest, MissingFileFailsWithPythonsMessage) {
 TEST(FigureScript, IsTheSourceFileEmbeddedAtBuildTime) {
   // The binary carries src/kerf/io/python/run_figures.py (no file is looked up at run time);
   // the build regenerates the embedded copy whenever the file changes.
-  EXPECT_EQ(std::string(figureScript()),
-            readFile(fs::path(KERF_SOURCE_DIR) / "src" / "kerf" / "io" / "python" / "run_figures.py"));
+  EXPECT_EQ(std::string(figureScript()), readFile(fs::path(KERF_SOURCE_DIR) / "src" / "kerf" /
+                                                  "io" / "python" / "run_figures.py"));
 }

@@ -15,8 +15,8 @@ using namespace kerf::io;
 namespace {
 
 fs::path scratch(const char* name) {
-  const fs::path p = fs::temp_directory_path() / (std::string("kerf-proc-test-") +
-                                                   std::to_string(::getpid()) + "-" + name);
+  const fs::path p = fs::temp_directory_path() /
+                     (std::string("kerf-proc-test-") + std::to_string(::getpid()) + "-" + name);
   fs::remove(p);
   return p;
 }
@@ -63,7 +63,8 @@ TEST(Process, ASignalIsReportedAsAShellDoes) {
   // Reaping without blocking: the finished child is reported once, with its code.
   const pid_t pid = startProcess({"/bin/sh", "-c", "exit 7"});
   siginfo_t info{};
-  ASSERT_EQ(::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT), 0);  // ended, not reaped
+  ASSERT_EQ(::waitid(P_PID, static_cast<id_t>(pid), &info, WEXITED | WNOWAIT),
+            0);  // ended, not reaped
   const Finished f = reapFinished();
   EXPECT_EQ(f.pid, pid);
   EXPECT_EQ(f.exitCode, 7);

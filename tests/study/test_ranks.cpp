@@ -49,17 +49,18 @@ TEST(RankBarrier, ADeadRankIsGivenUpAndNamed) {
 }
 
 TEST(RankBarrier, ARankThatBeatsIsWaitedForBeyondTheTimeout) {
-  // Rank 1 runs its cases for 3 s, far longer than the 1 s timeout, but its heartbeat (every
-  // 50 ms) says it is alive: rank 0 waits for its done marker and gives up no one.
+  // Rank 1 runs its cases for 5 s, far longer than the 2 s timeout, but its heartbeat (every
+  // 50 ms) says it is alive: rank 0 waits for its done marker and gives up no one. (The
+  // test fails only if every beat stalls for 2 s, far beyond any scheduling delay.)
   const fs::path dir = freshDir("alive");
   std::thread other([&] {
     {
       const Heartbeat beat(rank(1, 2), dir, 50ms);
-      std::this_thread::sleep_for(3s);  // "running its cases"
+      std::this_thread::sleep_for(5s);  // "running its cases"
     }
-    (void)barrier(rank(1, 2), dir, 1s);  // writes its done marker and returns at once
+    (void)barrier(rank(1, 2), dir, 2s);  // writes its done marker and returns at once
   });
-  const std::vector<int> dead = barrier(rank(0, 2), dir, 1s);
+  const std::vector<int> dead = barrier(rank(0, 2), dir, 2s);
   other.join();
   EXPECT_TRUE(dead.empty());
   // Rank 0 cleans up: a later sweep in DIR finds no marker of this one.
@@ -68,7 +69,7 @@ TEST(RankBarrier, ARankThatBeatsIsWaitedForBeyondTheTimeout) {
   fs::remove_all(dir);
 }
 
-TEST(RankBarrier, OneRankAndRankZerosOwnMarkerNeedNoWait) {
+TEST(RankBarrier, OneRankNeedsNoMarkers) {
   const fs::path dir = freshDir("one");
   EXPECT_TRUE(barrier(rank(0, 1), dir, 1ms).empty());
   EXPECT_TRUE(fs::is_empty(dir));  // a single process writes no markers

@@ -134,12 +134,10 @@ std::size_t Study::points() const {
 }
 
 namespace {
-Study studyFromTable(const toml::table& root, const std::filesystem::path& path) {
-  const std::string file = path.string();
-  Study study;
-  study.file = path;
-  study.name = path.stem().string();
 
+// Only the keys a study has.
+void checkTopLevelKeys(const toml::table& root, const std::filesystem::path& path) {
+  const std::string file = path.string();
   for (auto&& [k, v] : root) {
     const std::string key(k.str());
     if (std::find(topLevelKeys().begin(), topLevelKeys().end(), key) != topLevelKeys().end())
@@ -151,7 +149,10 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
                                   keyLocation(file, k.source()), key, hint,
                                   "base, seeds, [set], [vary], [[case]], [plot]"));
   }
+}
 
+void readBase(Study& study, const toml::table& root, const std::filesystem::path& path) {
+  const std::string file = path.string();
   // base: a preset, else a config file relative to the study file.
   study.base = std::string(kDefaultPreset);
   if (const toml::node* b = root.get("base")) {
@@ -177,7 +178,10 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
     // As `kerf run FILE` reads it: on top of the file's own `base` preset, or the default.
     study.baseConfig = resolveConfig(ConfigRequest{"", basePath, {}});
   }
+}
 
+void readSeeds(Study& study, const toml::table& root, const std::filesystem::path& path) {
+  const std::string file = path.string();
   // seeds
   if (const toml::node* s = root.get("seeds")) {
     std::vector<const toml::node*> items;
@@ -201,8 +205,11 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
   } else {
     study.seeds.push_back(study.baseConfig.grains.seed);
   }
+}
 
-  std::set<std::string> fixedKeys, variedKeys;
+void readSet(Study& study, const toml::table& root, const std::filesystem::path& path,
+             std::set<std::string>& fixedKeys) {
+  const std::string file = path.string();
   // [set]
   if (const toml::table* t = tableOrThrow(file, root, "set")) {
     for (const auto& leaf : flattenToml(*t)) {
@@ -212,7 +219,11 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       fixedKeys.insert(leaf.key);
     }
   }
+}
 
+void readVary(Study& study, const toml::table& root, const std::filesystem::path& path,
+              const std::set<std::string>& fixedKeys, std::set<std::string>& variedKeys) {
+  const std::string file = path.string();
   // [vary]
   if (const toml::table* t = tableOrThrow(file, root, "vary")) {
     for (const auto& leaf : flattenToml(*t)) {
@@ -239,7 +250,11 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       variedKeys.insert(leaf.key);
     }
   }
+}
 
+void readCases(Study& study, const toml::table& root, const std::filesystem::path& path,
+               const std::set<std::string>& fixedKeys, const std::set<std::string>& variedKeys) {
+  const std::string file = path.string();
   // [[case]]
   if (const toml::node* c = root.get("case")) {
     auto* arr = c->as_array();
@@ -261,7 +276,10 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       study.cases.push_back(std::move(settings));
     }
   }
+}
 
+void checkCaseCount(const Study& study, const std::filesystem::path& path) {
+  const std::string file = path.string();
   // The number of cases, counted in floating point so that it cannot wrap around (a
   // 256^8 grid was "0 of 0 cases"): far above any study one can run, and small enough
   // that expanding it (a resolved config each) fits in memory.
@@ -277,7 +295,52 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
   if (caseCount > kMaxCases)
     throw ConfigError(fmt::format("{}: the study has {:.6g} cases ({}); allowed: at most {:.0f}",
                                   file, caseCount, product, kMaxCases));
+}
 
+// [plot] x or curves: a varied key (or "" for none).
+std::string plotKey(const std::string& key, const toml::node& v, const std::string& where,
+                    const std::vector<std::string>& varied) {
+  auto* s = v.as_string();
+  if (!s)
+    throw ConfigError(fmt::format("{}: [plot] {}: expected a key name string", where, key));
+  const std::string name = s->get();
+  if (!name.empty() && std::find(varied.begin(), varied.end(), name) == varied.end())
+    throw ConfigError(fmt::format(
+        "{}: [plot] {} = \"{}\" is not a varied key; varied: {}", where, key, name,
+        varied.empty() ? std::string("none") : [&] {
+          std::string j;
+          for (const auto& x : varied) j += (j.empty() ? "" : ", ") + x;
+          return j;
+        }()));
+  return name;
+}
+
+// [plot] results: summary fields, each a figure.
+std::vector<std::string> plotResults(const std::string& file, const toml::node& v,
+                                     const std::string& where) {
+  std::vector<std::string> results;
+  auto* a = v.as_array();
+  if (!a || a->empty())
+    throw ConfigError(fmt::format("{}: [plot] results: expected a non-empty list", where));
+  for (const auto& e : *a) {
+    auto* s = e.as_string();
+    const std::string name = s ? s->get() : std::string("(not a string)");
+    const auto& fields = summaryFields();
+    if (std::find(fields.begin(), fields.end(), name) == fields.end()) {
+      std::string hint, all;
+      if (auto near = closestName(name, fields); !near.empty())
+        hint = fmt::format(" (did you mean '{}'?)", near);
+      for (const auto& f : fields) all += (all.empty() ? "" : ", ") + f;
+      throw ConfigError(fmt::format("{}: [plot] results: unknown result '{}'{}; known: {}",
+                                    at(file, e), name, hint, all));
+    }
+    results.push_back(name);
+  }
+  return results;
+}
+
+void readPlot(Study& study, const toml::table& root, const std::filesystem::path& path) {
+  const std::string file = path.string();
   // [plot]
   const std::vector<std::string> varied = study.variedKeys();
   study.plot.x = varied.size() > 0 ? varied[0] : "";
@@ -290,39 +353,10 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       const std::string key(k.str());
       const std::string where = keyLocation(file, k.source());
       if (key == "x" || key == "curves") {
-        auto* s = v.as_string();
-        if (!s)
-          throw ConfigError(fmt::format("{}: [plot] {}: expected a key name string", where, key));
-        const std::string name = s->get();
-        if (!name.empty() && std::find(varied.begin(), varied.end(), name) == varied.end())
-          throw ConfigError(fmt::format(
-              "{}: [plot] {} = \"{}\" is not a varied key; varied: {}", where, key, name,
-              varied.empty() ? std::string("none") : [&] {
-                std::string j;
-                for (const auto& x : varied) j += (j.empty() ? "" : ", ") + x;
-                return j;
-              }()));
-        (key == "x" ? study.plot.x : study.plot.curves) = name;
+        (key == "x" ? study.plot.x : study.plot.curves) = plotKey(key, v, where, varied);
         curvesGiven = curvesGiven || key == "curves";
       } else if (key == "results") {
-        auto* a = v.as_array();
-        if (!a || a->empty())
-          throw ConfigError(fmt::format("{}: [plot] results: expected a non-empty list", where));
-        study.plot.results.clear();
-        for (const auto& e : *a) {
-          auto* s = e.as_string();
-          const std::string name = s ? s->get() : std::string("(not a string)");
-          const auto& fields = summaryFields();
-          if (std::find(fields.begin(), fields.end(), name) == fields.end()) {
-            std::string hint, all;
-            if (auto near = closestName(name, fields); !near.empty())
-              hint = fmt::format(" (did you mean '{}'?)", near);
-            for (const auto& f : fields) all += (all.empty() ? "" : ", ") + f;
-            throw ConfigError(fmt::format("{}: [plot] results: unknown result '{}'{}; known: {}",
-                                          at(file, e), name, hint, all));
-          }
-          study.plot.results.push_back(name);
-        }
+        study.plot.results = plotResults(file, v, where);
       } else {
         std::string hint;
         if (auto near = closestName(key, plotKeys); !near.empty())
@@ -344,6 +378,21 @@ Study studyFromTable(const toml::table& root, const std::filesystem::path& path)
       throw ConfigError(
           fmt::format("{}: [plot] curves must differ from x ('{}')", file, study.plot.x));
   }
+}
+
+Study studyFromTable(const toml::table& root, const std::filesystem::path& path) {
+  Study study;
+  study.file = path;
+  study.name = path.stem().string();
+  checkTopLevelKeys(root, path);
+  readBase(study, root, path);
+  readSeeds(study, root, path);
+  std::set<std::string> fixedKeys, variedKeys;
+  readSet(study, root, path, fixedKeys);
+  readVary(study, root, path, fixedKeys, variedKeys);
+  readCases(study, root, path, fixedKeys, variedKeys);
+  checkCaseCount(study, path);
+  readPlot(study, root, path);
   return study;
 }
 

@@ -159,7 +159,8 @@ void CsvValue::appendTo(std::string& out) const {
       break;
     case Kind::Rounded: {
       char buf[48];
-      const auto res = std::to_chars(buf, buf + sizeof buf, real_, std::chars_format::general, digits_);
+      const auto res =
+          std::to_chars(buf, buf + sizeof buf, real_, std::chars_format::general, digits_);
       out.append(buf, res.ptr);
       break;
     }

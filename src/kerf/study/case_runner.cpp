@@ -168,12 +168,13 @@ void Runner::finish(const Running& r, int code) {
   const std::string text = fs::exists(log) ? io::readFile(log) : std::string();
   std::ofstream(cdir / "run.log", std::ios::app | std::ios::binary) << text;
   fs::remove(log);
-  if (const fs::path toml = caseToml(dir_, c); fs::exists(toml)) fs::rename(toml, cdir / "case.toml");
+  if (const fs::path toml = caseToml(dir_, c); fs::exists(toml))
+    fs::rename(toml, cdir / "case.toml");
   if (code == 0) {
     progress_.finished(c, readSummary(cdir), seconds);
   } else if (code == io::kInterrupted) {
-    progress_.line(
-        fmt::format("case {} interrupted; its checkpoint is kept, a re-run resumes it", c.study.id));
+    progress_.line(fmt::format("case {} interrupted; its checkpoint is kept, a re-run resumes it",
+                               c.study.id));
   } else {
     progress_.failed(c, code, lastLines(text, 5));
   }

@@ -32,8 +32,8 @@ int envInt(const char* name, int fallback) {
 // The launcher's name for this job, where it gives one: markers left by an earlier sweep
 // in the same directory (killed before rank 0 removed them) are not taken for this one's.
 std::string jobTag() {
-  for (const char* name : {"PMIX_NAMESPACE", "OMPI_MCA_ess_base_jobid", "PMI_KVSNAME",
-                           "SLURM_JOB_ID"}) {
+  for (const char* name :
+       {"PMIX_NAMESPACE", "OMPI_MCA_ess_base_jobid", "PMI_KVSNAME", "SLURM_JOB_ID"}) {
     if (const char* v = std::getenv(name); v && *v) return fmt::format("{}={}", name, v);
   }
   return "";
@@ -187,8 +187,8 @@ std::string deadRanksMessage(const std::vector<int>& dead, const Ranks& r, const
       "{}/.rank<k>.alive unchanged): killed, or its node failed; its unfinished cases are "
       "left out of the aggregate. Re-run the sweep to run them (finished cases are skipped); "
       "KERF_SWEEP_RANK_TIMEOUT_S sets the wait",
-      dead.size() > 1 ? "s" : "", list, r.size,
-      std::chrono::duration<double>(timeout).count(), dir.string());
+      dead.size() > 1 ? "s" : "", list, r.size, std::chrono::duration<double>(timeout).count(),
+      dir.string());
 }
 
 }  // namespace kerf::study
