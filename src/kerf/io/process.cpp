@@ -66,16 +66,19 @@ pid_t startProcess(const std::vector<std::string>& argv, const ChildOutput& outp
                                      O_WRONLY | O_CREAT | O_APPEND, 0644);
     posix_spawn_file_actions_adddup2(&actions.a, STDOUT_FILENO, STDERR_FILENO);
   } else {
-    if (output.outFd >= 0) posix_spawn_file_actions_adddup2(&actions.a, output.outFd, STDOUT_FILENO);
-    if (output.errFd >= 0) posix_spawn_file_actions_adddup2(&actions.a, output.errFd, STDERR_FILENO);
+    if (output.outFd >= 0)
+      posix_spawn_file_actions_adddup2(&actions.a, output.outFd, STDOUT_FILENO);
+    if (output.errFd >= 0)
+      posix_spawn_file_actions_adddup2(&actions.a, output.errFd, STDERR_FILENO);
   }
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
-  const int rc = program.empty()
-                     ? posix_spawnp(&pid, args[0], &actions.a, nullptr, args.data(), environ)
-                     : posix_spawn(&pid, program.c_str(), &actions.a, nullptr, args.data(), environ);
+  const int rc =
+      program.empty()
+          ? posix_spawnp(&pid, args[0], &actions.a, nullptr, args.data(), environ)
+          : posix_spawn(&pid, program.c_str(), &actions.a, nullptr, args.data(), environ);
   if (rc != 0) {
     const std::string what = program.empty() ? argv[0] : program.string();
     throw std::runtime_error("cannot run '" + what + "': " + std::strerror(rc));

@@ -37,10 +37,10 @@ RunDirectoryLock::RunDirectoryLock(const fs::path& dir) {
           fmt::format("cannot lock {}: {}", file.string(), std::strerror(err)));
     std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
     while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    throw RunDirectoryBusy(fmt::format(
-        "'{}' is in use by another kerf process (pid {}, holding {}): two runs in one "
-        "directory would write every row twice; wait for it to end, or stop it first",
-        dir.string(), pid.empty() ? std::string("unknown") : pid, file.string()));
+    throw RunDirectoryBusy(
+        fmt::format("'{}' is in use by another kerf process (pid {}, holding {}): two runs in one "
+                    "directory would write every row twice; wait for it to end, or stop it first",
+                    dir.string(), pid.empty() ? std::string("unknown") : pid, file.string()));
   }
   const std::string pid = fmt::format("{}\n", ::getpid());
   if (::ftruncate(fd_, 0) != 0 ||
@@ -146,21 +146,25 @@ void checkRunTables(const fs::path& dir, const Config& config, int steps, bool l
         fail(file, fmt::format("row {} has step {} after step {}", i + 1, t.text(i, "step"), last));
       last = s;
       if (s > steps) {
-        if (!laterRows) fail(file, fmt::format("row {} is of step {}, after the last step {}", i + 1, s, steps));
+        if (!laterRows)
+          fail(file, fmt::format("row {} is of step {}, after the last step {}", i + 1, s, steps));
         break;
       }
       ++count[static_cast<std::size_t>(s)];
       for (const auto& col : numeric)
         if (!std::isfinite(t.number(i, col)))
-          fail(file, fmt::format("row {}: {} = {} is not a finite number", i + 1, col, t.text(i, col)));
+          fail(file,
+               fmt::format("row {}: {} = {} is not a finite number", i + 1, col, t.text(i, col)));
     }
     return count;
   };
-  const auto stepRows = perStep("steps.csv", {"time_s", "kerf_width_um", "crack_width_um", "feed_um"});
+  const auto stepRows =
+      perStep("steps.csv", {"time_s", "kerf_width_um", "crack_width_um", "feed_um"});
   for (std::size_t s = 1; s <= n; ++s)
     if (stepRows[s] != 1)
-      fail(dir / "steps.csv", fmt::format("{} rows of step {} (one per step expected, steps 1 to {})",
-                                          stepRows[s], s, n));
+      fail(dir / "steps.csv",
+           fmt::format("{} rows of step {} (one per step expected, steps 1 to {})", stepRows[s], s,
+                       n));
   const auto partRows = perStep("partitions.csv", {"rate_um_s", "depth_um", "crack_depth_um"});
   for (std::size_t s = 1; s <= n; ++s)
     if (partRows[s] != static_cast<std::size_t>(np))
@@ -180,6 +184,5 @@ void checkRunTables(const fs::path& dir, const Config& config, int steps, bool l
                                              eventRows[i + 1], i + 1, st.text(i, "events")));
   }
 }
-
 
 }  // namespace kerf::io

@@ -129,7 +129,8 @@ saw::IngotProfile finalProfile(const fs::path& dir, const Config& config, const 
 }
 
 // The SiC grains' long axes and shape classes at the end (grains_end.csv).
-void readGrainAxes(const fs::path& dir, std::vector<Vec3>& axes, std::vector<std::uint8_t>& classes) {
+void readGrainAxes(const fs::path& dir, std::vector<Vec3>& axes,
+                   std::vector<std::uint8_t>& classes) {
   if (!fs::exists(dir / "grains_end.csv")) return;
   const CsvReader g(dir / "grains_end.csv");
   for (std::size_t i = 0; i < g.rowCount(); ++i) {
@@ -145,7 +146,8 @@ void readGrainAxes(const fs::path& dir, std::vector<Vec3>& axes, std::vector<std
 nlohmann::json reportedSummary(const fs::path& dir, const ReportedRun& run,
                                const std::vector<saw::StepRecord>& rec) {
   const fs::path file = dir / "summary.json";
-  const nlohmann::json old = fs::exists(file) ? nlohmann::json::parse(readFile(file)) : nlohmann::json();
+  const nlohmann::json old =
+      fs::exists(file) ? nlohmann::json::parse(readFile(file)) : nlohmann::json();
   double wall = 0.0;
   Vec3 wireEnd = Vec3::Zero();
   if (!old.is_null()) {
