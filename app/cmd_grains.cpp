@@ -16,6 +16,8 @@
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/config.hpp"
 #include "kerf/io/output_dir.hpp"
+#include "kerf/io/config.hpp"
+#include "kerf/io/output_dir.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/io/vtk.hpp"
@@ -85,21 +87,104 @@ void checkCount(int count) {
         count, need / 1e9, have / 1e9));
 }
 
-int grainsCommand(const GrainsOptions& o) {
-  const geom::GritSpec* grit = &checkedGrit(o.grit);
+// The options checked before anything is drawn (exit 2 with the option, value and range).
+const geom::GritSpec& checkOptions(const GrainsOptions& o) {
+  const geom::GritSpec& grit = checkedGrit(o.grit);
   const auto& shapes = io::allowedShapes();
-  const auto mode = geom::parseShapeMode(o.shape);
-  if (!mode || std::find(shapes.begin(), shapes.end(), o.shape) == shapes.end())
+  if (!geom::parseShapeMode(o.shape) ||
+      std::find(shapes.begin(), shapes.end(), o.shape) == shapes.end())
     throw BadInput(
-        fmt::format("--shape '{}': unknown shape; allowed: normal, prolate, oblate, "
-                    "mixture",
+        fmt::format("--shape '{}': unknown shape; allowed: normal, prolate, oblate, mixture",
                     o.shape));
   checkCount(o.count);
   if (const std::string problem = io::outputDirectoryProblem(o.out); !problem.empty())
     throw BadInput(fmt::format("--out '{}': {}; nothing was written", o.out, problem));
+  return grit;
+}
 
+constexpr double kUm = 1e6;
+
+// grains.csv: one row a grain, lengths in um, 6 significant digits (a table for people).
+void writeTable(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
+  auto csv = io::CsvWriter::inMemory({"id", "shape", "d_eq_um", "volume_um3", "circumradius_um",
+                                      "faces", "vertices", "aspect_ratio"},
+                                     file);
+  auto six = [](double v) { return io::CsvValue::rounded(v, 6); };
+  for (std::size_t i = 0; i < grains.size(); ++i) {
+    const auto& g = grains[i];
+    csv.writeRow({i, geom::shapeClassName(g.shapeClass), six(g.dEq * kUm),
+                  six(g.shape.volume() * kUm * kUm * kUm), six(g.shape.circumradius() * kUm),
+                  g.shape.faces().size(), g.shape.vertices().size(),
+                  six(geom::aspectRatio(g.shape))});
+  }
+  io::writeFileAtomic(file, csv.text());  // checked to the last byte
+}
+
+// grains.vtp: the shapes on a cubic grid, principal axes along x, y, z, in um.
+void writeShapes(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
+  double rMax = 0.0;
+  for (const auto& g : grains) rMax = std::max(rMax, g.shape.circumradius());
+  io::PolyDataBuilder vtp;
+  const int count = static_cast<int>(grains.size());
+  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(count)) - 1e-9));
+  const double spacing = 2.2 * rMax;
+  for (int i = 0; i < count; ++i) {
+    Pose pose;
+    pose.position = spacing * Vec3(i % side, (i / side) % side, i / (side * side));
+    const int n = vtp.addPolyhedron(grains[i].shape, pose, kUm);
+    vtp.addCellScalar("id", i, n);
+    vtp.addCellScalar("d_eq_um", grains[i].dEq * kUm, n);
+    vtp.addCellScalar("shape", static_cast<double>(grains[i].shapeClass), n);
+  }
+  vtp.write(file);
+}
+
+// summary.json and the line printed. FEPA's ds3 is the size that 3 % of the grains exceed
+// (the 97 % quantile of d), ds94 the size that 94 % exceed (the 6 % quantile).
+void writeSummary(const GrainsOptions& o, const geom::GritSpec& grit, std::uint64_t seed,
+                  const geom::GritDistribution& sizes, const std::vector<geom::Grain>& grains,
+                  const std::filesystem::path& dir) {
+  std::vector<double> d;
+  double arSum = 0.0;
+  int classCount[3] = {0, 0, 0};
+  for (const auto& g : grains) {
+    d.push_back(g.dEq * kUm);
+    arSum += geom::aspectRatio(g.shape);
+    ++classCount[static_cast<int>(g.shapeClass)];
+  }
+  std::sort(d.begin(), d.end());
+  nlohmann::json j;
+  j["count"] = o.count;
+  j["grit"] = grit.name;
+  j["shape"] = o.shape;
+  j["seed"] = seed;
+  j["d_eq_um_ds3"] = quantile(d, 0.97);
+  j["d_eq_um_ds50"] = quantile(d, 0.50);
+  j["d_eq_um_ds94"] = quantile(d, 0.06);
+  j["d_eq_um_min"] = d.front();
+  j["d_eq_um_max"] = d.back();
+  j["quantile_note"] =
+      "ds3 = size exceeded by 3 % of grains (97th percentile of d_eq), ds50 = median, "
+      "ds94 = size exceeded by 94 % (6th percentile); d_eq = volume-equivalent diameter";
+  j["fepa_limits_um"] = {
+      {"ds3_max", grit.ds3_max_um}, {"ds50", grit.ds50_um}, {"ds94_min", grit.ds94_min_um}};
+  j["sigma_ln"] = sizes.sigmaLn();
+  j["mean_aspect_ratio"] = arSum / o.count;
+  j["shape_counts"] = {
+      {"normal", classCount[0]}, {"prolate", classCount[1]}, {"oblate", classCount[2]}};
+  io::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  fmt::print(
+      "kerf grains: {} {} grains ({}), seed {}: d_eq ds94/ds50/ds3 = {:.2f}/{:.2f}/{:.2f} um "
+      "(FEPA {:g}/{:g}/{:g}), mean aspect ratio {:.2f} -> {}\n",
+      o.count, o.shape, grit.name, seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
+      grit.ds94_min_um, grit.ds50_um, grit.ds3_max_um, arSum / o.count, dir.string());
+}
+
+int grainsCommand(const GrainsOptions& o) {
+  const geom::GritSpec& grit = checkOptions(o);
+  const auto mode = geom::parseShapeMode(o.shape);
   const std::uint64_t seed = parseSeed(o.seed);
-  const geom::GritDistribution sizes(*grit);
+  const geom::GritDistribution sizes(grit);
   const geom::ShapeParams params;
   geom::Rng rng(seed);
   std::vector<geom::Grain> grains;
@@ -112,72 +197,9 @@ int grainsCommand(const GrainsOptions& o) {
   if (ec)
     throw BadInput(
         fmt::format("--out '{}': cannot create the directory: {}", dir.string(), ec.message()));
-
-  // Table: one row a grain, lengths in um.
-  constexpr double um = 1e6;
-  std::string csv = "id,shape,d_eq_um,volume_um3,circumradius_um,faces,vertices,aspect_ratio\n";
-  std::vector<double> d, ar;
-  double rMax = 0.0;
-  for (int i = 0; i < o.count; ++i) {
-    const auto& g = grains[i];
-    const double a = geom::aspectRatio(g.shape);
-    csv += fmt::format("{},{},{:.6g},{:.6g},{:.6g},{},{},{:.6g}\n", i,
-                       geom::shapeClassName(g.shapeClass), g.dEq * um,
-                       g.shape.volume() * um * um * um, g.shape.circumradius() * um,
-                       g.shape.faces().size(), g.shape.vertices().size(), a);
-    d.push_back(g.dEq * um);
-    ar.push_back(a);
-    rMax = std::max(rMax, g.shape.circumradius());
-  }
-  io::writeFileAtomic(dir / "grains.csv", csv);  // checked to the last byte
-
-  // Shapes on a cubic grid, principal axes along x, y, z, in um.
-  io::PolyDataBuilder vtp;
-  const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(o.count)) - 1e-9));
-  const double spacing = 2.2 * rMax;
-  for (int i = 0; i < o.count; ++i) {
-    Pose pose;
-    pose.position = spacing * Vec3(i % side, (i / side) % side, i / (side * side));
-    const int n = vtp.addPolyhedron(grains[i].shape, pose, um);
-    vtp.addCellScalar("id", i, n);
-    vtp.addCellScalar("d_eq_um", grains[i].dEq * um, n);
-    vtp.addCellScalar("shape", static_cast<double>(grains[i].shapeClass), n);
-  }
-  vtp.write(dir / "grains.vtp");
-
-  // Summary. FEPA's ds3 is the size that 3 % of the grains exceed (the 97 % quantile of
-  // d), ds94 the size that 94 % exceed (the 6 % quantile).
-  std::sort(d.begin(), d.end());
-  double arSum = 0.0;
-  for (double x : ar) arSum += x;
-  int classCount[3] = {0, 0, 0};
-  for (const auto& g : grains) ++classCount[static_cast<int>(g.shapeClass)];
-  nlohmann::json j;
-  j["count"] = o.count;
-  j["grit"] = grit->name;
-  j["shape"] = o.shape;
-  j["seed"] = seed;
-  j["d_eq_um_ds3"] = quantile(d, 0.97);
-  j["d_eq_um_ds50"] = quantile(d, 0.50);
-  j["d_eq_um_ds94"] = quantile(d, 0.06);
-  j["d_eq_um_min"] = d.front();
-  j["d_eq_um_max"] = d.back();
-  j["quantile_note"] =
-      "ds3 = size exceeded by 3 % of grains (97th percentile of d_eq), ds50 = median, "
-      "ds94 = size exceeded by 94 % (6th percentile); d_eq = volume-equivalent diameter";
-  j["fepa_limits_um"] = {
-      {"ds3_max", grit->ds3_max_um}, {"ds50", grit->ds50_um}, {"ds94_min", grit->ds94_min_um}};
-  j["sigma_ln"] = sizes.sigmaLn();
-  j["mean_aspect_ratio"] = arSum / o.count;
-  j["shape_counts"] = {
-      {"normal", classCount[0]}, {"prolate", classCount[1]}, {"oblate", classCount[2]}};
-  io::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
-
-  fmt::print(
-      "kerf grains: {} {} grains ({}), seed {}: d_eq ds94/ds50/ds3 = {:.2f}/{:.2f}/{:.2f} um "
-      "(FEPA {:g}/{:g}/{:g}), mean aspect ratio {:.2f} -> {}\n",
-      o.count, o.shape, grit->name, seed, quantile(d, 0.06), quantile(d, 0.5), quantile(d, 0.97),
-      grit->ds94_min_um, grit->ds50_um, grit->ds3_max_um, arSum / o.count, dir.string());
+  writeTable(grains, dir / "grains.csv");
+  writeShapes(grains, dir / "grains.vtp");
+  writeSummary(o, grit, seed, sizes, grains, dir);
   return kOk;
 }
 

@@ -5,10 +5,12 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <random>
 
+#include "common/temp_dir.hpp"
 #include "kerf/io/table.hpp"
 
 namespace fs = std::filesystem;
@@ -17,17 +19,9 @@ using namespace kerf::io;
 namespace {
 
 // A fresh directory per test, removed afterwards.
-class TableTest : public ::testing::Test {
+class TableTest : public ::kerf::testing::TempDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("kerf-table-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
+  TableTest() : TempDirTest("table") {}
 };
 
 const std::vector<std::string> kSteps = {"step", "time_s", "kerf_width_um", "note"};
@@ -206,5 +200,33 @@ TEST_F(TableTest, WriteFileAtomicReplacesWholeFileAndLeavesNoTemp) {
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("missing"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(TableTest, InMemoryTableHasTheFileWritersBytes) {
+  // One writer, two targets: the table built in memory (sweep.csv, grains.csv) is byte for
+  // byte what the file writer writes for the same rows, quoting included.
+  const fs::path file = dir_ / "steps.csv";
+  {
+    CsvWriter w(file, kSteps);
+    w.writeRow({1, 0.1, 184.7, "plain"});
+    w.writeRow({2, 1e-300, -0.0, "with, comma and \"quotes\""});
+  }
+  CsvWriter m = CsvWriter::inMemory(kSteps, "steps.csv");
+  m.writeRow({1, 0.1, 184.7, "plain"});
+  m.writeRow({2, 1e-300, -0.0, "with, comma and \"quotes\""});
+  EXPECT_EQ(m.text(), readFile(file));
+  EXPECT_EQ(m.rowCount(), 2u);
+  EXPECT_THROW(m.writeRow({3, 0.2}), CsvError);  // a row must fill the header
+}
+
+TEST_F(TableTest, RoundedValuesArePrintfsSignificantDigits) {
+  // grains.csv keeps its 6 significant digits (%.6g), as before it was written by CsvWriter.
+  for (double v : {184.7123456, 1.0, 0.000123456789, 1234567.0, 1e-300, -2.5e17, 0.0}) {
+    std::string s;
+    CsvValue::rounded(v, 6).appendTo(s);
+    char ref[64];
+    std::snprintf(ref, sizeof ref, "%.6g", v);
+    EXPECT_EQ(s, ref) << v;
   }
 }

@@ -1,29 +1,34 @@
 #pragma once
-// Helpers for the end-to-end tests: run the real `kerf` executable.
-#include <sys/wait.h>
-
-#include <cstdio>
-#include <cstdlib>
+// Helpers for the end-to-end tests: run the real `kerf` executable (common/kerf_cli.hpp).
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "common/kerf_cli.hpp"
+#include "kerf/io/files.hpp"
 
 namespace kerf::testing {
 
+/// One command's exit code and its stdout then stderr (the tests search its messages).
 struct CommandResult {
   int exitCode;
-  std::string output;  // stdout and stderr
+  std::string output;
 };
 
+/// Runs a shell command line through the tests' one runner (io::runProcess, as runKerfCli).
+inline CommandResult runShell(const std::string& cmd) {
+  const io::ProcessResult r = io::runProcess({"/bin/sh", "-c", cmd});
+  return {r.exitCode, r.out + r.err};
+}
+
+/// `kerf ARGS` (ARGS already shell-quoted).
 inline CommandResult runKerf(const std::string& args) {
-  const std::string cmd = std::string(KERF_EXE) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int status = p != nullptr ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+  return runShell(std::string("'") + KERF_EXE + "' " + args);
+}
+
+/// A file's bytes, or "" when it does not exist (a test then fails on the contents).
+inline std::string slurp(const std::filesystem::path& f) {
+  std::error_code ec;
+  return std::filesystem::exists(f, ec) ? io::readFile(f) : std::string();
 }
 
 inline std::filesystem::path freshDir(const std::string& name) {
@@ -31,13 +36,6 @@ inline std::filesystem::path freshDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir.parent_path());
   return dir;
-}
-
-inline std::string slurp(const std::filesystem::path& f) {
-  std::ifstream in(f, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 /// A short run of the tiny preset (a few seconds): its deviations are listed in the preset.

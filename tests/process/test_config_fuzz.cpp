@@ -61,13 +61,7 @@ bool allFinite(const nlohmann::json& j, std::string& where) {
 /// `kerf ARGS` under timeout(1): a hang fails with 124 instead of stopping the suite (600 s
 /// is far above the few seconds such a run takes on a loaded core).
 CommandResult kerfWithTimeout(const std::string& args) {
-  const std::string cmd = noFigures() + "timeout 600 " + KERF_EXE + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int status = p != nullptr ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+  return runShell(noFigures() + "timeout 600 " + KERF_EXE + " " + args);
 }
 
 std::string cliArgs(const std::string& set) {

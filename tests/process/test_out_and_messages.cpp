@@ -56,12 +56,7 @@ std::string sh(const std::string& s) {
 
 /// Runs a shell command line; stdout and stderr together.
 CommandResult shell(const std::string& cmd) {
-  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
-  std::string out;
-  char buf[4096];
-  while (p != nullptr && std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
-  const int status = p != nullptr ? pclose(p) : -1;
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+  return runShell(cmd);
 }
 
 /// `kerf ARGS` with the stand-in Python.

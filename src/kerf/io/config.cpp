@@ -14,6 +14,7 @@
 #include <variant>
 
 #include "kerf/io/config_registry.hpp"
+#include "kerf/io/files.hpp"
 
 namespace kerf::io {
 using namespace detail;
@@ -236,11 +237,13 @@ toml::table readToml(const std::filesystem::path& file) {
     throw ConfigError(fmt::format("{}: file not found", name));
   if (std::filesystem::is_directory(file, ec))
     throw ConfigError(fmt::format("{}: is a directory, not a TOML file", name));
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  if (in) text << in.rdbuf();
-  if (!in || in.bad()) throw ConfigError(fmt::format("{}: cannot read the file", name));
-  return parseTable(text.str(), name);
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::runtime_error&) {
+    throw ConfigError(fmt::format("{}: cannot read the file", name));
+  }
+  return parseTable(text, name);
 }
 
 void applyFile(Config& config, const std::filesystem::path& file) {

@@ -17,24 +17,6 @@ namespace kerf::io {
 
 namespace {
 
-std::string systemError(const std::string& what, const std::filesystem::path& path) {
-  return what + " '" + path.string() + "': " + std::strerror(errno);
-}
-
-// write() until every byte is out (regular files rarely write short, but may on EINTR).
-bool writeAll(int fd, const char* data, std::size_t size) {
-  while (size > 0) {
-    const ssize_t n = ::write(fd, data, size);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      return false;
-    }
-    data += n;
-    size -= static_cast<std::size_t>(n);
-  }
-  return true;
-}
-
 bool needsQuotes(std::string_view s) {
   return s.empty() || s.find_first_of(",\"\r\n") != std::string_view::npos ||
          (!s.empty() && (s.front() == ' ' || s.back() == ' '));
@@ -135,46 +117,6 @@ std::string joinColumns(const std::vector<std::string>& columns) {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
-// Files
-
-void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes) {
-  const std::filesystem::path tmp = path.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(systemError("cannot create", tmp));
-  const bool ok = writeAll(fd, bytes.data(), bytes.size()) && ::fsync(fd) == 0;
-  const int savedErrno = errno;
-  ::close(fd);
-  if (!ok) {
-    errno = savedErrno;
-    const std::string msg = systemError("cannot write", tmp);
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(msg);
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string msg = systemError("cannot rename '" + tmp.string() + "' to", path);
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(msg);
-  }
-  // The rename is durable only once the directory entry is on disk.
-  std::filesystem::path dir = path.parent_path();
-  if (dir.empty()) dir = ".";
-  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
-  }
-}
-
-std::string readFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(systemError("cannot open", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(systemError("cannot read", path));
-  return std::move(ss).str();
-}
-
-// ---------------------------------------------------------------------------------------
 // Numbers
 
 void appendDouble(std::string& out, double value) {
@@ -215,6 +157,13 @@ void CsvValue::appendTo(std::string& out) const {
     case Kind::Text:
       appendText(out, text_);
       break;
+    case Kind::Rounded: {
+      char buf[48];
+      const auto res =
+          std::to_chars(buf, buf + sizeof buf, real_, std::chars_format::general, digits_);
+      out.append(buf, res.ptr);
+      break;
+    }
   }
 }
 
@@ -230,6 +179,18 @@ CsvWriter::CsvWriter(const std::filesystem::path& file, std::vector<std::string>
   // The header is not a data row.
   writeLine();
   rows_ = 0;
+}
+
+CsvWriter CsvWriter::inMemory(std::vector<std::string> columns, std::filesystem::path name) {
+  if (columns.empty()) throw CsvError("CSV '" + name.string() + "': no columns given");
+  CsvWriter w;
+  w.path_ = std::move(name);
+  w.columns_ = std::move(columns);
+  w.inMemory_ = true;
+  for (const auto& c : w.columns_) w.add(CsvValue(c));
+  w.writeLine();
+  w.rows_ = 0;
+  return w;
 }
 
 CsvWriter CsvWriter::append(const std::filesystem::path& file, std::vector<std::string> columns) {
@@ -270,6 +231,18 @@ std::pair<std::string, std::size_t> keptPrefix(const std::filesystem::path& file
 
 }  // namespace
 
+CsvWriter CsvWriter::reopen(const std::filesystem::path& file, std::vector<std::string> columns,
+                            const std::string& text, const std::string& kept, std::size_t rows) {
+  if (kept.empty()) return CsvWriter(file, std::move(columns));
+  if (kept.size() != text.size()) writeFileAtomic(file, kept);
+  CsvWriter w;
+  w.path_ = file;
+  w.columns_ = std::move(columns);
+  w.rows_ = rows;
+  w.openAppend();
+  return w;
+}
+
 CsvWriter CsvWriter::resume(const std::filesystem::path& file, std::vector<std::string> columns,
                             std::size_t keepRows) {
   std::error_code ec;
@@ -287,14 +260,7 @@ CsvWriter CsvWriter::resume(const std::filesystem::path& file, std::vector<std::
     throw CsvError("CSV '" + file.string() + "': cannot resume with " + std::to_string(keepRows) +
                    " rows, the file holds only " + std::to_string(rows) + " complete rows");
   }
-  if (prefix.empty()) return CsvWriter(file, std::move(columns));
-  if (prefix.size() != text.size()) writeFileAtomic(file, prefix);
-  CsvWriter w;
-  w.path_ = file;
-  w.columns_ = std::move(columns);
-  w.rows_ = rows;
-  w.openAppend();
-  return w;
+  return reopen(file, std::move(columns), text, prefix, rows);
 }
 
 CsvWriter CsvWriter::resumeUpTo(const std::filesystem::path& file, std::vector<std::string> columns,
@@ -321,14 +287,7 @@ CsvWriter CsvWriter::resumeUpTo(const std::filesystem::path& file, std::vector<s
         }
         return v <= maxValue;
       });
-  if (prefix.empty()) return CsvWriter(file, std::move(columns));
-  if (prefix.size() != text.size()) writeFileAtomic(file, prefix);
-  CsvWriter w;
-  w.path_ = file;
-  w.columns_ = std::move(columns);
-  w.rows_ = rows;
-  w.openAppend();
-  return w;
+  return reopen(file, std::move(columns), text, prefix, rows);
 }
 
 void CsvWriter::openAppend() {
@@ -340,6 +299,8 @@ CsvWriter::CsvWriter(CsvWriter&& other) noexcept
     : path_(std::move(other.path_)),
       columns_(std::move(other.columns_)),
       fd_(std::exchange(other.fd_, -1)),
+      inMemory_(other.inMemory_),
+      text_(std::move(other.text_)),
       line_(std::move(other.line_)),
       cellsInLine_(other.cellsInLine_),
       rows_(other.rows_) {}
@@ -350,6 +311,8 @@ CsvWriter& CsvWriter::operator=(CsvWriter&& other) noexcept {
     path_ = std::move(other.path_);
     columns_ = std::move(other.columns_);
     fd_ = std::exchange(other.fd_, -1);
+    inMemory_ = other.inMemory_;
+    text_ = std::move(other.text_);
     line_ = std::move(other.line_);
     cellsInLine_ = other.cellsInLine_;
     rows_ = other.rows_;
@@ -388,7 +351,8 @@ void CsvWriter::writeLine() {
   line_.push_back('\n');
   // One write() per row: the kernel has the whole row before we return, so a crash of
   // this process cannot leave half a row behind.
-  const bool ok = fd_ >= 0 && writeAll(fd_, line_.data(), line_.size());
+  if (inMemory_) text_ += line_;
+  const bool ok = inMemory_ || (fd_ >= 0 && writeAll(fd_, line_.data(), line_.size()));
   line_.clear();
   cellsInLine_ = 0;
   if (!ok) throw CsvError(systemError("cannot write CSV", path_));
