@@ -38,11 +38,11 @@ struct BenchOptions {
   std::vector<std::string> sets;  // --set KEY=VALUE on top of the preset
   int grains = 2000;              // channel and box
   int steps = 2000;
-  int repeat = 1;  // timed rounds of `steps` after one warm-up; rates are their median
+  int repeat = 1;   // timed rounds of `steps` after one warm-up; rates are their median
   int warmup = -1;  // -1: the scene's default (channel 20000, sawing 50000, box 40000)
   int threads = 0;
-  double pressure_MPa = 5.0;  // channel
-  double gravity = 1e7;       // box [m/s^2]
+  double pressure_MPa = 5.0;    // channel
+  double gravity = 1e7;         // box [m/s^2]
   double approachBoost = 10.0;  // sawing: lapping pressure factor while the wire closes the gap
   bool json = false;
   // Which options the user gave (a scene refuses those that do not apply to it).
@@ -108,13 +108,13 @@ std::unique_ptr<saw::SawingProcess> channelProcess(const BenchOptions& o, Config
 // sawing: the preset's own process scene once the wire has closed the initial gap. Crossing
 // the gap under the preset's lapping force takes tens of microseconds of DEM time (about
 // 10^6 DEM steps at the paper's scale), so the approach runs the same set-up under
-// --approach-boost (default 10) times the lapping pressure until the wire has stalled on the grains (its
-// velocity towards the front below kStallFraction of its peak); that state (grains, wire,
+// --approach-boost (default 10) times the lapping pressure until the wire has stalled on the grains
+// (its velocity towards the front below kStallFraction of its peak); that state (grains, wire,
 // contact histories, through the checkpoint serializer) then continues under the preset's
 // own pressure and settles for the warm-up steps before the timed steps. The ingot stays
 // fixed (SawingProcess::advanceDem: no removal), as within one process step.
 constexpr double kStallFraction = 0.1;
-constexpr int kApproachChunk = 200;        // DEM steps between looks at the wire
+constexpr int kApproachChunk = 200;          // DEM steps between looks at the wire
 constexpr long kApproachMaxSteps = 4000000;  // a bound: a set-up whose wire never stalls
 
 double wireGap(const saw::SawingProcess& p) {
@@ -184,8 +184,8 @@ struct BoxScene {
 // Random sequential addition of `grains` into the box of width W (walls of thickness t,
 // period L of the world) up to the fill height, which grows by 5 % whenever a grain finds
 // no free spot (only in boxes too small for their grains). Returns the mean grain mass.
-double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom::Rng& rng,
-                      double W, double t, double& fill) {
+double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom::Rng& rng, double W,
+                      double t, double& fill) {
   dem::GrainStore& g = world.grains();
   g.reserve(grains.size());
   const double L = world.params().periodLength;
@@ -202,7 +202,8 @@ double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom:
         fill *= 1.05;
         attempt = 0;
       }
-      p = Vec3(rng.uniform(r, W - r), rng.uniform(r, std::max(r, fill - r)), rng.uniform(t + r, L - t - r));
+      p = Vec3(rng.uniform(r, W - r), rng.uniform(r, std::max(r, fill - r)),
+               rng.uniform(t + r, L - t - r));
       q = rng.rotation();
       bool clear = true;
       for (std::size_t j = 0; j < g.size() && clear; ++j) {
@@ -227,7 +228,8 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   BoxScene b;
   const geom::GritSpec* spec = geom::findGrit(c.grains.grit);
   const auto mode = geom::parseShapeMode(c.grains.shape);
-  if (spec == nullptr || !mode) throw BadInput("box scene: the preset's grit or grain shape is unknown");
+  if (spec == nullptr || !mode)
+    throw BadInput("box scene: the preset's grit or grain shape is unknown");
   geom::ShapeParams shp;
   shp.cuts = c.grains.cuts;
   shp.cutDepthNormal = c.grains.cut_depth_normal;
@@ -295,7 +297,8 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
                               wp.pairs(dem::kSiliconCarbide, dem::kSteel).effectiveModulus);
     dt = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < g.size(); ++i)
-      dt = std::min(dt, dem::contactTimeStep(wp.normalLaw, g.mass[i], e, g.lc[i], c.contact.dt_safety));
+      dt = std::min(dt,
+                    dem::contactTimeStep(wp.normalLaw, g.mass[i], e, g.lc[i], c.contact.dt_safety));
   }
   world.setTimeStep(dt);
   world.prepare();
@@ -313,13 +316,16 @@ void checkBenchOptions(const BenchOptions& o) {
     throw BadInput("--preset '" + o.preset + "': unknown preset; allowed: " + names);
   }
   if (o.scene == "sawing" && o.grainsGiven)
-    throw BadInput("--grains applies to --scene channel and box; the sawing scene takes its grains "
-                   "from --preset (or --set grains.count=N)");
+    throw BadInput(
+        "--grains applies to --scene channel and box; the sawing scene takes its grains "
+        "from --preset (or --set grains.count=N)");
   if (o.scene != "channel" && o.pressureGiven)
-    throw BadInput("--pressure applies to --scene channel only; the sawing scene uses the preset's "
-                   "(--set wire.pressure_MPa=P)");
+    throw BadInput(
+        "--pressure applies to --scene channel only; the sawing scene uses the preset's "
+        "(--set wire.pressure_MPa=P)");
   if (o.scene != "box" && o.gravityGiven) throw BadInput("--gravity applies to --scene box only");
-  if (o.scene != "sawing" && o.boostGiven) throw BadInput("--approach-boost applies to --scene sawing only");
+  if (o.scene != "sawing" && o.boostGiven)
+    throw BadInput("--approach-boost applies to --scene sawing only");
 }
 
 // A scene built and warmed up: what is timed, and what keeps it alive.
@@ -351,9 +357,9 @@ PreparedScene prepareScene(const BenchOptions& o, const Config& c) {
                    {"period_length_um", w->params().periodLength * 1e6},
                    {"fill_height_um", box.fillHeight * 1e6},
                    {"gravity_m_s2", o.gravity},
-                   {"kinetic_energy_per_m_g_d50",
-                    w->kineticEnergy() / static_cast<double>(w->grains().size()) /
-                        (box.meanMass * o.gravity * box.d50)}};
+                   {"kinetic_energy_per_m_g_d50", w->kineticEnergy() /
+                                                      static_cast<double>(w->grains().size()) /
+                                                      (box.meanMass * o.gravity * box.d50)}};
   } else {
     if (o.scene == "channel") {
       if (warmup < 0) warmup = 20000;
@@ -411,7 +417,8 @@ int benchCommand(const BenchOptions& o) {
   std::vector<double> sorted = roundRates;
   std::sort(sorted.begin(), sorted.end());
   const std::size_t mid = sorted.size() / 2;
-  const double stepsPerSecond = sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
+  const double stepsPerSecond =
+      sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
   const double n = static_cast<double>(scene.world->grains().size());
   const double split[4] = {t.after.secondsNeighbour - t.before.secondsNeighbour,
                            t.after.secondsNarrow - t.before.secondsNarrow,
@@ -421,7 +428,8 @@ int benchCommand(const BenchOptions& o) {
   // mean over the timed steps; and the coordination number of the last step: contacts
   // per grain counted at both grains of a pair, walls once (what DEM codes usually quote).
   const double perGrain = t.contactsPerStep / n;
-  const double coordination = (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / n;
+  const double coordination =
+      (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / n;
   if (o.json) {
     nlohmann::json j{{"scene", o.scene},
                      {"preset", c.name},
@@ -436,20 +444,26 @@ int benchCommand(const BenchOptions& o) {
                      {"coordination_number", coordination},
                      {"steps_per_s", stepsPerSecond},
                      {"grain_steps_per_s", stepsPerSecond * n},
-                     {"seconds", {{"neighbour", split[0]}, {"narrow", split[1]}, {"forces", split[2]},
-                                  {"integrate", split[3]}, {"total", t.wall}, {"cpu", t.cpu}}},
+                     {"seconds",
+                      {{"neighbour", split[0]},
+                       {"narrow", split[1]},
+                       {"forces", split[2]},
+                       {"integrate", split[3]},
+                       {"total", t.wall},
+                       {"cpu", t.cpu}}},
                      {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
                      {"time_step_s", timeStep}};
     if (!scene.setup.is_null()) j["setup"] = scene.setup;
     std::printf("%s\n", j.dump().c_str());
   } else {
     std::printf(
-        "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination %.2f), "
+        "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination "
+        "%.2f), "
         "%.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, narrow %.1f %%, forces %.1f %%, "
         "integration %.1f %% (%llu rebuilds)\n",
-        o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain, coordination,
-        stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall, 100 * split[1] / t.wall,
-        100 * split[2] / t.wall, 100 * split[3] / t.wall,
+        o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain,
+        coordination, stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall,
+        100 * split[1] / t.wall, 100 * split[2] / t.wall, 100 * split[3] / t.wall,
         static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds));
   }
   return kOk;
@@ -457,14 +471,18 @@ int benchCommand(const BenchOptions& o) {
 
 void setupBench(CLI::App& root, int* code) {
   auto o = std::make_shared<BenchOptions>();
-  CLI::App* sub = root.add_subcommand("bench", "Measure the DEM engine's speed on a benchmark scene");
-  sub->add_option("--scene", o->scene,
-                  "benchmark scene: channel (the wire pressed into a kerf full of F800 grains), sawing "
-                  "(the preset's process scene after the wire has closed the gap), box (grains poured "
-                  "into a box under gravity)");
-  sub->add_option("--preset", o->preset,
-                  "preset of the contact model and grains (sawing: the whole scene); default quick");
-  sub->add_option("--set", o->sets, "override one key of the preset, e.g. --set contact.dt_safety=0.2");
+  CLI::App* sub =
+      root.add_subcommand("bench", "Measure the DEM engine's speed on a benchmark scene");
+  sub->add_option(
+      "--scene", o->scene,
+      "benchmark scene: channel (the wire pressed into a kerf full of F800 grains), sawing "
+      "(the preset's process scene after the wire has closed the gap), box (grains poured "
+      "into a box under gravity)");
+  sub->add_option(
+      "--preset", o->preset,
+      "preset of the contact model and grains (sawing: the whole scene); default quick");
+  sub->add_option("--set", o->sets,
+                  "override one key of the preset, e.g. --set contact.dt_safety=0.2");
   CLI::Option* grains = sub->add_option("--grains", o->grains, "number of grains (channel, box)")
                             ->check(integerIn(1, 1000000));
   sub->add_option("--steps", o->steps, "timed DEM steps (per round)")
@@ -472,10 +490,11 @@ void setupBench(CLI::App& root, int* code) {
   sub->add_option("--repeat", o->repeat,
                   "timed rounds of --steps after one warm-up; steps/s is their median (default 1)")
       ->check(integerIn(1, 1000000));
-  sub->add_option("--warmup", o->warmup,
-                  "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
-                  "the wire slides over the packed grains after the approach, default 50000; box: pouring "
-                  "and settling, default 40000)")
+  sub->add_option(
+         "--warmup", o->warmup,
+         "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
+         "the wire slides over the packed grains after the approach, default 50000; box: pouring "
+         "and settling, default 40000)")
       ->check(integerIn(0, std::numeric_limits<int>::max()));
   sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")
       ->check(integerIn(0, kMaxThreads));
@@ -483,12 +502,14 @@ void setupBench(CLI::App& root, int* code) {
       sub->add_option("--pressure", o->pressure_MPa, "lapping pressure of the channel scene [MPa]")
           ->check(numberIn(0.0, 10.0, true));  // as wire.pressure_MPa
   CLI::Option* gravity =
-      sub->add_option("--gravity", o->gravity, "gravity of the box scene [m/s^2] (scaled, see bench/README.md)")
+      sub->add_option("--gravity", o->gravity,
+                      "gravity of the box scene [m/s^2] (scaled, see bench/README.md)")
           ->check(numberIn(0.0, 1e12, true));
   CLI::Option* boost =
-      sub->add_option("--approach-boost", o->approachBoost,
-                      "sawing: the lapping pressure is this many times the preset's while the wire closes "
-                      "the gap (untimed)")
+      sub->add_option(
+             "--approach-boost", o->approachBoost,
+             "sawing: the lapping pressure is this many times the preset's while the wire closes "
+             "the gap (untimed)")
           ->check(CLI::Range(1.0, 1e4));
   sub->add_flag("--json", o->json, "one machine-readable JSON line");
   sub->callback([o, code, grains, pressure, gravity, boost] {

@@ -16,8 +16,6 @@
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/config.hpp"
 #include "kerf/io/output_dir.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/output_dir.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/io/vtk.hpp"
@@ -93,9 +91,8 @@ const geom::GritSpec& checkOptions(const GrainsOptions& o) {
   const auto& shapes = io::allowedShapes();
   if (!geom::parseShapeMode(o.shape) ||
       std::find(shapes.begin(), shapes.end(), o.shape) == shapes.end())
-    throw BadInput(
-        fmt::format("--shape '{}': unknown shape; allowed: normal, prolate, oblate, mixture",
-                    o.shape));
+    throw BadInput(fmt::format(
+        "--shape '{}': unknown shape; allowed: normal, prolate, oblate, mixture", o.shape));
   checkCount(o.count);
   if (const std::string problem = io::outputDirectoryProblem(o.out); !problem.empty())
     throw BadInput(fmt::format("--out '{}': {}; nothing was written", o.out, problem));

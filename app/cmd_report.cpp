@@ -10,7 +10,8 @@
 namespace kerf::app {
 namespace {
 int reportCommand(const std::string& dir) {
-  if (!std::filesystem::is_directory(dir)) throw BadInput("report: '" + dir + "' is not a run directory");
+  if (!std::filesystem::is_directory(dir))
+    throw BadInput("report: '" + dir + "' is not a run directory");
   if (!std::filesystem::exists(std::filesystem::path(dir) / "steps.csv"))
     throw BadInput("report: '" + dir + "' has no steps.csv (not a kerf run directory)");
   // Not while a run writes into it (nor two reports at once).
@@ -18,16 +19,20 @@ int reportCommand(const std::string& dir) {
   const io::ReportedRun r = io::reportRun(dir);
   io::writeFileAtomic(std::filesystem::path(dir) / "summary.json", r.summary.dump(2) + "\n");
   io::makeFigures(dir);
-  std::printf("%s: sawing rate %.6g um/s, rate/wire speed %.6g, kerf width %.4f um, crack-affected width %.4f um, "
-              "%s after %d steps\n",
-              dir.c_str(), r.results.sawingRate * 1e6, r.results.ratePerWireSpeed, r.results.kerfWidth * 1e6,
-              r.results.crackWidth * 1e6, r.results.converged ? "stationary" : "not stationary", r.results.steps);
+  std::printf(
+      "%s: sawing rate %.6g um/s, rate/wire speed %.6g, kerf width %.4f um, crack-affected width "
+      "%.4f um, "
+      "%s after %d steps\n",
+      dir.c_str(), r.results.sawingRate * 1e6, r.results.ratePerWireSpeed,
+      r.results.kerfWidth * 1e6, r.results.crackWidth * 1e6,
+      r.results.converged ? "stationary" : "not stationary", r.results.steps);
   return kOk;
 }
 
 void setupReport(CLI::App& root, int* code) {
   auto dir = std::make_shared<std::string>();
-  CLI::App* sub = root.add_subcommand("report", "Recompute summary.json and the figures of a run directory");
+  CLI::App* sub =
+      root.add_subcommand("report", "Recompute summary.json and the figures of a run directory");
   sub->add_option("dir", *dir, "the run's output directory")->required();
   sub->callback([dir, code] { *code = reportCommand(*dir); });
 }

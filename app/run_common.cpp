@@ -215,156 +215,147 @@ std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
   }
 }
 
-int runSimulation(const RunOptions& o) {
-  if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// What a run holds from its set-up to its end.
+struct RunSession {
   fs::path outDir;
   Config config;
   std::string from;  // what the config was built from ("": a resume's own config.toml)
+  std::optional<saw::SawingProcess> built;
+  int resumeStep = -1;
+  double priorWall = 0.0;  // wall time of the run's earlier sessions
+  Clock::time_point wall0 = Clock::now();
+  double wallSoFar() const {
+    return priorWall + std::chrono::duration<double>(Clock::now() - wall0).count();
+  }
+};
+
+/// The config and the output directory of a new run or a resume, checked before anything
+/// is written (the memory estimate included).
+void resolveRun(const RunOptions& o, RunSession& s) {
+  if (o.branch && !o.resume) throw BadInput("--branch needs --resume (and --out DIR)");
   if (o.resume) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
-    outDir = o.out;
-    config = resumeConfig(o, outDir, &from);
+    s.outDir = o.out;
+    s.config = resumeConfig(o, s.outDir, &s.from);
   } else {
-    config = resolveConfig(o.config, o.preset, o.sets, &from);
-    outDir = freshOutputDir(o, config);
+    s.config = resolveConfig(o.config, o.preset, o.sets, &s.from);
+    s.outDir = freshOutputDir(o, s.config);
   }
-
   try {
-    io::checkRunMemory(config, "kerf run");
+    io::checkRunMemory(s.config, "kerf run");
   } catch (const io::ConfigError& e) {
     throw BadInput(e.what());
   }
+}
 
-  const auto wall0 = std::chrono::steady_clock::now();
-  // Built before anything is written: a set-up that cannot run is bad input, no outputs.
-  std::optional<saw::SawingProcess> built;
-  buildProcess(built, config, o.threads);
-  saw::SawingProcess& process = *built;
-  // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
-  if (!o.resume) {
-    std::error_code ec;
-    fs::create_directories(outDir, ec);
-    if (ec)
-      throw BadInput(fmt::format("--out '{}': cannot create the directory: {}", outDir.string(),
-                                 ec.message()));
-  }
-  const auto lock = lockRunDirectory(outDir);
-  // Another run may have started (and ended) in it since the check above.
-  if (!o.resume && !io::runDirectoryEmpty(outDir)) throw BadInput(notEmptyMessage(outDir));
-  // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
-  if (o.resume) io::removeStaleTempFiles(outDir);
-  int resumeStep = -1;
-  double priorWall = 0.0;  // wall time of the run's earlier sessions
-  if (o.resume) resumeStep = restoreCheckpoint(outDir, process, o.branch, &priorWall);
-  const auto wallSoFar = [&] {
-    return priorWall +
-           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  };
-  if (o.resume && !o.branch && process.finished() && endPhaseDone(outDir, resumeStep)) {
-    // Resuming a finished run (twice, or after a kill while its figures were drawn): its
-    // files are complete; rewriting them would only lose the wall time. Figures only if
-    // one is missing (they are drawn from the files).
-    bool figuresThere = true;
-    for (const auto name : io::kFigureFiles)
-      figuresThere = figuresThere && fs::exists(outDir / "figures" / name);
-    if (o.figures && !figuresThere) {
-      try {
-        io::makeFigures(outDir);
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
-      }
+/// Resuming a finished run (twice, or after a kill while its figures were drawn): its files
+/// are complete; rewriting them would only lose the wall time. Figures only if one is
+/// missing (they are drawn from the files). True when that was the case.
+bool leaveFinishedRun(const RunOptions& o, RunSession& s) {
+  if (!o.resume || o.branch || !s.built->finished() || !endPhaseDone(s.outDir, s.resumeStep))
+    return false;
+  bool figuresThere = true;
+  for (const auto name : io::kFigureFiles)
+    figuresThere = figuresThere && fs::exists(s.outDir / "figures" / name);
+  if (o.figures && !figuresThere) {
+    try {
+      io::makeFigures(s.outDir);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
     }
-    if (!o.quiet)
-      std::fprintf(stderr,
-                   "kerf run: the run in %s is already finished (step %d, summary.json written); "
-                   "nothing to resume, its files are left as they are\n",
-                   outDir.string().c_str(), resumeStep);
-    return kOk;
   }
-  io::RunOutput output(outDir, config, resumeStep);
-  // A branch runs under its own config from here on: record it for --resume and report;
-  // a resume whose config.toml was deleted restores it (from the checkpoint's config).
-  if (o.branch || (o.resume && !fs::exists(outDir / "config.toml")))
-    io::writeFileAtomic(outDir / "config.toml", io::toToml(config));
-  if (!o.resume) {
-    output.writeStart(process);
-    output.writeCheckpoint(process, wallSoFar());
-  }
+  if (!o.quiet)
+    std::fprintf(stderr,
+                 "kerf run: the run in %s is already finished (step %d, summary.json written); "
+                 "nothing to resume, its files are left as they are\n",
+                 s.outDir.string().c_str(), s.resumeStep);
+  return true;
+}
 
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
-  process.setCancelFlag(&gInterrupted);
-  const bool tty = isatty(STDERR_FILENO) != 0;
+void printStart(const RunOptions& o, const RunSession& s) {
+  if (o.quiet) return;
+  const auto& setup = s.built->setup();
+  std::fprintf(stderr,
+               "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction "
+               "%.2f %%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
+               s.config.name.c_str(), s.outDir.string().c_str(),
+               (s.from.empty() ? std::string("its config.toml") : "from " + s.from).c_str(),
+               setup.sicGrains, setup.debrisGrains, 100.0 * setup.initialVolumeFraction,
+               setup.timeStep, setup.demStepsPerPeriod, s.config.process.max_steps,
+               o.resume ? fmt::format(" (resumed at step {})", s.resumeStep).c_str() : "");
+}
+
+void printLine(bool tty, const std::string& line) {
+  if (tty)
+    std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
+  else
+    std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+/// When the step now running began and when progress was last printed.
+struct StepClock {
+  Clock::time_point stepStart = Clock::now(), lastProgress = stepStart;
+};
+
+/// Progress inside a process step (a paper-scale step takes minutes or more): the process
+/// reports DEM steps done every kProgressEvery steps; this prints at most every few seconds
+/// on a terminal (a line that the step's own line then overwrites), less often into a log,
+/// with the time left in the step from the rate so far.
+void watchProgress(saw::SawingProcess& process, const Config& config, bool tty, StepClock& clock) {
+  constexpr int kProgressEvery = 1000;
+  const double interval = tty ? 3.0 : 60.0;  // [s] of wall time
+  process.setDemObserver(
+      [&process, &config, &clock, tty, interval](int done, int total) {
+        const Clock::time_point now = Clock::now();
+        if (std::chrono::duration<double>(now - clock.lastProgress).count() < interval) return;
+        clock.lastProgress = now;
+        const double elapsed = std::chrono::duration<double>(now - clock.stepStart).count();
+        printLine(
+            tty,
+            fmt::format("step {:4d}/{}  DEM {}/{} ({:.1f} %)  {:6.0f} DEM steps/s  step left ~ {}",
+                        process.stepsDone() + 1, config.process.max_steps, done, total,
+                        100.0 * done / total, done / std::max(elapsed, 1e-9),
+                        formatDuration(elapsed * (total - done) / done)));
+      },
+      kProgressEvery);
+}
+
+/// The process steps to the end, each written and checkpointed: kOk, or how it stopped.
+int runSteps(const RunOptions& o, RunSession& s, io::RunOutput& output, bool tty,
+             StepClock& clock) {
+  saw::SawingProcess& process = *s.built;
   const auto& setup = process.setup();
-  if (!o.quiet) {
-    std::fprintf(
-        stderr,
-        "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction %.2f "
-        "%%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
-        config.name.c_str(), outDir.string().c_str(),
-        (from.empty() ? std::string("its config.toml") : "from " + from).c_str(), setup.sicGrains,
-        setup.debrisGrains, 100.0 * setup.initialVolumeFraction, setup.timeStep,
-        setup.demStepsPerPeriod, config.process.max_steps,
-        o.resume ? fmt::format(" (resumed at step {})", resumeStep).c_str() : "");
-  }
   double stepWallSum = 0.0;
   int stepsThisSession = 0;
-  // Progress inside a process step (a paper-scale step takes minutes or more): the process
-  // reports DEM steps done every kProgressEvery steps; this prints at most every few
-  // seconds on a terminal (a line that the step's own line then overwrites), less often
-  // into a log, with the time left in the step from the rate so far.
-  constexpr int kProgressEvery = 1000;
-  const double progressInterval = tty ? 3.0 : 60.0;  // [s] of wall time
-  using Clock = std::chrono::steady_clock;
-  Clock::time_point stepStart = Clock::now(), lastProgress = stepStart;
-  if (!o.quiet) {
-    process.setDemObserver(
-        [&](int done, int total) {
-          const Clock::time_point now = Clock::now();
-          if (std::chrono::duration<double>(now - lastProgress).count() < progressInterval) return;
-          lastProgress = now;
-          const double elapsed = std::chrono::duration<double>(now - stepStart).count();
-          const std::string line = fmt::format(
-              "step {:4d}/{}  DEM {}/{} ({:.1f} %)  {:6.0f} DEM steps/s  step left ~ {}",
-              process.stepsDone() + 1, config.process.max_steps, done, total, 100.0 * done / total,
-              done / std::max(elapsed, 1e-9), formatDuration(elapsed * (total - done) / done));
-          if (tty)
-            std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
-          else
-            std::fprintf(stderr, "%s\n", line.c_str());
-        },
-        kProgressEvery);
-  }
   try {
     while (!process.finished()) {
-      stepStart = lastProgress = Clock::now();
+      clock.stepStart = clock.lastProgress = Clock::now();
       const saw::StepRecord& r = process.runStep();
       output.writeStep(process);
-      output.writeCheckpoint(process, wallSoFar());
+      output.writeCheckpoint(process, s.wallSoFar());
       stepWallSum += r.wallSeconds;
       ++stepsThisSession;
       if (o.quiet) continue;
       const saw::Results so = process.results();
       const double perStep = stepWallSum / stepsThisSession;
-      const double left = perStep * (config.process.max_steps - r.step);
+      const double left = perStep * (s.config.process.max_steps - r.step);
       const double demRate = setup.demStepsPerPeriod / std::max(r.wallSeconds, 1e-9);
-      const std::string line = fmt::format(
-          "step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} um/s  {:6.0f} DEM "
-          "steps/s  "
-          "grains {:5d}  left <= {}",
-          r.step, config.process.max_steps, r.kerfWidth * 1e6, r.crackWidth * 1e6,
-          so.sawingRate * 1e6, demRate, r.grainsInZone, formatDuration(left));
-      if (tty)
-        std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
-      else
-        std::fprintf(stderr, "%s\n", line.c_str());
+      printLine(tty, fmt::format("step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} "
+                                 "um/s  {:6.0f} DEM steps/s  grains {:5d}  left <= {}",
+                                 r.step, s.config.process.max_steps, r.kerfWidth * 1e6,
+                                 r.crackWidth * 1e6, so.sawingRate * 1e6, demRate, r.grainsInZone,
+                                 formatDuration(left)));
     }
   } catch (const saw::Interrupted&) {
     if (tty && !o.quiet) std::fprintf(stderr, "\n");
     std::fprintf(stderr,
                  "kerf run: interrupted; the checkpoint of step %d is saved in %s. Continue with:\n"
                  "  kerf run --resume --out %s\n",
-                 process.stepsDone(), outDir.string().c_str(), outDir.string().c_str());
+                 process.stepsDone(), s.outDir.string().c_str(), s.outDir.string().c_str());
     return kInterrupted;
   } catch (const dem::SimulationError& e) {
     if (tty && !o.quiet) std::fprintf(stderr, "\n");
@@ -372,23 +363,71 @@ int runSimulation(const RunOptions& o) {
     return kFailed;
   }
   if (tty && !o.quiet) std::fprintf(stderr, "\n");
-  const saw::Results results = process.results();
-  output.writeEnd(process, results, wallSoFar());
+  return kOk;
+}
+
+/// The end phase: summary, final tables, figures, and the closing line.
+void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
+  const saw::Results results = s.built->results();
+  output.writeEnd(*s.built, results, s.wallSoFar());
   try {
-    if (o.figures) io::makeFigures(outDir);
+    if (o.figures) io::makeFigures(s.outDir);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
   }
-  if (!o.quiet) {
-    std::fprintf(
-        stderr,
-        "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
-        "rate %.4g um/s, kerf width %.2f um, crack-affected width %.2f um; results in %s\n",
-        results.converged ? "stationary sawing" : "not stationary", results.steps,
-        results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
-        results.feedRate * 1e6, results.kerfWidth * 1e6, results.crackWidth * 1e6,
-        outDir.string().c_str());
+  if (o.quiet) return;
+  std::fprintf(
+      stderr,
+      "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
+      "rate %.4g um/s, kerf width %.2f um, crack-affected width %.2f um; results in %s\n",
+      results.converged ? "stationary sawing" : "not stationary", results.steps,
+      results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
+      results.feedRate * 1e6, results.kerfWidth * 1e6, results.crackWidth * 1e6,
+      s.outDir.string().c_str());
+}
+
+}  // namespace
+
+int runSimulation(const RunOptions& o) {
+  RunSession s;
+  resolveRun(o, s);
+  s.wall0 = Clock::now();
+  // Built before anything is written: a set-up that cannot run is bad input, no outputs.
+  buildProcess(s.built, s.config, o.threads);
+  saw::SawingProcess& process = *s.built;
+  // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
+  if (!o.resume) {
+    std::error_code ec;
+    fs::create_directories(s.outDir, ec);
+    if (ec)
+      throw BadInput(fmt::format("--out '{}': cannot create the directory: {}", s.outDir.string(),
+                                 ec.message()));
   }
+  const auto lock = lockRunDirectory(s.outDir);
+  // Another run may have started (and ended) in it since the check above.
+  if (!o.resume && !io::runDirectoryEmpty(s.outDir)) throw BadInput(notEmptyMessage(s.outDir));
+  // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
+  if (o.resume) io::removeStaleTempFiles(s.outDir);
+  if (o.resume) s.resumeStep = restoreCheckpoint(s.outDir, process, o.branch, &s.priorWall);
+  if (leaveFinishedRun(o, s)) return kOk;
+  io::RunOutput output(s.outDir, s.config, s.resumeStep);
+  // A branch runs under its own config from here on: record it for --resume and report;
+  // a resume whose config.toml was deleted restores it (from the checkpoint's config).
+  if (o.branch || (o.resume && !fs::exists(s.outDir / "config.toml")))
+    io::writeFileAtomic(s.outDir / "config.toml", io::toToml(s.config));
+  if (!o.resume) {
+    output.writeStart(process);
+    output.writeCheckpoint(process, s.wallSoFar());
+  }
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  process.setCancelFlag(&gInterrupted);
+  const bool tty = isatty(STDERR_FILENO) != 0;
+  printStart(o, s);
+  StepClock clock;
+  if (!o.quiet) watchProgress(process, s.config, tty, clock);
+  if (const int code = runSteps(o, s, output, tty, clock); code != kOk) return code;
+  finishRun(o, s, output);
   return kOk;
 }
 

@@ -12,11 +12,11 @@
 namespace kerf::app {
 
 struct RunOptions {
-  std::string config;               // TOML file ("" none)
-  std::string preset;               // preset name ("" none)
-  std::vector<std::string> sets;    // "key=value" overrides
-  std::string out;                  // output directory ("" default out/<name>-<time>)
-  int threads = 0;                  // 0: OpenMP default
+  std::string config;             // TOML file ("" none)
+  std::string preset;             // preset name ("" none)
+  std::vector<std::string> sets;  // "key=value" overrides
+  std::string out;                // output directory ("" default out/<name>-<time>)
+  int threads = 0;                // 0: OpenMP default
   bool resume = false;
   bool branch = false;  // with resume: --set may change model keys (loadRunCheckpoint)
   bool quiet = false;

@@ -13,7 +13,9 @@
 namespace {
 
 using Result = ::kerf::testing::CliResult;
-Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
+Result runKerf(const std::string& args) {
+  return ::kerf::testing::runKerfCli(args);
+}
 
 // The fields every scene reports, with the relations that hold whatever the machine.
 nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps) {
@@ -28,7 +30,8 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
               1e-9 * j.at("grain_steps_per_s").get<double>());  // rounding only
   EXPECT_GE(j.at("contacts_per_grain").get<double>(), 0.0);
   EXPECT_NEAR(j.at("contacts_per_grain").get<double>() * j.at("grains").get<double>(),
-              j.at("contacts_per_step").get<double>(), 1e-9 * j.at("contacts_per_step").get<double>() + 1e-12);
+              j.at("contacts_per_step").get<double>(),
+              1e-9 * j.at("contacts_per_step").get<double>() + 1e-12);
   EXPECT_GE(j.at("coordination_number").get<double>(), 0.0);
   EXPECT_GT(j.at("time_step_s").get<double>(), 0.0);
   // The phases are intervals inside the timed steps: together no longer than the total.
@@ -46,8 +49,8 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
 }  // namespace
 
 TEST(BenchCommandSlow, ChannelSceneReportsRateContactsAndPhases) {
-  const Result r =
-      runKerf("bench --scene channel --grains 120 --steps 5 --repeat 3 --warmup 300 --threads 1 --json");
+  const Result r = runKerf(
+      "bench --scene channel --grains 120 --steps 5 --repeat 3 --warmup 300 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "channel", 5);
   EXPECT_EQ(j.at("grains"), 120);
   EXPECT_EQ(j.at("preset"), "quick");  // the embedded default's contact model
@@ -62,13 +65,15 @@ TEST(BenchCommandSlow, SawingSceneClosesTheGapBeforeTiming) {
   // tiny's wire starts 12 um from the front; the approach ends when the wire has stalled
   // on the grains, which then carry its load: the gap is narrower than at the start (by
   // more than the 1 um of placement margins and chord sag) and grains touch.
-  const Result r = runKerf("bench --scene sawing --preset tiny --steps 5 --warmup 50 --threads 1 --json");
+  const Result r =
+      runKerf("bench --scene sawing --preset tiny --steps 5 --warmup 50 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "sawing", 5);
   EXPECT_EQ(j.at("preset"), "tiny");
   EXPECT_EQ(j.at("grains"), 120);  // the preset's grains
   const auto& s = j.at("setup");
   EXPECT_GT(s.at("approach_steps").get<double>(), 0.0);
-  EXPECT_LT(s.at("wire_gap_after_approach_um").get<double>(), s.at("initial_wire_gap_um").get<double>() - 1.0);
+  EXPECT_LT(s.at("wire_gap_after_approach_um").get<double>(),
+            s.at("initial_wire_gap_um").get<double>() - 1.0);
   EXPECT_GT(j.at("contacts_per_grain").get<double>(), 0.0);
 }
 
@@ -76,7 +81,8 @@ TEST(BenchCommandSlow, BoxScenePoursAndSettlesTheGrains) {
   // 40 grains fall onto the floor and each other during the warm-up: afterwards they rest
   // in a bed, nearly every grain touching a neighbour or a wall, and what kinetic energy is
   // left is a small fraction of the work gravity does over one grain diameter.
-  const Result r = runKerf("bench --scene box --grains 40 --steps 5 --warmup 20000 --threads 1 --json");
+  const Result r =
+      runKerf("bench --scene box --grains 40 --steps 5 --warmup 20000 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "box", 5);
   EXPECT_EQ(j.at("grains"), 40);
   EXPECT_GT(j.at("coordination_number").get<double>(), 2.0);

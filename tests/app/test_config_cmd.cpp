@@ -1,7 +1,5 @@
 // `kerf config` and `kerf presets` run as a user runs them: output, messages, exit codes.
 #include <gtest/gtest.h>
-
-#include "common/kerf_cli.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/kerf_cli.hpp"
 #include "io/config_compare.hpp"
 #include "kerf/io/config.hpp"
 #include "kerf/io/presets.hpp"
@@ -19,8 +18,12 @@ namespace kerf::io {
 namespace {
 
 using Result = ::kerf::testing::CliResult;
-std::filesystem::path workDir() { return ::kerf::testing::processDir("config_cmd"); }
-Result kerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
+std::filesystem::path workDir() {
+  return ::kerf::testing::processDir("config_cmd");
+}
+Result kerf(const std::string& args) {
+  return ::kerf::testing::runKerfCli(args);
+}
 
 TEST(ConfigCommand, PrintsEveryPresetSoThatItParsesBack) {
   for (const auto& p : presets()) {

@@ -1,8 +1,5 @@
 // `kerf grains` run as a user runs it: files, their contents, exit codes, messages.
 #include <gtest/gtest.h>
-
-#include "common/kerf_cli.hpp"
-#include "kerf/io/table.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,12 +12,21 @@
 #include <string>
 #include <vector>
 
+#include "common/kerf_cli.hpp"
+#include "kerf/io/table.hpp"
+
 namespace {
 
 using Result = ::kerf::testing::CliResult;
-std::filesystem::path workDir() { return ::kerf::testing::processDir("grains_cmd"); }
-std::string slurp(const std::filesystem::path& p) { return ::kerf::io::readFile(p); }
-Result runKerf(const std::string& args) { return ::kerf::testing::runKerfCli(args); }
+std::filesystem::path workDir() {
+  return ::kerf::testing::processDir("grains_cmd");
+}
+std::string slurp(const std::filesystem::path& p) {
+  return ::kerf::io::readFile(p);
+}
+Result runKerf(const std::string& args) {
+  return ::kerf::testing::runKerfCli(args);
+}
 
 std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -40,8 +46,8 @@ std::vector<std::vector<std::string>> readCsv(const std::filesystem::path& p) {
 
 TEST(GrainsCommand, WritesTableShapesAndSummary) {
   const auto out = workDir() / "f800";
-  const Result r =
-      runKerf("grains --grit F800 --shape normal --count 300 --seed 5 --out '" + out.string() + "'");
+  const Result r = runKerf("grains --grit F800 --shape normal --count 300 --seed 5 --out '" +
+                           out.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
 
   const auto rows = readCsv(out / "grains.csv");
@@ -95,9 +101,12 @@ TEST(GrainsCommand, WritesTableShapesAndSummary) {
 
 TEST(GrainsCommand, SameSeedSameFilesOtherSeedOtherGrains) {
   const auto a = workDir() / "seedA", b = workDir() / "seedB", c = workDir() / "seedC";
-  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 9 --out '" + a.string() + "'").code, 0);
-  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 9 --out '" + b.string() + "'").code, 0);
-  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 10 --out '" + c.string() + "'").code, 0);
+  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 9 --out '" + a.string() + "'").code,
+            0);
+  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 9 --out '" + b.string() + "'").code,
+            0);
+  ASSERT_EQ(runKerf("grains --shape mixture --count 40 --seed 10 --out '" + c.string() + "'").code,
+            0);
   EXPECT_EQ(slurp(a / "grains.csv"), slurp(b / "grains.csv"));
   EXPECT_EQ(slurp(a / "grains.vtp"), slurp(b / "grains.vtp"));
   EXPECT_NE(slurp(a / "grains.csv"), slurp(c / "grains.csv"));
@@ -167,7 +176,8 @@ TEST(GrainsCommand, NeverExitsZeroWithoutItsFilesAndTakesOnlySeedsThatFit) {
   }
   // The largest seed is taken as it is.
   const auto big = workDir() / "big-seed";
-  ASSERT_EQ(runKerf("grains --count 5 --seed 9007199254740992 --out '" + big.string() + "'").code, 0);
+  ASSERT_EQ(runKerf("grains --count 5 --seed 9007199254740992 --out '" + big.string() + "'").code,
+            0);
   EXPECT_EQ(nlohmann::json::parse(slurp(big / "summary.json"))["seed"].get<std::uint64_t>(),
             9007199254740992ull);
 }

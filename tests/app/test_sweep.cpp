@@ -1,27 +1,27 @@
 // `kerf sweep` run as a user runs it (issue 6): a small study end to end, resuming,
 // a broken case, the same study under mpirun, and every example study file.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <unistd.h>
 #include <sys/wait.h>
-#include <csignal>
+#include <unistd.h>
 
 #include <chrono>
-#include <fmt/format.h>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <set>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
 
 #include "common/kerf_cli.hpp"
 #include "kerf/io/study.hpp"
-#include "kerf/saw/process.hpp"
 #include "kerf/io/table.hpp"
+#include "kerf/saw/process.hpp"
 
 namespace kerf::io {
 namespace {
@@ -34,7 +34,9 @@ fs::path workDir() {
   return ::kerf::testing::processDir("sweep");
 }
 
-std::string slurp(const fs::path& p) { return readFile(p); }
+std::string slurp(const fs::path& p) {
+  return readFile(p);
+}
 
 /// Runs `PREFIX kerf ARGS` (already shell-quoted), capturing output and exit code.
 Result kerf(const std::string& args, const std::string& prefix = "") {
@@ -51,13 +53,27 @@ seeds = [1, 2]
 "wire.pressure_MPa" = [0.1, 0.5]
 )";
 
-const std::vector<std::string> kResults = {
-    "sawing_rate_um_s",     "rate_per_wire_speed", "kerf_width_um", "crack_width_um",
-    "front_mean_rate_um_s", "mean_kerf_width_um",  "window_events", "max_event_force_mN",
-    "wire_gap_um",          "window_wire_contact_steps", "window_removal_rate_um3_s",
-    "run_removal_rate_um3_s", "feed_rate_um_s", "time_weighted_sawing_rate_um_s",
-    "window_wire_load_share", "window_wire_removal_share", "window_wire_bearing_steps",
-    "converged",            "steps",               "grains_lost",   "wall_time_s"};
+const std::vector<std::string> kResults = {"sawing_rate_um_s",
+                                           "rate_per_wire_speed",
+                                           "kerf_width_um",
+                                           "crack_width_um",
+                                           "front_mean_rate_um_s",
+                                           "mean_kerf_width_um",
+                                           "window_events",
+                                           "max_event_force_mN",
+                                           "wire_gap_um",
+                                           "window_wire_contact_steps",
+                                           "window_removal_rate_um3_s",
+                                           "run_removal_rate_um3_s",
+                                           "feed_rate_um_s",
+                                           "time_weighted_sawing_rate_um_s",
+                                           "window_wire_load_share",
+                                           "window_wire_removal_share",
+                                           "window_wire_bearing_steps",
+                                           "converged",
+                                           "steps",
+                                           "grains_lost",
+                                           "wall_time_s"};
 
 bool isPng(const fs::path& p) {
   const std::string b = slurp(p);
@@ -336,9 +352,10 @@ TEST(SweepResumeSlow, AnEditedStudyIsNotMixedWithTheOldResults) {
   // under the old values as done (case ids do not include [set]) and overwrote
   // DIR/study.toml, so the record no longer matched the results. It is refused, naming
   // the case and the key, with everything in DIR left as it was.
-  const std::string first = "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 2\n"
-                            "\"process.window_steps\" = 2\n\"process.period_us\" = 0.5\n"
-                            "\"wire.pressure_MPa\" = 0.2\n";
+  const std::string first =
+      "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 2\n"
+      "\"process.window_steps\" = 2\n\"process.period_us\" = 0.5\n"
+      "\"wire.pressure_MPa\" = 0.2\n";
   const fs::path study = workDir() / "edited.toml";
   std::ofstream(study) << first;
   const fs::path dir = workDir() / "edited";
@@ -411,7 +428,7 @@ TEST(SweepExamples, EveryExampleStudyLoadsAndExpands) {
   EXPECT_EQ(files, 12);  // five paper sections and the sawing-state check, each reduced too
 }
 
-TEST(SweepExamples, EveryExampleCaseCanPlaceItsGrains) {
+TEST(SweepExamplesSlow, EveryExampleCaseCanPlaceItsGrains) {
   // Building a case's process places its grains in the initial gap: a grit too coarse for
   // its gap fails there, before the first step (it did for F400 in a 12 um gap). Cases
   // that differ only in what placement does not read (pressure, wire speed) are built once.
@@ -420,9 +437,9 @@ TEST(SweepExamples, EveryExampleCaseCanPlaceItsGrains) {
     std::set<std::string> built;
     for (const auto& c : expand(loadStudy(e.path()))) {
       const auto& g = c.config.grains;
-      const std::string key = fmt::format("{} {} {} {} {} {} {}", g.grit, g.count, g.shape,
-                                          g.debris_volume_fraction, g.seed,
-                                          c.config.ingot.initial_gap_um, c.config.domain.length_mm);
+      const std::string key =
+          fmt::format("{} {} {} {} {} {} {}", g.grit, g.count, g.shape, g.debris_volume_fraction,
+                      g.seed, c.config.ingot.initial_gap_um, c.config.domain.length_mm);
       if (!built.insert(key).second) continue;
       SCOPED_TRACE(e.path().filename().string() + ": " + c.id);
       EXPECT_NO_THROW(saw::SawingProcess(c.config));
@@ -445,17 +462,20 @@ TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
   // Issue 12, defects 6 and 12: a 20^10-case grid grew memory until the OOM killer, a 256^8
   // one overflowed to "0 of 0 cases", exit 0. The case count is checked (without
   // overflow) when the study is read: exit 2 naming the count, nothing created.
-  const std::vector<std::string> keys = {
-      "wire.pressure_MPa",  "wire.speed_m_s",      "wire.damping_time_s", "contact.friction",
-      "contact.restitution", "slurry.viscosity_Pa_s", "removal.alpha",      "removal.hardness_GPa",
-      "removal.n",          "grains.debris_volume_fraction"};
+  const std::vector<std::string> keys = {"wire.pressure_MPa",   "wire.speed_m_s",
+                                         "wire.damping_time_s", "contact.friction",
+                                         "contact.restitution", "slurry.viscosity_Pa_s",
+                                         "removal.alpha",       "removal.hardness_GPa",
+                                         "removal.n",           "grains.debris_volume_fraction"};
   for (const int values : {20, 256}) {
     const int nKeys = values == 20 ? 10 : 8;
     std::string toml = "base = \"tiny\"\n[vary]\n";
     for (int k = 0; k < nKeys; ++k) {
       toml += "\"" + keys[k] + "\" = [";
-      for (int v = 1; v <= values; ++v)  // 0.001 ... 0.256: valid for every one of these keys
-        toml += (v > 1 ? ", " : "") + fmt::format("{}", v / 1000.0);
+      // 0.101 ... 0.356: inside the range of every one of these keys (issue 12's bounds:
+      // hardness_GPa and n from 0.1, wire.speed_m_s from 0.01)
+      for (int v = 1; v <= values; ++v)
+        toml += (v > 1 ? ", " : "") + fmt::format("{}", 0.1 + v / 1000.0);
       toml += "]\n";
     }
     const fs::path study = workDir() / fmt::format("grid{}.toml", values);
@@ -464,8 +484,7 @@ TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
     fs::remove_all(dir);
     const Result r = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet");
     EXPECT_EQ(r.code, 2) << r.out << r.err;
-    EXPECT_NE(r.err.find(values == 20 ? "1.024e+13 cases" : "1.84467e+19 cases"),
-              std::string::npos)
+    EXPECT_NE(r.err.find(values == 20 ? "1.024e+13 cases" : "1.84467e+19 cases"), std::string::npos)
         << r.err;
     EXPECT_NE(r.err.find("at most"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir));

@@ -21,7 +21,8 @@ struct CliResult {
 
 /// A directory of this test process alone (ctest runs the tests of a file at once).
 inline std::filesystem::path processDir(const std::string& tag) {
-  auto dir = std::filesystem::temp_directory_path() / ("kerf_test_" + tag + "_" + std::to_string(::getpid()));
+  auto dir = std::filesystem::temp_directory_path() /
+             ("kerf_test_" + tag + "_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return dir;
 }
@@ -36,7 +37,8 @@ inline CliResult runKerfCli(const std::string& args, const std::string& prefix =
 
 /// Starts `kerf ARGS` (one argument each, no shell) without waiting, its output discarded
 /// unless `log` is given; io::waitProcess(pid) collects its exit code.
-inline pid_t startKerf(const std::vector<std::string>& args, const std::filesystem::path& log = "/dev/null") {
+inline pid_t startKerf(const std::vector<std::string>& args,
+                       const std::filesystem::path& log = "/dev/null") {
   std::vector<std::string> argv{KERF_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
   io::ChildOutput out;

@@ -212,13 +212,15 @@ TEST(Presets, QuickAndReducedKeepThePapersDimensionlessGroups) {
   const Config paper = presetConfig("paper");
   auto near = [](double a, double b) { return std::abs(a - b) <= 1e-12 * std::abs(b); };
   auto lapOverCrit = [](const Config& c) {  // F_L / F_crit with F_L = p d_w L
-    return c.wire.pressure_MPa * c.wire.diameter_um * c.domain.length_mm / c.removal.critical_force_mN;
+    return c.wire.pressure_MPa * c.wire.diameter_um * c.domain.length_mm /
+           c.removal.critical_force_mN;
   };
   for (const char* name : {"quick", "reduced"}) {
     SCOPED_TRACE(name);
     const Config red = presetConfig(name);
     // Grains per length of wire (the area coverage of eq. 8).
-    EXPECT_TRUE(near(red.grains.count / red.domain.length_mm, paper.grains.count / paper.domain.length_mm));
+    EXPECT_TRUE(
+        near(red.grains.count / red.domain.length_mm, paper.grains.count / paper.domain.length_mm));
     EXPECT_TRUE(near(lapOverCrit(red), lapOverCrit(paper)));
     EXPECT_TRUE(near(red.removal.release_force_mN / red.removal.critical_force_mN,
                      paper.removal.release_force_mN / paper.removal.critical_force_mN));
@@ -246,7 +248,7 @@ TEST(ConfigToml, KeysMatchTheConfigSections) {
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 13 + 6 + 6 + 2 + 8 + 11 + 8 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 13 + 6 + 6 + 2 + 10 + 11 + 8 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -524,8 +526,9 @@ TEST(ConfigOverride, Errors) {
             std::string::npos)
       << unknown;
   const std::string range = errorOf([&] { applyOverride(c, "grains.count=-3"); });
-  EXPECT_NE(range.find("--set: grains.count = -3 is out of range; allowed: an integer in [1, 1000000]"),
-            std::string::npos)
+  EXPECT_NE(
+      range.find("--set: grains.count = -3 is out of range; allowed: an integer in [1, 1000000]"),
+      std::string::npos)
       << range;
   const std::string noEq = errorOf([&] { applyOverride(c, "wire.speed_m_s"); });
   EXPECT_NE(noEq.find("expected KEY=VALUE"), std::string::npos) << noEq;

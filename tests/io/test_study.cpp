@@ -209,7 +209,8 @@ TEST(StudyErrors, EveryClassNamesTheFileKeyAndValue) {
       {"seeds = []\n", "seeds: the list is empty"},
       {"seed = [1]\n", "unknown study key 'seed' (did you mean 'seeds'?)"},
       {"base = \"fast\"\n",
-       "base = \"fast\" is neither a preset (paper, quick, reduced, tiny) nor an existing config file "
+       "base = \"fast\" is neither a preset (paper, quick, reduced, tiny) nor an existing config "
+       "file "
        "(/studies/fast)"},
       {"vary = 3\n", "'vary' must be a table ([vary])"},
       {"case = 3\n", "'case' must be an array of tables"},
@@ -243,7 +244,8 @@ TEST(StudyErrors, InvalidCombinationNamesTheCase) {
 }
 
 TEST(StudyErrors, ExpandAllKeepsTheGoodCases) {
-  const Study s = parse("base = \"paper\"\nseeds = [1, 2]\n[vary]\n\"removal.release_force_mN\" = [1, 5, 2]\n");
+  const Study s =
+      parse("base = \"paper\"\nseeds = [1, 2]\n[vary]\n\"removal.release_force_mN\" = [1, 5, 2]\n");
   const auto all = expandAll(s);
   ASSERT_EQ(all.size(), 6u);  // the same list as expand() would give
   for (const auto& c : all) {

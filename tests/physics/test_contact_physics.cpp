@@ -29,8 +29,7 @@ struct Drop {
   dem::World world;
   explicit Drop(dem::NormalLaw law, double e, double mu, double dt, const Vec3& v0,
                 const Quat& rot = Quat::Identity(), const Vec3& omega = Vec3::Zero(),
-                double height = 5.002 * kUm,
-                dem::DampingModel damping = dem::DampingModel::Viscous,
+                double height = 5.002 * kUm, dem::DampingModel damping = dem::DampingModel::Viscous,
                 dem::TangentialModel tangential = dem::TangentialModel::Spring)
       : world(kerf::testing::params(kL, dt, e, mu, 0.5e-6, law, damping, tangential)) {
     addBrick(world, Vec3(-50 * kUm, -20 * kUm, -10 * kUm), Vec3(50 * kUm, 0.0, kL + 10 * kUm));
@@ -44,7 +43,8 @@ struct Drop {
 // The law's time step (MODEL.md 3) with C = 0.02 for the 10 um cube.
 double cubeTimeStep(dem::NormalLaw law) {
   const double m = dem::kMaterials[dem::kSiliconCarbide].density * 1e-15;
-  const double estar = dem::effectiveModulus(dem::kMaterials[dem::kSiliconCarbide], dem::kMaterials[dem::kSilicon]);
+  const double estar =
+      dem::effectiveModulus(dem::kMaterials[dem::kSiliconCarbide], dem::kMaterials[dem::kSilicon]);
   const double lc = 0.5 * std::cbrt(6.0 / M_PI) * 10 * kUm;
   return dem::contactTimeStep(law, m, estar, lc, 0.02);
 }
@@ -193,8 +193,9 @@ TEST_P(ContactPhysics, ActionEqualsReaction) {
   // A tilted cube touches another by a corner region; they approach slowly, so the
   // contact lasts through the steps checked.
   addGrain(w, cube, dem::kSiliconCarbide, Vec3(0, 0, 0.5 * kL), Vec3(0.01, 0, 0));
-  addGrain(w, cube, dem::kSiliconCarbide, Vec3(11.0 * kUm, 0.5 * kUm, 0.5 * kL + 1 * kUm), Vec3(-0.01, 0.005, 0),
-           Quat(Eigen::AngleAxisd(0.4, Vec3(0, 1, 1).normalized())), Vec3(1e3, 0, 0));
+  addGrain(w, cube, dem::kSiliconCarbide, Vec3(11.0 * kUm, 0.5 * kUm, 0.5 * kL + 1 * kUm),
+           Vec3(-0.01, 0.005, 0), Quat(Eigen::AngleAxisd(0.4, Vec3(0, 1, 1).normalized())),
+           Vec3(1e3, 0, 0));
   w.wire().free = false;
   w.prepare();
   for (int s = 0; s < 5; ++s) w.step();
@@ -202,6 +203,7 @@ TEST_P(ContactPhysics, ActionEqualsReaction) {
   ASSERT_GT(g.force[0].norm(), 0.0);
   EXPECT_LT((g.force[0] + g.force[1]).norm(), 1e-12 * g.force[0].norm());
   // Total angular momentum about the origin: the torques balance the moment of the pair force.
-  const Vec3 total = g.torque[0] + g.torque[1] + g.pos[0].cross(g.force[0]) + g.pos[1].cross(g.force[1]);
+  const Vec3 total =
+      g.torque[0] + g.torque[1] + g.pos[0].cross(g.force[0]) + g.pos[1].cross(g.force[1]);
   EXPECT_LT(total.norm(), 1e-9 * g.force[0].norm() * 10 * kUm);
 }

@@ -6,9 +6,9 @@
 namespace kerf::testing {
 
 /// Adds a free grain of `shape` (centred, principal axes) and material at `pos`.
-inline std::size_t addGrain(dem::World& w, const geom::ConvexPolyhedron& shape, int material, const Vec3& pos,
-                            const Vec3& vel = Vec3::Zero(), const Quat& rot = Quat::Identity(),
-                            const Vec3& omega = Vec3::Zero()) {
+inline std::size_t addGrain(dem::World& w, const geom::ConvexPolyhedron& shape, int material,
+                            const Vec3& pos, const Vec3& vel = Vec3::Zero(),
+                            const Quat& rot = Quat::Identity(), const Vec3& omega = Vec3::Zero()) {
   const std::uint32_t sid = w.addShape(shape);
   const auto& mp = shape.massProperties();
   const double rho = dem::kMaterials[material].density;
@@ -24,7 +24,8 @@ inline std::size_t addGrain(dem::World& w, const geom::ConvexPolyhedron& shape, 
 }
 
 /// A fixed brick (ingot material) occupying [lo, hi] in world coordinates.
-inline void addBrick(dem::World& w, const Vec3& lo, const Vec3& hi, bool spansZ = true, int partition = 0) {
+inline void addBrick(dem::World& w, const Vec3& lo, const Vec3& hi, bool spansZ = true,
+                     int partition = 0) {
   const Vec2 quad[4] = {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}};
   dem::Piece pc;
   pc.shape = w.addShape(geom::ConvexPolyhedron::extrudedPolygon(quad, lo.z(), hi.z()));

@@ -40,7 +40,8 @@ inline std::filesystem::path freshDir(const std::string& name) {
 
 /// A short run of the tiny preset (a few seconds): its deviations are listed in the preset.
 inline const char* kShortRun =
-    "--preset tiny --set process.max_steps=4 --set process.window_steps=3 --set process.period_us=0.5 "
+    "--preset tiny --set process.max_steps=4 --set process.window_steps=3 --set "
+    "process.period_us=0.5 "
     "--set output.vtk_every=2 --quiet";
 
 }  // namespace kerf::testing

@@ -160,7 +160,12 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
     p.advanceDem(6000);
     const dem::World& w = p.world();
     const dem::GrainStore& g = w.grains();
-    return State{g.pos, g.vel, g.angMom, g.force, w.wire().position, w.stats().contacts,
+    return State{g.pos,
+                 g.vel,
+                 g.angMom,
+                 g.force,
+                 w.wire().position,
+                 w.stats().contacts,
                  w.grainPairs().size() + w.largePairs().size()};
   };
   const State one = run(1), two = run(2);

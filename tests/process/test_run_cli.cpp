@@ -1,6 +1,6 @@
 // `kerf run` and `kerf report` end to end through the real executable (issue 5).
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -8,8 +8,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
@@ -208,10 +208,10 @@ TEST(RunCliSlow, KilledRunResumesToTheSameResult) {
   ASSERT_EQ(runKerfCli("run " + args + " --out " + ref.string()).code, 0);
 
   const fs::path out = freshDir("resume-cut");
-  const pid_t pid = startKerf({"run", "--preset", "tiny", "--set", "process.max_steps=6", "--set",
-                               "process.window_steps=3", "--set", "process.period_us=0.5", "--set",
-                               "output.vtk_every=0", "--threads", "1", "--quiet", "--out",
-                               out.string()});
+  const pid_t pid =
+      startKerf({"run", "--preset", "tiny", "--set", "process.max_steps=6", "--set",
+                 "process.window_steps=3", "--set", "process.period_us=0.5", "--set",
+                 "output.vtk_every=0", "--threads", "1", "--quiet", "--out", out.string()});
   // Interrupt once three steps are on disk.
   for (int i = 0; i < 6000; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -257,19 +257,20 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
   ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
   const std::string stepsBefore = kerf::io::readFile(out / "steps.csv");
   const CliResult plain = runKerfCli("run --resume --out " + out.string() +
-                                      " --set removal.critical_force_mN=0.2 --quiet");
+                                     " --set removal.critical_force_mN=0.2 --quiet");
   EXPECT_NE(plain.code, 0);
   EXPECT_NE(plain.output().find("another configuration"), std::string::npos) << plain.output();
   const CliResult grains = runKerfCli("run --resume --branch --out " + out.string() +
-                                       " --set grains.count=100 --set process.max_steps=3 --quiet");
+                                      " --set grains.count=100 --set process.max_steps=3 --quiet");
   EXPECT_NE(grains.code, 0);
   EXPECT_NE(grains.output().find("--branch may change only"), std::string::npos) << grains.output();
   EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), stepsBefore);
   const CliResult branch =
       runKerfCli("run --resume --branch --out " + out.string() +
-              " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
+                 " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
   ASSERT_EQ(branch.code, 0) << branch.output();
-  EXPECT_NE(kerf::io::readFile(out / "config.toml").find("critical_force_mN = 0.2"), std::string::npos);
+  EXPECT_NE(kerf::io::readFile(out / "config.toml").find("critical_force_mN = 0.2"),
+            std::string::npos);
   const auto summary = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
   EXPECT_EQ(summary["steps"], 3);
   // The first two steps are the saved run's, bit for bit.
@@ -341,8 +342,9 @@ TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
   // step here): at least the steps' own wall times, as steps.csv records them.
   double stepsWall = 0.0;
   for (double w : kerf::io::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
-  EXPECT_GE(nlohmann::json::parse(kerf::io::readFile(out / "summary.json"))["wall_time_s"].get<double>(),
-            stepsWall);
+  EXPECT_GE(
+      nlohmann::json::parse(kerf::io::readFile(out / "summary.json"))["wall_time_s"].get<double>(),
+      stepsWall);
 }
 
 namespace {
@@ -380,10 +382,12 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
   {  // --resume and report of a run directory another process holds.
     const fs::path out = freshDir("lock-resume");
     ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
-    const std::string steps = kerf::io::readFile(out / "steps.csv"), summary = kerf::io::readFile(out / "summary.json");
+    const std::string steps = kerf::io::readFile(out / "steps.csv"),
+                      summary = kerf::io::readFile(out / "summary.json");
     const int fd = holdRunLock(out);
     ASSERT_GE(fd, 0);
-    for (const std::string& cmd : {"run --resume --out " + out.string(), "report " + out.string()}) {
+    for (const std::string& cmd :
+         {"run --resume --out " + out.string(), "report " + out.string()}) {
       const CliResult r = runKerfCli(cmd);
       EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output();
       EXPECT_NE(r.output().find("pid " + self), std::string::npos) << cmd << "\n" << r.output();
@@ -395,8 +399,9 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
   {  // Two real runs: the second is refused while the first runs; a kill -9 leaves no lock.
     const fs::path out = freshDir("lock-two-runs");
     const std::string o = out.string();
-    const pid_t pid = startKerf({"run", "--preset", "tiny", "--set", "process.period_us=0.5", "--set",
-                                 "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o});
+    const pid_t pid =
+        startKerf({"run", "--preset", "tiny", "--set", "process.period_us=0.5", "--set",
+                   "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o});
     // Wait (at most 2 minutes) until its first step is on disk: it is past its start-up.
     for (int i = 0; i < 6000; ++i) {
       if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 1)
@@ -436,7 +441,7 @@ CheckpointOffsets findOffsets(const std::string& file) {
   r.get<std::vector<std::uint8_t>>();  // material, shapeClass
   r.get<std::vector<std::uint8_t>>();
   for (int k = 0; k < 6; ++k) r.get<std::vector<double>>();  // mass ... dragRot
-  r.get<std::vector<kerf::Vec3>>();                           // inertia
+  r.get<std::vector<kerf::Vec3>>();                          // inertia
   o.firstX = at() + kHeader + kCount;
   return o;
 }
@@ -484,10 +489,11 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
     std::size_t n;
     const char* mention;
   };
-  const std::vector<Case> cases{{"negative step", at.step, &negative, sizeof negative, "step"},
-                                {"step ahead of its records", at.step, &ahead, sizeof ahead, "step"},
-                                {"grain id out of range", at.firstId, &badId, sizeof badId, "id"},
-                                {"NaN position", at.firstX, &nan, sizeof nan, "finite"}};
+  const std::vector<Case> cases{
+      {"negative step", at.step, &negative, sizeof negative, "step"},
+      {"step ahead of its records", at.step, &ahead, sizeof ahead, "step"},
+      {"grain id out of range", at.firstId, &badId, sizeof badId, "id"},
+      {"NaN position", at.firstX, &nan, sizeof nan, "finite"}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.what);
     std::ofstream(ck, std::ios::binary) << patched(good, c.at, c.bytes, c.n);
@@ -524,13 +530,15 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
     std::vector<std::string> mustMention;
   };
   const std::vector<Case> refused{
-      {"--set contact.dt_s=1e-16 --set process.period_us=1e4", {"contact.dt_s", "1e-16", "period_us"}},
+      {"--set contact.dt_s=1e-16 --set process.period_us=1e4",
+       {"contact.dt_s", "1e-16", "period_us"}},
       // Beyond the key's range since defect 11 (before: refused for its DEM step count).
       {"--set contact.stiffness_scale=1e300", {"contact.stiffness_scale", "1e+300", "allowed"}},
   };
   for (const Case& c : refused) {
     const fs::path out = freshDir("dt-refused");
-    const CliResult r = runKerfCli("run --preset tiny " + c.sets + " --quiet --out " + out.string());
+    const CliResult r =
+        runKerfCli("run --preset tiny " + c.sets + " --quiet --out " + out.string());
     EXPECT_EQ(r.code, 2) << c.sets << "\n" << r.output();
     for (const std::string& word : c.mustMention)
       EXPECT_NE(r.output().find(word), std::string::npos) << c.sets << ": " << r.output();
@@ -539,10 +547,10 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
   // Contacts so soft that the stability limit is far above the period: refused, or run
   // with one DEM step per period of finite length.
   const fs::path out = freshDir("dt-soft");
-  const CliResult r =
-      runKerfCli("run --preset tiny --set contact.stiffness_scale=1e-300 --set process.max_steps=2 "
-              "--set process.window_steps=2 --set output.vtk_every=0 --threads 1 --quiet --out " +
-              out.string());
+  const CliResult r = runKerfCli(
+      "run --preset tiny --set contact.stiffness_scale=1e-300 --set process.max_steps=2 "
+      "--set process.window_steps=2 --set output.vtk_every=0 --threads 1 --quiet --out " +
+      out.string());
   if (r.code == 2) {
     EXPECT_NE(r.output().find("contact.stiffness_scale"), std::string::npos) << r.output();
   } else {
@@ -603,9 +611,9 @@ TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
     return p;
   }();
   const std::vector<std::pair<std::string, std::string>> bad{
-      {"steps.csv", lines(steps, 3)},              // cut after two steps
-      {"steps.csv", lines(steps, 1)},              // header only
-      {"partitions.csv", nanRow},                  // a nan cell
+      {"steps.csv", lines(steps, 3)},                    // cut after two steps
+      {"steps.csv", lines(steps, 1)},                    // header only
+      {"partitions.csv", nanRow},                        // a nan cell
       {"partitions.csv", lines(parts, 1 + 41 * 4 - 1)},  // a row short
       {"events.csv", lines(files["events.csv"], 1)},     // events that steps.csv counts gone
   };

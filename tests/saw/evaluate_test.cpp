@@ -1,5 +1,7 @@
 // The post-processing of MODEL.md 6 from step records alone (evaluateRun): the window,
 // the sine fit and its robust companions, on records whose answers are known exactly.
+#include "kerf/saw/evaluate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <vector>
 
 #include "kerf/saw/config.hpp"
-#include "kerf/saw/evaluate.hpp"
 #include "kerf/saw/removal.hpp"
 
 namespace kerf::saw {

@@ -23,7 +23,8 @@ T zeroEntry() {
 consteval std::size_t listedArrays() {
   GrainStore s;
   std::size_t n = 0;
-  GrainStore::forEachArray(s, [&n](const char*, auto&, GrainArray) constexpr { ++n; });
+  GrainStore::forEachArray(
+      s, [&n](const char*, auto&, GrainArray) constexpr { ++n; });
   return n;
 }
 static_assert(listedArrays() == kGrainArrays,
@@ -37,9 +38,8 @@ void GrainStore::reserve(std::size_t n) {
 }
 
 void GrainStore::add(std::uint32_t grainId, std::uint32_t shapeIndex, std::uint8_t materialId,
-                     std::uint8_t shapeClassId, double m, double circumRadius,
-                     double contactLength, const Vec3& principalInertia, const Vec3& position,
-                     const Quat& orientation) {
+                     std::uint8_t shapeClassId, double m, double circumRadius, double contactLength,
+                     const Vec3& principalInertia, const Vec3& position, const Quat& orientation) {
   const std::size_t n = size();
   forEachArray(*this, [n](const char*, auto& v, GrainArray kind) {
     using T = typename std::remove_cvref_t<decltype(v)>::value_type;

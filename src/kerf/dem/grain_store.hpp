@@ -28,15 +28,15 @@ struct GrainStore {
   std::vector<std::uint8_t> material;    // MaterialId
   std::vector<std::uint8_t> shapeClass;  // geom::ShapeClass (for outputs)
   std::vector<double> mass, invMass;
-  std::vector<double> radius;            // circumscribed radius about the centroid (neighbours, drag)
-  std::vector<double> lc;                // volume-equivalent radius (contact length L_c)
-  std::vector<double> dragLin, dragRot;  // Stokes coefficients 6 pi eta R, 8 pi eta R^3
-  std::vector<Vec3> inertia;             // principal moments, body frame
+  std::vector<double> radius;  // circumscribed radius about the centroid (neighbours, drag)
+  std::vector<double> lc;      // volume-equivalent radius (contact length L_c)
+  std::vector<double> dragLin, dragRot;       // Stokes coefficients 6 pi eta R, 8 pi eta R^3
+  std::vector<Vec3> inertia;                  // principal moments, body frame
   std::vector<Vec3> pos, vel, angMom, omega;  // world; angMom is the state, omega derived
   std::vector<Quat> rot;
-  std::vector<Vec3> force, torque;        // contact forces of the last evaluation
-  std::vector<Vec3> fluidVel, fluidRot;   // slurry at the grain centre (from FluidField)
-  std::vector<Vec3> externalForce;        // applied loads (tests, body forces); empty = none
+  std::vector<Vec3> force, torque;       // contact forces of the last evaluation
+  std::vector<Vec3> fluidVel, fluidRot;  // slurry at the grain centre (from FluidField)
+  std::vector<Vec3> externalForce;       // applied loads (tests, body forces); empty = none
 
   /// The list of the arrays, in checkpoint order: f(name, array, kind) for each. `S` is
   /// GrainStore or const GrainStore. A new per-grain array is a member above and one line

@@ -13,7 +13,12 @@ struct Material {
   double density;  // rho [kg/m^3]
 };
 
-enum MaterialId : std::uint8_t { kSilicon = 0, kSiliconCarbide = 1, kSteel = 2, kMaterialCount = 3 };
+enum MaterialId : std::uint8_t {
+  kSilicon = 0,
+  kSiliconCarbide = 1,
+  kSteel = 2,
+  kMaterialCount = 3
+};
 
 /// Paper Table 1 (Si's nu = 0.4 kept as printed in the paper).
 inline constexpr std::array<Material, kMaterialCount> kMaterials{{
@@ -24,7 +29,8 @@ inline constexpr std::array<Material, kMaterialCount> kMaterials{{
 
 /// 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (MODEL.md 3).
 inline double effectiveModulus(const Material& a, const Material& b) {
-  return 1.0 / ((1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs);
+  return 1.0 /
+         ((1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs);
 }
 
 /// Per material pair: E* (already multiplied by the stiffness scale), friction,

@@ -295,7 +295,11 @@ void World::accumulate() {
     grains_.torque[b] += (r.point - centreB).cross(r.force);
     const double frac = r.volume / std::min(grainVolume_[a], grainVolume_[b]);
     if (frac > params_.overlapWarnFraction) ++stats_.overlapWarnings;
-    if (frac > worst) { worst = frac; worstPair = p; worstLarge = false; }
+    if (frac > worst) {
+      worst = frac;
+      worstPair = p;
+      worstLarge = false;
+    }
   }
   for (std::size_t p = 0; p < largePairs_.size(); ++p) {
     const PairResult& r = largeResults_[p];
@@ -307,7 +311,11 @@ void World::accumulate() {
     if (pieces_[largePairs_[p].b].kind == PieceKind::Wire) wire_.contactForce += r.force;
     const double frac = r.volume / grainVolume_[a];
     if (frac > params_.overlapWarnFraction) ++stats_.overlapWarnings;
-    if (frac > worst) { worst = frac; worstPair = p; worstLarge = true; }
+    if (frac > worst) {
+      worst = frac;
+      worstPair = p;
+      worstLarge = true;
+    }
   }
   contacts += wireIngotContacts();
   stats_.contacts = contacts;
@@ -324,8 +332,9 @@ void World::accumulate() {
     } else {
       msg << "grain " << grains_.id[ps.b];
     }
-    msg << " by " << 100.0 * worst << " % of its volume (limit " << 100.0 * params_.overlapAbortFraction
-        << " %); the time step " << params_.dt << " s is too large for these forces";
+    msg << " by " << 100.0 * worst << " % of its volume (limit "
+        << 100.0 * params_.overlapAbortFraction << " %); the time step " << params_.dt
+        << " s is too large for these forces";
     throw SimulationError(msg.str());
   }
 }

@@ -31,12 +31,12 @@ struct SimulationError : std::runtime_error {
 /// prism is invariant under translation along its own axis.
 struct WireState {
   double mass = 0.0;
-  double damping = 0.0;                     // c = M / tau_w
-  Vec3 position = Vec3::Zero();             // centre (x, y); z is the middle of the period
-  Vec3 velocity = Vec3::Zero();             // x, y dynamic; z = prescribed axial speed
-  Vec3 appliedForce = Vec3::Zero();         // lapping force F_L (y)
-  Vec3 contactForce = Vec3::Zero();         // sum of contact forces of the last evaluation
-  bool free = true;                          // false: x, y fixed (tests)
+  double damping = 0.0;              // c = M / tau_w
+  Vec3 position = Vec3::Zero();      // centre (x, y); z is the middle of the period
+  Vec3 velocity = Vec3::Zero();      // x, y dynamic; z = prescribed axial speed
+  Vec3 appliedForce = Vec3::Zero();  // lapping force F_L (y)
+  Vec3 contactForce = Vec3::Zero();  // sum of contact forces of the last evaluation
+  bool free = true;                  // false: x, y fixed (tests)
 };
 
 enum class PieceKind : std::uint8_t { Wire = 0, Ingot = 1 };
@@ -46,9 +46,9 @@ struct Piece {
   std::uint32_t shape = 0;  // index into World::shapes(), body frame
   std::uint8_t material = kSteel;
   PieceKind kind = PieceKind::Ingot;
-  int partition = -1;       // ingot partition index (0-based), -1 for the wire
-  Pose pose;                // ingot: world pose; wire: pose relative to the wire centre
-  bool spansZ = false;      // covers the whole period along z (no periodic images)
+  int partition = -1;   // ingot partition index (0-based), -1 for the wire
+  Pose pose;            // ingot: world pose; wire: pose relative to the wire centre
+  bool spansZ = false;  // covers the whole period along z (no periodic images)
 };
 
 /// Supplies the slurry at each grain (the slurry module implements it).
@@ -68,7 +68,7 @@ struct PairState {
   std::int8_t shift = 0;       // periodic image of b along z
   geom::SeparationCache cache;
   Vec3 spring = Vec3::Zero();
-  bool touching = false;       // overlapped at the last evaluation: skip the separation test
+  bool touching = false;  // overlapped at the last evaluation: skip the separation test
 };
 
 /// A pair's history as the checkpoint stores it: PairState with the Eigen members spelled
@@ -97,18 +97,18 @@ std::vector<PairState> fromRecords(std::span<const PairRecord> records);
 struct PairResult {
   Vec3 force = Vec3::Zero();  // on b; a gets the opposite
   Vec3 point = Vec3::Zero();
-  double normal = 0.0;        // normal force along the normal [N] (elastic + dashpot)
-  double elastic = 0.0;       // elastic normal force of the law [N]
-  double volume = 0.0;        // overlap volume [m^3]
+  double normal = 0.0;   // normal force along the normal [N] (elastic + dashpot)
+  double elastic = 0.0;  // elastic normal force of the law [N]
+  double volume = 0.0;   // overlap volume [m^3]
   bool touching = false;
 };
 
 struct WorldParams {
-  double periodLength = 1e-3;      // L [m]
-  double dt = 1e-10;               // time step [s]
-  double skin = 1e-6;              // Verlet skin [m]
-  double overlapWarnFraction = 0.01;   // MODEL.md 3: warn above 1 % of the grain volume
-  double overlapAbortFraction = 0.25;  // stop the run: the time step is far too large
+  double periodLength = 1e-3;                     // L [m]
+  double dt = 1e-10;                              // time step [s]
+  double skin = 1e-6;                             // Verlet skin [m]
+  double overlapWarnFraction = 0.01;              // MODEL.md 3: warn above 1 % of the grain volume
+  double overlapAbortFraction = 0.25;             // stop the run: the time step is far too large
   NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 3)
   DampingModel damping = DampingModel::Viscous;   // contact.damping
   TangentialModel tangential = TangentialModel::Spring;  // contact.tangential
@@ -121,8 +121,7 @@ struct WorldStats {
   std::uint64_t overlapWarnings = 0;  // contacts above overlapWarnFraction
   std::size_t contacts = 0;           // touching pairs in the last evaluation
   double maxOverlapFraction = 0.0;    // largest V / V_grain in the last evaluation
-  double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0,
-         secondsIntegrate = 0.0;
+  double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0, secondsIntegrate = 0.0;
 };
 
 /// Below this many grains and candidate pairs a step runs on one thread: a parallel region

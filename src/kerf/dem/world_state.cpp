@@ -17,7 +17,9 @@ std::string number(double v) {
   std::snprintf(buf, sizeof buf, "%.17g", v);
   return buf;
 }
-void fail(const std::string& what) { throw std::runtime_error(what); }
+void fail(const std::string& what) {
+  throw std::runtime_error(what);
+}
 void range(const std::string& field, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi))  // NaN fails too
     fail(field + " = " + number(v) + " is impossible; allowed: " + number(lo) + " to " +

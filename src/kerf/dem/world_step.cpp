@@ -30,8 +30,8 @@ void World::kickGrains(double h, double drift) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
     grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
                                 grains_.fluidVel[i], h);
-    grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i], grains_.torque[i],
-                                    grains_.dragRot[i], grains_.fluidRot[i], h);
+    grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i],
+                                    grains_.torque[i], grains_.dragRot[i], grains_.fluidRot[i], h);
     grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
     if (drift > 0.0) {  // the step's drift, fused into the same pass
       grains_.pos[i] += drift * grains_.vel[i];
@@ -63,10 +63,11 @@ void World::driftWire(double h) {
 
 void World::checkFinite() const {
   for (std::size_t i = 0; i < grains_.size(); ++i) {
-    if (!grains_.pos[i].allFinite() || !grains_.vel[i].allFinite() || !grains_.angMom[i].allFinite()) {
+    if (!grains_.pos[i].allFinite() || !grains_.vel[i].allFinite() ||
+        !grains_.angMom[i].allFinite()) {
       std::ostringstream msg;
-      msg << "blow-up at DEM step " << stats_.steps << " (t = " << time_ << " s): grain " << grains_.id[i]
-          << " has a non-finite position or velocity";
+      msg << "blow-up at DEM step " << stats_.steps << " (t = " << time_ << " s): grain "
+          << grains_.id[i] << " has a non-finite position or velocity";
       throw SimulationError(msg.str());
     }
   }

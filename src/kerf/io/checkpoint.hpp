@@ -37,7 +37,8 @@ struct CheckpointError : std::runtime_error {
 inline constexpr char kCheckpointMagic[8] = {'K', 'E', 'R', 'F', 'C', 'K', 'P', 'T'};
 // Version 2: structs are stored field by field, without padding (version 1 copied their
 // padding bytes, so the same state could give different files). Version 3: step records
-// carry the wire's load share, the grain impulse and the wire's removal; events open at a period's end are kept.
+// carry the wire's load share, the grain impulse and the wire's removal; events open at a period's
+// end are kept.
 inline constexpr std::uint32_t kCheckpointVersion = 3;
 inline constexpr std::size_t kCheckpointHeaderBytes = 32;
 
@@ -260,14 +261,20 @@ class ArchiveReader {
 struct ArchiveSaver {
   ArchiveWriter& w;
   template <class T>
-  void operator()(const T& v) { w.put(v); }
+  void operator()(const T& v) {
+    w.put(v);
+  }
   template <class T, std::size_t N>
-  void operator()(const std::array<T, N>& v) { w.put(std::vector<T>(v.begin(), v.end())); }
+  void operator()(const std::array<T, N>& v) {
+    w.put(std::vector<T>(v.begin(), v.end()));
+  }
 };
 struct ArchiveLoader {
   ArchiveReader& r;
   template <class T>
-  void operator()(T& v) { r.get(v); }
+  void operator()(T& v) {
+    r.get(v);
+  }
   template <class T, std::size_t N>
   void operator()(std::array<T, N>& v) {
     std::vector<T> tmp;

@@ -212,19 +212,20 @@ Config resolveConfig(const ConfigRequest& request, std::string* from) {
       const std::string at = keyLocation(request.file.string(), b->source());
       auto* s = b->as_string();
       if (!s || !isPreset(s->get()))
-        throw ConfigError(fmt::format("{}: base = {}: expected the name of a preset; known presets: {}",
-                                      at, s ? "\"" + s->get() + "\"" : std::string("(not a string)"),
-                                      knownNames()));
+        throw ConfigError(
+            fmt::format("{}: base = {}: expected the name of a preset; known presets: {}", at,
+                        s ? "\"" + s->get() + "\"" : std::string("(not a string)"), knownNames()));
       base = s->get();
       if (!request.preset.empty() && request.preset != base)
-        throw ConfigError(fmt::format(
-            "{}: base = \"{}\" and --preset {} disagree; give one of them", at, base,
-            request.preset));
+        throw ConfigError(
+            fmt::format("{}: base = \"{}\" and --preset {} disagree; give one of them", at, base,
+                        request.preset));
       fileTable.erase("base");
     }
   }
-  const std::string preset =
-      !request.preset.empty() ? request.preset : !base.empty() ? base : std::string(kDefaultPreset);
+  const std::string preset = !request.preset.empty() ? request.preset
+                             : !base.empty()         ? base
+                                                     : std::string(kDefaultPreset);
   Config config = presetConfig(preset);
   std::string source = fmt::format("preset '{}'", preset);
   if (!request.file.empty()) {

@@ -300,9 +300,10 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
   } catch (const CheckpointError&) {
     throw;
   } catch (const std::exception& e) {
-    throw CheckpointError(fmt::format("checkpoint in {} holds an impossible state: {}; it is "
-                                      "not resumed and the run's files are left as they are",
-                                      dir.string(), e.what()));
+    throw CheckpointError(
+        fmt::format("checkpoint in {} holds an impossible state: {}; it is "
+                    "not resumed and the run's files are left as they are",
+                    dir.string(), e.what()));
   }
   process.restored();
   return step;

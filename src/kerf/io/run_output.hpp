@@ -4,13 +4,12 @@
 // the checkpoint; and reading them back for `kerf report`.
 #include <filesystem>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "kerf/io/table.hpp"
 #include "kerf/saw/process.hpp"

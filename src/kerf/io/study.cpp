@@ -100,13 +100,26 @@ std::string studyValueText(const StudyValue& value) {
 }
 
 const std::vector<std::string>& summaryFields() {
-  static const std::vector<std::string> fields = {
-      "sawing_rate_um_s",     "rate_per_wire_speed", "kerf_width_um",      "crack_width_um",
-      "front_mean_rate_um_s", "mean_kerf_width_um",  "window_events",      "max_event_force_mN",
-      "wire_gap_um",          "window_wire_contact_steps", "window_removal_rate_um3_s",
-      "run_removal_rate_um3_s", "feed_rate_um_s", "time_weighted_sawing_rate_um_s",
-      "window_wire_load_share", "window_wire_removal_share", "window_wire_bearing_steps",
-      "steps",                "grains_lost",         "wall_time_s"};
+  static const std::vector<std::string> fields = {"sawing_rate_um_s",
+                                                  "rate_per_wire_speed",
+                                                  "kerf_width_um",
+                                                  "crack_width_um",
+                                                  "front_mean_rate_um_s",
+                                                  "mean_kerf_width_um",
+                                                  "window_events",
+                                                  "max_event_force_mN",
+                                                  "wire_gap_um",
+                                                  "window_wire_contact_steps",
+                                                  "window_removal_rate_um3_s",
+                                                  "run_removal_rate_um3_s",
+                                                  "feed_rate_um_s",
+                                                  "time_weighted_sawing_rate_um_s",
+                                                  "window_wire_load_share",
+                                                  "window_wire_removal_share",
+                                                  "window_wire_bearing_steps",
+                                                  "steps",
+                                                  "grains_lost",
+                                                  "wall_time_s"};
   return fields;
 }
 
@@ -301,8 +314,7 @@ void checkCaseCount(const Study& study, const std::filesystem::path& path) {
 std::string plotKey(const std::string& key, const toml::node& v, const std::string& where,
                     const std::vector<std::string>& varied) {
   auto* s = v.as_string();
-  if (!s)
-    throw ConfigError(fmt::format("{}: [plot] {}: expected a key name string", where, key));
+  if (!s) throw ConfigError(fmt::format("{}: [plot] {}: expected a key name string", where, key));
   const std::string name = s->get();
   if (!name.empty() && std::find(varied.begin(), varied.end(), name) == varied.end())
     throw ConfigError(fmt::format(

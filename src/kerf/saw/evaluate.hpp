@@ -92,5 +92,4 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps);
 /// stopCheck(...).stationary.
 bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps);
 
-
 }  // namespace kerf::saw

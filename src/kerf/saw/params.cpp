@@ -16,7 +16,8 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   world.periodLength = periodLength;
   world.skin = c.contact.skin_um * kUm;
   world.overlapAbortFraction = c.contact.overlap_abort_fraction;
-  world.pairs = dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
+  world.pairs =
+      dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
   world.normalLaw = dem::parseNormalLaw(c.contact.law);
   world.damping = dem::parseDampingModel(c.contact.damping);
   world.tangential = dem::parseTangentialModel(c.contact.tangential);

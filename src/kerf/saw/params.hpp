@@ -45,7 +45,7 @@ struct ProcessParams {
   double initialGap = 0.0;      // R0 - d_w / 2 [m]
   double ingotThickness = 0.0;  // of the elements [m]
   int flankPartitions = 0, frontPartitions = 0, elementsAlongWire = 1;
-  bool radialUpdate = true;     // ingot.update = "radial" (else "normal": offset)
+  bool radialUpdate = true;  // ingot.update = "radial" (else "normal": offset)
   // Removal and the process step.
   double period = 0.0;            // dT [s]
   double maxDepth = 0.0;          // du* [m]

@@ -47,7 +47,8 @@ void SawingProcess::checkGrainIds() const {
   }
   for (const std::size_t id : pending_) {
     range("waiting grain id", static_cast<double>(id), 0, templates - 1);
-    if (seen[id]++) fail("waiting grain id " + std::to_string(id) + " is also in the zone or twice");
+    if (seen[id]++)
+      fail("waiting grain id " + std::to_string(id) + " is also in the zone or twice");
   }
 }
 
@@ -96,8 +97,8 @@ void SawingProcess::restoreForceSamples(std::span<const ForceSample> samples) {
                              std::to_string(forceSamples_.capacity()) + " (output.force_samples)");
   const int np = profile_.partitionCount();
   for (const ForceSample& f : samples)
-    if (!std::isfinite(f.time) || !std::isfinite(f.force) || f.partition < 0 ||
-        f.partition >= np || f.grain >= templates_.size())
+    if (!std::isfinite(f.time) || !std::isfinite(f.force) || f.partition < 0 || f.partition >= np ||
+        f.grain >= templates_.size())
       throw std::runtime_error("a force sample of grain " + std::to_string(f.grain) +
                                " on partition " + std::to_string(f.partition) +
                                " is impossible (grain or partition out of range, or not finite)");

@@ -54,8 +54,8 @@ bool centreInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius,
 // A vertex: in the gap with kPlacementMargin to the wire, the profile and the zone's end
 // (the grain is small against the kerf's curvature, so its vertices decide; the margin
 // covers the chords' sag).
-bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius,
-                 std::span<const Vec2> v, double zoneEnd) {
+bool vertexInGap(const Vec2& q, const Vec2& wireCentre, double wireRadius, std::span<const Vec2> v,
+                 double zoneEnd) {
   if ((q - wireCentre).norm() < wireRadius + kPlacementMargin) return false;
   if (!insideKerf(q, v)) return false;
   if (q.y() < zoneEnd + kPlacementMargin) return false;
@@ -182,16 +182,16 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
                    rng.uniform(0.0, L));
       if (!centreInGap(Vec2(c.x(), c.y()), wc, rw, v)) continue;
       const Quat rot = rng.rotation();
-      const bool inside = std::all_of(shape.vertices().begin(), shape.vertices().end(),
-                                      [&](const Vec3& vb) {
-                                        const Vec3 vw = rot * vb + c;
-                                        return vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd);
-                                      });
+      const bool inside =
+          std::all_of(shape.vertices().begin(), shape.vertices().end(), [&](const Vec3& vb) {
+            const Vec3 vw = rot * vb + c;
+            return vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd);
+          });
       if (!inside || !clearOfGrains(world, shape, Pose{c, rot}, r, L)) continue;
       const double rho = dem::kMaterials[tp.material].density;
       const auto& mp = shape.massProperties();
-      g.add(static_cast<std::uint32_t>(t), tp.shape, tp.material, tp.shapeClass, rho * mp.volume,
-            r, 0.5 * tp.dEq, rho * mp.principalMoments, c, rot);
+      g.add(static_cast<std::uint32_t>(t), tp.shape, tp.material, tp.shapeClass, rho * mp.volume, r,
+            0.5 * tp.dEq, rho * mp.principalMoments, c, rot);
       placed = true;
     }
     if (!placed) {

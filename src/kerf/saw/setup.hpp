@@ -76,8 +76,7 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
 /// the same random state with the largest grains first (setup.placement). Throws
 /// std::runtime_error when even that leaves a grain out.
 void placeInitialGrains(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
-                        std::span<const GrainTemplate> templates, geom::Rng& rng,
-                        SetupInfo& setup);
+                        std::span<const GrainTemplate> templates, geom::Rng& rng, SetupInfo& setup);
 
 /// The ingot elements of the profile as pieces of the world (MODEL.md 2.2): per partition
 /// `elementsAlongWire` extruded quads (one spanning the period and `zMargin` beyond it, or
