@@ -1,6 +1,9 @@
 #pragma once
 // Helpers for the end-to-end tests: run the real `kerf` executable (common/kerf_cli.hpp).
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "common/kerf_cli.hpp"
@@ -36,6 +39,20 @@ inline std::filesystem::path freshDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir.parent_path());
   return dir;
+}
+
+/// Figures by a stand-in Python (KERF_PYTHON on the command lines of these tests only: the
+/// other tests of this binary draw real ones): it passes kerf's import check and draws
+/// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
+inline const std::string& noFigures() {
+  static const std::string env = [] {
+    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
+    std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
+    return "KERF_PYTHON='" + (dir / "python").string() + "' ";
+  }();
+  return env;
 }
 
 /// A short run of the tiny preset (a few seconds): its deviations are listed in the preset.

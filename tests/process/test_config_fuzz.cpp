@@ -24,19 +24,6 @@ using namespace kerf;
 using namespace kerf::testing;
 
 namespace {
-/// Figures by a stand-in Python (KERF_PYTHON on the command lines of these tests only: the
-/// other tests of this binary draw real ones): it passes kerf's import check and draws
-/// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
-const std::string& noFigures() {
-  static const std::string env = [] {
-    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
-    std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
-    return "KERF_PYTHON='" + (dir / "python").string() + "' ";
-  }();
-  return env;
-}
 
 // The smallest run: 2 process steps (window_steps >= 2) of 0.05 us, a few hundred DEM steps.
 const std::vector<std::string> kBase{"process.max_steps=2", "process.window_steps=2",

@@ -17,19 +17,6 @@ namespace fs = std::filesystem;
 using namespace kerf::testing;
 
 namespace {
-/// Figures by a stand-in Python (KERF_PYTHON on the command lines of these tests only: the
-/// other tests of this binary draw real ones): it passes kerf's import check and draws
-/// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
-const std::string& noFigures() {
-  static const std::string env = [] {
-    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
-    std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);
-    return "KERF_PYTHON='" + (dir / "python").string() + "' ";
-  }();
-  return env;
-}
 
 // The shortest run of the tiny preset the config allows: 2 process steps of 0.5 us.
 const std::string kRun =
