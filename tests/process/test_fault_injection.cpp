@@ -202,9 +202,18 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   std::mt19937 rng(12);
   std::uniform_int_distribution<long> freshMoment(1, 40), resumeMoment(1, 10);
   std::uniform_int_distribution<int> delay(0, 30);
+  // On a fast machine a few sessions can carry the run through its last step before their
+  // kill lands (the 0-30 ms delay then spans several tiny steps): such a run has nothing
+  // left to kill, so the sequence starts over from a fresh run (the final comparison still
+  // holds: the run that ends the test was killed and resumed throughout). At most 5
+  // restarts, so a run that cannot be killed still fails the test.
+  int restarts = 0;
   for (int i = 0; i < 20; ++i) {
     const long k = fs::exists(run / "checkpoint.kerf") ? resumeMoment(rng) : freshMoment(rng);
-    EXPECT_TRUE(segment(k, "grains_end.csv", delay(rng)).killed) << "kill " << i;
+    if (segment(k, "grains_end.csv", delay(rng)).killed) continue;
+    ASSERT_LT(++restarts, 5) << "kill " << i << ": the run kept finishing before its kill";
+    fs::remove_all(run);
+    --i;
   }
   fs::remove(mark);
   // The end phase: as grains_end.csv, forces.csv and the summary's temporary file appear.
