@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/impact.hpp"
 #include "kerf/dem/contact_law.hpp"
 
 using namespace kerf;
@@ -26,14 +27,7 @@ double linearImpactRestitution(DampingModel model, double e) {
     if (x <= 0.0) return 0.0;
     return -(k * x + dampingForce(model, zeta, m, k, -v)) / m;  // v_n = -v separating
   };
-  double x = 0.0, v = v0, a = accel(x, v);
-  for (int s = 0; s < 200000 && !(x < 0.0 && v < 0.0); ++s) {
-    const double vh = v + 0.5 * dt * a;
-    x += dt * vh;
-    a = accel(x, vh);
-    v = vh + 0.5 * dt * a;
-  }
-  return -v / v0;
+  return kerf::testing::impactRestitution(accel, v0, dt, 200000);
 }
 }  // namespace
 

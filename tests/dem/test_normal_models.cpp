@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "common/impact.hpp"
 #include "kerf/dem/contact_law.hpp"
 
 using namespace kerf;
@@ -234,14 +235,7 @@ double sphereImpactRestitution(double e, double v0, bool viaLaw) {
     const ContactForce f = contactForce(g, Vec3(0, 0, -v), pp, ContactModel{}, R, m, dt, spring);
     return -f.normal / m;
   };
-  double d = 0.0, v = v0, a = accel(d, v);
-  for (int s = 0; s < 100000 && !(d < 0.0 && v < 0.0); ++s) {
-    const double vh = v + 0.5 * dt * a;
-    d += dt * vh;
-    a = accel(d, vh);
-    v = vh + 0.5 * dt * a;
-  }
-  return -v / v0;
+  return kerf::testing::impactRestitution(accel, v0, dt, 100000);
 }
 }  // namespace
 
