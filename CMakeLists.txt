@@ -30,7 +30,10 @@ endif()
 add_library(kerf_warnings INTERFACE)
 target_compile_options(kerf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
 if(KERF_SANITIZE)
-  target_compile_options(kerf_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # -fno-sanitize-recover: an undefined-behaviour finding ends the process, so a test
+  # that triggers one fails instead of printing a line nobody reads.
+  target_compile_options(kerf_warnings INTERFACE -fsanitize=address,undefined
+                                                 -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(kerf_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 

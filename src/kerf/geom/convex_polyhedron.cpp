@@ -258,18 +258,10 @@ void ConvexPolyhedron::finalize() {
   }
 }
 
-// Merges coincident vertices, assigns each vertex to the planes it lies on, drops planes
-// touching in fewer than three vertices (degenerate faces), duplicate planes, and
-// vertices on fewer than three faces (points in the middle of an edge), then orders each
-// face loop counter-clockwise seen from outside.
-ConvexPolyhedron ConvexPolyhedron::fromVerticesAndPlanes(std::vector<Vec3> cand,
-                                                         std::vector<Plane> planes) {
-  if (cand.size() < 4 || planes.size() < 4) return {};
-  const double scale = bodyScale(cand);
-  if (!(scale > 0.0)) return {};
-  const double tol = kBuildTolRel * scale;
+namespace {
 
-  // 1. Merge coincident vertices (first one wins, so results are order-deterministic).
+// Step 1: merge coincident vertices (first one wins, so results are order-deterministic).
+std::vector<Vec3> mergeCoincident(const std::vector<Vec3>& cand, double tol) {
   std::vector<Vec3> verts;
   for (const auto& c : cand) {
     bool dup = false;
@@ -280,84 +272,129 @@ ConvexPolyhedron ConvexPolyhedron::fromVerticesAndPlanes(std::vector<Vec3> cand,
       }
     if (!dup) verts.push_back(c);
   }
+  return verts;
+}
 
-  // 2. Plane membership, then iteratively drop degenerate faces and vertices.
+// Which vertices lie on which planes, and which of both survive step 2.
+struct Incidence {
+  std::vector<std::vector<int>> members;  // per plane: the vertices on it
+  std::vector<char> vAlive, fAlive;
+};
+
+// A live face whose live vertices all lie on another live face duplicates it. Returns the
+// first such face (of two faces on the same vertices the earlier goes), or -1.
+int duplicateFace(const Incidence& inc) {
+  const int np = static_cast<int>(inc.members.size());
+  for (int j = 0; j < np; ++j) {
+    if (!inc.fAlive[j]) continue;
+    for (int k = 0; k < np; ++k) {
+      if (k == j || !inc.fAlive[k]) continue;
+      bool subset = true;
+      for (int i : inc.members[j])
+        if (inc.vAlive[i] &&
+            std::find(inc.members[k].begin(), inc.members[k].end(), i) == inc.members[k].end()) {
+          subset = false;
+          break;
+        }
+      if (subset) return j;
+    }
+  }
+  return -1;
+}
+
+// Step 2: plane membership, then iteratively drop faces with fewer than three live
+// vertices, duplicate faces, and vertices on fewer than three live faces.
+Incidence pruneDegenerate(const std::vector<Vec3>& verts, const std::vector<Plane>& planes,
+                          double tol) {
   const int nv = static_cast<int>(verts.size());
   const int np = static_cast<int>(planes.size());
-  std::vector<std::vector<int>> members(np);
+  Incidence inc;
+  inc.members.resize(np);
   for (int j = 0; j < np; ++j)
     for (int i = 0; i < nv; ++i)
-      if (std::abs(planes[j].signedDistance(verts[i])) <= tol) members[j].push_back(i);
-  std::vector<char> vAlive(nv, 1), fAlive(np, 1);
+      if (std::abs(planes[j].signedDistance(verts[i])) <= tol) inc.members[j].push_back(i);
+  inc.vAlive.assign(nv, 1);
+  inc.fAlive.assign(np, 1);
   for (bool changed = true; changed;) {
     changed = false;
-    // Faces: need three live vertices, and must not be a duplicate (subset) of another.
     for (int j = 0; j < np; ++j) {
-      if (!fAlive[j]) continue;
+      if (!inc.fAlive[j]) continue;
       int live = 0;
-      for (int i : members[j]) live += vAlive[i];
+      for (int i : inc.members[j]) live += inc.vAlive[i];
       if (live < 3) {
-        fAlive[j] = 0;
+        inc.fAlive[j] = 0;
         changed = true;
       }
     }
-    for (int j = 0; j < np && !changed; ++j) {
-      if (!fAlive[j]) continue;
-      for (int k = 0; k < np; ++k) {
-        if (k == j || !fAlive[k]) continue;
-        bool subset = true;
-        for (int i : members[j])
-          if (vAlive[i] && std::find(members[k].begin(), members[k].end(), i) == members[k].end()) {
-            subset = false;
-            break;
-          }
-        // j's live vertices all on k: j duplicates k. Drop j unless k is equally a subset
-        // of j and comes later (then the earlier plane survives).
-        if (subset) {
-          fAlive[j] = 0;
-          changed = true;
-          break;
-        }
+    if (!changed)
+      if (const int j = duplicateFace(inc); j >= 0) {
+        inc.fAlive[j] = 0;
+        changed = true;
       }
-    }
     std::vector<int> faceCount(nv, 0);
     for (int j = 0; j < np; ++j)
-      if (fAlive[j])
-        for (int i : members[j]) ++faceCount[i];
+      if (inc.fAlive[j])
+        for (int i : inc.members[j]) ++faceCount[i];
     for (int i = 0; i < nv; ++i)
-      if (vAlive[i] && faceCount[i] < 3) {
-        vAlive[i] = 0;
+      if (inc.vAlive[i] && faceCount[i] < 3) {
+        inc.vAlive[i] = 0;
         changed = true;
       }
   }
+  return inc;
+}
 
-  // 3. Renumber and order the loops counter-clockwise seen from outside.
+// Step 3: a face's live vertices (renumbered by newIndex) ordered counter-clockwise seen
+// from outside, by angle about their mean in the plane.
+std::vector<int> orderedLoop(const std::vector<Vec3>& verts, const Incidence& inc, int face,
+                             const Vec3& normal, const std::vector<int>& newIndex) {
+  std::vector<int> ids;
+  for (int i : inc.members[face])
+    if (inc.vAlive[i]) ids.push_back(i);
+  Vec3 c = Vec3::Zero();
+  for (int i : ids) c += verts[i];
+  c /= static_cast<double>(ids.size());
+  const Vec3 u = perpendicular(normal), w = normal.cross(u);
+  std::vector<std::pair<double, int>> ang;
+  for (int i : ids) {
+    const Vec3 r = verts[i] - c;
+    ang.emplace_back(std::atan2(r.dot(w), r.dot(u)), newIndex[i]);
+  }
+  std::sort(ang.begin(), ang.end());
+  std::vector<int> loop;
+  for (const auto& [a, i] : ang) loop.push_back(i);
+  return loop;
+}
+
+}  // namespace
+
+// Merges coincident vertices, assigns each vertex to the planes it lies on, drops planes
+// touching in fewer than three vertices (degenerate faces), duplicate planes, and
+// vertices on fewer than three faces (points in the middle of an edge), then orders each
+// face loop counter-clockwise seen from outside.
+ConvexPolyhedron ConvexPolyhedron::fromVerticesAndPlanes(std::vector<Vec3> cand,
+                                                         std::vector<Plane> planes) {
+  if (cand.size() < 4 || planes.size() < 4) return {};
+  const double scale = bodyScale(cand);
+  if (!(scale > 0.0)) return {};
+  const double tol = kBuildTolRel * scale;
+  const std::vector<Vec3> verts = mergeCoincident(cand, tol);
+  const Incidence inc = pruneDegenerate(verts, planes, tol);
+
+  const int nv = static_cast<int>(verts.size());
   std::vector<int> newIndex(nv, -1);
   std::vector<Vec3> outVerts;
   for (int i = 0; i < nv; ++i)
-    if (vAlive[i]) {
+    if (inc.vAlive[i]) {
       newIndex[i] = static_cast<int>(outVerts.size());
       outVerts.push_back(verts[i]);
     }
   std::vector<Face> faces;
-  for (int j = 0; j < np; ++j) {
-    if (!fAlive[j]) continue;
+  for (int j = 0; j < static_cast<int>(planes.size()); ++j) {
+    if (!inc.fAlive[j]) continue;
     Face f;
     f.plane = planes[j];
-    std::vector<int> ids;
-    for (int i : members[j])
-      if (vAlive[i]) ids.push_back(i);
-    Vec3 c = Vec3::Zero();
-    for (int i : ids) c += verts[i];
-    c /= static_cast<double>(ids.size());
-    const Vec3 u = perpendicular(f.plane.normal), w = f.plane.normal.cross(u);
-    std::vector<std::pair<double, int>> ang;
-    for (int i : ids) {
-      const Vec3 r = verts[i] - c;
-      ang.emplace_back(std::atan2(r.dot(w), r.dot(u)), newIndex[i]);
-    }
-    std::sort(ang.begin(), ang.end());
-    for (const auto& [a, i] : ang) f.loop.push_back(i);
+    f.loop = orderedLoop(verts, inc, j, f.plane.normal, newIndex);
     faces.push_back(std::move(f));
   }
   if (faces.size() < 4 || outVerts.size() < 4) return {};
