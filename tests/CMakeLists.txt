@@ -5,7 +5,9 @@ include(GoogleTest)
 #
 # Every test runs under ctest with OMP_WAIT_POLICY=passive (idle OpenMP threads sleep
 # instead of spinning: on a loaded machine spinning threads multiply the suite's time) and
-# a TIMEOUT of 300 s (a test that needs more is too slow: split it).
+# a TIMEOUT of 300 s (a test that needs more is too slow: split it). Sanitizer builds
+# (KERF_SANITIZE, the asan and debug presets) run the same work 2-10 times slower, so
+# they get 1800 s.
 #
 # The `slow` label, by one convention: every gtest suite whose name ends in `Slow` (runs of
 # the kerf binary or of the process for more than a few seconds) is labelled `slow`, so
@@ -15,7 +17,12 @@ include(GoogleTest)
 # SETUP run once, first (ctest FIXTURES_SETUP); those matching USERS require them
 # (FIXTURES_REQUIRED) and read what they wrote instead of redoing it, one at a time
 # (RESOURCE_LOCK: some of them run kerf again in that directory).
-set(KERF_TEST_PROPERTIES TIMEOUT 300 ENVIRONMENT OMP_WAIT_POLICY=passive)
+if(KERF_SANITIZE)
+  set(KERF_TEST_TIMEOUT 1800)
+else()
+  set(KERF_TEST_TIMEOUT 300)
+endif()
+set(KERF_TEST_PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT} ENVIRONMENT OMP_WAIT_POLICY=passive)
 function(kerf_test_dir dir)
   cmake_parse_arguments(KT "NEEDS_EXE" "FIXTURE;SETUP;USERS" "LIBS" ${ARGN})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp)
@@ -65,7 +72,7 @@ if(KERF_CLANG_FORMAT)
   add_test(NAME Format.SourcesFollowTheRepositoryClangFormat
            COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${KERF_CLANG_FORMAT}
                    -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
-  set_tests_properties(Format.SourcesFollowTheRepositoryClangFormat PROPERTIES TIMEOUT 300)
+  set_tests_properties(Format.SourcesFollowTheRepositoryClangFormat PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT})
 else()
   message(STATUS "clang-format not found: the format check is not part of the suite")
 endif()

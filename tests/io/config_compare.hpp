@@ -35,6 +35,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.ingot.thickness_um, b.ingot.thickness_um);
   EXPECT_EQ(a.ingot.elements_along_wire, b.ingot.elements_along_wire);
   EXPECT_EQ(a.ingot.initial_gap_um, b.ingot.initial_gap_um);
+  EXPECT_EQ(a.ingot.side_gap_ratio, b.ingot.side_gap_ratio);
   EXPECT_EQ(a.slurry.viscosity_Pa_s, b.slurry.viscosity_Pa_s);
   EXPECT_EQ(a.slurry.literal_shear_torque, b.slurry.literal_shear_torque);
   EXPECT_EQ(a.contact.restitution, b.contact.restitution);
@@ -96,6 +97,7 @@ inline Config everyFieldChanged() {
   c.ingot.thickness_um = 12.5;
   c.ingot.elements_along_wire = 3;
   c.ingot.initial_gap_um = 31.0;
+  c.ingot.side_gap_ratio = 0.5;
   c.slurry.viscosity_Pa_s = 0.05;
   c.slurry.literal_shear_torque = true;
   c.contact.restitution = 0.9;

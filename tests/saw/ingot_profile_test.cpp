@@ -62,6 +62,50 @@ TEST(IngotProfile, InitialKerfLayout) {
   EXPECT_NEAR(p.kerfWidth(), 2 * kR0, kPosTol);
 }
 
+TEST(IngotProfile, NarrowerSidesKeepTheApexGapAndAContinuousFront) {
+  // ingot.side_gap_ratio 0.4: the front circle Rs = r_w + 0.4 gap0 about a centre
+  // 0.6 gap0 ahead of the wire; the wire-ingot gap is gap0 at the apex and 0.4 gap0 at the
+  // sides; flanks vertical, joined to the circle without a step.
+  const double side = 0.4 * kGap, rs = kWireRadius + side;
+  const Vec2 cf = kCentre + Vec2(0.0, kGap - side);
+  const IngotProfile p = IngotProfile::initialKerf(kCentre, kWireRadius, kGap, 8, 25, side);
+  ASSERT_EQ(p.partitionCount(), 41);
+  EXPECT_NEAR(p.kerfWidth(), 2 * rs, kPosTol);
+  // The apex vertex (front vertex 12.5 is a chord midpoint: take the apex partition's
+  // midpoint, at R cos(delta/2) from the circle's centre).
+  const double delta = kPi / 25;
+  EXPECT_NEAR(p.midpoint(20).y() - kCentre.y(), kGap - side + rs * std::cos(delta / 2), kPosTol);
+  EXPECT_NEAR(p.midpoint(20).x(), kCentre.x(), kPosTol);
+  // Sides: the junctions at the circle centre's height, a side gap of `side` from the
+  // wire's axis line x = centre.x.
+  EXPECT_NEAR(p.vertices()[8].x(), kCentre.x() - rs, kPosTol);
+  EXPECT_NEAR(p.vertices()[8].y(), cf.y(), kPosTol);
+  EXPECT_NEAR(p.vertices()[33].x(), kCentre.x() + rs, kPosTol);
+  EXPECT_NEAR(p.vertices()[33].y(), cf.y(), kPosTol);
+  // Flanks from one radius Rs below the wire's centre, vertical, in equal segments.
+  EXPECT_NEAR(p.vertices()[0].y(), kCentre.y() - rs, kPosTol);
+  for (int k = 0; k < 8; ++k) {
+    EXPECT_NEAR(p.length(k), (rs + kGap - side) / 8, kPosTol);
+    EXPECT_NEAR(p.angle(k), kPi, 1e-15);
+    EXPECT_NEAR(p.angle(40 - k), 0.0, 1e-15);
+  }
+  // Every front vertex on the circle; every point of the front at least the side gap
+  // from the wire's surface (the front is nearest the wire at its ends).
+  for (int i = 8; i <= 33; ++i) {
+    EXPECT_NEAR((p.vertices()[i] - cf).norm(), rs, kPosTol) << i;
+    EXPECT_GE((p.vertices()[i] - kCentre).norm() - kWireRadius, side - kPosTol) << i;
+  }
+  // A side gap equal to gap0 is the semicircle, bit for bit.
+  const IngotProfile same = IngotProfile::initialKerf(kCentre, kWireRadius, kGap, 8, 25, kGap);
+  const IngotProfile semi = defaultKerf();
+  for (std::size_t i = 0; i < semi.vertices().size(); ++i) {
+    EXPECT_EQ(same.vertices()[i].x(), semi.vertices()[i].x()) << i;
+    EXPECT_EQ(same.vertices()[i].y(), semi.vertices()[i].y()) << i;
+  }
+  EXPECT_THROW(IngotProfile::initialKerf(kCentre, kWireRadius, kGap, 8, 25, 1.5 * kGap),
+               std::invalid_argument);
+}
+
 TEST(IngotProfile, ElementsAreConvexCounterClockwiseRectangles) {
   const IngotProfile p = defaultKerf();
   const double t = 10e-6;

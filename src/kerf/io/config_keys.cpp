@@ -166,6 +166,12 @@ const std::vector<KeySpec>& registry() {
       // half the finest grains (F800 ds94 = 2 um) to 17x the coarsest study's 58.6 um
       {KERF_KEY(ingot, initial_gap_um), "um",
        "initial gap wire surface to kerf front, R0 = d_w/2 + gap", closed(1, 1000)},
+      // 1: the semicircle; 0.05 of the narrowest gap (1 um) still leaves room for a fine
+      // F800 grain at the apex side, below it the flanks would touch the wire
+      {KERF_KEY(ingot, side_gap_ratio), "",
+       "initial gap at the sides / initial_gap_um (front circle d_w/2 + ratio gap, centred "
+       "(1 - ratio) gap ahead of the wire; 1: the semicircle about the wire)",
+       closed(0.05, 1)},
       {KERF_KEY(ingot, update), "",
        "profile update: radial (the paper: vertices move radially, front elements widen) or "
        "normal (along each partition's normal with mitred joints; the earlier choice)",

@@ -118,7 +118,8 @@ saw::IngotProfile finalProfile(const fs::path& dir, const Config& config, const 
   const std::vector<Vec2> verts = it != blocks.end() ? it->second : std::vector<Vec2>{};
   saw::IngotProfile profile = saw::IngotProfile::initialKerf(
       Vec2::Zero(), 0.5 * config.wire.diameter_um / kToUm, config.ingot.initial_gap_um / kToUm,
-      config.ingot.flank_partitions, config.ingot.front_partitions);
+      config.ingot.flank_partitions, config.ingot.front_partitions,
+      config.ingot.side_gap_ratio * config.ingot.initial_gap_um / kToUm);
   if (verts.size() != profile.vertices().size())
     throw std::runtime_error(fmt::format(
         "{}: the last step's profile has {} vertices, but the config's layout has {} "

@@ -51,6 +51,12 @@ struct IngotConfig {
   double thickness_um = 10.0;
   int elements_along_wire = 1;
   double initial_gap_um = 22.0;  // R0 = d_w/2 + gap0; 22 um gives ~7.7 % for the paper case
+  /// Initial gap at the sides (the flanks and the front's ends) over initial_gap_um, in
+  /// (0, 1]. 1 (default): the front is a semicircle about the wire's centre. Below 1 the
+  /// front circle has radius d_w/2 + ratio * gap0 and is centred (1 - ratio) gap0 ahead of
+  /// the wire, so the apex gap stays gap0 while the kerf starts narrower: removal can only
+  /// widen a kerf, so one that starts narrower than its stationary width can reach it.
+  double side_gap_ratio = 1.0;
   /// How removal moves the profile (MODEL.md 5): "radial" (the paper: every vertex by the
   /// mean depth of its two partitions, front vertices along the ray from the wire's centre,
   /// flanks along x, so circular elements widen) or "normal" (each partition along its

@@ -73,25 +73,32 @@ void IngotProfile::setVertices(std::vector<Vec2> vertices) {
 }
 
 IngotProfile IngotProfile::initialKerf(const Vec2& centre, double wireRadius, double gap0,
-                                       int flankPartitions, int frontPartitions) {
+                                       int flankPartitions, int frontPartitions, double sideGap) {
   if (flankPartitions < 1 || frontPartitions < 1)
     throw std::invalid_argument("IngotProfile::initialKerf: need >= 1 flank and front partition");
-  const double r0 = wireRadius + gap0;
+  if (sideGap < 0.0) sideGap = gap0;
+  if (sideGap > gap0)
+    throw std::invalid_argument("IngotProfile::initialKerf: the side gap must not exceed gap0");
+  const double r0 = wireRadius + sideGap;  // the front circle's radius
   if (!(r0 > 0.0)) throw std::invalid_argument("IngotProfile::initialKerf: R0 must be > 0");
+  // The front circle's centre, (gap0 - sideGap) ahead of `centre` (exactly it for 1).
+  const double shift = gap0 - sideGap;
+  const Vec2 cf(centre.x(), centre.y() + shift);
+  const double flankLength = r0 + shift;
   std::vector<Vec2> v;
   v.reserve(static_cast<std::size_t>(2 * flankPartitions + frontPartitions + 1));
-  const double x0 = centre.x() - r0, x1 = centre.x() + r0, yBottom = centre.y() - r0;
+  const double x0 = cf.x() - r0, x1 = cf.x() + r0, yBottom = centre.y() - r0;
   for (int i = 0; i < flankPartitions; ++i)  // left flank, bottom -> top (top added by front)
-    v.emplace_back(x0, yBottom + r0 * static_cast<double>(i) / flankPartitions);
+    v.emplace_back(x0, yBottom + flankLength * static_cast<double>(i) / flankPartitions);
   for (int j = 0; j <= frontPartitions; ++j) {  // front, angle pi -> 0
     const double a = std::numbers::pi * (1.0 - static_cast<double>(j) / frontPartitions);
-    v.emplace_back(centre.x() + r0 * std::cos(a), centre.y() + r0 * std::sin(a));
+    v.emplace_back(cf.x() + r0 * std::cos(a), cf.y() + r0 * std::sin(a));
   }
   // Exact junctions so that the flanks are exactly vertical (cos(pi), sin(0) round-off).
-  v[static_cast<std::size_t>(flankPartitions)] = Vec2(x0, centre.y());
-  v.back() = Vec2(x1, centre.y());
+  v[static_cast<std::size_t>(flankPartitions)] = Vec2(x0, cf.y());
+  v.back() = Vec2(x1, cf.y());
   for (int i = flankPartitions - 1; i >= 0; --i)  // right flank, top -> bottom
-    v.emplace_back(x1, yBottom + r0 * static_cast<double>(i) / flankPartitions);
+    v.emplace_back(x1, yBottom + flankLength * static_cast<double>(i) / flankPartitions);
   IngotProfile p(std::move(v), flankPartitions, flankPartitions + frontPartitions - 1);
   // Exact radial directions (MODEL.md 5): flank vertices (and the junctions, on the rays at
   // pi and 0) move along -x / +x, front vertices along the radius from the front centre.

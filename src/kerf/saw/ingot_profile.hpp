@@ -22,8 +22,12 @@ class IngotProfile {
   /// y = centre.y - R0 up to centre.y; the front is `frontPartitions` chords with vertices on
   /// the circle of radius R0 from angle pi to 0. Partition numbers 1..N run around the kerf
   /// (default: left flank 1..8, front 9..33, right flank 34..41); index k = number - 1.
+  /// A side gap below gap0 (ingot.side_gap_ratio): the front circle has radius Rs =
+  /// wireRadius + sideGap about centre + (0, gap0 - sideGap), so the apex gap is still gap0;
+  /// the flanks are x = -/+ Rs from y = centre.y - Rs up to that circle's centre. Negative
+  /// (default): sideGap = gap0, the semicircle above.
   static IngotProfile initialKerf(const Vec2& centre, double wireRadius, double gap0,
-                                  int flankPartitions, int frontPartitions);
+                                  int flankPartitions, int frontPartitions, double sideGap = -1.0);
   /// A profile from explicit vertices; partitions [frontFirst, frontLast] are the front.
   /// Each partition's shortest allowed length (see offset) is kMinLengthFraction of its
   /// length here.

@@ -44,6 +44,7 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   wireDampingTime = c.wire.damping_time_s;
   lappingForce = c.wire.pressure_MPa * 1e6 * c.wire.diameter_um * kUm * periodLength;
   initialGap = c.ingot.initial_gap_um * kUm;
+  initialSideGap = c.ingot.side_gap_ratio * initialGap;
   ingotThickness = c.ingot.thickness_um * kUm;
   flankPartitions = c.ingot.flank_partitions;
   frontPartitions = c.ingot.front_partitions;

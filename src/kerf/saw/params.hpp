@@ -43,6 +43,7 @@ struct ProcessParams {
   double lappingForce = 0.0;     // F_L = p d_w L towards the front (+y) [N]
   // The ingot and its profile.
   double initialGap = 0.0;      // R0 - d_w / 2 [m]
+  double initialSideGap = 0.0;  // the same at the sides (ingot.side_gap_ratio) [m]
   double ingotThickness = 0.0;  // of the elements [m]
   int flankPartitions = 0, frontPartitions = 0, elementsAlongWire = 1;
   bool radialUpdate = true;  // ingot.update = "radial" (else "normal": offset)

@@ -18,7 +18,8 @@ SawingProcess::SawingProcess(const Config& config)
   world_->setFluid(slurry_.get());
 
   profile_ = IngotProfile::initialKerf(Vec2::Zero(), params_.wireRadius, params_.initialGap,
-                                       params_.flankPartitions, params_.frontPartitions);
+                                       params_.flankPartitions, params_.frontPartitions,
+                                       params_.initialSideGap);
   initialProfile_ = profile_;
   const auto np = static_cast<std::size_t>(profile_.partitionCount());
   arcStart_.assign(np + 1, 0.0);
