@@ -263,16 +263,21 @@ TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
   const pid_t pid =
       ::kerf::testing::startKerf({"sweep", study.string(), "--out", cut.string(), "--quiet"});
   // Stop once the second case has two steps on disk (its checkpoint is written each step).
+  // A guard, not a timing: up to 30 minutes of polling, for a sanitizer build on a loaded
+  // machine (there the first case alone took 53 s and the second 133 s).
   const fs::path steps = cut / "cases" / "c001-wire.pressure_MPa=0.5-s1" / "steps.csv";
-  for (int i = 0; i < 6000; ++i) {
+  bool reached = false;
+  for (int i = 0; i < 90000 && !reached; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
-      if (fs::exists(steps) && CsvReader(steps).rowCount() >= 2) break;
+      reached = fs::exists(steps) && CsvReader(steps).rowCount() >= 2;
     } catch (const std::exception&) {  // a line half written: look again
     }
   }
   ::kill(pid, SIGTERM);
-  EXPECT_EQ(waitProcess(pid), 130);
+  const int code = waitProcess(pid);
+  ASSERT_TRUE(reached) << "the second case never had two steps on disk";
+  EXPECT_EQ(code, 130);
   EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
   EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json"));
 
@@ -384,10 +389,15 @@ TEST_F(SweepSlow, UnderMpirunGivesTheSameSweepCsv) {
   if (!fs::exists("/usr/bin/mpirun")) GTEST_SKIP() << "no /usr/bin/mpirun (Debian openmpi-bin)";
   const fs::path dir = workDir() / "mpi";
   fs::remove_all(dir);
+  // In a sanitizer build (the asan preset) LeakSanitizer reports what Open MPI itself keeps
+  // at MPI_Finalize, in libmpi and in plugins it has unloaded by then, which no suppression
+  // can name: the ranks then exit 1. kerf's own leaks are checked by every other test.
+  // Plain builds ignore ASAN_OPTIONS.
   const Result r =
       kerf("sweep '" + study_.string() + "' --out '" + dir.string() + "'",
            "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader "
-           "/usr/bin/mpirun -np 2 --oversubscribe");
+           "ASAN_OPTIONS=\"${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0\" /usr/bin/mpirun -np 2 "
+           "--oversubscribe");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("rank 1 of 2: 2 of 4 cases"), std::string::npos) << r.out;
   const CsvReader a(dir_ / "sweep.csv"), b(dir / "sweep.csv");
