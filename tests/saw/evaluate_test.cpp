@@ -132,6 +132,28 @@ TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
   EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.2e-6)).stationary);
 }
 
+TEST(StopRule, AKerfStillWideningAgainstTheFeedIsNotStationary) {
+  Config c;
+  // 1 um of feed a step (30 um over the window) and a width that grows by 0.05 um a step
+  // from 160 um: 1.45 um over the window, 0.9 % of the width (the relative rule accepts
+  // it) and 0.048 um per um of feed: stationary at the default 0.1, not at 0.04.
+  auto steps = records(40, 0, 1e-6, 0.0);
+  for (int s = 0; s < 40; ++s) steps[s].kerfWidth = 160e-6 + 0.05e-6 * s;
+  EXPECT_TRUE(stopCheck(c, steps).stationary);
+  c.process.max_kerf_widening_per_feed = 0.04;
+  const StopCheck w = stopCheck(c, steps);
+  EXPECT_FALSE(w.stationary);
+  EXPECT_NE(w.reason.find("max_kerf_widening_per_feed"), std::string::npos) << w.reason;
+  // A slow front: 0.1 um of feed a step (3 um over the window) against the same widening,
+  // 0.48 um per um of feed: still widening at the default.
+  c = Config{};
+  auto slow = records(40, 0, 0.1e-6, 0.0);
+  for (int s = 0; s < 40; ++s) slow[s].kerfWidth = 160e-6 + 0.05e-6 * s;
+  EXPECT_FALSE(stopCheck(c, slow).stationary);
+  // A constant width passes whatever the feed (the front-lag rule checks the feed).
+  EXPECT_TRUE(stopCheck(c, records(40, 0, 0.1e-6, 0.0)).stationary);
+}
+
 TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
   Config c;
   const StopCheck s = stopCheck(c, records(20, 0, 1e-6, 0.0));

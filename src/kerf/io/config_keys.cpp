@@ -279,6 +279,11 @@ const std::vector<KeySpec>& registry() {
        "stationary sawing: the wire-ingot gap may change over the window by less than this "
        "fraction of the wire's feed (the front advances with the wire)",
        openClosed(0, 100)},
+      // 100x the default 0.1 (at 2 the walls may diverge at 45 degrees)
+      {KERF_KEY(process, max_kerf_widening_per_feed), "",
+       "stationary sawing: the kerf width's max - min over the window must stay below this "
+       "fraction of the wire's feed (the kerf has stopped widening)",
+       openClosed(0, 10)},
 
       // process.max_steps' bound
       {KERF_KEY(output, vtk_every), "",

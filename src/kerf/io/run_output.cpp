@@ -350,6 +350,8 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["differences_from_paper"] = differencesFromPaper(config);
   j["window_steps"] = r.windowSteps;
   j["mean_kerf_width_um"] = r.meanKerfWidth * kToUm;
+  j["initial_kerf_width_um"] = r.initialKerfWidth * kToUm;
+  j["kerf_widening_um"] = (r.kerfWidth - r.initialKerfWidth) * kToUm;
   j["front_mean_rate_um_s"] = r.frontMeanRate * kToUm;
   j["window_events"] = r.windowEvents;
   j["max_event_force_mN"] = r.maxEventForce * kToMN;

@@ -106,6 +106,7 @@ const std::vector<std::string>& summaryFields() {
                                                   "crack_width_um",
                                                   "front_mean_rate_um_s",
                                                   "mean_kerf_width_um",
+                                                  "kerf_widening_um",
                                                   "window_events",
                                                   "max_event_force_mN",
                                                   "wire_gap_um",

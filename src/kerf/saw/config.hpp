@@ -124,6 +124,12 @@ struct ProcessConfig {
   /// means of the window's first and last quarters) may change by less than this fraction
   /// of the wire's feed (MODEL.md 6, choice).
   double max_front_lag_fraction = 0.5;
+  /// ... and the kerf must have stopped widening against the feed: over the window the
+  /// kerf width's max - min must stay below this fraction of the wire's feed (the walls
+  /// parallel within atan(value / 2), 2.9 degrees at 0.1). A kerf that starts narrower
+  /// than it saws widens by tenths of a micrometre per micrometre of feed, inside the
+  /// relative tolerance (1 % of 160 um) when the front advances slowly (choice).
+  double max_kerf_widening_per_feed = 0.1;
 };
 
 struct OutputConfig {

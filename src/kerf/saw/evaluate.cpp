@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "kerf/analysis/stationarity.hpp"
@@ -38,6 +39,29 @@ std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
            "process.max_front_lag_fraction of the window's feed)";
   return "";
 }
+
+// The kerf must have stopped widening against the front's advance: a kerf that starts
+// narrower than the grains saw it widens by tenths of a micrometre per micrometre of feed
+// for hundreds of steps, and over a window of slow feed that stays inside the relative
+// tolerance. Returns what failed, or "".
+std::string stillWidening(const Config& config, const std::vector<StepRecord>& steps,
+                          std::size_t first) {
+  double lo = steps[first].kerfWidth, hi = lo;
+  for (std::size_t i = first; i < steps.size(); ++i) {
+    lo = std::min(lo, steps[i].kerfWidth);
+    hi = std::max(hi, steps[i].kerfWidth);
+  }
+  const double feed = steps.back().feed - (first > 0 ? steps[first - 1].feed : 0.0);
+  if (!(hi - lo <= config.process.max_kerf_widening_per_feed * std::max(feed, 0.0))) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the kerf still widened by %.3g um over the window against %.3g um of the "
+                  "wire's feed (more than process.max_kerf_widening_per_feed = %g of it)",
+                  (hi - lo) * 1e6, feed * 1e6, config.process.max_kerf_widening_per_feed);
+    return text;
+  }
+  return "";
+}
 }  // namespace
 
 StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) {
@@ -64,6 +88,10 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) 
   for (std::size_t i = 0; i < steps.size(); ++i) widths[i] = steps[i].kerfWidth;
   if (!analysis::isStationary(widths, window, config.process.stationary_tolerance)) {
     out.reason = "the kerf width changed by more than process.stationary_tolerance over the window";
+    return out;
+  }
+  if (const std::string w = stillWidening(config, steps, first); !w.empty()) {
+    out.reason = w;
     return out;
   }
   // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
@@ -203,6 +231,9 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
   frontRates(r, config, steps, windowDepth, np);
   r.kerfWidth = finalProfile.kerfWidth();
+  r.initialKerfWidth =
+      (config.wire.diameter_um + 2.0 * config.ingot.side_gap_ratio * config.ingot.initial_gap_um) *
+      1e-6;
   r.crackWidth = (config.ingot.update == "normal"
                       ? finalProfile.offsetCopy(r.crackDepth)
                       : finalProfile.moveRadialFromCopy(

@@ -37,6 +37,10 @@ struct Results {
   std::vector<double> windowMaxForce;  // per partition [N]
   std::vector<double> crackDepth;      // per partition from windowMaxForce [m]
   double meanKerfWidth = 0.0;          // over the window [m]
+  /// The initial kerf's width, d_w + 2 side gaps (ingot.side_gap_ratio x initial_gap_um)
+  /// [m]. Removal only widens a kerf: a width that stays at this value is the initial
+  /// geometry, not a result of the sawing (docs/VALIDATION.md).
+  double initialKerfWidth = 0.0;
   /// Robust companions of the fitted maximum, over the same window: the plain mean of the
   /// front partitions' mean rates [m/s] (no fit, no amplitude bias from noise), the number
   /// of removal events, and the largest event force [N].

@@ -35,6 +35,7 @@ LABELS = {
     "crack_width_um": "crack-affected width [um]",
     "front_mean_rate_um_s": "mean removal rate of the front partitions [um/s]",
     "mean_kerf_width_um": "kerf width, mean over the evaluated steps [um]",
+    "kerf_widening_um": "kerf width at the end minus the initial kerf's [um]",
     "window_events": "removal events in the evaluated steps",
     "max_event_force_mN": "largest event force in the evaluated steps [mN]",
     "wire_gap_um": "gap between wire and ingot at the end [um]",
