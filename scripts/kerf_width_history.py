@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""How a run's kerf width, feed and wire-ingot gap evolve (docs/VALIDATION.md, eighth session).
+
+    scripts/kerf_width_history.py [--every N] [--window W] RUN_DIR [RUN_DIR ...]
+
+For each run directory, one Markdown row every N steps (default 20) from its steps.csv:
+the kerf width, the wire's feed, the wire-ingot gap, the wire's share of the load, and,
+over the W steps before (default 30, the stop rule's window), the widening per step, the
+feed per step and their ratio, the quantity `process.max_kerf_widening_per_feed` bounds.
+Only the standard library, so it runs wherever kerf's outputs are.
+"""
+import argparse
+import csv
+import pathlib
+import sys
+
+
+def rows(run: pathlib.Path):
+    with open(run / "steps.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("runs", nargs="+", type=pathlib.Path)
+    p.add_argument("--every", type=int, default=20, help="a row every this many steps")
+    p.add_argument("--window", type=int, default=30, help="steps of the trailing window")
+    a = p.parse_args()
+    if a.every < 1 or a.window < 1:
+        print("kerf_width_history: --every and --window must be at least 1", file=sys.stderr)
+        return 2
+    print("| run | step | kerf width [um] | feed [um] | wire-ingot gap [um] | wire load share |"
+          " widening / step [um] | feed / step [um] | widening / feed |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for run in a.runs:
+        try:
+            r = rows(run)
+        except OSError as e:
+            print(f"kerf_width_history: {run}: {e}", file=sys.stderr)
+            return 2
+        width = [float(x["kerf_width_um"]) for x in r]
+        feed = [float(x["feed_um"]) for x in r]
+        for i, x in enumerate(r):
+            step = int(x["step"])
+            if step % a.every != 0 and i != len(r) - 1:
+                continue
+            lo = max(0, i - a.window + 1)
+            span = width[lo:i + 1]
+            widen = max(span) - min(span)
+            fed = feed[i] - (feed[lo - 1] if lo > 0 else 0.0)
+            n = i - lo + 1
+            ratio = f"{widen / fed:.3f}" if fed > 0 else "-"
+            print(f"| {run.name} | {step} | {width[i]:.2f} | {feed[i]:.2f} | "
+                  f"{float(x['wire_gap_um']):.2f} | {float(x.get('wire_load_share', 0) or 0):.2f} | "
+                  f"{widen / n:.3f} | {fed / n:.3f} | {ratio} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
