@@ -6,8 +6,9 @@ include(GoogleTest)
 # Every test runs under ctest with OMP_WAIT_POLICY=passive (idle OpenMP threads sleep
 # instead of spinning: on a loaded machine spinning threads multiply the suite's time) and
 # a TIMEOUT of 300 s (a test that needs more is too slow: split it). Sanitizer builds
-# (KERF_SANITIZE, the asan and debug presets) run the same work 2-10 times slower, so
-# they get 1800 s.
+# (KERF_SANITIZE, the asan and debug presets) run the same work 2-30 times slower, so
+# they get 3600 s (SweepExamplesSlow.EveryExampleCaseCanPlaceItsGrains, 86 s in release,
+# took 1927 s under the asan preset on a 2-core machine shared with two runs).
 #
 # The `slow` label, by one convention: every gtest suite whose name ends in `Slow` (runs of
 # the kerf binary or of the process for more than a few seconds) is labelled `slow`, so
@@ -18,7 +19,7 @@ include(GoogleTest)
 # (FIXTURES_REQUIRED) and read what they wrote instead of redoing it, one at a time
 # (RESOURCE_LOCK: some of them run kerf again in that directory).
 if(KERF_SANITIZE)
-  set(KERF_TEST_TIMEOUT 1800)
+  set(KERF_TEST_TIMEOUT 3600)
 else()
   set(KERF_TEST_TIMEOUT 300)
 endif()
