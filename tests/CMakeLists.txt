@@ -84,3 +84,9 @@ file(GLOB _py CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/kerf/*/python/*.py)
 add_test(NAME python_scripts_compile COMMAND /usr/bin/python3 -m py_compile ${_py})
 set_tests_properties(python_scripts_compile PROPERTIES
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+
+# The analysis scripts of scripts/ (standard library only) that have a test of their own.
+add_test(NAME scripts_kerf_width_history
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_kerf_width_history.py)
+set_tests_properties(scripts_kerf_width_history PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
