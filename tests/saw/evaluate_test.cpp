@@ -161,6 +161,24 @@ TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
   EXPECT_FALSE(s.reason.empty());
 }
 
+TEST(EvaluateRun, FrontLagFractionIsTheFittedGapClosingPerFeed) {
+  Config c;
+  const IngotProfile profile = IngotProfile::initialKerf(Vec2(0, 0), 70e-6, 22e-6, 8, 25);
+  std::vector<std::vector<PartitionRecord>> parts(40, std::vector<PartitionRecord>(41));
+  // The gap closes by 0.3 um a step against 1 um of feed a step: 0.3 (a straight line, so
+  // the fit is exact up to the round-off of sums of ~1e-5 m values, 1e-9 relative).
+  Results r = evaluateRun(c, records(40, 0, 1e-6, -0.3e-6), parts, profile, {}, {}, 0);
+  EXPECT_NEAR(r.frontLagFraction, 0.3, 1e-9);
+  // A gap that opens: negative. A constant gap: 0.
+  r = evaluateRun(c, records(40, 0, 1e-6, 0.1e-6), parts, profile, {}, {}, 0);
+  EXPECT_NEAR(r.frontLagFraction, -0.1, 1e-9);
+  r = evaluateRun(c, records(40, 0, 1e-6, 0.0), parts, profile, {}, {}, 0);
+  EXPECT_NEAR(r.frontLagFraction, 0.0, 1e-9);
+  // The wire did not advance: no feed to compare with.
+  r = evaluateRun(c, records(40, 0, 0.0, -0.3e-6), parts, profile, {}, {}, 0);
+  EXPECT_TRUE(std::isnan(r.frontLagFraction));
+}
+
 TEST(EvaluateRun, StopReasonIsMaxStepsWhenTheLimitEndsAnUnsteadyRun) {
   Config c;
   c.process.max_steps = 40;

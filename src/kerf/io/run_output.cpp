@@ -343,6 +343,9 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["window_process_time_s"] = r.windowProcessTime;
   j["window_wire_load_share"] = r.windowWireLoadShare;
   j["window_wire_removal_share"] = r.windowWireRemovalShare;
+  // null when the wire did not advance over the window (no feed to compare with)
+  j["front_lag_fraction"] =
+      std::isfinite(r.frontLagFraction) ? nlohmann::json(r.frontLagFraction) : nlohmann::json();
   j["steps"] = r.steps;
   j["grains_lost"] = r.grainsLost;
   j["wall_time_s"] = wallSeconds;

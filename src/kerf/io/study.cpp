@@ -117,6 +117,7 @@ const std::vector<std::string>& summaryFields() {
                                                   "time_weighted_sawing_rate_um_s",
                                                   "window_wire_load_share",
                                                   "window_wire_removal_share",
+                                                  "front_lag_fraction",
                                                   "window_wire_bearing_steps",
                                                   "steps",
                                                   "grains_lost",

@@ -132,6 +132,28 @@ void setStopReason(Results& r, const Config& config, const std::vector<StepRecor
   }
 }
 
+// Minus the least-squares slope of the wire-ingot gap against the step over steps
+// [first, end), per mean feed per step (Results::frontLagFraction).
+double fittedFrontLag(const std::vector<StepRecord>& steps, int first, int end) {
+  const int n = end - first;
+  if (n < 2) return std::nan("");
+  double mx = 0.0, my = 0.0;
+  for (int i = first; i < end; ++i) {
+    mx += i;
+    my += steps[i].wireGap;
+  }
+  mx /= n;
+  my /= n;
+  double sxy = 0.0, sxx = 0.0;
+  for (int i = first; i < end; ++i) {
+    sxy += (i - mx) * (steps[i].wireGap - my);
+    sxx += (i - mx) * (i - mx);
+  }
+  const double feedPerStep = (steps[end - 1].feed - (first > 0 ? steps[first - 1].feed : 0.0)) / n;
+  if (!(feedPerStep > 0.0)) return std::nan("");
+  return -(sxy / sxx) / feedPerStep;
+}
+
 // The sums over the window (and the run's removal): rates, forces, events, kerf width,
 // wire contact, removed volumes. Returns the depth moved per partition over the window.
 std::vector<double> windowSums(Results& r, const Config& config,
@@ -162,6 +184,7 @@ std::vector<double> windowSums(Results& r, const Config& config,
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
   r.windowWireRemovalShare = wireV + grainV > 0.0 ? wireV / (wireV + grainV) : 0.0;
+  r.frontLagFraction = fittedFrontLag(steps, r.steps - window, r.steps);
   for (const StepRecord& s : steps) r.removedVolume += s.removedVolume;
   if (r.steps > 0) {
     const double t0 = r.steps > window ? steps[r.steps - window - 1].time : 0.0;

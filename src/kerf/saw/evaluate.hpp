@@ -63,6 +63,12 @@ struct Results {
   double feedRate = 0.0, timeWeightedSawingRate = 0.0;
   double windowProcessTime = 0.0;    // sum of s dT over the window [s]
   double windowWireLoadShare = 0.0;  // mean over the window
+  /// How fast the wire-ingot gap closed over the window, per unit of the wire's feed: minus
+  /// the least-squares slope of the gap against the step, divided by the mean feed per step
+  /// [-]. 0 when the front advances with the wire, 1 when it does not advance at all; NaN
+  /// when the wire did not advance. The stop rule's quarter-mean drift is the coarse form
+  /// of it (docs/VALIDATION.md, eighth session).
+  double frontLagFraction = 0.0;
   /// Share of the window's removed volume that the wire-ingot contact removed (Preston).
   double windowWireRemovalShare = 0.0;
   analysis::OrientationStats orientationAll{}, orientationProlate{};

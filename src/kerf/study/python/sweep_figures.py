@@ -46,6 +46,7 @@ LABELS = {
     "time_weighted_sawing_rate_um_s": "time-weighted sawing rate [um/s]",
     "window_wire_load_share": "share of the load on the wire-ingot contact",
     "window_wire_removal_share": "share of the removal by the wire-ingot contact (Preston)",
+    "front_lag_fraction": "wire-ingot gap closing per unit of feed, fitted over the window",
     "window_wire_bearing_steps": "evaluated steps with the wire resting on the ingot",
     "steps": "process steps",
     "grains_lost": "grains lost",
