@@ -147,8 +147,11 @@ TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
   EXPECT_EQ(all.numbers("seed"), (std::vector<double>{1, 2, 1, 2}));
   EXPECT_EQ(all.numbers("wire.pressure_MPa"), (std::vector<double>{0.1, 0.1, 0.5, 0.5}));
   EXPECT_EQ(all.text(0, "id"), "c000-wire.pressure_MPa=0.1-s1");
+  // Every result is finite, except front_lag_fraction where the wire did not advance over
+  // the window (summary.json null: no feed to divide by), which 2-step tiny cases can hit.
   for (const auto& r : kResults)
-    for (double v : all.numbers(r)) EXPECT_TRUE(std::isfinite(v)) << r;
+    for (double v : all.numbers(r))
+      if (r != "front_lag_fraction") EXPECT_TRUE(std::isfinite(v)) << r;
   EXPECT_EQ(all.numbers("steps"), (std::vector<double>(4, 2.0)));  // process.max_steps = 2
   // Each row is its case's summary.json.
   for (std::size_t i = 0; i < 4; ++i) {
@@ -169,6 +172,10 @@ TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
       const double a = all.number(2 * p, r), b = all.number(2 * p + 1, r);
       // Mean and sample std of two values: (a+b)/2 and |a-b|/sqrt(2). Relative 1e-12:
       // only the rounding of a sum of two doubles separates the two computations.
+      if (std::isnan(a) || std::isnan(b)) {  // undefined for a seed: so is the mean
+        EXPECT_TRUE(std::isnan(mean.number(p, r + "_mean"))) << r;
+        continue;
+      }
       const double tol = 1e-12 * (std::abs(a) + std::abs(b)) + 1e-300;
       EXPECT_NEAR(mean.number(p, r + "_mean"), 0.5 * (a + b), tol) << r;
       EXPECT_NEAR(mean.number(p, r + "_std"), std::abs(a - b) / std::sqrt(2.0), tol) << r;
