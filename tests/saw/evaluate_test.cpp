@@ -179,6 +179,23 @@ TEST(EvaluateRun, FrontLagFractionIsTheFittedGapClosingPerFeed) {
   EXPECT_TRUE(std::isnan(r.frontLagFraction));
 }
 
+TEST(EvaluateRun, InitialKerfWidthIsTheInitialProfiles) {
+  // Results::initialKerfWidth is derived from the config; it must be the width of the
+  // profile the process starts from, for the semicircle and for narrower sides.
+  std::vector<std::vector<PartitionRecord>> parts(40, std::vector<PartitionRecord>(41));
+  for (const double ratio : {1.0, 0.4}) {
+    Config c;
+    c.ingot.side_gap_ratio = ratio;
+    const IngotProfile start = IngotProfile::initialKerf(
+        Vec2(0, 0), 0.5e-6 * c.wire.diameter_um, 1e-6 * c.ingot.initial_gap_um,
+        c.ingot.flank_partitions, c.ingot.front_partitions, ratio * 1e-6 * c.ingot.initial_gap_um);
+    const Results r = evaluateRun(c, records(40, 0, 1e-6, 0.0), parts, start, {}, {}, 0);
+    // um -> m conversions of the config's values against the profile's vertices: round-off
+    // of a few ulps of 1e-4 m, far below 1e-15 m.
+    EXPECT_NEAR(r.initialKerfWidth, start.kerfWidth(), 1e-15) << ratio;
+  }
+}
+
 TEST(EvaluateRun, StopReasonIsMaxStepsWhenTheLimitEndsAnUnsteadyRun) {
   Config c;
   c.process.max_steps = 40;

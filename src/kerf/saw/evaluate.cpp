@@ -16,6 +16,11 @@ bool wireOnIngot(const StepRecord& s) {
 }
 
 namespace {
+// The wire's feed over the window that starts at step index `first` (to the last step).
+double windowFeed(const std::vector<StepRecord>& steps, std::size_t first) {
+  return steps.back().feed - (first > 0 ? steps[first - 1].feed : 0.0);
+}
+
 // The front must advance with the wire: the wire moved forward over the window, and the
 // wire-ingot gap (the mean over the window's first and last quarters, to average out the
 // step-to-step noise) changed by less than max_front_lag_fraction of that feed. A wire
@@ -24,8 +29,7 @@ namespace {
 std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
                      std::size_t first) {
   const int window = config.process.window_steps;
-  const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
-  const double feed = steps.back().feed - feedStart;
+  const double feed = windowFeed(steps, first);
   const std::size_t quarter = std::max<std::size_t>(1, static_cast<std::size_t>(window) / 4);
   double gapStart = 0.0, gapEnd = 0.0;
   for (std::size_t i = 0; i < quarter; ++i) {
@@ -45,19 +49,14 @@ std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
 // for hundreds of steps, and over a window of slow feed that stays inside the relative
 // tolerance. Returns what failed, or "".
 std::string stillWidening(const Config& config, const std::vector<StepRecord>& steps,
-                          std::size_t first) {
-  double lo = steps[first].kerfWidth, hi = lo;
-  for (std::size_t i = first; i < steps.size(); ++i) {
-    lo = std::min(lo, steps[i].kerfWidth);
-    hi = std::max(hi, steps[i].kerfWidth);
-  }
-  const double feed = steps.back().feed - (first > 0 ? steps[first - 1].feed : 0.0);
-  if (!(hi - lo <= config.process.max_kerf_widening_per_feed * std::max(feed, 0.0))) {
+                          std::size_t first, double widening) {
+  const double feed = windowFeed(steps, first);
+  if (!(widening <= config.process.max_kerf_widening_per_feed * std::max(feed, 0.0))) {
     char text[200];
     std::snprintf(text, sizeof text,
                   "the kerf still widened by %.3g um over the window against %.3g um of the "
                   "wire's feed (more than process.max_kerf_widening_per_feed = %g of it)",
-                  (hi - lo) * 1e6, feed * 1e6, config.process.max_kerf_widening_per_feed);
+                  widening * 1e6, feed * 1e6, config.process.max_kerf_widening_per_feed);
     return text;
   }
   return "";
@@ -90,8 +89,9 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) 
     out.reason = "the kerf width changed by more than process.stationary_tolerance over the window";
     return out;
   }
-  if (const std::string w = stillWidening(config, steps, first); !w.empty()) {
-    out.reason = w;
+  const analysis::WindowStats w = analysis::windowStats(widths, window);
+  if (const std::string why = stillWidening(config, steps, first, w.max - w.min); !why.empty()) {
+    out.reason = why;
     return out;
   }
   // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
@@ -132,9 +132,10 @@ void setStopReason(Results& r, const Config& config, const std::vector<StepRecor
   }
 }
 
-// Minus the least-squares slope of the wire-ingot gap against the step over steps
-// [first, end), per mean feed per step (Results::frontLagFraction).
-double fittedFrontLag(const std::vector<StepRecord>& steps, int first, int end) {
+// Minus the least-squares slope of the wire-ingot gap against the step over the steps from
+// index `first` to the last, per mean feed per step (Results::frontLagFraction).
+double fittedFrontLag(const std::vector<StepRecord>& steps, int first) {
+  const int end = static_cast<int>(steps.size());
   const int n = end - first;
   if (n < 2) return std::nan("");
   double mx = 0.0, my = 0.0;
@@ -149,7 +150,7 @@ double fittedFrontLag(const std::vector<StepRecord>& steps, int first, int end) 
     sxy += (i - mx) * (steps[i].wireGap - my);
     sxx += (i - mx) * (i - mx);
   }
-  const double feedPerStep = (steps[end - 1].feed - (first > 0 ? steps[first - 1].feed : 0.0)) / n;
+  const double feedPerStep = windowFeed(steps, static_cast<std::size_t>(first)) / n;
   if (!(feedPerStep > 0.0)) return std::nan("");
   return -(sxy / sxx) / feedPerStep;
 }
@@ -184,7 +185,7 @@ std::vector<double> windowSums(Results& r, const Config& config,
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
   r.windowWireRemovalShare = wireV + grainV > 0.0 ? wireV / (wireV + grainV) : 0.0;
-  r.frontLagFraction = fittedFrontLag(steps, r.steps - window, r.steps);
+  r.frontLagFraction = fittedFrontLag(steps, r.steps - window);
   for (const StepRecord& s : steps) r.removedVolume += s.removedVolume;
   if (r.steps > 0) {
     const double t0 = r.steps > window ? steps[r.steps - window - 1].time : 0.0;
@@ -218,8 +219,7 @@ void frontRates(Results& r, const Config& config, const std::vector<StepRecord>&
   }
   if (r.steps > 0 && r.windowProcessTime > 0.0) {
     const int first = r.steps - r.windowSteps;
-    const double feedStart = first > 0 ? steps[first - 1].feed : 0.0;
-    r.feedRate = (steps.back().feed - feedStart) / r.windowProcessTime;
+    r.feedRate = windowFeed(steps, static_cast<std::size_t>(first)) / r.windowProcessTime;
   }
   r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
 }
