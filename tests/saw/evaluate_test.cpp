@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -124,12 +125,37 @@ TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
   // The wire does not advance: a constant width alone is not sawing.
   EXPECT_FALSE(stopCheck(c, records(40, 0, 0.0, 0.0)).stationary);
   // The wire advances but the front stays behind: the gap shrinks by 0.8 um a step
-  // against 1 um of feed (18.4 um between the quarters, more than half of 30 um of feed).
+  // against 1 um of feed (a fitted lag of 0.8, beyond the default 0.2).
   const StopCheck lag = stopCheck(c, records(40, 0, 1e-6, -0.8e-6));
   EXPECT_FALSE(lag.stationary);
   EXPECT_NE(lag.reason.find("front did not advance"), std::string::npos) << lag.reason;
-  // A small drift (0.2 um a step against 1 um of feed) is still sawing.
-  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.2e-6)).stationary);
+  EXPECT_NE(lag.reason.find("is 0.8 of the wire's feed"), std::string::npos) << lag.reason;
+  // The eighth session's 0.5 MPa runs at step 40: the front at 0.43-0.69 of the wire's
+  // speed. A third of the feed is now too much; 0.15 is sawing; a front that runs away
+  // from the wire (the gap opening by 0.25 of the feed) is not stationary either.
+  EXPECT_FALSE(stopCheck(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
+  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.15e-6)).stationary);
+  EXPECT_FALSE(stopCheck(c, records(40, 0, 1e-6, 0.25e-6)).stationary);
+  // The limit is the key's: at 0.5 the third passes.
+  c.process.max_front_lag_fraction = 0.5;
+  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
+}
+
+TEST(StopRule, TheFrontLagIsFittedOverTheWholeWindow) {
+  // A gap that holds for most of the window and falls in its middle third: the means of
+  // the first and last quarters (the rule before the ninth session) differ by 6 um, under
+  // half of the 30 um feed, but the least-squares drift is 0.29 of the feed per step
+  // (over a window of 30: -sum((i - 14.5) g_i) / sum((i - 14.5)^2) with the fall of 6 um
+  // over steps 10-19), beyond 0.2.
+  Config c;
+  auto steps = records(40, 0, 1e-6, 0.0, 20e-6);
+  for (int s = 10; s < 40; ++s) {
+    const int i = s - 10;  // window index
+    steps[s].wireGap = 20e-6 - 6e-6 * std::clamp((i - 9) / 10.0, 0.0, 1.0);
+  }
+  const StopCheck r = stopCheck(c, steps);
+  EXPECT_FALSE(r.stationary);
+  EXPECT_NE(r.reason.find("front did not advance"), std::string::npos) << r.reason;
 }
 
 TEST(StopRule, AKerfStillWideningAgainstTheFeedIsNotStationary) {

@@ -107,6 +107,9 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, debris_volume_fraction), "",
        "Si debris volume / SiC volume (paper: 0, 0.0567, 0.1137)", closed(0, 1)},
       {KERF_KEY(grains, replenish), "", "re-insert grains that leave through the flank ends"},
+      {KERF_KEY(grains, inflow_fill), "",
+       "keep the gap ahead of the wire at the inflow's grain volume fraction, with grains "
+       "from behind the wire (docs/MODEL.md 5)"},
       // a cut per face of a finely cut body
       {KERF_KEY(grains, cuts), "", "random cutting planes per grain (docs/MODEL.md 5)",
        closed(0, 64)},
@@ -274,10 +277,10 @@ const std::vector<KeySpec>& registry() {
        "stationary sawing: at most this fraction of the window's steps may end with the wire "
        "resting on the ingot",
        closed(0, 1)},
-      // 200x the default 0.5 (1 already allows the whole feed)
+      // 500x the default 0.2 (1 already allows the whole feed)
       {KERF_KEY(process, max_front_lag_fraction), "",
-       "stationary sawing: the wire-ingot gap may change over the window by less than this "
-       "fraction of the wire's feed (the front advances with the wire)",
+       "stationary sawing: the wire-ingot gap's fitted drift over the window may be at most "
+       "this fraction of the wire's feed (the front advances with the wire)",
        openClosed(0, 100)},
       // 100x the default 0.1 (at 2 the walls may diverge at 45 degrees)
       {KERF_KEY(process, max_kerf_widening_per_feed), "",

@@ -397,6 +397,7 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
     j["sic_grains"] = setup->sicGrains;
     j["debris_grains"] = setup->debrisGrains;
     j["initial_volume_fraction"] = setup->initialVolumeFraction;
+    j["inflow_volume_fraction"] = setup->inflowVolumeFraction;
     j["time_step_s"] = setup->timeStep;
     j["dem_steps_per_period"] = setup->demStepsPerPeriod;
     j["lapping_force_N"] = setup->lappingForce;

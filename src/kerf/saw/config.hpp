@@ -29,6 +29,10 @@ struct GrainsConfig {
   /// grains beyond it have left (and are re-inserted with `replenish`). 0: the zone ends
   /// at the flank ends of the initial kerf, which stay in the ingot (MODEL.md 2.3).
   double zone_behind_wire_um = 0.0;
+  /// Keep the gap ahead of the wire's centre at the inflow's volume fraction (the initial
+  /// placement's there) by moving grains from behind the wire into the angles that hold
+  /// too few, every process step (docs/MODEL.md 5, "Slurry renewal").
+  bool inflow_fill = false;
 };
 
 struct WireConfig {
@@ -120,10 +124,10 @@ struct ProcessConfig {
   /// Stationary sawing also needs the wire off the ingot: at most this fraction of the
   /// window's steps may end with the wire resting on the ingot (MODEL.md 6, choice).
   double max_wire_contact_fraction = 0.1;
-  /// ... and the front must keep up with the wire: over the window the wire-ingot gap (the
-  /// means of the window's first and last quarters) may change by less than this fraction
-  /// of the wire's feed (MODEL.md 6, choice).
-  double max_front_lag_fraction = 0.5;
+  /// ... and the front must keep up with the wire: over the window the wire-ingot gap's
+  /// least-squares drift may be at most this fraction of the wire's feed, either way
+  /// (summary.json front_lag_fraction; MODEL.md 6, choice).
+  double max_front_lag_fraction = 0.2;
   /// ... and the kerf must have stopped widening against the feed: over the window the
   /// kerf width's max - min must stay below this fraction of the wire's feed (the walls
   /// parallel within atan(value / 2), 2.9 degrees at 0.1). A kerf that starts narrower

@@ -21,26 +21,47 @@ double windowFeed(const std::vector<StepRecord>& steps, std::size_t first) {
   return steps.back().feed - (first > 0 ? steps[first - 1].feed : 0.0);
 }
 
+// Minus the least-squares slope of the wire-ingot gap against the step over the steps from
+// index `first` to the last, per mean feed per step (Results::frontLagFraction).
+double fittedFrontLag(const std::vector<StepRecord>& steps, int first) {
+  const int end = static_cast<int>(steps.size());
+  const int n = end - first;
+  if (n < 2) return std::nan("");
+  double mx = 0.0, my = 0.0;
+  for (int i = first; i < end; ++i) {
+    mx += i;
+    my += steps[i].wireGap;
+  }
+  mx /= n;
+  my /= n;
+  double sxy = 0.0, sxx = 0.0;
+  for (int i = first; i < end; ++i) {
+    sxy += (i - mx) * (steps[i].wireGap - my);
+    sxx += (i - mx) * (i - mx);
+  }
+  const double feedPerStep = windowFeed(steps, static_cast<std::size_t>(first)) / n;
+  if (!(feedPerStep > 0.0)) return std::nan("");
+  return -(sxy / sxx) / feedPerStep;
+}
+
 // The front must advance with the wire: the wire moved forward over the window, and the
-// wire-ingot gap (the mean over the window's first and last quarters, to average out the
-// step-to-step noise) changed by less than max_front_lag_fraction of that feed. A wire
-// still closing its initial gap, or sinking into a front that lags, fails here. Returns
-// what failed, or "" when the front keeps up.
+// wire-ingot gap's least-squares drift over the window (fittedFrontLag: the gap's slope
+// against the step per mean feed per step) is within max_front_lag_fraction of zero. A wire
+// still closing its initial gap, or sinking into a front that lags, fails here; so does a
+// front running away from the wire. Returns what failed, or "" when the front keeps up.
 std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
                      std::size_t first) {
-  const int window = config.process.window_steps;
-  const double feed = windowFeed(steps, first);
-  const std::size_t quarter = std::max<std::size_t>(1, static_cast<std::size_t>(window) / 4);
-  double gapStart = 0.0, gapEnd = 0.0;
-  for (std::size_t i = 0; i < quarter; ++i) {
-    gapStart += steps[first + i].wireGap / static_cast<double>(quarter);
-    gapEnd += steps[steps.size() - 1 - i].wireGap / static_cast<double>(quarter);
+  if (!(windowFeed(steps, first) > 0.0)) return "the wire did not advance over the window";
+  const double lag = fittedFrontLag(steps, static_cast<int>(first));
+  if (!(std::abs(lag) <= config.process.max_front_lag_fraction)) {
+    char text[240];
+    std::snprintf(text, sizeof text,
+                  "the front did not advance with the wire (the wire-ingot gap's fitted drift "
+                  "over the window is %.3g of the wire's feed, more than "
+                  "process.max_front_lag_fraction = %g)",
+                  lag, config.process.max_front_lag_fraction);
+    return text;
   }
-  const double drift = std::abs(gapEnd - gapStart);
-  if (!(feed > 0.0)) return "the wire did not advance over the window";
-  if (!(drift < config.process.max_front_lag_fraction * feed))
-    return "the front did not advance with the wire (the wire-ingot gap changed by more than "
-           "process.max_front_lag_fraction of the window's feed)";
   return "";
 }
 
@@ -130,29 +151,6 @@ void setStopReason(Results& r, const Config& config, const std::vector<StepRecor
     r.stopReason = "running";
     r.stopDetail = stop.reason;
   }
-}
-
-// Minus the least-squares slope of the wire-ingot gap against the step over the steps from
-// index `first` to the last, per mean feed per step (Results::frontLagFraction).
-double fittedFrontLag(const std::vector<StepRecord>& steps, int first) {
-  const int end = static_cast<int>(steps.size());
-  const int n = end - first;
-  if (n < 2) return std::nan("");
-  double mx = 0.0, my = 0.0;
-  for (int i = first; i < end; ++i) {
-    mx += i;
-    my += steps[i].wireGap;
-  }
-  mx /= n;
-  my /= n;
-  double sxy = 0.0, sxx = 0.0;
-  for (int i = first; i < end; ++i) {
-    sxy += (i - mx) * (steps[i].wireGap - my);
-    sxx += (i - mx) * (i - mx);
-  }
-  const double feedPerStep = windowFeed(steps, static_cast<std::size_t>(first)) / n;
-  if (!(feedPerStep > 0.0)) return std::nan("");
-  return -(sxy / sxx) / feedPerStep;
 }
 
 // The sums over the window (and the run's removal): rates, forces, events, kerf width,

@@ -85,8 +85,9 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
 /// The stop rule (MODEL.md 6) over the last window_steps steps: the kerf width stationary,
 /// the profile moving in at least half of the steps, the wire off the ingot in all but
 /// max_wire_contact_fraction of them, and the front advancing with the wire (the wire's
-/// feed over the window positive and the wire-ingot gap, averaged over the window's first
-/// and last quarters, changing by less than max_front_lag_fraction of it). `reason` says which
+/// feed over the window positive and the wire-ingot gap's least-squares drift over the window
+/// at most max_front_lag_fraction of it, either way), and the kerf no longer widening against
+/// the feed (max_kerf_widening_per_feed). `reason` says which
 /// condition failed (or "stationary_sawing"). A step in which the wire rests on the ingot: it ended
 /// on it (wireGap <= 0), or the wire-ingot contact carried more than kWireBearingShare of the
 /// lapping load on average over the period (with wire.ingot_removal = "preston" the contact removes

@@ -57,6 +57,7 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   prestonWire = c.wire.ingot_removal == "preston";
   zoneBehindWire = c.grains.zone_behind_wire_um * kUm;
   replenish = c.grains.replenish;
+  inflowFill = c.grains.inflow_fill;
   dtGiven = c.contact.dt_s;
   dtSafety = c.contact.dt_safety;
   forceSamples = c.output.force_samples;

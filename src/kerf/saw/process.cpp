@@ -5,6 +5,8 @@
 #include <cmath>
 #include <string>
 
+#include "kerf/saw/inflow_fill.hpp"
+
 namespace kerf::saw {
 
 SawingProcess::SawingProcess(const Config& config)
@@ -40,6 +42,15 @@ SawingProcess::SawingProcess(const Config& config)
 
   setup_.gapVolume = gapVolume(profile_, params_);
   setup_.initialVolumeFraction = (setup_.sicVolume + setup_.debrisVolume) / setup_.gapVolume;
+  {
+    const SectorFill f = frontFill();
+    double gap = 0.0, grains = 0.0;
+    for (int s = 0; s < kInflowSectors; ++s) {
+      gap += f.gap[static_cast<std::size_t>(s)];
+      grains += f.grains[static_cast<std::size_t>(s)];
+    }
+    setup_.inflowVolumeFraction = gap > 0.0 ? grains / gap : 0.0;
+  }
   chooseTimeStep(*world_, params_, config_, setup_);
   world_->setTimeStep(setup_.timeStep);
   forceSamples_.reserve(static_cast<std::size_t>(params_.forceSamples));
@@ -264,6 +275,7 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
     world_->remapGrains(map);
     if (params_.replenish) pending_.insert(pending_.end(), lost.begin(), lost.end());
   }
+  if (params_.inflowFill) fillFromBehind();
   if (!pending_.empty()) {
     // Re-insert what has left (this step's and earlier steps' that did not fit then);
     // a grain that finds no free spot waits for the next step.
@@ -274,6 +286,19 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
   }
   rec.grainsLost = grainsLost_;
   rec.grainsInZone = static_cast<int>(g.size());
+}
+
+SectorFill SawingProcess::frontFill() const {
+  const dem::WireState& w = world_->wire();
+  return sectorFill(profile_.vertices(), Vec2(w.position.x(), w.position.y()), params_.wireRadius,
+                    params_.periodLength, world_->grains());
+}
+
+void SawingProcess::fillFromBehind() {
+  const InflowFill f = fillAhead(*world_, profile_, params_, templates_,
+                                 setup_.inflowVolumeFraction, pending_, rng_);
+  grainsLost_ += f.movedFromBehind;  // they left with the slurry; the same grains enter ahead
+  if (f.placedAhead > 0) slurry_->assignDragCoefficients(world_->grains());
 }
 
 bool SawingProcess::converged() const {

@@ -10,6 +10,7 @@
 
 #include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/intersection.hpp"
+#include "kerf/saw/inflow.hpp"
 
 namespace kerf::saw {
 namespace {
@@ -18,6 +19,10 @@ namespace {
 constexpr double kPlacementMargin = 0.3e-6;
 // Random positions tried per grain before it counts as not fitting.
 constexpr int kPlacementTries = 20000;
+// The same in one sector ahead of the wire (grains.inflow_fill): a sector below the
+// inflow's 5-10 % takes a grain that fits within tens of tries, and one that does not fit
+// must not cost a whole gap's search in every sector.
+constexpr int kSectorPlacementTries = 2000;
 
 // Inside the kerf: the polygon of the profile closed by its bottom chord.
 bool insideKerf(const Vec2& p, std::span<const Vec2> v) {
@@ -161,40 +166,55 @@ double zoneEndY(const IngotProfile& profile, double wireY, double zoneBehindWire
   return std::max(flankEnd, wireY - zoneBehindWire);
 }
 
+namespace {
+// Grain `t` at a random spot drawn by `draw(rng, r, c)` (a centre c; false: no room on that
+// draw), tried up to `tries` times: the centre in the gap, every vertex in the gap and ahead of the
+// zone's end, clear of the other grains. Adds it and returns true when it fits.
+template <class Draw>
+bool placeOne(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
+              std::span<const GrainTemplate> templates, std::size_t t, double zoneEnd, int tries,
+              geom::Rng& rng, Draw draw) {
+  const double L = p.periodLength, rw = p.wireRadius;
+  const auto v = profile.vertices();
+  const Vec2 wc(world.wire().position.x(), world.wire().position.y());
+  const GrainTemplate& tp = templates[t];
+  const geom::ConvexPolyhedron& shape = world.shapes()[tp.shape];
+  const double r = shape.circumradius();
+  for (int attempt = 0; attempt < tries; ++attempt) {
+    Vec3 c;
+    if (!draw(rng, r, c) || !centreInGap(Vec2(c.x(), c.y()), wc, rw, v)) continue;
+    const Quat rot = rng.rotation();
+    const bool inside =
+        std::all_of(shape.vertices().begin(), shape.vertices().end(), [&](const Vec3& vb) {
+          const Vec3 vw = rot * vb + c;
+          return vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd);
+        });
+    if (!inside || !clearOfGrains(world, shape, Pose{c, rot}, r, L)) continue;
+    const double rho = dem::kMaterials[tp.material].density;
+    const auto& mp = shape.massProperties();
+    world.grains().add(static_cast<std::uint32_t>(t), tp.shape, tp.material, tp.shapeClass,
+                       rho * mp.volume, r, 0.5 * tp.dEq, rho * mp.principalMoments, c, rot);
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
 std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
                         std::span<const GrainTemplate> templates,
                         std::span<const std::size_t> which, geom::Rng& rng,
                         std::vector<std::size_t>* unplaced) {
-  dem::GrainStore& g = world.grains();
-  const double L = p.periodLength, rw = p.wireRadius;
+  const double L = p.periodLength;
   const auto v = profile.vertices();
-  const Vec2 wc(world.wire().position.x(), world.wire().position.y());
-  const double zoneEnd = zoneEndY(profile, wc.y(), p.zoneBehindWire);
+  const double zoneEnd = zoneEndY(profile, world.wire().position.y(), p.zoneBehindWire);
   const PlacementBox box = placementBox(v, zoneEnd);
+  auto draw = [&](geom::Rng& g, double, Vec3& c) {
+    c = Vec3(g.uniform(box.xmin, box.xmax), g.uniform(box.ymin, box.ymax), g.uniform(0.0, L));
+    return true;
+  };
   std::size_t count = 0;
   for (std::size_t t : which) {
-    const GrainTemplate& tp = templates[t];
-    const geom::ConvexPolyhedron& shape = world.shapes()[tp.shape];
-    const double r = shape.circumradius();
-    bool placed = false;
-    for (int attempt = 0; attempt < kPlacementTries && !placed; ++attempt) {
-      const Vec3 c(rng.uniform(box.xmin, box.xmax), rng.uniform(box.ymin, box.ymax),
-                   rng.uniform(0.0, L));
-      if (!centreInGap(Vec2(c.x(), c.y()), wc, rw, v)) continue;
-      const Quat rot = rng.rotation();
-      const bool inside =
-          std::all_of(shape.vertices().begin(), shape.vertices().end(), [&](const Vec3& vb) {
-            const Vec3 vw = rot * vb + c;
-            return vertexInGap(Vec2(vw.x(), vw.y()), wc, rw, v, zoneEnd);
-          });
-      if (!inside || !clearOfGrains(world, shape, Pose{c, rot}, r, L)) continue;
-      const double rho = dem::kMaterials[tp.material].density;
-      const auto& mp = shape.massProperties();
-      g.add(static_cast<std::uint32_t>(t), tp.shape, tp.material, tp.shapeClass, rho * mp.volume, r,
-            0.5 * tp.dEq, rho * mp.principalMoments, c, rot);
-      placed = true;
-    }
-    if (!placed) {
+    if (!placeOne(world, profile, p, templates, t, zoneEnd, kPlacementTries, rng, draw)) {
       if (unplaced == nullptr) break;  // initial placement: the caller decides
       unplaced->push_back(t);          // re-insertion: the others still get their turn
       continue;
@@ -202,6 +222,32 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
     ++count;
   }
   return count;
+}
+
+bool placeInSector(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
+                   std::span<const GrainTemplate> templates, std::size_t t, int sector,
+                   geom::Rng& rng) {
+  const double L = p.periodLength, rw = p.wireRadius;
+  const auto v = profile.vertices();
+  const Vec2 wc(world.wire().position.x(), world.wire().position.y());
+  const double zoneEnd = zoneEndY(profile, wc.y(), p.zoneBehindWire);
+  const double a0 = sector * M_PI / kInflowSectors;
+  // The centre uniform by area in the sector's part of the gap: an angle in the sector,
+  // then a radius between the wire and the profile along that ray (the vertex tests decide
+  // whether the grain fits there: a flat-lying grain fits where its bounding sphere does
+  // not).
+  auto draw = [&](geom::Rng& g, double, Vec3& c) {
+    const double theta = a0 + g.uniform(0.0, M_PI / kInflowSectors);
+    const double rOut = rayToProfile(v, wc, theta);
+    const double rIn = rw;
+    const double u = g.uniform(0.0, 1.0);
+    const double z = g.uniform(0.0, L);
+    if (!(rOut > rIn)) return false;
+    const double rad = std::sqrt(rIn * rIn + u * (rOut * rOut - rIn * rIn));
+    c = Vec3(wc.x() + rad * std::cos(theta), wc.y() + rad * std::sin(theta), z);
+    return true;
+  };
+  return placeOne(world, profile, p, templates, t, zoneEnd, kSectorPlacementTries, rng, draw);
 }
 
 void placeInitialGrains(dem::World& world, const IngotProfile& profile, const ProcessParams& p,

@@ -33,7 +33,10 @@ struct SetupInfo {
   double sicVolume = 0.0, debrisVolume = 0.0;  // [m^3]
   double gapVolume = 0.0;                      // [m^3]
   double initialVolumeFraction = 0.0;          // grains / gap
-  double timeStep = 0.0;                       // [s]
+  /// grains / gap ahead of the wire's centre after the initial placement: the inflow's
+  /// volume fraction that grains.inflow_fill keeps there.
+  double inflowVolumeFraction = 0.0;
+  double timeStep = 0.0;  // [s]
   int demStepsPerPeriod = 0;
   double wireMass = 0.0, lappingForce = 0.0;  // [kg], [N]
   /// Order of the initial random sequential addition: "random" (the grains as drawn) or,
@@ -71,6 +74,13 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
                         std::span<const GrainTemplate> templates,
                         std::span<const std::size_t> which, geom::Rng& rng,
                         std::vector<std::size_t>* unplaced = nullptr);
+
+/// One grain (template id `t`) placed at random in sector `sector` of the gap ahead of the
+/// wire's centre (saw/inflow.hpp), uniformly by area, with the same tests as placeGrains;
+/// returns whether it fit.
+bool placeInSector(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
+                   std::span<const GrainTemplate> templates, std::size_t t, int sector,
+                   geom::Rng& rng);
 
 /// The initial placement: every template in the order drawn; where that jams, again from
 /// the same random state with the largest grains first (setup.placement). Throws
