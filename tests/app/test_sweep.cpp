@@ -149,9 +149,10 @@ TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
   EXPECT_EQ(all.text(0, "id"), "c000-wire.pressure_MPa=0.1-s1");
   // Every result is finite, except front_lag_fraction where the wire did not advance over
   // the window (summary.json null: no feed to divide by), which 2-step tiny cases can hit.
-  for (const auto& r : kResults)
-    for (double v : all.numbers(r))
-      if (r != "front_lag_fraction") EXPECT_TRUE(std::isfinite(v)) << r;
+  for (const auto& r : kResults) {
+    if (r == "front_lag_fraction") continue;
+    for (double v : all.numbers(r)) EXPECT_TRUE(std::isfinite(v)) << r;
+  }
   EXPECT_EQ(all.numbers("steps"), (std::vector<double>(4, 2.0)));  // process.max_steps = 2
   // Each row is its case's summary.json.
   for (std::size_t i = 0; i < 4; ++i) {
