@@ -9,11 +9,11 @@
 #include <set>
 #include <vector>
 
-#include "kerf/geom/intersection.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/saw/inflow.hpp"
 #include "kerf/saw/inflow_fill.hpp"
 #include "kerf/saw/process.hpp"
+#include "process/grain_overlap.hpp"
 
 using namespace kerf;
 
@@ -55,19 +55,6 @@ struct Scene {
   }
 };
 
-bool overlapFree(const dem::World& w, double L) {
-  const auto& g = w.grains();
-  for (std::size_t i = 0; i < g.size(); ++i)
-    for (std::size_t j = i + 1; j < g.size(); ++j) {
-      Vec3 d = g.pos[j] - g.pos[i];
-      d.z() -= L * std::round(d.z() / L);
-      if (d.norm() >= g.radius[i] + g.radius[j]) continue;
-      Pose a{g.pos[i], g.rot[i]}, b{g.pos[i] + d, g.rot[j]};
-      const auto cg = geom::intersect(w.shapes()[g.shape[i]], a, w.shapes()[g.shape[j]], b);
-      if (cg.overlapping && cg.volume > 0.0) return false;
-    }
-  return true;
-}
 }  // namespace
 
 TEST(InflowFill, NoDeficitMovesNothing) {
@@ -135,7 +122,9 @@ TEST(InflowFill, SectorsAheadFillFromTheFarthestBehind) {
   // target 0.070. At least three quarters must go ahead and the fraction rise by half.
   EXPECT_LE(4 * waiting.size(), static_cast<std::size_t>(f.movedFromBehind));
   EXPECT_GT(s.aheadFraction(), 1.5 * phi0);
-  EXPECT_TRUE(overlapFree(s.world, s.params.periodLength));
+  const kerf::testing::GrainOverlaps o =
+      kerf::testing::grainOverlaps(s.world, s.params.periodLength);
+  EXPECT_EQ(o.overlapping, 0) << "first: grains " << o.firstI << " and " << o.firstJ;
 }
 
 TEST(InflowFillSlow, KeepsTheGrainCountAndMovesGrainsAhead) {

@@ -12,12 +12,12 @@
 #include <utility>
 #include <vector>
 
-#include "kerf/geom/intersection.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/saw/process.hpp"
+#include "process/grain_overlap.hpp"
 
 using namespace kerf;
 
@@ -63,20 +63,10 @@ TEST(ProcessSlow, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   EXPECT_EQ(p.setup().sicGrains, 240);
   const dem::GrainStore& g = p.world().grains();
   ASSERT_EQ(g.size(), 240u);
-  const double L = c.domain.length_mm * 1e-3;
-  int close = 0;
-  for (std::size_t i = 0; i < g.size(); ++i)
-    for (std::size_t j = i + 1; j < g.size(); ++j) {
-      Vec3 d = g.pos[j] - g.pos[i];
-      const double shift = L * std::round(d.z() / L);
-      if ((d - Vec3(0, 0, shift)).norm() >= g.radius[i] + g.radius[j]) continue;
-      ++close;
-      const Pose a{g.pos[i], g.rot[i]}, b{g.pos[j] - Vec3(0, 0, shift), g.rot[j]};
-      const geom::ContactGeometry cg =
-          geom::intersect(p.world().shapes()[g.shape[i]], a, p.world().shapes()[g.shape[j]], b);
-      EXPECT_FALSE(cg.overlapping && cg.volume > 0.0) << "grains " << i << " and " << j;
-    }
-  EXPECT_GT(close, 0);  // the packing is dense enough that bounding spheres do overlap
+  const kerf::testing::GrainOverlaps o =
+      kerf::testing::grainOverlaps(p.world(), c.domain.length_mm * 1e-3);
+  EXPECT_EQ(o.overlapping, 0) << "first: grains " << o.firstI << " and " << o.firstJ;
+  EXPECT_GT(o.close, 0);  // the packing is dense enough that bounding spheres do overlap
   // Far more grains than the gap holds: a clear error, not a hang or a partial set-up.
   c.grains.count = 2000;
   try {

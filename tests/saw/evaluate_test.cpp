@@ -101,8 +101,8 @@ std::vector<StepRecord> records(int n, int resting, double feedPerStep, double g
 
 TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   Config c;
-  // 3 of 30 allowed. A 2 um gap otherwise: the resting steps at the end shift the gap's
-  // last-quarter mean by 0.9 um, far within half of the 30 um of feed.
+  // 3 of 30 allowed. A 2 um gap otherwise: the resting steps at the end give a fitted
+  // front lag of 0.038 (0.049 with four), far within 0.2, so the resting rule decides.
   EXPECT_TRUE(stopCheck(c, records(40, 3, 1e-6, 0.0, 2e-6)).stationary);
   const StopCheck resting = stopCheck(c, records(40, 4, 1e-6, 0.0, 2e-6));
   EXPECT_FALSE(resting.stationary);

@@ -25,6 +25,8 @@ TEST(InflowGeometry, RayMeetsTheFrontChordsAndTheFlanks) {
   const IngotProfile p = kerf();
   const auto v = p.vertices();
   // Towards a front vertex (angle pi - k pi/25): exactly R0; mid-chord: R0 cos(pi/50).
+  // 1e-12 m against 92e-6 m: the round-off of the intersection's few products and of the
+  // vertices' own cos/sin (1e-8 relative leaves a wide margin above the ~1e-15 expected).
   for (int k = 0; k <= kFront; ++k) {
     const double theta = M_PI - k * M_PI / kFront;
     EXPECT_NEAR(rayToProfile(v, Vec2(0, 0), theta), kR0, 1e-12) << k;
@@ -68,7 +70,8 @@ TEST(InflowGeometry, GapVolumeIsTheHalfAnnulusUnderTheChords) {
   for (int s = 0; s < kInflowSectors; ++s) {
     sum += f.gap[s];
     EXPECT_EQ(f.grains[s], 0.0);
-    // Mirror symmetry about the apex (the layout is symmetric).
+    // Mirror symmetry about the apex (the layout is symmetric; the mirrored sample angles
+    // and vertices differ in the last bits of pi - theta, far below 1e-6 relative).
     EXPECT_NEAR(f.gap[s], f.gap[kInflowSectors - 1 - s], 1e-6 * f.gap[s]);
   }
   const double exact =
@@ -91,6 +94,8 @@ TEST(InflowGeometry, GrainsCountInTheSectorOfTheirCentre) {
   put(5, 1e-16);    // sector 0
   put(-30, 7e-16);  // behind: no sector
   const SectorFill f = sectorFill(p.vertices(), Vec2(0, 0), kRw, 100e-6, g);
+  // Volumes of ~1e-16 m^3 through mass = rho V and back: 1e-28 is 1e-12 relative, a few
+  // thousand ulps, only round-off.
   EXPECT_NEAR(f.grains[4], 5e-16, 1e-28);
   EXPECT_NEAR(f.grains[0], 1e-16, 1e-28);
   double rest = 0.0;

@@ -31,7 +31,7 @@ struct GrainsConfig {
   double zone_behind_wire_um = 0.0;
   /// Keep the gap ahead of the wire's centre at the inflow's volume fraction (the initial
   /// placement's there) by moving grains from behind the wire into the angles that hold
-  /// too few, every process step (docs/MODEL.md 5, "Slurry renewal").
+  /// too few, every process step (docs/MODEL.md 5, "The inflow ahead of the wire").
   bool inflow_fill = false;
 };
 

@@ -66,8 +66,7 @@ struct Results {
   /// How fast the wire-ingot gap closed over the window, per unit of the wire's feed: minus
   /// the least-squares slope of the gap against the step, divided by the mean feed per step
   /// [-]. 0 when the front advances with the wire, 1 when it does not advance at all; NaN
-  /// when the wire did not advance. The stop rule's quarter-mean drift is the coarse form
-  /// of it (docs/VALIDATION.md, eighth session).
+  /// when the wire did not advance. The stop rule bounds it by max_front_lag_fraction.
   double frontLagFraction = 0.0;
   /// Share of the window's removed volume that the wire-ingot contact removed (Preston).
   double windowWireRemovalShare = 0.0;

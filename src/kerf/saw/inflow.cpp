@@ -13,7 +13,6 @@ namespace {
 // distance from the wire varies smoothly over a sector, and 32 samples put the rule's error
 // far below a grain's volume.
 constexpr int kSamplesPerSector = 32;
-constexpr double kSectorAngle = M_PI / kInflowSectors;
 // Donors in a row that may miss a sector before it takes no more in this step.
 constexpr int kMaxSectorMisses = 3;
 }  // namespace
@@ -37,7 +36,7 @@ int inflowSector(const Vec2& p, const Vec2& wireCentre) {
   const Vec2 r = p - wireCentre;
   if (r.y() < 0.0) return -1;
   const double a = std::atan2(r.y(), r.x());  // in [0, pi]
-  return std::clamp(static_cast<int>(a / kSectorAngle), 0, kInflowSectors - 1);
+  return std::clamp(static_cast<int>(a / kInflowSectorAngle), 0, kInflowSectors - 1);
 }
 
 double grainVolume(const dem::GrainStore& grains, std::size_t i) {
@@ -47,11 +46,11 @@ double grainVolume(const dem::GrainStore& grains, std::size_t i) {
 SectorFill sectorFill(std::span<const Vec2> profile, const Vec2& wireCentre, double wireRadius,
                       double length, const dem::GrainStore& grains) {
   SectorFill f;
-  const double dTheta = kSectorAngle / kSamplesPerSector;
+  const double dTheta = kInflowSectorAngle / kSamplesPerSector;
   for (int s = 0; s < kInflowSectors; ++s) {
     double area = 0.0;
     for (int j = 0; j < kSamplesPerSector; ++j) {
-      const double theta = s * kSectorAngle + (j + 0.5) * dTheta;
+      const double theta = s * kInflowSectorAngle + (j + 0.5) * dTheta;
       const double r = rayToProfile(profile, wireCentre, theta);
       if (std::isfinite(r) && r > wireRadius) area += 0.5 * (r * r - wireRadius * wireRadius);
     }
@@ -95,7 +94,7 @@ InflowFill fillAhead(dem::World& world, const IngotProfile& profile, const Proce
     if (!(offered < deficit)) break;
     keep[i] = 0;
     donors.push_back(g.id[i]);
-    offered += grainVolume(g, i);
+    offered += volumeOf(g.id[i]);
     ++out.movedFromBehind;
   }
   if (out.movedFromBehind > 0) world.remapGrains(g.compact(keep));

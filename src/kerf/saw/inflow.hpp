@@ -5,6 +5,7 @@
 // the angles that hold too few. What this module measures (the ray to the profile, the gap
 // and grain volume per angle) is geometry only; the moving is SawingProcess's.
 #include <array>
+#include <cmath>
 #include <span>
 
 #include "kerf/dem/grain_store.hpp"
@@ -17,6 +18,7 @@ namespace kerf::saw {
 /// paper's 25 front partitions, so that a sector holds ten or more grains at the paper's
 /// density (a single partition holds two to four, too few to tell a deficit from noise).
 inline constexpr int kInflowSectors = 8;
+inline constexpr double kInflowSectorAngle = M_PI / kInflowSectors;  // [rad]
 
 /// Distance from `origin` along the direction `theta` [rad] to the first crossing of the
 /// polyline `v` (the profile, flank end to flank end); +infinity when the ray misses it.

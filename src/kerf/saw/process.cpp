@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "kerf/saw/inflow.hpp"
 #include "kerf/saw/inflow_fill.hpp"
 
 namespace kerf::saw {
@@ -43,11 +44,15 @@ SawingProcess::SawingProcess(const Config& config)
   setup_.gapVolume = gapVolume(profile_, params_);
   setup_.initialVolumeFraction = (setup_.sicVolume + setup_.debrisVolume) / setup_.gapVolume;
   {
-    const SectorFill f = frontFill();
+    // grains.inflow_fill's target, from the initial placement (recomputed on resume, as the
+    // constructor places the grains before a checkpoint replaces them).
+    const dem::WireState& w = world_->wire();
+    const SectorFill f = sectorFill(profile_.vertices(), Vec2(w.position.x(), w.position.y()),
+                                    params_.wireRadius, params_.periodLength, world_->grains());
     double gap = 0.0, grains = 0.0;
-    for (int s = 0; s < kInflowSectors; ++s) {
-      gap += f.gap[static_cast<std::size_t>(s)];
-      grains += f.grains[static_cast<std::size_t>(s)];
+    for (std::size_t k = 0; k < f.gap.size(); ++k) {
+      gap += f.gap[k];
+      grains += f.grains[k];
     }
     setup_.inflowVolumeFraction = gap > 0.0 ? grains / gap : 0.0;
   }
@@ -286,12 +291,6 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
   }
   rec.grainsLost = grainsLost_;
   rec.grainsInZone = static_cast<int>(g.size());
-}
-
-SectorFill SawingProcess::frontFill() const {
-  const dem::WireState& w = world_->wire();
-  return sectorFill(profile_.vertices(), Vec2(w.position.x(), w.position.y()), params_.wireRadius,
-                    params_.periodLength, world_->grains());
 }
 
 void SawingProcess::fillFromBehind() {

@@ -22,7 +22,6 @@
 #include "kerf/saw/config.hpp"
 #include "kerf/saw/evaluate.hpp"
 #include "kerf/saw/events.hpp"
-#include "kerf/saw/inflow.hpp"
 #include "kerf/saw/ingot_profile.hpp"
 #include "kerf/saw/params.hpp"
 #include "kerf/saw/records.hpp"
@@ -126,9 +125,8 @@ class SawingProcess {
   /// feed accumulated), the ingot pieces rebuilt once.
   void moveProfileAndRecentre(StepRecord& rec);
   void removeLostGrains(StepRecord& rec);
-  /// grains.inflow_fill: the gap ahead of the wire per sector (saw/inflow.hpp), and the
-  /// sectors below the inflow's fraction filled from the waiting grains and from behind.
-  SectorFill frontFill() const;
+  /// grains.inflow_fill: the sectors ahead of the wire below the inflow's fraction filled
+  /// from the waiting grains and from behind (saw::fillAhead).
   void fillFromBehind();
   /// Adds V0 of one event to sumV0_, spread over its footprint (removal.footprint_diameters).
   void depositEvent(const RemovalEvent& e, double v0);

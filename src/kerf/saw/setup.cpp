@@ -167,7 +167,7 @@ double zoneEndY(const IngotProfile& profile, double wireY, double zoneBehindWire
 }
 
 namespace {
-// Grain `t` at a random spot drawn by `draw(rng, r, c)` (a centre c; false: no room on that
+// Grain `t` at a random spot drawn by `draw(rng, c)` (a centre c; false: no room on that
 // draw), tried up to `tries` times: the centre in the gap, every vertex in the gap and ahead of the
 // zone's end, clear of the other grains. Adds it and returns true when it fits.
 template <class Draw>
@@ -182,7 +182,7 @@ bool placeOne(dem::World& world, const IngotProfile& profile, const ProcessParam
   const double r = shape.circumradius();
   for (int attempt = 0; attempt < tries; ++attempt) {
     Vec3 c;
-    if (!draw(rng, r, c) || !centreInGap(Vec2(c.x(), c.y()), wc, rw, v)) continue;
+    if (!draw(rng, c) || !centreInGap(Vec2(c.x(), c.y()), wc, rw, v)) continue;
     const Quat rot = rng.rotation();
     const bool inside =
         std::all_of(shape.vertices().begin(), shape.vertices().end(), [&](const Vec3& vb) {
@@ -208,7 +208,7 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
   const auto v = profile.vertices();
   const double zoneEnd = zoneEndY(profile, world.wire().position.y(), p.zoneBehindWire);
   const PlacementBox box = placementBox(v, zoneEnd);
-  auto draw = [&](geom::Rng& g, double, Vec3& c) {
+  auto draw = [&](geom::Rng& g, Vec3& c) {
     c = Vec3(g.uniform(box.xmin, box.xmax), g.uniform(box.ymin, box.ymax), g.uniform(0.0, L));
     return true;
   };
@@ -231,19 +231,18 @@ bool placeInSector(dem::World& world, const IngotProfile& profile, const Process
   const auto v = profile.vertices();
   const Vec2 wc(world.wire().position.x(), world.wire().position.y());
   const double zoneEnd = zoneEndY(profile, wc.y(), p.zoneBehindWire);
-  const double a0 = sector * M_PI / kInflowSectors;
+  const double a0 = sector * kInflowSectorAngle;
   // The centre uniform by area in the sector's part of the gap: an angle in the sector,
   // then a radius between the wire and the profile along that ray (the vertex tests decide
   // whether the grain fits there: a flat-lying grain fits where its bounding sphere does
   // not).
-  auto draw = [&](geom::Rng& g, double, Vec3& c) {
-    const double theta = a0 + g.uniform(0.0, M_PI / kInflowSectors);
+  auto draw = [&](geom::Rng& g, Vec3& c) {
+    const double theta = a0 + g.uniform(0.0, kInflowSectorAngle);
     const double rOut = rayToProfile(v, wc, theta);
-    const double rIn = rw;
     const double u = g.uniform(0.0, 1.0);
     const double z = g.uniform(0.0, L);
-    if (!(rOut > rIn)) return false;
-    const double rad = std::sqrt(rIn * rIn + u * (rOut * rOut - rIn * rIn));
+    if (!(rOut > rw)) return false;
+    const double rad = std::sqrt(rw * rw + u * (rOut * rOut - rw * rw));
     c = Vec3(wc.x() + rad * std::cos(theta), wc.y() + rad * std::sin(theta), z);
     return true;
   };
