@@ -217,8 +217,29 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   }
   fs::remove(mark);
   // The end phase: as grains_end.csv, forces.csv and the summary's temporary file appear.
-  for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"})
-    EXPECT_TRUE(segment(0, file).killed) << "no kill at " << file;
+  // The watcher sees a file's creation only after kerf has made it, and on a loaded machine
+  // its SIGKILL can land after kerf has written the rest of the end phase (1 run in 6 with
+  // two busy loops beside it): such a session is taken back (the directory restored from
+  // the copy made before it) and tried again, up to 5 times.
+  const fs::path before = base / "before";
+  for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"}) {
+    fs::remove_all(before);
+    fs::copy(run, before, fs::copy_options::recursive);
+    bool landed = false;
+    for (int t = 0; t < 5 && !landed; ++t) {
+      // Landed in the end phase: killed before the figures (where the stand-in would have
+      // killed kerf and left `mark`).
+      const bool killed = segment(0, file).killed;
+      landed = killed && !fs::exists(mark);
+      if (!landed) {
+        kills -= killed ? 1 : 0;  // a kill past the end phase does not count
+        fs::remove(mark);
+        fs::remove_all(run);
+        fs::copy(before, run, fs::copy_options::recursive);
+      }
+    }
+    EXPECT_TRUE(landed) << "no kill at " << file << " in 5 tries";
+  }
   // The figures (the stand-in kills kerf once, then draws nothing), then to the end.
   EXPECT_TRUE(segment(0, "").killed) << "no kill while drawing the figures";
   EXPECT_TRUE(fs::exists(mark));
