@@ -3,16 +3,16 @@
 // time with `kerf run --resume --out D` ends with the files of an uninterrupted run, all
 // but the wall-time fields.
 //
-// The moments are counted in file-system events (inotify on D: every create, write and
-// rename of the run's files), not in wall time, so they spread over the whole run on any
-// machine load and no test waits on a clock. The figures are drawn by a stand-in Python
-// (KERF_PYTHON) that passes kerf's import check and, once, kills kerf while it "draws".
+// The moments are kerf's own file events (io/fault.hpp: KERF_FAULT_KILL_AT=N kills kerf at
+// its N-th CSV row, CSV creation, atomic write or rename; KERF_FAULT_KILL_ON=P at the first
+// on a file named P...). Between two file events kerf changes no file, so these moments
+// reach every state the run directory passes through, and the same ones on every machine
+// and load: the sequence of kills below is deterministic. The figures are drawn by a
+// stand-in Python (KERF_PYTHON) that passes kerf's import check and, once, kills kerf while
+// it "draws".
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <poll.h>
 #include <signal.h>
-#include <sys/inotify.h>
-#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,7 +20,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <set>
@@ -43,22 +42,12 @@ const std::vector<std::string> kRunArgs{"--preset",  "tiny",
                                         "--threads", "1",
                                         "--quiet"};
 
-struct Outcome {
-  bool killed = false;
-  int exitCode = -1;
-  long events = 0;  // file-system events seen in the run directory
-};
+using Env = std::vector<std::pair<std::string, std::string>>;
 
-/// Runs `kerf ARGS` (stdout/stderr into `log`, KERF_PYTHON = `python`) while watching
-/// `dir`; kills it with SIGKILL `delayMs` after its `killAt`-th event (0: never), or at once
-/// at the first event on a file whose name starts with `killOn` ("" none).
-Outcome runWatched(const std::vector<std::string>& args, const fs::path& dir,
-                   const fs::path& python, const fs::path& log, long killAt,
-                   const std::string& killOn, int delayMs = 0) {
-  const int in = inotify_init1(IN_CLOEXEC | IN_NONBLOCK);
-  EXPECT_GE(in, 0);
-  EXPECT_GE(
-      inotify_add_watch(in, dir.c_str(), IN_CREATE | IN_MODIFY | IN_MOVED_TO | IN_CLOSE_WRITE), 0);
+/// Runs `kerf ARGS` (stdout/stderr appended to `log`, KERF_PYTHON = `python`, and `env`)
+/// to its end; returns its wait status.
+int runKerf(const std::vector<std::string>& args, const fs::path& python, const fs::path& log,
+            const Env& env) {
   const pid_t pid = fork();
   if (pid == 0) {
     const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
@@ -66,50 +55,23 @@ Outcome runWatched(const std::vector<std::string>& args, const fs::path& dir,
     ::dup2(fd, 2);
     ::setenv("KERF_PYTHON", python.c_str(), 1);
     ::setenv("OMP_WAIT_POLICY", "passive", 1);
+    for (const auto& [k, v] : env) ::setenv(k.c_str(), v.c_str(), 1);
     std::vector<char*> argv{const_cast<char*>(KERF_EXE)};
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     ::execv(KERF_EXE, argv.data());
     ::_exit(127);
   }
-  const int pidfd = static_cast<int>(::syscall(SYS_pidfd_open, pid, 0));
-  EXPECT_GE(pidfd, 0);
-  Outcome o;
-  alignas(inotify_event) char buf[64 * 1024];
-  for (bool done = false; !done;) {
-    pollfd fds[2] = {{in, POLLIN, 0}, {pidfd, POLLIN, 0}};
-    // 20 minutes: only a hung kerf gets there (the whole run takes seconds).
-    if (::poll(fds, 2, 20 * 60 * 1000) <= 0) {
-      ADD_FAILURE() << "kerf neither exited nor wrote anything for 20 minutes";
-      ::kill(pid, SIGKILL);
-      break;
-    }
-    if (fds[0].revents & POLLIN) {
-      const ssize_t n = ::read(in, buf, sizeof buf);
-      for (ssize_t off = 0; off < n && !done;) {
-        const auto* ev = reinterpret_cast<const inotify_event*>(buf + off);
-        off += static_cast<ssize_t>(sizeof(inotify_event) + ev->len);
-        ++o.events;
-        const std::string name = ev->len > 0 ? ev->name : "";
-        const bool onName = !killOn.empty() && name.rfind(killOn, 0) == 0;
-        if (onName || (killAt > 0 && o.events >= killAt)) {
-          // A moment inside the computation that follows the event (a DEM step, a
-          // placement), unless kerf ends first.
-          pollfd child{pidfd, POLLIN, 0};
-          if (onName || delayMs == 0 || ::poll(&child, 1, delayMs) == 0) ::kill(pid, SIGKILL);
-          done = true;
-        }
-      }
-    }
-    if (!done && (fds[1].revents & POLLIN)) done = true;
-  }
   int status = 0;
   ::waitpid(pid, &status, 0);
-  ::close(pidfd);
-  ::close(in);
-  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) o.killed = true;
-  o.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return o;
+  return status;
+}
+
+bool killedBySigkill(int status) {
+  return WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL;
+}
+int exitCode(int status) {
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 /// Every file below `dir` (relative paths), without the lock file and the figures (the
@@ -156,7 +118,7 @@ nlohmann::json withoutWallTime(nlohmann::json j) {
 TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   const fs::path base = freshDir("i12b-faults");
   const fs::path ref = base / "ref", run = base / "run", mark = base / "figure-kill-done";
-  const fs::path python = base / "python", log = base / "kerf.log";
+  const fs::path python = base / "python", log = base / "kerf.log", trace = base / "trace";
   fs::create_directories(ref);
   // The stand-in interpreter: yes to the import check; then, unless `mark` exists, it
   // kills its parent (kerf, waiting for the figures) once.
@@ -171,81 +133,76 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   std::vector<std::string> freshRef = fresh;
   freshRef.insert(freshRef.end(), {"--out", ref.string()});
   fresh.insert(fresh.end(), {"--out", run.string()});
-  const Outcome r = runWatched(freshRef, ref, python, log, 0, "");
-  ASSERT_EQ(r.exitCode, 0) << slurp(log);
-  ASSERT_GT(r.events, 60);  // ~7 file events per step, ~25 at the start, ~15 at the end
+  // The reference, traced: its file events say where the kills below can land.
+  const int r = runKerf(freshRef, python, log, {{"KERF_FAULT_TRACE", trace.string()}});
+  ASSERT_EQ(exitCode(r), 0) << slurp(log);
+  std::vector<std::string> events;
+  {
+    std::istringstream in(slurp(trace));
+    for (std::string line; std::getline(in, line);) events.push_back(line);
+  }
+  const auto firstOf = [&](const std::string& prefix) {
+    return std::find_if(events.begin(), events.end(),
+                        [&](const std::string& e) { return e.rfind(prefix, 0) == 0; }) -
+           events.begin();
+  };
+  const long toCheckpoint = firstOf("checkpoint.kerf") + 1;  // a fresh start's set-up
+  const long end = firstOf("grains_end.csv");                // the end phase starts here
+  const long steps = std::count(events.begin(), events.end(), std::string("steps.csv")) - 2;
+  ASSERT_EQ(steps, 4) << "one steps.csv event per step, besides its creation and header";
+  const long perStep = (end - toCheckpoint) / steps;  // rows, VTK files, checkpoint
 
-  // One step of the sequence: a fresh start while no checkpoint exists (a run killed
-  // before its first one starts again, as a sweep does), else a resume.
+  // One session: a fresh start while no checkpoint exists (a run killed before its first
+  // one starts again, as a sweep does), else a resume.
   int kills = 0;
-  const auto segment = [&](long killAt, const std::string& killOn, int delayMs = 0) {
+  const auto session = [&](long killAt, const std::string& killOn) {
     if (!fs::exists(run / "checkpoint.kerf")) {
       fs::remove_all(run);
       fs::create_directories(run);
     }
     const bool isResume = fs::exists(run / "checkpoint.kerf");
-    const Outcome o =
-        runWatched(isResume ? resume : fresh, run, python, log, killAt, killOn, delayMs);
-    if (o.killed) {
+    Env env;
+    if (killAt > 0) env.emplace_back("KERF_FAULT_KILL_AT", std::to_string(killAt));
+    if (!killOn.empty()) env.emplace_back("KERF_FAULT_KILL_ON", killOn);
+    const int st = runKerf(isResume ? resume : fresh, python, log, env);
+    const bool killed = killedBySigkill(st);
+    if (killed) {
       ++kills;
     } else {
-      EXPECT_EQ(o.exitCode, 0) << slurp(log);
+      EXPECT_EQ(exitCode(st), 0) << slurp(log);
     }
-    return o;
+    return killed;
   };
-  // 20 kills at seeded random moments: at the k-th file event of a session and 0-30 ms
-  // later (inside the computation that follows). A fresh start writes ~25 events before its
-  // first checkpoint, k in [1, 40]; a resume ~3 at its start and ~7 at the end of each
-  // process step, k in [1, 10], so that some of the sessions finish a step and
-  // the kills spread over the run. None gets past the start of the end phase
-  // (grains_end.csv), which the kills below take apart.
+  // 20 kills at seeded random file events: a fresh start anywhere in its set-up or first
+  // step, a resume anywhere in its first 1.5 steps (so that some sessions finish a step and
+  // the kills spread over the run), and every session at the latest when the end phase
+  // begins (its first grains_end.csv row), which the kills below take apart.
   std::mt19937 rng(12);
-  std::uniform_int_distribution<long> freshMoment(1, 40), resumeMoment(1, 10);
-  std::uniform_int_distribution<int> delay(0, 30);
-  // On a fast machine a few sessions can carry the run through its last step before their
-  // kill lands (the 0-30 ms delay then spans several tiny steps): such a run has nothing
-  // left to kill, so the sequence starts over from a fresh run (the final comparison still
-  // holds: the run that ends the test was killed and resumed throughout). At most 5
-  // restarts, so a run that cannot be killed still fails the test.
-  int restarts = 0;
+  std::uniform_int_distribution<long> freshMoment(1, toCheckpoint + perStep);
+  std::uniform_int_distribution<long> resumeMoment(1, perStep + perStep / 2);
+  std::set<std::size_t> stepsKilledIn;
   for (int i = 0; i < 20; ++i) {
     const long k = fs::exists(run / "checkpoint.kerf") ? resumeMoment(rng) : freshMoment(rng);
-    if (segment(k, "grains_end.csv", delay(rng)).killed) continue;
-    ASSERT_LT(++restarts, 5) << "kill " << i << ": the run kept finishing before its kill";
-    fs::remove_all(run);
-    --i;
-  }
-  fs::remove(mark);
-  // The end phase: as grains_end.csv, forces.csv and the summary's temporary file appear.
-  // The watcher sees a file's creation only after kerf has made it, and on a loaded machine
-  // its SIGKILL can land after kerf has written the rest of the end phase (1 run in 6 with
-  // two busy loops beside it): such a session is taken back (the directory restored from
-  // the copy made before it) and tried again, up to 5 times.
-  const fs::path before = base / "before";
-  for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"}) {
-    fs::remove_all(before);
-    fs::copy(run, before, fs::copy_options::recursive);
-    bool landed = false;
-    for (int t = 0; t < 5 && !landed; ++t) {
-      // Landed in the end phase: killed before the figures (where the stand-in would have
-      // killed kerf and left `mark`).
-      const bool killed = segment(0, file).killed;
-      landed = killed && !fs::exists(mark);
-      if (!landed) {
-        kills -= killed ? 1 : 0;  // a kill past the end phase does not count
-        fs::remove(mark);
-        fs::remove_all(run);
-        fs::copy(before, run, fs::copy_options::recursive);
-      }
+    EXPECT_TRUE(session(k, "grains_end.csv")) << "kill " << i << " at event " << k;
+    // How far the run had got: its steps.csv rows (the header aside).
+    if (fs::exists(run / "steps.csv")) {
+      const std::string csv = slurp(run / "steps.csv");
+      stepsKilledIn.insert(static_cast<std::size_t>(std::count(csv.begin(), csv.end(), '\n')));
     }
-    EXPECT_TRUE(landed) << "no kill at " << file << " in 5 tries";
   }
+  // The kills spread over the run: directories left after 0 .. 4 steps, most of them.
+  EXPECT_GE(stepsKilledIn.size(), 4u);
+  fs::remove(mark);
+  // The end phase: at the first row of grains_end.csv, of forces.csv, and at the summary's
+  // temporary file.
+  for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"})
+    EXPECT_TRUE(session(0, file)) << "no kill at " << file;
+  EXPECT_FALSE(fs::exists(mark)) << "a kill in the end phase came after the figures";
   // The figures (the stand-in kills kerf once, then draws nothing), then to the end.
-  EXPECT_TRUE(segment(0, "").killed) << "no kill while drawing the figures";
+  EXPECT_TRUE(session(0, "")) << "no kill while drawing the figures";
   EXPECT_TRUE(fs::exists(mark));
-  for (int i = 0; i < 3 && segment(0, "").killed; ++i) {
-  }
-  EXPECT_GE(kills, 20 + 4);  // 20 random, 3 in the end phase, 1 while drawing
+  EXPECT_FALSE(session(0, "")) << "the last session ends the run";
+  EXPECT_EQ(kills, 20 + 4);  // 20 random, 3 in the end phase, 1 while drawing
 
   // Every file of the uninterrupted run, and no other (no NAME.tmp.PID left behind).
   ASSERT_EQ(filesBelow(run), filesBelow(ref));

@@ -110,6 +110,11 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, inflow_fill), "",
        "keep the gap ahead of the wire at the inflow's grain volume fraction, with grains "
        "from behind the wire (docs/MODEL.md 5)"},
+      // a fraction of the grains
+      {KERF_KEY(grains, renewal_fraction), "",
+       "fraction of the grains put back at random free spots in the gap after each process "
+       "step, the slurry renewed between steps (docs/MODEL.md 5)",
+       closed(0, 1)},
       // a cut per face of a finely cut body
       {KERF_KEY(grains, cuts), "", "random cutting planes per grain (docs/MODEL.md 5)",
        closed(0, 64)},

@@ -9,6 +9,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kerf/io/fault.hpp"
+
 namespace kerf::io {
 
 std::string systemError(const std::string& what, const std::filesystem::path& path) {
@@ -42,6 +44,7 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes) 
     std::filesystem::remove(tmp);
     throw std::runtime_error(msg);
   }
+  faultPoint(tmp);
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const std::string msg = systemError("cannot rename '" + tmp.string() + "' to", path);
     std::filesystem::remove(tmp);
@@ -55,6 +58,7 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes) 
     ::fsync(dfd);
     ::close(dfd);
   }
+  faultPoint(path);
 }
 
 std::string readFile(const std::filesystem::path& path) {

@@ -13,6 +13,8 @@
 #include <sstream>
 #include <utility>
 
+#include "kerf/io/fault.hpp"
+
 namespace kerf::io {
 
 namespace {
@@ -175,6 +177,7 @@ CsvWriter::CsvWriter(const std::filesystem::path& file, std::vector<std::string>
   if (columns_.empty()) throw CsvError("CSV '" + path_.string() + "': no columns given");
   fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw CsvError(systemError("cannot create CSV", path_));
+  faultPoint(path_);
   for (const auto& c : columns_) add(CsvValue(c));
   // The header is not a data row.
   writeLine();
@@ -356,6 +359,7 @@ void CsvWriter::writeLine() {
   line_.clear();
   cellsInLine_ = 0;
   if (!ok) throw CsvError(systemError("cannot write CSV", path_));
+  if (!inMemory_) faultPoint(path_);
   ++rows_;
 }
 

@@ -56,7 +56,8 @@ struct ProcessParams {
   // The process zone.
   double zoneBehindWire = 0.0;  // [m], 0 = the initial flank ends
   bool replenish = false;
-  bool inflowFill = false;  // grains.inflow_fill
+  bool inflowFill = false;       // grains.inflow_fill
+  double renewalFraction = 0.0;  // grains.renewal_fraction
   // Time step (MODEL.md 3).
   double dtGiven = 0.0;   // contact.dt_s [s]; 0 = from dtSafety
   double dtSafety = 0.1;  // C

@@ -274,11 +274,25 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
       lost.push_back(g.id[i]);
     }
   }
-  if (!lost.empty()) {
+  if (params_.replenish) pending_.insert(pending_.end(), lost.begin(), lost.end());
+  // grains.renewal_fraction (docs/MODEL.md 5): of the grains that stay, this many, drawn
+  // at random (a partial Fisher-Yates over their indices), leave with the slurry and are
+  // put back below, in the order drawn.
+  std::vector<std::size_t> stay;
+  for (std::size_t i = 0; i < g.size(); ++i)
+    if (keep[i] != 0) stay.push_back(i);
+  const auto renew = static_cast<std::size_t>(
+      std::llround(params_.renewalFraction * static_cast<double>(stay.size())));
+  for (std::size_t k = 0; k < renew; ++k) {
+    const std::size_t j = k + static_cast<std::size_t>(rng_.uniform() * double(stay.size() - k));
+    std::swap(stay[k], stay[std::min(j, stay.size() - 1)]);
+    keep[stay[k]] = 0;
+    pending_.push_back(g.id[stay[k]]);
+  }
+  if (!lost.empty() || renew > 0) {
     grainsLost_ += static_cast<int>(lost.size());
     const std::vector<int> map = g.compact(keep);
     world_->remapGrains(map);
-    if (params_.replenish) pending_.insert(pending_.end(), lost.begin(), lost.end());
   }
   if (params_.inflowFill) fillFromBehind();
   if (!pending_.empty()) {
