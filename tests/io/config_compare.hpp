@@ -19,6 +19,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.grains.replenish, b.grains.replenish);
   EXPECT_EQ(a.grains.inflow_fill, b.grains.inflow_fill);
   EXPECT_EQ(a.grains.renewal_fraction, b.grains.renewal_fraction);
+  EXPECT_EQ(a.grains.inflow_sectors, b.grains.inflow_sectors);
   EXPECT_EQ(a.grains.cuts, b.grains.cuts);
   EXPECT_EQ(a.grains.cut_depth_normal, b.grains.cut_depth_normal);
   EXPECT_EQ(a.grains.cut_depth_elongated, b.grains.cut_depth_elongated);
@@ -86,6 +87,7 @@ inline Config everyFieldChanged() {
   c.grains.replenish = true;
   c.grains.inflow_fill = true;
   c.grains.renewal_fraction = 0.375;
+  c.grains.inflow_sectors = 25;
   c.grains.cuts = 5;
   c.grains.cut_depth_normal = 0.25;
   c.grains.cut_depth_elongated = 0.05;

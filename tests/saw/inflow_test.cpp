@@ -104,5 +104,29 @@ TEST(InflowGeometry, GrainsCountInTheSectorOfTheirCentre) {
   EXPECT_NEAR(grainVolume(g, 3), 7e-16, 1e-28);
 }
 
+TEST(InflowGeometry, OneSectorPerFrontPartition) {
+  // grains.inflow_sectors = 25 on the 25-partition front: the same half annulus, now one
+  // sector per chord; on a chord r(theta) = R0 cos(pi/50) / cos(phi), so a sector's widest
+  // sample gap is at its ends (phi = +-pi/50 less half a sample step) and its narrowest
+  // near the middle, R0 cos(pi/50) - rw.
+  const IngotProfile p = kerf();
+  const double L = 100e-6;
+  dem::GrainStore none;
+  const SectorFill f = sectorFill(p.vertices(), Vec2(0, 0), kRw, L, none, kFront);
+  ASSERT_EQ(f.gap.size(), static_cast<std::size_t>(kFront));
+  double sum = 0.0;
+  for (int s = 0; s < kFront; ++s) {
+    sum += f.gap[s];
+    const double halfChord = M_PI / (2 * kFront), halfStep = halfChord / 32.0;
+    const double widest = kR0 * std::cos(halfChord) / std::cos(halfChord - halfStep) - kRw;
+    EXPECT_NEAR(f.widest[s], widest, 1e-12) << "sector " << s;  // round-off of the ray
+  }
+  const double exact =
+      (kFront * 0.5 * kR0 * kR0 * std::sin(M_PI / kFront) - 0.5 * M_PI * kRw * kRw) * L;
+  EXPECT_NEAR(sum, exact, 1e-4 * exact);  // as for the 8 sectors above
+  EXPECT_EQ(inflowSector(Vec2(80e-6 * std::cos(0.5), 80e-6 * std::sin(0.5)), Vec2(0, 0), kFront),
+            static_cast<int>(0.5 / (M_PI / kFront)));
+}
+
 }  // namespace
 }  // namespace kerf::saw

@@ -110,6 +110,11 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, inflow_fill), "",
        "keep the gap ahead of the wire at the inflow's grain volume fraction, with grains "
        "from behind the wire (docs/MODEL.md 5)"},
+      // from three front partitions per angle down to 2 degrees (a grain's width at the front)
+      {KERF_KEY(grains, inflow_sectors), "",
+       "equal angles ahead of the wire in which inflow_fill keeps the inflow's fraction "
+       "(docs/MODEL.md 5)",
+       closed(2, 90)},
       // a fraction of the grains
       {KERF_KEY(grains, renewal_fraction), "",
        "fraction of the grains put back at random free spots in the gap after each process "

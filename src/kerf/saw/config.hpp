@@ -33,6 +33,9 @@ struct GrainsConfig {
   /// placement's there) by moving grains from behind the wire into the angles that hold
   /// too few, every process step (docs/MODEL.md 5, "The inflow ahead of the wire").
   bool inflow_fill = false;
+  /// The equal angles that the half-plane ahead of the wire's centre is split into for
+  /// inflow_fill: 8 (22.5 degrees, about three front partitions) or up to 90.
+  int inflow_sectors = 8;
   /// Fraction of the grains in the zone that leave with the slurry after each process step
   /// and are put back at random free spots in the gap (docs/MODEL.md 5, "Slurry renewal
   /// between steps"), in [0, 1]. 0: the grains stay (the paper's periodic cell); 1: each

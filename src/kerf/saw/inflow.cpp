@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "kerf/dem/materials.hpp"
 #include "kerf/saw/inflow_fill.hpp"
+#include "kerf/saw/setup.hpp"
 
 namespace kerf::saw {
 namespace {
@@ -32,11 +34,11 @@ double rayToProfile(std::span<const Vec2> v, const Vec2& origin, double theta) {
   return best;
 }
 
-int inflowSector(const Vec2& p, const Vec2& wireCentre) {
+int inflowSector(const Vec2& p, const Vec2& wireCentre, int sectors) {
   const Vec2 r = p - wireCentre;
   if (r.y() < 0.0) return -1;
   const double a = std::atan2(r.y(), r.x());  // in [0, pi]
-  return std::clamp(static_cast<int>(a / kInflowSectorAngle), 0, kInflowSectors - 1);
+  return std::clamp(static_cast<int>(a / inflowSectorAngle(sectors)), 0, sectors - 1);
 }
 
 double grainVolume(const dem::GrainStore& grains, std::size_t i) {
@@ -44,20 +46,27 @@ double grainVolume(const dem::GrainStore& grains, std::size_t i) {
 }
 
 SectorFill sectorFill(std::span<const Vec2> profile, const Vec2& wireCentre, double wireRadius,
-                      double length, const dem::GrainStore& grains) {
+                      double length, const dem::GrainStore& grains, int sectors) {
   SectorFill f;
-  const double dTheta = kInflowSectorAngle / kSamplesPerSector;
-  for (int s = 0; s < kInflowSectors; ++s) {
+  const auto n = static_cast<std::size_t>(sectors);
+  f.gap.assign(n, 0.0);
+  f.grains.assign(n, 0.0);
+  f.widest.assign(n, 0.0);
+  const double angle = inflowSectorAngle(sectors), dTheta = angle / kSamplesPerSector;
+  for (int s = 0; s < sectors; ++s) {
     double area = 0.0;
     for (int j = 0; j < kSamplesPerSector; ++j) {
-      const double theta = s * kInflowSectorAngle + (j + 0.5) * dTheta;
+      const double theta = s * angle + (j + 0.5) * dTheta;
       const double r = rayToProfile(profile, wireCentre, theta);
-      if (std::isfinite(r) && r > wireRadius) area += 0.5 * (r * r - wireRadius * wireRadius);
+      if (!(std::isfinite(r) && r > wireRadius)) continue;
+      area += 0.5 * (r * r - wireRadius * wireRadius);
+      f.widest[static_cast<std::size_t>(s)] =
+          std::max(f.widest[static_cast<std::size_t>(s)], r - wireRadius);
     }
     f.gap[static_cast<std::size_t>(s)] = area * dTheta * length;
   }
   for (std::size_t i = 0; i < grains.size(); ++i) {
-    const int s = inflowSector(Vec2(grains.pos[i].x(), grains.pos[i].y()), wireCentre);
+    const int s = inflowSector(Vec2(grains.pos[i].x(), grains.pos[i].y()), wireCentre, sectors);
     if (s >= 0) f.grains[static_cast<std::size_t>(s)] += grainVolume(grains, i);
   }
   return f;
@@ -72,9 +81,10 @@ InflowFill fillAhead(dem::World& world, const IngotProfile& profile, const Proce
     return world.shapes()[templates[id].shape].massProperties().volume;
   };
   const Vec2 wc(world.wire().position.x(), world.wire().position.y());
-  const SectorFill f = sectorFill(profile.vertices(), wc, p.wireRadius, p.periodLength, g);
+  const int sectors = p.inflowSectors;
+  const SectorFill f = sectorFill(profile.vertices(), wc, p.wireRadius, p.periodLength, g, sectors);
   double deficit = 0.0;
-  std::array<double, kInflowSectors> need{};
+  std::vector<double> need(static_cast<std::size_t>(sectors), 0.0);
   for (std::size_t k = 0; k < need.size(); ++k) {
     need[k] = inflowFraction * f.gap[k] - f.grains[k];
     deficit += std::max(need[k], 0.0);
@@ -100,13 +110,16 @@ InflowFill fillAhead(dem::World& world, const IngotProfile& profile, const Proce
   if (out.movedFromBehind > 0) world.remapGrains(g.compact(keep));
   // Each donor goes to the open sector with the largest deficit that exceeds half its
   // volume, else the next such sector; a sector closes after kMaxSectorMisses donors in a
-  // row did not fit there (its gap is thinner than what is on offer).
-  std::array<int, kInflowSectors> misses{};
+  // row did not fit there (its gap is thinner than what is on offer). A donor is not tried
+  // where half its equivalent diameter exceeds the sector's widest gap less the placement's
+  // clearances: it cannot fit there lying flat (a cube's side is 0.81 d_eq, a prolate or
+  // oblate grain's smallest extent about 0.6 d_eq), so it would only close the sector.
+  std::vector<int> misses(static_cast<std::size_t>(sectors), 0), order(misses.size());
   std::vector<std::size_t> rest;
   for (const std::size_t id : donors) {
     const double v = volumeOf(id);
-    std::array<int, kInflowSectors> order{};
-    for (int k = 0; k < kInflowSectors; ++k) order[static_cast<std::size_t>(k)] = k;
+    const double half = 0.5 * templates[id].dEq;
+    for (int k = 0; k < sectors; ++k) order[static_cast<std::size_t>(k)] = k;
     std::stable_sort(order.begin(), order.end(), [&need](int a, int b) {
       return need[static_cast<std::size_t>(a)] > need[static_cast<std::size_t>(b)];
     });
@@ -114,8 +127,8 @@ InflowFill fillAhead(dem::World& world, const IngotProfile& profile, const Proce
     for (const int sct : order) {
       const auto k = static_cast<std::size_t>(sct);
       if (!(need[k] > 0.5 * v)) break;  // sorted: no later sector needs it either
-      if (misses[k] >= kMaxSectorMisses) continue;
-      if (placeInSector(world, profile, p, templates, id, sct, rng)) {
+      if (misses[k] >= kMaxSectorMisses || half > f.widest[k] - 2.0 * kPlacementMargin) continue;
+      if (placeInSector(world, profile, p, templates, id, sct, sectors, rng)) {
         need[k] -= v;
         misses[k] = 0;
         placed = true;

@@ -58,6 +58,7 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   zoneBehindWire = c.grains.zone_behind_wire_um * kUm;
   replenish = c.grains.replenish;
   inflowFill = c.grains.inflow_fill;
+  inflowSectors = c.grains.inflow_sectors;
   renewalFraction = c.grains.renewal_fraction;
   dtGiven = c.contact.dt_s;
   dtSafety = c.contact.dt_safety;

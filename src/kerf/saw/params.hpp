@@ -57,6 +57,7 @@ struct ProcessParams {
   double zoneBehindWire = 0.0;  // [m], 0 = the initial flank ends
   bool replenish = false;
   bool inflowFill = false;       // grains.inflow_fill
+  int inflowSectors = 8;         // grains.inflow_sectors
   double renewalFraction = 0.0;  // grains.renewal_fraction
   // Time step (MODEL.md 3).
   double dtGiven = 0.0;   // contact.dt_s [s]; 0 = from dtSafety

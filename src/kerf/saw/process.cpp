@@ -47,8 +47,9 @@ SawingProcess::SawingProcess(const Config& config)
     // grains.inflow_fill's target, from the initial placement (recomputed on resume, as the
     // constructor places the grains before a checkpoint replaces them).
     const dem::WireState& w = world_->wire();
-    const SectorFill f = sectorFill(profile_.vertices(), Vec2(w.position.x(), w.position.y()),
-                                    params_.wireRadius, params_.periodLength, world_->grains());
+    const SectorFill f =
+        sectorFill(profile_.vertices(), Vec2(w.position.x(), w.position.y()), params_.wireRadius,
+                   params_.periodLength, world_->grains(), params_.inflowSectors);
     double gap = 0.0, grains = 0.0;
     for (std::size_t k = 0; k < f.gap.size(); ++k) {
       gap += f.gap[k];

@@ -14,9 +14,6 @@
 
 namespace kerf::saw {
 namespace {
-// Gap kept between a placed grain's bounding sphere and the walls: more than the sag of
-// the front chords (R0 (1 - cos(pi/50)) ~ 0.2 um for the paper's kerf).
-constexpr double kPlacementMargin = 0.3e-6;
 // Random positions tried per grain before it counts as not fitting.
 constexpr int kPlacementTries = 20000;
 // The same in one sector ahead of the wire (grains.inflow_fill): a sector below the
@@ -225,19 +222,19 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
 }
 
 bool placeInSector(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
-                   std::span<const GrainTemplate> templates, std::size_t t, int sector,
+                   std::span<const GrainTemplate> templates, std::size_t t, int sector, int sectors,
                    geom::Rng& rng) {
   const double L = p.periodLength, rw = p.wireRadius;
   const auto v = profile.vertices();
   const Vec2 wc(world.wire().position.x(), world.wire().position.y());
   const double zoneEnd = zoneEndY(profile, wc.y(), p.zoneBehindWire);
-  const double a0 = sector * kInflowSectorAngle;
+  const double angle = inflowSectorAngle(sectors), a0 = sector * angle;
   // The centre uniform by area in the sector's part of the gap: an angle in the sector,
   // then a radius between the wire and the profile along that ray (the vertex tests decide
   // whether the grain fits there: a flat-lying grain fits where its bounding sphere does
   // not).
   auto draw = [&](geom::Rng& g, Vec3& c) {
-    const double theta = a0 + g.uniform(0.0, kInflowSectorAngle);
+    const double theta = a0 + g.uniform(0.0, angle);
     const double rOut = rayToProfile(v, wc, theta);
     const double u = g.uniform(0.0, 1.0);
     const double z = g.uniform(0.0, L);

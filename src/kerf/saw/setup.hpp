@@ -75,12 +75,16 @@ std::size_t placeGrains(dem::World& world, const IngotProfile& profile, const Pr
                         std::span<const std::size_t> which, geom::Rng& rng,
                         std::vector<std::size_t>* unplaced = nullptr);
 
-/// One grain (template id `t`) placed at random in sector `sector` of the gap ahead of the
-/// wire's centre (saw/inflow.hpp), uniformly by area, with the same tests as placeGrains;
-/// returns whether it fit.
+/// One grain (template id `t`) placed at random in sector `sector` of the `sectors` ahead
+/// of the wire's centre (saw/inflow.hpp), uniformly by area, with the same tests as
+/// placeGrains; returns whether it fit.
 bool placeInSector(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
-                   std::span<const GrainTemplate> templates, std::size_t t, int sector,
+                   std::span<const GrainTemplate> templates, std::size_t t, int sector, int sectors,
                    geom::Rng& rng);
+
+/// Gap kept between a placed grain's bounding sphere and the walls: more than the sag of
+/// the front chords (R0 (1 - cos(pi/50)) ~ 0.2 um for the paper's kerf) [m].
+inline constexpr double kPlacementMargin = 0.3e-6;
 
 /// The initial placement: every template in the order drawn; where that jams, again from
 /// the same random state with the largest grains first (setup.placement). Throws
