@@ -90,3 +90,7 @@ add_test(NAME scripts_kerf_width_history
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_kerf_width_history.py)
 set_tests_properties(scripts_kerf_width_history PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+add_test(NAME scripts_front_grains
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
+set_tests_properties(scripts_front_grains PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
