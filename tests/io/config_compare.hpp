@@ -66,6 +66,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.process.max_steps, b.process.max_steps);
   EXPECT_EQ(a.process.min_steps, b.process.min_steps);
   EXPECT_EQ(a.process.max_wire_contact_fraction, b.process.max_wire_contact_fraction);
+  EXPECT_EQ(a.process.wire_bearing_share, b.process.wire_bearing_share);
   EXPECT_EQ(a.process.max_front_lag_fraction, b.process.max_front_lag_fraction);
   EXPECT_EQ(a.process.max_kerf_widening_per_feed, b.process.max_kerf_widening_per_feed);
   EXPECT_EQ(a.output.vtk_every, b.output.vtk_every);
@@ -134,6 +135,7 @@ inline Config everyFieldChanged() {
   c.process.max_steps = 300;
   c.process.min_steps = 50;
   c.process.max_wire_contact_fraction = 0.2;
+  c.process.wire_bearing_share = 0.25;
   c.process.max_front_lag_fraction = 0.7;
   c.process.max_kerf_widening_per_feed = 0.05;
   c.output.vtk_every = 0;

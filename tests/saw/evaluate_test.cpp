@@ -109,14 +109,18 @@ TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
 }
 
-TEST(StopRule, AWireCarryingMostOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
+TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   // With the Preston closure the contact removes what it presses on, so the wire may end
-  // the step a hair off the ingot after carrying the load through it all period.
+  // the step a hair off the ingot after carrying load through it all period. Four such
+  // steps of 30 are more than max_wire_contact_fraction's three.
   Config c;
   auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
-  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.8;
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // the tenth session's seed 3
   EXPECT_FALSE(stopCheck(c, steps).stationary);
-  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.4;  // grains carry the most
+  c.process.wire_bearing_share = 0.5;  // the rule before the tenth session: passes
+  EXPECT_TRUE(stopCheck(c, steps).stationary);
+  c.process.wire_bearing_share = 0.1;
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;  // the grains carry 95 %
   EXPECT_TRUE(stopCheck(c, steps).stationary);
 }
 
@@ -232,6 +236,19 @@ TEST(EvaluateRun, StopReasonIsMaxStepsWhenTheLimitEndsAnUnsteadyRun) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.stopReason, "max_steps");
   EXPECT_NE(r.stopDetail.find("rested on the ingot"), std::string::npos) << r.stopDetail;
+}
+
+TEST(WireOnIngot, CountsAStepByTheBearingShareOrByEndingOnTheIngot) {
+  StepRecord s;
+  s.wireGap = 0.24e-6;  // off the ingot at the step's end
+  s.wireLoadShare = 0.3;
+  EXPECT_TRUE(wireOnIngot(s, 0.1));   // the default: 30 % of the load through the wire
+  EXPECT_FALSE(wireOnIngot(s, 0.5));  // the rule before the tenth session let it pass
+  s.wireLoadShare = 0.1;
+  EXPECT_FALSE(wireOnIngot(s, 0.1));  // "more than" the share
+  s.wireGap = 0.0;
+  s.wireLoadShare = 0.0;
+  EXPECT_TRUE(wireOnIngot(s, 1.0));  // ending on the ingot counts at any share
 }
 
 }  // namespace

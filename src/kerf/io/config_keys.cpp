@@ -287,6 +287,11 @@ const std::vector<KeySpec>& registry() {
        "stationary sawing: at most this fraction of the window's steps may end with the wire "
        "resting on the ingot",
        closed(0, 1)},
+      // a share of the lapping load (1: only a step that ends on the ingot counts)
+      {KERF_KEY(process, wire_bearing_share), "",
+       "a step counts as the wire resting on the ingot when the wire-ingot contact carried "
+       "more than this share of the lapping load (or the step ended on it)",
+       closed(0, 1)},
       // 500x the default 0.2 (1 already allows the whole feed)
       {KERF_KEY(process, max_front_lag_fraction), "",
        "stationary sawing: the wire-ingot gap's fitted drift over the window may be at most "

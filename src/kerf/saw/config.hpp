@@ -132,6 +132,10 @@ struct ProcessConfig {
   /// Stationary sawing also needs the wire off the ingot: at most this fraction of the
   /// window's steps may end with the wire resting on the ingot (MODEL.md 6, choice).
   double max_wire_contact_fraction = 0.1;
+  /// A step counts as the wire resting on the ingot when it ended on it or when the
+  /// wire-ingot contact carried more than this share of the lapping load over the period
+  /// (MODEL.md 6, choice; 0.5 until the tenth session).
+  double wire_bearing_share = 0.1;
   /// ... and the front must keep up with the wire: over the window the wire-ingot gap's
   /// least-squares drift may be at most this fraction of the wire's feed, either way
   /// (summary.json front_lag_fraction; MODEL.md 6, choice).

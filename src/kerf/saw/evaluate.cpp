@@ -11,8 +11,8 @@
 
 namespace kerf::saw {
 
-bool wireOnIngot(const StepRecord& s) {
-  return s.wireGap <= 0.0 || s.wireLoadShare > kWireBearingShare;
+bool wireOnIngot(const StepRecord& s, double bearingShare) {
+  return s.wireGap <= 0.0 || s.wireLoadShare > bearingShare;
 }
 
 namespace {
@@ -98,7 +98,7 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) 
   int moved = 0, resting = 0;
   for (std::size_t i = first; i < steps.size(); ++i) {
     moved += steps[i].moved ? 1 : 0;
-    resting += wireOnIngot(steps[i]) ? 1 : 0;
+    resting += wireOnIngot(steps[i], config.process.wire_bearing_share) ? 1 : 0;
   }
   if (2 * moved < window) {
     out.reason = "the profile moved in fewer than half of the window's steps";
@@ -178,7 +178,7 @@ std::vector<double> windowSums(Results& r, const Config& config,
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
     r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
-    r.windowWireBearingSteps += wireOnIngot(steps[s]) ? 1 : 0;
+    r.windowWireBearingSteps += wireOnIngot(steps[s], config.process.wire_bearing_share) ? 1 : 0;
     r.windowRemovalRate += steps[s].removedVolume;
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);

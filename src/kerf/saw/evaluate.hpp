@@ -88,12 +88,11 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
 /// at most max_front_lag_fraction of it, either way), and the kerf no longer widening against
 /// the feed (max_kerf_widening_per_feed). `reason` says which
 /// condition failed (or "stationary_sawing"). A step in which the wire rests on the ingot: it ended
-/// on it (wireGap <= 0), or the wire-ingot contact carried more than kWireBearingShare of the
-/// lapping load on average over the period (with wire.ingot_removal = "preston" the contact removes
-/// what it presses on, so the wire may be off the ingot at the step's end and still have rested on
-/// it).
-inline constexpr double kWireBearingShare = 0.5;
-bool wireOnIngot(const StepRecord& s);
+/// on it (wireGap <= 0), or the wire-ingot contact carried more than `bearingShare`
+/// (process.wire_bearing_share) of the lapping load on average over the period (with
+/// wire.ingot_removal = "preston" the contact removes what it presses on, so the wire may be
+/// off the ingot at the step's end and still have rested on it).
+bool wireOnIngot(const StepRecord& s, double bearingShare);
 struct StopCheck {
   bool stationary = false;
   std::string reason;  // "stationary_sawing" or what is missing, in words
