@@ -97,6 +97,27 @@ TEST(Grits, SamplesInsideLimitsWithTheMedian) {
   EXPECT_LT(sd, 0.42);
 }
 
+TEST(Grits, UpperBoundCapsTheDrawsAndStaysInsideTheLimits) {
+  GritDistribution dist(*findGrit("F800"));
+  dist.setUpperBound(8e-6);
+  EXPECT_DOUBLE_EQ(dist.upper(), 8e-6);
+  Rng rng(3);
+  double largest = 0.0;
+  for (int i = 0; i < 2000; ++i) {
+    const double x = dist.sample(rng);
+    ASSERT_GE(x, 2e-6);
+    ASSERT_LE(x, 8e-6);
+    largest = std::max(largest, x);
+  }
+  // Of the log-normal truncated to [2, 8] um, 1.6 % lies in 7.9-8 um (Phi(0.509) -
+  // Phi(0.478) over Phi(0.509) - Phi(-2.889)): 2000 draws all miss it with probability e^-32.
+  EXPECT_GT(largest, 7.9e-6);
+  dist.setUpperBound(20e-6);  // never above ds3 ...
+  EXPECT_DOUBLE_EQ(dist.upper(), 8e-6);
+  dist.setUpperBound(1e-6);  // ... nor below the lower bound
+  EXPECT_DOUBLE_EQ(dist.upper(), 2e-6);
+}
+
 TEST(Grains, ThousandsOfF800AreClosedConvexAndSized) {
   const GritDistribution dist(*findGrit("F800"));
   Rng rng(42);

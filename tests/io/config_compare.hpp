@@ -25,6 +25,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.grains.cut_depth_elongated, b.grains.cut_depth_elongated);
   EXPECT_EQ(a.grains.debris_d50_ratio, b.grains.debris_d50_ratio);
   EXPECT_EQ(a.grains.min_diameter_um, b.grains.min_diameter_um);
+  EXPECT_EQ(a.grains.max_diameter_um, b.grains.max_diameter_um);
   EXPECT_EQ(a.grains.debris_min_diameter_um, b.grains.debris_min_diameter_um);
   EXPECT_EQ(a.grains.zone_behind_wire_um, b.grains.zone_behind_wire_um);
   EXPECT_EQ(a.wire.diameter_um, b.wire.diameter_um);
@@ -94,6 +95,7 @@ inline Config everyFieldChanged() {
   c.grains.cut_depth_elongated = 0.05;
   c.grains.debris_d50_ratio = 1.0 / 3.0;
   c.grains.min_diameter_um = 4.5;
+  c.grains.max_diameter_um = 9.5;
   c.grains.debris_min_diameter_um = 1.75;
   c.grains.zone_behind_wire_um = 70.0 + 1e-9;
   c.wire.diameter_um = 120.0;

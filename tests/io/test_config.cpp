@@ -248,7 +248,7 @@ TEST(ConfigToml, KeysMatchTheConfigSections) {
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 16 + 6 + 7 + 2 + 10 + 11 + 10 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 7 + 2 + 10 + 11 + 10 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -446,6 +446,11 @@ TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {
   const std::string debris = parseError("[grains]\ndebris_min_diameter_um = 7\n");
   EXPECT_NE(debris.find("grains.debris_min_diameter_um = 7"), std::string::npos) << debris;
   EXPECT_NE(debris.find("debris_d50_ratio"), std::string::npos) << debris;
+  // The upper truncation (grains.max_diameter_um) must stay above the lower bound.
+  const std::string cap = parseError("[grains]\nmin_diameter_um = 4\nmax_diameter_um = 3.9\n");
+  for (const char* word : {"grains.max_diameter_um = 3.9", "start at 4 um", "F800"})
+    EXPECT_NE(cap.find(word), std::string::npos) << word << ": " << cap;
+  EXPECT_NO_THROW(parseConfig("[grains]\nmax_diameter_um = 8\n", "ok.toml"));
   // What the reduced presets use, and the largest value the message allows, still load.
   EXPECT_NO_THROW(parseConfig("[grains]\nmin_diameter_um = 4\n", "ok.toml"));
   EXPECT_NO_THROW(parseConfig("[grains]\nmin_diameter_um = 13\n", "ok.toml"));

@@ -39,6 +39,9 @@ class GritDistribution {
   double upper() const { return hi_; }
   /// Raises the lower truncation (reduced models drop the finest grains); never below ds94.
   void setLowerBound(double d) { lo_ = std::min(std::max(lo_, d), hi_); }
+  /// Lowers the upper truncation (a diagnostic: drop the coarsest grains); never above ds3
+  /// nor below the lower bound.
+  void setUpperBound(double d) { hi_ = std::max(std::min(hi_, d), lo_); }
 
  private:
   double median_, sigma_, lo_, hi_;

@@ -96,6 +96,23 @@ double keptShare(const geom::GritDistribution& d, double lowerUm) {
   return (cdf(hi) - cdf(std::max(lo, lowerUm))) / (cdf(hi) - cdf(lo));
 }
 
+/// An upper truncation of the SiC sizes (grains.max_diameter_um) must lie above the lower
+/// bound (grains.min_diameter_um, else the grit's ds94) and keep kMinKeptShare of the
+/// distribution between them, for the same reason as below.
+void checkUpperBound(std::string_view source, double maxUm, double minUm,
+                     const geom::GritDistribution& d, const std::string& what) {
+  if (maxUm <= 0.0) return;
+  const double lower = std::max(d.lower() * 1e6, minUm);
+  // keptShare(d, x): the share of the sizes above x.
+  const double kept = maxUm > lower ? keptShare(d, lower) - keptShare(d, maxUm) : 0.0;
+  if (kept >= 1e-3) return;
+  throw ConfigError(fmt::format(
+      "{}: grains.max_diameter_um = {} leaves (almost) no grains to draw: {}'s sizes start at "
+      "{:.3g} um (grains.min_diameter_um or the grit's ds94); allowed: 0 (no truncation) or a "
+      "value that keeps 0.1 % of the distribution above that",
+      source, numberText(maxUm), what, lower));
+}
+
 /// A lower truncation of the size distribution (grains.min_diameter_um or
 /// grains.debris_min_diameter_um) must leave something to draw from: the size sampler
 /// rejects draws below it, so at the grit's ds3 it would spin forever, and just below it
@@ -124,6 +141,8 @@ void validate(const Config& config, std::string_view source) {
     const auto& g = config.grains;
     checkLowerBound(source, "grains.min_diameter_um", g.min_diameter_um,
                     geom::GritDistribution(*grit), "grains.grit = " + g.grit);
+    checkUpperBound(source, g.max_diameter_um, g.min_diameter_um, geom::GritDistribution(*grit),
+                    "grains.grit = " + g.grit);
     checkLowerBound(source, "grains.debris_min_diameter_um", g.debris_min_diameter_um,
                     geom::GritDistribution(*grit, g.debris_d50_ratio),
                     fmt::format("the debris (grains.grit = {} x grains.debris_d50_ratio = {})",

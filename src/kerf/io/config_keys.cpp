@@ -137,6 +137,11 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(grains, min_diameter_um), "um",
        "lower truncation of the SiC size distribution; 0 = the grit's ds94 (reduced models only)",
        closed(0, 1000)},
+      // as grains.min_diameter_um; the grit's ds94 and min_diameter_um: cross-key
+      {KERF_KEY(grains, max_diameter_um), "um",
+       "upper truncation of the SiC size distribution; 0 = the grit's ds3 (a diagnostic: which "
+       "grains carry the wire)",
+       closed(0, 1000)},
       // 10 mm, 140x quick's 70 um (one wire radius)
       {KERF_KEY(grains, zone_behind_wire_um), "um",
        "the zone ends this far behind the wire centre and moves with it (grains beyond have "

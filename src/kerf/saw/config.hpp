@@ -24,6 +24,7 @@ struct GrainsConfig {
   double cut_depth_elongated = 0.1;     // same for prolate/oblate
   double debris_d50_ratio = 0.5;        // debris d50 / SiC d50
   double min_diameter_um = 0.0;         // > ds94: drop finer SiC grains (reduced models); 0 = none
+  double max_diameter_um = 0.0;         // < ds3: drop coarser SiC grains (diagnostic); 0 = none
   double debris_min_diameter_um = 0.0;  // the same for the Si debris; 0 = none
   /// > 0: the process zone ends this far behind the wire centre (-y), following the wire;
   /// grains beyond it have left (and are re-inserted with `replenish`). 0: the zone ends

@@ -35,6 +35,7 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   grains.shape.cutDepthElongated = c.grains.cut_depth_elongated;
   grains.count = c.grains.count;
   grains.minDiameter = c.grains.min_diameter_um * kUm;
+  grains.maxDiameter = c.grains.max_diameter_um * kUm;
   grains.debrisD50Ratio = c.grains.debris_d50_ratio;
   grains.debrisMinDiameter = c.grains.debris_min_diameter_um * kUm;
   grains.debrisVolumeFraction = c.grains.debris_volume_fraction;

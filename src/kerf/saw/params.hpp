@@ -19,6 +19,7 @@ struct GrainDrawParams {
   geom::ShapeParams shape;
   int count = 0;                      // SiC grains
   double minDiameter = 0.0;           // lower size bound of the SiC [m], 0 = none
+  double maxDiameter = 0.0;           // upper size bound of the SiC [m], 0 = none (ds3)
   double debrisD50Ratio = 0.5;        // debris d50 / SiC d50
   double debrisMinDiameter = 0.0;     // [m], 0 = none
   double debrisVolumeFraction = 0.0;  // debris volume / SiC volume

@@ -109,6 +109,7 @@ std::vector<GrainTemplate> drawGrains(const GrainDrawParams& p, geom::Rng& rng, 
                                       SetupInfo& setup, double& maxRadius) {
   geom::GritDistribution sic(*p.grit);
   if (p.minDiameter > 0.0) sic.setLowerBound(p.minDiameter);
+  if (p.maxDiameter > 0.0) sic.setUpperBound(p.maxDiameter);
   geom::GritDistribution debris(*p.grit, p.debrisD50Ratio);
   if (p.debrisMinDiameter > 0.0) debris.setLowerBound(p.debrisMinDiameter);
   std::vector<GrainTemplate> templates;
