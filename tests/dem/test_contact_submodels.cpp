@@ -102,6 +102,32 @@ TEST(TangentialModels, SpringTurnsWithTheContactFrameKeepingItsLength) {
   EXPECT_EQ(ft, Vec3(-kTangentialStiffnessRatio * k * spring));
 }
 
+TEST(TangentialModels, AxialSplitHoldsAcrossTheWireWhileSlidingAlongIt) {
+  // Normal +x; the wire slides along z (1 m/s for 1 us: a 1 um slip, far past the cap) while
+  // a small spring across it (y, 1 nm) stays below the cap. The spring model spends the
+  // cap on the resultant, so the y force is what is left of mu F_n in that direction
+  // (nearly nothing); the split caps z alone and keeps the whole elastic y force.
+  const Vec3 n = Vec3::UnitX();
+  const double k = 1e5, mu = 0.3, fn = 1e-3, dt = 1e-6, kt = kTangentialStiffnessRatio * k;
+  const Vec3 vt(0.0, 0.0, 1.0);
+  Vec3 plain(0.0, 1e-9, 0.0), split = plain;
+  const Vec3 fPlain = springTangential(n, vt, k, mu, fn, dt, plain);
+  const Vec3 fSplit = axialSplitTangential(n, vt, k, mu, fn, dt, split);
+  // Plain: |f| = mu F_n along the spring (1e-9 y + 1e-6 z): y share 1e-3 of it.
+  EXPECT_NEAR(fPlain.norm(), mu * fn, 1e-15);
+  EXPECT_LT(std::abs(fPlain.y()), 1e-3 * mu * fn * 1.01);
+  // Split: z at the cap, y the elastic -k_t 1 nm (8e-5 N, below the 3e-4 N cap); round-off.
+  EXPECT_NEAR(fSplit.z(), -mu * fn, 1e-18);
+  EXPECT_NEAR(fSplit.y(), -kt * 1e-9, 1e-18);
+  EXPECT_EQ(fSplit.x(), 0.0);
+  // The history matches the capped force, as for the spring.
+  EXPECT_NEAR((split + fSplit / kt).norm(), 0.0, 1e-21);
+  // A normal along z has no axis to split by: the plain spring's answer.
+  Vec3 a(1e-9, 0.0, 0.0), b = a;
+  EXPECT_EQ(axialSplitTangential(Vec3::UnitZ(), Vec3(0.5, 0.1, 0.0), k, mu, fn, dt, a),
+            springTangential(Vec3::UnitZ(), Vec3(0.5, 0.1, 0.0), k, mu, fn, dt, b));
+}
+
 TEST(TangentialModels, NoneIsFrictionlessAndClearsTheHistory) {
   Vec3 spring(1e-9, 2e-9, 0.0);
   const Vec3 ft = tangentialForce(TangentialModel::None, Vec3::UnitZ(), Vec3(0.5, 0.1, 0.0), 1e5,
@@ -148,7 +174,8 @@ TEST(ContactModelNames, EveryTableRoundTripsAndUnknownNamesListTheAllowedOnes) {
     EXPECT_EQ(tangentialModelName(m.model), m.name);
   }
   EXPECT_EQ(modelNames(kDampingModels), (std::vector<std::string>{"viscous", "none"}));
-  EXPECT_EQ(modelNames(kTangentialModels), (std::vector<std::string>{"spring", "none"}));
+  EXPECT_EQ(modelNames(kTangentialModels),
+            (std::vector<std::string>{"spring", "none", "axial_split"}));
   EXPECT_EQ(modelNames(kNormalModels), (std::vector<std::string>{"nassauer_kuna", "volumetric"}));
   try {
     parseDampingModel("hertzian");

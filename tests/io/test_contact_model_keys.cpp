@@ -47,7 +47,7 @@ TEST(ContactModelKeys, EveryNameOfTheTablesParsesAndOthersAreRefused) {
   EXPECT_NE(d.find("viscous, none"), std::string::npos) << d;
   const std::string t = parseError("[contact]\ntangential = \"mindlin\"\n");
   EXPECT_NE(t.find("contact.tangential = \"mindlin\""), std::string::npos) << t;
-  EXPECT_NE(t.find("spring, none"), std::string::npos) << t;
+  EXPECT_NE(t.find("spring, none, axial_split"), std::string::npos) << t;
 }
 
 TEST(ContactModelKeys, TheChosenModelsReachTheWorld) {

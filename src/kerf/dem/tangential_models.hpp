@@ -17,8 +17,9 @@ namespace kerf::dem {
 
 /// `contact.tangential` (names in kTangentialModels).
 enum class TangentialModel {
-  Spring,  // "spring" (default): incremental spring k_t = 0.8 k_eff, capped by Coulomb
-  None,    // "none": frictionless, no tangential force and no history
+  Spring,      // "spring" (default): incremental spring k_t = 0.8 k_eff, capped by Coulomb
+  None,        // "none": frictionless, no tangential force and no history
+  AxialSplit,  // "axial_split": the spring, capped along the wire axis and across it apart
 };
 
 /// Ratio k_t / k_eff of the tangential spring (MODEL.md 3, choice).
@@ -47,6 +48,36 @@ inline Vec3 springTangential(const Vec3& n, const Vec3& vt, double stiffness, do
   return ft;
 }
 
+/// A diagnostic (docs/VALIDATION.md, tenth session), not a friction law: the spring as
+/// above, but its force capped at mu |F_n| separately along the wire axis z (projected into
+/// the tangent plane) and across it, so that sliding along the wire does not use up the
+/// hold across it. It asks whether grains leave a narrowing gap because the axially sliding
+/// wire leaves them no lateral friction. Where n lies along z the split has no axis and the
+/// plain cap applies.
+inline Vec3 axialSplitTangential(const Vec3& n, const Vec3& vt, double stiffness, double friction,
+                                 double normalForce, double dt, Vec3& spring) {
+  Vec3 axial = Vec3::UnitZ() - n * n.z();
+  const double axialLen = axial.norm();
+  if (!(axialLen > 1e-6))
+    return springTangential(n, vt, stiffness, friction, normalForce, dt, spring);
+  axial /= axialLen;
+  const Vec3 across = n.cross(axial);
+  const double oldLen = spring.norm();
+  spring -= n * n.dot(spring);
+  const double projLen = spring.norm();
+  if (projLen > 0.0) spring *= oldLen / projLen;
+  spring += vt * dt;
+  const double kt = kTangentialStiffnessRatio * stiffness;
+  const double ftMax = friction * std::abs(normalForce);
+  double fa = -kt * spring.dot(axial), fc = -kt * spring.dot(across);
+  const bool slipA = std::abs(fa) > ftMax, slipC = std::abs(fc) > ftMax;
+  if (slipA) fa = std::copysign(ftMax, fa);
+  if (slipC) fc = std::copysign(ftMax, fc);
+  const Vec3 ft = fa * axial + fc * across;
+  if (slipA || slipC) spring = kt > 0.0 ? Vec3(-ft / kt) : Vec3::Zero();
+  return ft;
+}
+
 /// Frictionless: no tangential force; the history is cleared.
 inline Vec3 noTangential(const Vec3&, const Vec3&, double, double, double, double, Vec3& spring) {
   spring.setZero();
@@ -62,9 +93,10 @@ struct TangentialEntry {
 };
 
 /// The tangential models, in TangentialModel order: `contact.tangential`'s allowed values.
-inline constexpr std::array<TangentialEntry, 2> kTangentialModels{{
+inline constexpr std::array<TangentialEntry, 3> kTangentialModels{{
     {"spring", TangentialModel::Spring, &springTangential},
     {"none", TangentialModel::None, &noTangential},
+    {"axial_split", TangentialModel::AxialSplit, &axialSplitTangential},
 }};
 static_assert(inEnumOrder(kTangentialModels));
 

@@ -232,8 +232,9 @@ const std::vector<KeySpec>& registry() {
        "docs/MODEL.md 1) or none (elastic contacts)",
        anyNumber(), dampingChoices},
       {KERF_KEY(contact, tangential), "",
-       "tangential force: spring (k_t = 0.8 k_eff capped by friction |F_n|, docs/MODEL.md 1) or "
-       "none (frictionless)",
+       "tangential force: spring (k_t = 0.8 k_eff capped by friction |F_n|, docs/MODEL.md 1), "
+       "none (frictionless) or axial_split (the spring capped along and across the wire apart: "
+       "a diagnostic)",
        anyNumber(), tangentialChoices},
 
       // the paper's 3 mN / 30000 (tiny: 0.15) to x 300
