@@ -25,17 +25,23 @@ enum class TangentialModel {
 /// Ratio k_t / k_eff of the tangential spring (MODEL.md 3, choice).
 inline constexpr double kTangentialStiffnessRatio = 0.8;
 
+/// The history of an incremental spring: rotated into the current tangent plane keeping
+/// its length (the contact frame turns with the bodies), then the slip vt dt added.
+inline void advanceSpring(const Vec3& n, const Vec3& vt, double dt, Vec3& spring) {
+  const double oldLen = spring.norm();
+  spring -= n * n.dot(spring);
+  const double projLen = spring.norm();
+  if (projLen > 0.0) spring *= oldLen / projLen;
+  spring += vt * dt;
+}
+
 /// Incremental spring (MODEL.md 3): rotate the history into the current tangent plane
 /// keeping its length (the contact frame turns with the bodies), add the slip vt dt, and cap
 /// the force -k_t spring at Coulomb's mu |F_n|; when sliding the spring is set back to
 /// what the capped force needs, so the history never stores more than the cap.
 inline Vec3 springTangential(const Vec3& n, const Vec3& vt, double stiffness, double friction,
                              double normalForce, double dt, Vec3& spring) {
-  const double oldLen = spring.norm();
-  spring -= n * n.dot(spring);
-  const double projLen = spring.norm();
-  if (projLen > 0.0) spring *= oldLen / projLen;
-  spring += vt * dt;
+  advanceSpring(n, vt, dt, spring);
   const double kt = kTangentialStiffnessRatio * stiffness;
   Vec3 ft = -kt * spring;
   const double ftMax = friction * std::abs(normalForce);
@@ -62,11 +68,7 @@ inline Vec3 axialSplitTangential(const Vec3& n, const Vec3& vt, double stiffness
     return springTangential(n, vt, stiffness, friction, normalForce, dt, spring);
   axial /= axialLen;
   const Vec3 across = n.cross(axial);
-  const double oldLen = spring.norm();
-  spring -= n * n.dot(spring);
-  const double projLen = spring.norm();
-  if (projLen > 0.0) spring *= oldLen / projLen;
-  spring += vt * dt;
+  advanceSpring(n, vt, dt, spring);
   const double kt = kTangentialStiffnessRatio * stiffness;
   const double ftMax = friction * std::abs(normalForce);
   double fa = -kt * spring.dot(axial), fc = -kt * spring.dot(across);

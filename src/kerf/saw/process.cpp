@@ -286,7 +286,7 @@ void SawingProcess::removeLostGrains(StepRecord& rec) {
       std::llround(params_.renewalFraction * static_cast<double>(stay.size())));
   for (std::size_t k = 0; k < renew; ++k) {
     const std::size_t j = k + static_cast<std::size_t>(rng_.uniform() * double(stay.size() - k));
-    std::swap(stay[k], stay[std::min(j, stay.size() - 1)]);
+    std::swap(stay[k], stay[j]);  // uniform() < 1, so j < stay.size()
     keep[stay[k]] = 0;
     pending_.push_back(g.id[stay[k]]);
   }
