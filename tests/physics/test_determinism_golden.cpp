@@ -1,8 +1,8 @@
 // Determinism at a size where every OpenMP loop of the DEM step runs in parallel (as Box2D's
 // determinism test does): 400 randomly turned SiC boxes in a walled, z-periodic channel
 // with a sheared test flow, run on 1, 2 and 4 threads. The bytes of the state are hashed
-// and compared with a golden value computed from main at 8562e2a, so a change that moves
-// any bit of the dynamics (or makes it depend on the thread count) fails here.
+// and compared with a golden value (since the eleventh session's leaner integrator), so a change
+// that moves any bit of the dynamics (or makes it depend on the thread count) fails here.
 //
 // Regenerate (only when the dynamics is meant to change, and say so in the commit): run
 //   build/release/tests/test_physics --gtest_filter='DeterminismGolden.*'
@@ -24,7 +24,7 @@ using namespace kerf;
 
 namespace {
 constexpr double kUm = 1e-6;
-constexpr std::uint64_t kGoldenHash = 0x027ceefde595f296ULL;  // main at 8562e2a
+constexpr std::uint64_t kGoldenHash = 0xa1137c153d3f5beeULL;  // the lean integrator (issue 11)
 
 // FNV-1a over raw bytes.
 struct Hash {

@@ -41,6 +41,27 @@ Vec3 omegaWorld(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody)
 /// 1/2 L . omega = 1/2 sum_k L_b,k^2 / I_k (locked axes contribute 0).
 double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody);
 
+/// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
+/// inverseInertia(inertiaBody), computed once per grain and kick.
+///
+/// kickAngularBody is kickAngular that also returns what the step needs next: the body
+/// components of the new L and the rotation matrix of q. Rotations are linear, so the three
+/// world vectors are summed before one turn into the body frame, and the matrix (built once)
+/// serves both turns and omega.
+struct AngularKick {
+  Vec3 angMomWorld;  // the new L, world frame
+  Vec3 lBody;        // the new L, body frame (R^T angMomWorld)
+  Mat3 rotation;     // R of q
+};
+AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
+                            const Vec3& torqueWorld, double rotDragCoef,
+                            const Vec3& fluidOmegaWorld, double h);
+
+/// rotateFree on the body components: q and lBody are advanced together by the splitting
+/// (the world L is fixed by the torque-free flow), so no turn of L into the body frame is
+/// needed; afterwards omega = q (lBody / I) at the new orientation.
+void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h);
+
 /// 1/2 m |v|^2.
 double translationalEnergy(double mass, const Vec3& v);
 

@@ -7,6 +7,7 @@ namespace kerf::dem {
 /// z mapped into [0, L). Round-off can make z - L floor(z/L) equal L for z just below 0
 /// (e.g. -1e-20 + L == L); that case is mapped to 0 so the half-open range holds.
 inline double wrapPeriodic(double z, double L) {
+  if (z >= 0.0 && z < L) return z;  // the common case; the formula below gives z itself
   double r = z - L * std::floor(z / L);
   if (r >= L) r -= L;
   if (r < 0.0) r = 0.0;  // only reachable by round-off

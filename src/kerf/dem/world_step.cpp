@@ -30,13 +30,18 @@ void World::kickGrains(double h, double drift) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
     grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
                                 grains_.fluidVel[i], h);
-    grains_.angMom[i] = kickAngular(grains_.angMom[i], grains_.rot[i], grains_.inertia[i],
-                                    grains_.torque[i], grains_.dragRot[i], grains_.fluidRot[i], h);
-    grains_.omega[i] = omegaWorld(grains_.rot[i], grains_.angMom[i], grains_.inertia[i]);
+    const Vec3 invI = inverseInertia(grains_.inertia[i]);
+    AngularKick k = kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
+                                    grains_.dragRot[i], grains_.fluidRot[i], h);
+    grains_.angMom[i] = k.angMomWorld;
     if (drift > 0.0) {  // the step's drift, fused into the same pass
       grains_.pos[i] += drift * grains_.vel[i];
       grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
-      rotateFree(grains_.rot[i], grains_.angMom[i], grains_.inertia[i], drift);
+      driftBody(grains_.rot[i], k.lBody, invI, drift);
+      // omega at the drifted orientation, where the forces are evaluated next.
+      grains_.omega[i] = grains_.rot[i] * k.lBody.cwiseProduct(invI);
+    } else {
+      grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
     }
   }
 }
