@@ -44,6 +44,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.slurry.literal_shear_torque, b.slurry.literal_shear_torque);
   EXPECT_EQ(a.contact.restitution, b.contact.restitution);
   EXPECT_EQ(a.contact.friction, b.contact.friction);
+  EXPECT_EQ(a.contact.wire_friction, b.contact.wire_friction);
   EXPECT_EQ(a.contact.stiffness_scale, b.contact.stiffness_scale);
   EXPECT_EQ(a.contact.dt_safety, b.contact.dt_safety);
   EXPECT_EQ(a.contact.dt_s, b.contact.dt_s);
@@ -114,6 +115,7 @@ inline Config everyFieldChanged() {
   c.slurry.literal_shear_torque = true;
   c.contact.restitution = 0.9;
   c.contact.friction = 0.0;
+  c.contact.wire_friction = 0.6;
   c.contact.stiffness_scale = 1e-4;
   c.contact.dt_safety = 0.05;
   c.contact.dt_s = 1e-9;

@@ -248,7 +248,7 @@ TEST(ConfigToml, KeysMatchTheConfigSections) {
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 7 + 2 + 10 + 11 + 10 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 7 + 2 + 11 + 11 + 10 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -362,6 +362,7 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
       {"contact", "restitution", "0", "in (0, 1]"},
       {"contact", "restitution", "1.5", "in (0, 1]"},
       {"contact", "friction", "-0.1", "in [0, 10]"},
+      {"contact", "wire_friction", "-1.5", "in [-1, 10]"},
       {"contact", "stiffness_scale", "0", "in [1e-06, 10]"},
       {"contact", "dt_s", "-0.5", "in [0, 1e-06] s"},
       {"ingot", "thickness_um", "0", "in [0.1, 1000] um"},
@@ -426,6 +427,10 @@ TEST(ConfigErrors, CrossKeyRules) {
       << minSteps;
   const std::string dt = parseError("[contact]\ndt_s = 5e-7\n[process]\nperiod_us = 0.4\n");
   EXPECT_NE(dt.find("contact.dt_s = 5e-07 must be below"), std::string::npos) << dt;
+  // -1 means "the same as contact.friction"; other negative values mean nothing.
+  const std::string wire = parseError("[contact]\nwire_friction = -0.5\n");
+  EXPECT_NE(wire.find("contact.wire_friction = -0.5: allowed are -1"), std::string::npos) << wire;
+  EXPECT_EQ(parseConfig("[contact]\nwire_friction = -1\n", "ok.toml").contact.wire_friction, -1.0);
 }
 
 TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {

@@ -43,6 +43,23 @@ TEST(ProcessParams, ConvertEveryUserUnitOnce) {
   ASSERT_NE(p.grains.grit, nullptr);
 }
 
+TEST(ProcessParams, WireFrictionSetsTheGrainWirePairsOnly) {
+  Config c;
+  c.contact.friction = 0.3;
+  {
+    const ProcessParams p(c);  // -1: the wire's pairs keep contact.friction
+    EXPECT_EQ(p.world.pairs(dem::kSiliconCarbide, dem::kSteel).friction, 0.3);
+  }
+  c.contact.wire_friction = 0.6;
+  const ProcessParams p(c);
+  for (int m : {dem::kSiliconCarbide, dem::kSilicon}) {  // SiC grains and Si debris
+    EXPECT_EQ(p.world.pairs(m, dem::kSteel).friction, 0.6);
+    EXPECT_EQ(p.world.pairs(dem::kSteel, m).friction, 0.6);
+  }
+  EXPECT_EQ(p.world.pairs(dem::kSiliconCarbide, dem::kSilicon).friction, 0.3);  // the ingot
+  EXPECT_EQ(p.world.pairs(dem::kSiliconCarbide, dem::kSiliconCarbide).friction, 0.3);
+}
+
 TEST(ProcessParams, ChoicesAreParsedOnce) {
   Config c;
   c.contact.law = "volumetric";

@@ -148,6 +148,11 @@ void validate(const Config& config, std::string_view source) {
                     fmt::format("the debris (grains.grit = {} x grains.debris_d50_ratio = {})",
                                 g.grit, numberText(g.debris_d50_ratio)));
   }
+  if (const double wf = config.contact.wire_friction; wf < 0.0 && wf != -1.0)
+    throw ConfigError(fmt::format(
+        "{}: contact.wire_friction = {}: allowed are -1 (the same as contact.friction) or a "
+        "coefficient in [0, 10]",
+        source, numberText(wf)));
   const auto& r = config.removal;
   if (!(r.release_force_mN < r.critical_force_mN))
     throw ConfigError(fmt::format(

@@ -205,6 +205,11 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(contact, restitution), "", "normal coefficient of restitution e", openClosed(0, 1)},
       // frictionless to 30x the paper's 0.3
       {KERF_KEY(contact, friction), "", "Coulomb friction coefficient mu", closed(0, 10)},
+      // as contact.friction, or -1 for "the same" (cross-key check: nothing in (-1, 0))
+      {KERF_KEY(contact, wire_friction), "",
+       "Coulomb friction of the grain-wire contacts (steel against SiC and debris); -1 = "
+       "contact.friction (docs/MODEL.md 3)",
+       closed(-1, 10)},
       // 1e-6 (quick: 0.04, tests: 1e-4) to 10x the real stiffness; beyond, dt or its step count
       // leaves any run
       {KERF_KEY(contact, stiffness_scale), "",

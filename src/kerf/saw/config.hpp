@@ -85,6 +85,9 @@ struct SlurryConfig {
 struct ContactConfig {
   double restitution = 0.5;
   double friction = 0.3;
+  /// Coulomb friction of the grain-wire contacts (SiC and debris against the steel wire);
+  /// -1: the same as `friction` (docs/MODEL.md 3).
+  double wire_friction = -1.0;
   double stiffness_scale = 1.0;
   double dt_safety = 0.1;
   double dt_s = 0.0;     // 0: automatic from dt_safety (MODEL 3)

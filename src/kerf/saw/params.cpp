@@ -18,6 +18,14 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   world.overlapAbortFraction = c.contact.overlap_abort_fraction;
   world.pairs =
       dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
+  if (c.contact.wire_friction >= 0.0) {
+    // The grains' contacts with the wire (steel); the wire-ingot contact is frictionless
+    // whatever its entry says (World::wireIngotContacts).
+    for (int m = 0; m < dem::kMaterialCount; ++m) {
+      world.pairs.at(m, dem::kSteel).friction = c.contact.wire_friction;
+      world.pairs.at(dem::kSteel, m).friction = c.contact.wire_friction;
+    }
+  }
   world.normalLaw = dem::parseNormalLaw(c.contact.law);
   world.damping = dem::parseDampingModel(c.contact.damping);
   world.tangential = dem::parseTangentialModel(c.contact.tangential);
