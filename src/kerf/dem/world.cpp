@@ -1,5 +1,7 @@
 #include "kerf/dem/world.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -152,6 +154,7 @@ void World::rebuildNeighbours() {
   refill(neighbours_.largePairs(), largePairs_);
   grainResults_.resize(grainPairs_.size());
   largeResults_.resize(largePairs_.size());
+  buildIncidence();
   stats_.secondsNeighbour += seconds(t0, Clock::now());
 }
 
@@ -232,7 +235,14 @@ void World::evaluatePair(std::size_t p) {
   res.touching = true;
 }
 
+void World::prepareAccumulation() {
+  if (!incidenceValid_) buildIncidence();
+  const auto team = static_cast<std::size_t>(std::max(1, omp_get_max_threads()));
+  if (tallies_.size() < team) tallies_.resize(team);  // once per team size
+}
+
 void World::computeForces() {
+  prepareAccumulation();
   std::exception_ptr error;
   const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(grainPairs_.size() + largePairs_.size());
 #pragma omp parallel if (pairs > kParallelMin)
@@ -252,13 +262,17 @@ void World::forcesInRegion(std::exception_ptr& error) {
   for (std::ptrdiff_t p = 0; p < ng; ++p) evaluatePair<false>(static_cast<std::size_t>(p));
 #pragma omp for schedule(dynamic, 8)
   for (std::ptrdiff_t p = 0; p < nl; ++p) evaluatePair<true>(static_cast<std::size_t>(p));
+#pragma omp master
+  {
+    const auto t1 = Clock::now();
+    stats_.secondsNarrow += seconds(phaseStart_, t1);
+    phaseStart_ = t1;
+  }
+  accumulateByOwner();
 #pragma omp single
   {
     try {
-      const auto t1 = Clock::now();
-      stats_.secondsNarrow += seconds(phaseStart_, t1);
-      phaseStart_ = t1;
-      accumulate();
+      finishAccumulation();
     } catch (...) {
       error = std::current_exception();
     }
@@ -273,56 +287,114 @@ void World::forcesInRegion(std::exception_ptr& error) {
   }
 }
 
-void World::accumulate() {
-  // Accumulation in a fixed (pair) order: deterministic bytes for any thread count.
-  std::fill(grains_.force.begin(), grains_.force.end(), Vec3::Zero());
-  std::fill(grains_.torque.begin(), grains_.torque.end(), Vec3::Zero());
-  wire_.contactForce.setZero();
-  std::size_t contacts = 0;
-  double worst = 0.0;
-  std::size_t worstPair = 0;
-  bool worstLarge = false;
-  for (std::size_t p = 0; p < grainPairs_.size(); ++p) {
-    const PairResult& r = grainResults_[p];
+void World::buildIncidence() {
+  const std::size_t n = grains_.size();
+  const std::size_t np = grainPairs_.size();
+  incidenceStart_.assign(n + 1, 0);
+  for (const PairState& ps : grainPairs_) {
+    ++incidenceStart_[ps.a + 1];
+    ++incidenceStart_[ps.b + 1];
+  }
+  for (const PairState& ps : largePairs_) ++incidenceStart_[ps.a + 1];
+  for (std::size_t i = 0; i < n; ++i) incidenceStart_[i + 1] += incidenceStart_[i];
+  incidence_.resize(incidenceStart_[n]);
+  // Filled in increasing p, so each grain's entries come in pair order.
+  std::vector<std::uint32_t> next(incidenceStart_.begin(), incidenceStart_.end() - 1);
+  for (std::size_t p = 0; p < np; ++p) {
+    incidence_[next[grainPairs_[p].a]++] = 2 * p;
+    incidence_[next[grainPairs_[p].b]++] = 2 * p + 1;
+  }
+  for (std::size_t p = 0; p < largePairs_.size(); ++p)
+    incidence_[next[largePairs_[p].a]++] = 2 * (np + p);
+  incidenceValid_ = true;
+}
+
+void World::accumulateByOwner() {
+  // Each grain sums its own pairs in pair order: the same additions, in the same order, as
+  // one thread walking the pairs, so the bytes do not depend on the thread count.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
+  const std::size_t np = grainPairs_.size();
+  const double L = params_.periodLength;
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    for (std::uint32_t k = incidenceStart_[i]; k < incidenceStart_[i + 1]; ++k) {
+      const std::uint64_t e = incidence_[k];
+      const std::size_t p = static_cast<std::size_t>(e >> 1);
+      if (p < np) {
+        const PairResult& r = grainResults_[p];
+        if (!r.touching) continue;
+        if ((e & 1U) == 0) {  // i is the pair's first grain
+          f -= r.force;
+          t -= (r.point - grains_.pos[i]).cross(r.force);
+        } else {
+          Vec3 centre = grains_.pos[i];
+          centre.z() += grainPairs_[p].shift * L;
+          f += r.force;
+          t += (r.point - centre).cross(r.force);
+        }
+      } else {
+        const PairResult& r = largeResults_[p - np];
+        if (!r.touching) continue;
+        f -= r.force;
+        t -= (r.point - grains_.pos[i]).cross(r.force);
+      }
+    }
+    grains_.force[i] = f;
+    grains_.torque[i] = t;
+  }
+  // The tallies: integer sums, and the worst overlap with the lowest index among equals,
+  // so the result does not depend on how the pairs are shared.
+  Tally tally;
+  const std::ptrdiff_t total = static_cast<std::ptrdiff_t>(np + largePairs_.size());
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t qq = 0; qq < total; ++qq) {
+    const auto q = static_cast<std::size_t>(qq);
+    const bool large = q >= np;
+    const PairResult& r = large ? largeResults_[q - np] : grainResults_[q];
     if (!r.touching) continue;
-    ++contacts;
-    const std::uint32_t a = grainPairs_[p].a, b = grainPairs_[p].b;
-    Vec3 centreB = grains_.pos[b];
-    centreB.z() += grainPairs_[p].shift * params_.periodLength;
-    grains_.force[a] -= r.force;
-    grains_.force[b] += r.force;
-    grains_.torque[a] -= (r.point - grains_.pos[a]).cross(r.force);
-    grains_.torque[b] += (r.point - centreB).cross(r.force);
-    const double frac = r.volume / std::min(grainVolume_[a], grainVolume_[b]);
-    if (frac > params_.overlapWarnFraction) ++stats_.overlapWarnings;
-    if (frac > worst) {
-      worst = frac;
-      worstPair = p;
-      worstLarge = false;
+    ++tally.contacts;
+    const double v = large
+                         ? grainVolume_[largePairs_[q - np].a]
+                         : std::min(grainVolume_[grainPairs_[q].a], grainVolume_[grainPairs_[q].b]);
+    const double frac = r.volume / v;
+    if (frac > params_.overlapWarnFraction) ++tally.warnings;
+    if (frac > tally.worst) {  // pairs come in increasing q: the first of equals is kept
+      tally.worst = frac;
+      tally.worstIndex = q;
     }
   }
-  for (std::size_t p = 0; p < largePairs_.size(); ++p) {
-    const PairResult& r = largeResults_[p];
-    if (!r.touching) continue;
-    ++contacts;
-    const std::uint32_t a = largePairs_[p].a;
-    grains_.force[a] -= r.force;
-    grains_.torque[a] -= (r.point - grains_.pos[a]).cross(r.force);
-    if (pieces_[largePairs_[p].b].kind == PieceKind::Wire) wire_.contactForce += r.force;
-    const double frac = r.volume / grainVolume_[a];
-    if (frac > params_.overlapWarnFraction) ++stats_.overlapWarnings;
-    if (frac > worst) {
-      worst = frac;
-      worstPair = p;
-      worstLarge = true;
+  tallies_[static_cast<std::size_t>(omp_get_thread_num())] = tally;
+#pragma omp barrier
+}
+
+void World::finishAccumulation() {
+  const std::size_t np = grainPairs_.size();
+  wire_.contactForce.setZero();
+  for (std::size_t p = 0; p < largePairs_.size(); ++p)
+    if (largeResults_[p].touching && pieces_[largePairs_[p].b].kind == PieceKind::Wire)
+      wire_.contactForce += largeResults_[p].force;
+  std::size_t contacts = 0;
+  double worst = 0.0;
+  std::size_t worstIndex = 0;
+  const auto team = static_cast<std::size_t>(omp_get_num_threads());
+  for (std::size_t k = 0; k < team; ++k) {
+    const Tally& t = tallies_[k];
+    contacts += t.contacts;
+    stats_.overlapWarnings += t.warnings;
+    if (t.worst > worst || (t.worst == worst && t.worst > 0.0 && t.worstIndex < worstIndex)) {
+      worst = t.worst;
+      worstIndex = t.worstIndex;
     }
   }
   contacts += wireIngotContacts();
   stats_.contacts = contacts;
   stats_.maxOverlapFraction = worst;
   if (worst > params_.overlapAbortFraction) {
+    const bool worstLarge = worstIndex >= np;
     std::ostringstream msg;
-    const PairState& ps = worstLarge ? largePairs_[worstPair] : grainPairs_[worstPair];
+    const PairState& ps = worstLarge ? largePairs_[worstIndex - np] : grainPairs_[worstIndex];
     msg << "blow-up at DEM step " << stats_.steps << " (t = " << time_ << " s): grain "
         << grains_.id[ps.a] << " overlaps ";
     if (worstLarge) {

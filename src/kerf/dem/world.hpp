@@ -200,8 +200,19 @@ class World {
   /// The same, called by every thread of an enclosing region (World::step()'s); an error
   /// (the overlap guard) is stored in `error` instead of thrown.
   void forcesInRegion(std::exception_ptr& error);
-  /// Sums the pair results onto the grains and the wire in pair order; the overlap guard.
-  void accumulate();
+  /// Sums the pair results onto the grains by owner (orphaned `omp for` over the grains:
+  /// each grain adds its own pairs in pair order, so the bytes are those of one thread
+  /// summing in pair order) and tallies contacts and overlaps (orphaned `omp for` over the
+  /// pairs, one slot per thread).
+  void accumulateByOwner();
+  /// One thread: the wire's sum in pair order, the wire-ingot contacts, the tallies and the
+  /// overlap guard.
+  void finishAccumulation();
+  /// Each grain's pairs in pair order (grain pairs, then grain-piece pairs), from the pair
+  /// lists; rebuilt whenever they change.
+  void buildIncidence();
+  /// Before a parallel region that accumulates: the incidence, one tally per thread.
+  void prepareAccumulation();
   /// Half kick h of the grains (orphaned `omp for`), then, if drift > 0, their drift by
   /// `drift` in the same pass.
   void kickGrains(double h, double drift);
@@ -225,6 +236,21 @@ class World {
   std::vector<PairState> grainPairs_, largePairs_, scratchPairs_;
   std::vector<PairResult> grainResults_, largeResults_;
   std::vector<double> grainVolume_;  // per grain, for the overlap guard
+  // Incidence of the pairs on the grains (CSR): grain i's entries are
+  // incidence_[incidenceStart_[i] .. incidenceStart_[i + 1]), each 2 p (grain pair p, i its
+  // first grain), 2 p + 1 (grain pair p, i its second) or 2 (P + p) (grain-piece pair p;
+  // P = grainPairs_.size()), in that order of p.
+  std::vector<std::uint32_t> incidenceStart_;
+  std::vector<std::uint64_t> incidence_;
+  bool incidenceValid_ = false;
+  // Per-thread tallies of the accumulation (contacts, overlap warnings, worst overlap).
+  struct Tally {
+    std::size_t contacts = 0, warnings = 0;
+    double worst = 0.0;
+    std::size_t worstIndex = 0;  // into grain pairs, then grain-piece pairs (p + P)
+    char pad[32];                // one cache line per thread
+  };
+  std::vector<Tally> tallies_;
   double time_ = 0.0;
   Vec3 wireIngotForce_ = Vec3::Zero();
   std::vector<double> wireIngotNormal_;

@@ -66,6 +66,7 @@ std::vector<PairState> fromRecords(std::span<const PairRecord> records) {
 void World::setPairHistory(std::vector<PairState> grainPairs, std::vector<PairState> largePairs) {
   grainPairs_ = std::move(grainPairs);
   largePairs_ = std::move(largePairs);
+  incidenceValid_ = false;
 }
 
 void World::remapGrains(std::span<const int> oldToNew) {
@@ -85,6 +86,7 @@ void World::remapGrains(std::span<const int> oldToNew) {
   };
   remap(grainPairs_, true);
   remap(largePairs_, false);
+  incidenceValid_ = false;
 }
 
 void World::checkState() const {

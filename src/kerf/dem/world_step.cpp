@@ -90,6 +90,7 @@ void World::step() {
   const auto t0 = Clock::now();
   const std::ptrdiff_t work = static_cast<std::ptrdiff_t>(
       std::max(grains_.size(), grainPairs_.size() + largePairs_.size()));
+  prepareAccumulation();
   std::exception_ptr error;
 #pragma omp parallel if (work > kParallelMin)
   {
