@@ -154,6 +154,8 @@ void World::rebuildNeighbours() {
   refill(neighbours_.largePairs(), largePairs_);
   grainResults_.resize(grainPairs_.size());
   largeResults_.resize(largePairs_.size());
+  grainTouch_.assign(grainPairs_.size(), 0);
+  largeTouch_.assign(largePairs_.size(), 0);
   buildIncidence();
   stats_.secondsNeighbour += seconds(t0, Clock::now());
 }
@@ -162,7 +164,9 @@ template <bool kLarge>
 void World::evaluatePair(std::size_t p) {
   PairState& ps = kLarge ? largePairs_[p] : grainPairs_[p];
   PairResult& res = kLarge ? largeResults_[p] : grainResults_[p];
+  std::uint8_t& touch = kLarge ? largeTouch_[p] : grainTouch_[p];
   res = PairResult{};
+  touch = 0;
   const std::uint32_t a = ps.a;
   const Pose poseA{grains_.pos[a], grains_.rot[a]};
   const geom::ConvexPolyhedron& shapeA = shapes_[grains_.shape[a]];
@@ -233,6 +237,7 @@ void World::evaluatePair(std::size_t p) {
   res.elastic = f.elastic;
   res.volume = g.volume;
   res.touching = true;
+  touch = 1;
 }
 
 void World::prepareAccumulation() {
@@ -243,14 +248,13 @@ void World::prepareAccumulation() {
 
 void World::computeForces() {
   prepareAccumulation();
-  std::exception_ptr error;
   const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(grainPairs_.size() + largePairs_.size());
 #pragma omp parallel if (pairs > kParallelMin)
-  forcesInRegion(error);
-  if (error) std::rethrow_exception(error);
+  forcesInRegion();
+  finishAccumulation();
 }
 
-void World::forcesInRegion(std::exception_ptr& error) {
+void World::forcesInRegion() {
   // Every thread of the enclosing team runs this (or the one thread outside a region).
   const std::ptrdiff_t ng = static_cast<std::ptrdiff_t>(grainPairs_.size());
   const std::ptrdiff_t nl = static_cast<std::ptrdiff_t>(largePairs_.size());
@@ -269,16 +273,14 @@ void World::forcesInRegion(std::exception_ptr& error) {
     phaseStart_ = t1;
   }
   accumulateByOwner();
-#pragma omp single
-  {
-    try {
-      finishAccumulation();
-    } catch (...) {
-      error = std::current_exception();
-    }
+  // The slurry shares its loop among the team (orphaned worksharing in evaluate()); its
+  // closing barrier also ends the accumulation. The tallies, the wire's sum and the
+  // overlap guard follow on one thread (finishAccumulation, called by the region's owner).
+  if (fluid_ != nullptr) {
+    fluid_->evaluate(grains_, wire_);
+  } else {
+#pragma omp barrier
   }
-  // The slurry shares its loop among the team (orphaned worksharing in evaluate()).
-  if (!error && fluid_ != nullptr) fluid_->evaluate(grains_, wire_);
 #pragma omp master
   {
     const auto t2 = Clock::now();
@@ -311,10 +313,23 @@ void World::buildIncidence() {
 
 void World::accumulateByOwner() {
   // Each grain sums its own pairs in pair order: the same additions, in the same order, as
-  // one thread walking the pairs, so the bytes do not depend on the thread count.
+  // one thread walking the pairs, so the bytes do not depend on the thread count. The
+  // touching flags (one byte a pair) are scanned; only touching pairs' results are read.
+  // Each pair is tallied once, at its first grain: integer sums, and the worst overlap with
+  // the lowest pair index among equals, so the tallies do not depend on the sharing either.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const std::size_t np = grainPairs_.size();
   const double L = params_.periodLength;
+  const double warn = params_.overlapWarnFraction;
+  Tally tally;
+  const auto note = [&tally, warn](double frac, std::size_t q) {
+    ++tally.contacts;
+    if (frac > warn) ++tally.warnings;
+    if (frac > tally.worst || (frac == tally.worst && frac > 0.0 && q < tally.worstIndex)) {
+      tally.worst = frac;
+      tally.worstIndex = q;
+    }
+  };
 #pragma omp for schedule(static) nowait
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
@@ -323,11 +338,13 @@ void World::accumulateByOwner() {
       const std::uint64_t e = incidence_[k];
       const std::size_t p = static_cast<std::size_t>(e >> 1);
       if (p < np) {
+        if (!grainTouch_[p]) continue;
         const PairResult& r = grainResults_[p];
-        if (!r.touching) continue;
         if ((e & 1U) == 0) {  // i is the pair's first grain
           f -= r.force;
           t -= (r.point - grains_.pos[i]).cross(r.force);
+          const double v = std::min(grainVolume_[i], grainVolume_[grainPairs_[p].b]);
+          note(r.volume / v, p);
         } else {
           Vec3 centre = grains_.pos[i];
           centre.z() += grainPairs_[p].shift * L;
@@ -335,51 +352,31 @@ void World::accumulateByOwner() {
           t += (r.point - centre).cross(r.force);
         }
       } else {
+        if (!largeTouch_[p - np]) continue;
         const PairResult& r = largeResults_[p - np];
-        if (!r.touching) continue;
         f -= r.force;
         t -= (r.point - grains_.pos[i]).cross(r.force);
+        note(r.volume / grainVolume_[i], p);
       }
     }
     grains_.force[i] = f;
     grains_.torque[i] = t;
   }
-  // The tallies: integer sums, and the worst overlap with the lowest index among equals,
-  // so the result does not depend on how the pairs are shared.
-  Tally tally;
-  const std::ptrdiff_t total = static_cast<std::ptrdiff_t>(np + largePairs_.size());
-#pragma omp for schedule(static) nowait
-  for (std::ptrdiff_t qq = 0; qq < total; ++qq) {
-    const auto q = static_cast<std::size_t>(qq);
-    const bool large = q >= np;
-    const PairResult& r = large ? largeResults_[q - np] : grainResults_[q];
-    if (!r.touching) continue;
-    ++tally.contacts;
-    const double v = large
-                         ? grainVolume_[largePairs_[q - np].a]
-                         : std::min(grainVolume_[grainPairs_[q].a], grainVolume_[grainPairs_[q].b]);
-    const double frac = r.volume / v;
-    if (frac > params_.overlapWarnFraction) ++tally.warnings;
-    if (frac > tally.worst) {  // pairs come in increasing q: the first of equals is kept
-      tally.worst = frac;
-      tally.worstIndex = q;
-    }
-  }
   tallies_[static_cast<std::size_t>(omp_get_thread_num())] = tally;
-#pragma omp barrier
+#pragma omp master
+  tallyTeam_ = static_cast<std::size_t>(omp_get_num_threads());
 }
 
 void World::finishAccumulation() {
   const std::size_t np = grainPairs_.size();
   wire_.contactForce.setZero();
   for (std::size_t p = 0; p < largePairs_.size(); ++p)
-    if (largeResults_[p].touching && pieces_[largePairs_[p].b].kind == PieceKind::Wire)
+    if (largeTouch_[p] && pieces_[largePairs_[p].b].kind == PieceKind::Wire)
       wire_.contactForce += largeResults_[p].force;
   std::size_t contacts = 0;
   double worst = 0.0;
   std::size_t worstIndex = 0;
-  const auto team = static_cast<std::size_t>(omp_get_num_threads());
-  for (std::size_t k = 0; k < team; ++k) {
+  for (std::size_t k = 0; k < tallyTeam_; ++k) {
     const Tally& t = tallies_[k];
     contacts += t.contacts;
     stats_.overlapWarnings += t.warnings;

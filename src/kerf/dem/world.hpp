@@ -197,16 +197,16 @@ class World {
   void rebuildNeighbours();
   /// Narrow phase, accumulation and slurry: inside a parallel region of its own.
   void computeForces();
-  /// The same, called by every thread of an enclosing region (World::step()'s); an error
-  /// (the overlap guard) is stored in `error` instead of thrown.
-  void forcesInRegion(std::exception_ptr& error);
+  /// The same, called by every thread of an enclosing region (World::step()'s), up to the
+  /// accumulation by owner and the slurry; finishAccumulation() then follows on one thread.
+  void forcesInRegion();
   /// Sums the pair results onto the grains by owner (orphaned `omp for` over the grains:
   /// each grain adds its own pairs in pair order, so the bytes are those of one thread
   /// summing in pair order) and tallies contacts and overlaps (orphaned `omp for` over the
   /// pairs, one slot per thread).
   void accumulateByOwner();
-  /// One thread: the wire's sum in pair order, the wire-ingot contacts, the tallies and the
-  /// overlap guard.
+  /// One thread, after the region's accumulation has ended (a barrier): the wire's sum in
+  /// pair order, the wire-ingot contacts, the tallies and the overlap guard (throws).
   void finishAccumulation();
   /// Each grain's pairs in pair order (grain pairs, then grain-piece pairs), from the pair
   /// lists; rebuilt whenever they change.
@@ -235,7 +235,8 @@ class World {
   Vec3 wireAtBuild_ = Vec3::Zero();
   std::vector<PairState> grainPairs_, largePairs_, scratchPairs_;
   std::vector<PairResult> grainResults_, largeResults_;
-  std::vector<double> grainVolume_;  // per grain, for the overlap guard
+  std::vector<std::uint8_t> grainTouch_, largeTouch_;  // results' touching flags, compact
+  std::vector<double> grainVolume_;                    // per grain, for the overlap guard
   // Incidence of the pairs on the grains (CSR): grain i's entries are
   // incidence_[incidenceStart_[i] .. incidenceStart_[i + 1]), each 2 p (grain pair p, i its
   // first grain), 2 p + 1 (grain pair p, i its second) or 2 (P + p) (grain-piece pair p;
@@ -251,6 +252,7 @@ class World {
     char pad[32];                // one cache line per thread
   };
   std::vector<Tally> tallies_;
+  std::size_t tallyTeam_ = 0;  // the team that wrote them
   double time_ = 0.0;
   Vec3 wireIngotForce_ = Vec3::Zero();
   std::vector<double> wireIngotNormal_;

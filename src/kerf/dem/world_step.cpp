@@ -111,12 +111,20 @@ void World::step() {
         error = std::current_exception();
       }
     }
-    if (!error) forcesInRegion(error);
+    if (!error) forcesInRegion();
     if (!error) {
       kickGrains(0.5 * h, 0.0);
 #pragma omp single nowait
       {
-        kickWire(0.5 * h);
+        try {
+          // The wire's contact force and the overlap guard, then the wire's kick. A blown-up
+          // step ends the run (the error is thrown after the region), so the grains' kick
+          // before the guard changes nothing a user sees.
+          finishAccumulation();
+          kickWire(0.5 * h);
+        } catch (...) {
+          error = std::current_exception();
+        }
         stats_.secondsIntegrate += secondsSince(phaseStart_);
       }
     }
