@@ -37,6 +37,7 @@ deviations = [
   "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger and impact forces smaller",
   "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
   "contact.dt_safety = 0.2 (kerf default: 0.1): twice the time step; measured converged (events, removal and feed within 0.3 % of 0.1 over 12 steps from one saved state, docs/VALIDATION.md)",
+  "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, eleventh session)",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
   "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
@@ -58,6 +59,7 @@ replenish = true
 stiffness_scale = 0.04
 overlap_abort_fraction = 0.9
 dt_safety = 0.2
+wire_friction = 1.0
 
 [removal]
 critical_force_mN = 0.3
@@ -84,6 +86,7 @@ deviations = [
   "grains.replenish = true (paper: no inflow): grains that leave are put back into the gap, standing in for the slurry the wire drags in",
   "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger",
   "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
+  "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, eleventh session)",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
   "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front",
@@ -103,6 +106,7 @@ replenish = true
 [contact]
 stiffness_scale = 0.04
 overlap_abort_fraction = 0.9
+wire_friction = 1.0
 
 [removal]
 critical_force_mN = 0.3
