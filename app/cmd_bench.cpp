@@ -69,8 +69,8 @@ Timing timeSteps(const Scene& s, int steps) {
   t.cpu = processCpuSeconds() - cpu0;
   t.after = s.world->stats();
   t.contactsPerStep = static_cast<double>(contactSum) / steps;
-  for (const dem::PairResult& r : s.world->grainResults()) t.grainGrain += r.touching ? 1 : 0;
-  for (const dem::PairResult& r : s.world->largeResults()) t.grainLarge += r.touching ? 1 : 0;
+  for (const std::uint8_t f : s.world->grainTouching()) t.grainGrain += f;
+  for (const std::uint8_t f : s.world->largeTouching()) t.grainLarge += f;
   return t;
 }
 

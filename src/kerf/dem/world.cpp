@@ -236,7 +236,6 @@ void World::evaluatePair(std::size_t p) {
   res.normal = f.normal;
   res.elastic = f.elastic;
   res.volume = g.volume;
-  res.touching = true;
   touch = 1;
 }
 
@@ -300,14 +299,18 @@ void World::buildIncidence() {
   for (const PairState& ps : largePairs_) ++incidenceStart_[ps.a + 1];
   for (std::size_t i = 0; i < n; ++i) incidenceStart_[i + 1] += incidenceStart_[i];
   incidence_.resize(incidenceStart_[n]);
-  // Filled in increasing p, so each grain's entries come in pair order.
-  std::vector<std::uint32_t> next(incidenceStart_.begin(), incidenceStart_.end() - 1);
+  // Filled in increasing p, so each grain's entries come in pair order. incidenceStart_[i]
+  // serves as grain i's cursor (no scratch array: this runs inside the step when the
+  // neighbour list is rebuilt); afterwards it holds the start of grain i + 1, so the
+  // starts are shifted back by one.
   for (std::size_t p = 0; p < np; ++p) {
-    incidence_[next[grainPairs_[p].a]++] = 2 * p;
-    incidence_[next[grainPairs_[p].b]++] = 2 * p + 1;
+    incidence_[incidenceStart_[grainPairs_[p].a]++] = 2 * p;
+    incidence_[incidenceStart_[grainPairs_[p].b]++] = 2 * p + 1;
   }
   for (std::size_t p = 0; p < largePairs_.size(); ++p)
-    incidence_[next[largePairs_[p].a]++] = 2 * (np + p);
+    incidence_[incidenceStart_[largePairs_[p].a]++] = 2 * (np + p);
+  for (std::size_t i = n; i > 0; --i) incidenceStart_[i] = incidenceStart_[i - 1];
+  incidenceStart_[0] = 0;
   incidenceValid_ = true;
 }
 

@@ -100,7 +100,6 @@ struct PairResult {
   double normal = 0.0;   // normal force along the normal [N] (elastic + dashpot)
   double elastic = 0.0;  // elastic normal force of the law [N]
   double volume = 0.0;   // overlap volume [m^3]
-  bool touching = false;
 };
 
 struct WorldParams {
@@ -166,6 +165,10 @@ class World {
   std::span<const PairState> largePairs() const { return largePairs_; }
   std::span<const PairResult> grainResults() const { return grainResults_; }
   std::span<const PairResult> largeResults() const { return largeResults_; }
+  /// Whether pair p touched at the last evaluation (1) or not (0); a result is meaningful
+  /// only where its flag is set.
+  std::span<const std::uint8_t> grainTouching() const { return grainTouch_; }
+  std::span<const std::uint8_t> largeTouching() const { return largeTouch_; }
   /// Force of the ingot on the wire in the last evaluation (wire-ingot contact only) [N].
   const Vec3& wireIngotForce() const { return wireIngotForce_; }
   /// Elastic normal force of the wire on each piece in the last evaluation [N] (indexed
@@ -202,8 +205,8 @@ class World {
   void forcesInRegion();
   /// Sums the pair results onto the grains by owner (orphaned `omp for` over the grains:
   /// each grain adds its own pairs in pair order, so the bytes are those of one thread
-  /// summing in pair order) and tallies contacts and overlaps (orphaned `omp for` over the
-  /// pairs, one slot per thread).
+  /// summing in pair order) and tallies contacts and overlaps at each pair's first grain,
+  /// one slot per thread. No barrier at the end: the caller's next one closes it.
   void accumulateByOwner();
   /// One thread, after the region's accumulation has ended (a barrier): the wire's sum in
   /// pair order, the wire-ingot contacts, the tallies and the overlap guard (throws).
@@ -235,7 +238,7 @@ class World {
   Vec3 wireAtBuild_ = Vec3::Zero();
   std::vector<PairState> grainPairs_, largePairs_, scratchPairs_;
   std::vector<PairResult> grainResults_, largeResults_;
-  std::vector<std::uint8_t> grainTouch_, largeTouch_;  // results' touching flags, compact
+  std::vector<std::uint8_t> grainTouch_, largeTouch_;  // touching flags, one byte a pair
   std::vector<double> grainVolume_;                    // per grain, for the overlap guard
   // Incidence of the pairs on the grains (CSR): grain i's entries are
   // incidence_[incidenceStart_[i] .. incidenceStart_[i + 1]), each 2 p (grain pair p, i its
@@ -245,11 +248,10 @@ class World {
   std::vector<std::uint64_t> incidence_;
   bool incidenceValid_ = false;
   // Per-thread tallies of the accumulation (contacts, overlap warnings, worst overlap).
-  struct Tally {
+  struct alignas(64) Tally {  // one cache line per thread
     std::size_t contacts = 0, warnings = 0;
     double worst = 0.0;
     std::size_t worstIndex = 0;  // into grain pairs, then grain-piece pairs (p + P)
-    char pad[32];                // one cache line per thread
   };
   std::vector<Tally> tallies_;
   std::size_t tallyTeam_ = 0;  // the team that wrote them

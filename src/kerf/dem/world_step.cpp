@@ -116,16 +116,20 @@ void World::step() {
       kickGrains(0.5 * h, 0.0);
 #pragma omp single nowait
       {
+        double forces = 0.0;  // the accumulation's serial end, timed with the forces
         try {
           // The wire's contact force and the overlap guard, then the wire's kick. A blown-up
           // step ends the run (the error is thrown after the region), so the grains' kick
           // before the guard changes nothing a user sees.
+          const auto tf = Clock::now();
           finishAccumulation();
+          forces = secondsSince(tf);
           kickWire(0.5 * h);
         } catch (...) {
           error = std::current_exception();
         }
-        stats_.secondsIntegrate += secondsSince(phaseStart_);
+        stats_.secondsForces += forces;
+        stats_.secondsIntegrate += secondsSince(phaseStart_) - forces;
       }
     }
   }

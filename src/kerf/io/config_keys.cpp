@@ -205,7 +205,7 @@ const std::vector<KeySpec>& registry() {
       {KERF_KEY(contact, restitution), "", "normal coefficient of restitution e", openClosed(0, 1)},
       // frictionless to 30x the paper's 0.3
       {KERF_KEY(contact, friction), "", "Coulomb friction coefficient mu", closed(0, 10)},
-      // as contact.friction, or -1 for "the same" (cross-key check: nothing in (-1, 0))
+      // as contact.friction, or -1 for "the same" (validate() refuses (-1, 0))
       {KERF_KEY(contact, wire_friction), "",
        "Coulomb friction of the grain-wire contacts (steel against SiC and debris); -1 = "
        "contact.friction (docs/MODEL.md 3)",

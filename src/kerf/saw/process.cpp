@@ -129,9 +129,10 @@ void SawingProcess::collectIngotContacts(bool sample, PeriodSums& sums) {
   detector_.beginSample(world_->time());
   const auto pairs = world_->largePairs();
   const auto results = world_->largeResults();
+  const auto touching = world_->largeTouching();
   const auto& ids = world_->grains().id;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
-    if (!results[p].touching) continue;
+    if (!touching[p]) continue;
     const dem::Piece& pc = pieces[pairs[p].b];
     if (pc.kind != dem::PieceKind::Ingot) continue;
     // The event force (MODEL.md 5): the elastic normal force, without the dashpot.
