@@ -271,6 +271,13 @@ int benchCommand(const BenchOptions& o) {
   const double perGrain = t.contactsPerStep / n;
   const double coordination =
       (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / n;
+  // Of the pairs that reached the separation test in the timed steps, the share whose
+  // separation proved at an earlier step still stood (World::evaluatePair).
+  const auto tests = t.after.separationTests - t.before.separationTests;
+  const double skipShare =
+      tests > 0 ? static_cast<double>(t.after.separationSkips - t.before.separationSkips) /
+                      static_cast<double>(tests)
+                : 0.0;
   if (o.json) {
     nlohmann::json j{{"scene", o.scene},
                      {"preset", c.name},
@@ -293,6 +300,7 @@ int benchCommand(const BenchOptions& o) {
                        {"total", t.wall},
                        {"cpu", t.cpu}}},
                      {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
+                     {"separation_skip_share", skipShare},
                      {"time_step_s", timeStep}};
     if (!scene.setup.is_null()) j["setup"] = scene.setup;
     std::printf("%s\n", j.dump().c_str());
@@ -301,11 +309,12 @@ int benchCommand(const BenchOptions& o) {
         "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination "
         "%.2f), "
         "%.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, narrow %.1f %%, forces %.1f %%, "
-        "integration %.1f %% (%llu rebuilds)\n",
+        "integration %.1f %% (%llu rebuilds, %.0f %% of separation tests skipped)\n",
         o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain,
         coordination, stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall,
         100 * split[1] / t.wall, 100 * split[2] / t.wall, 100 * split[3] / t.wall,
-        static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds));
+        static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds),
+        100.0 * skipShare);
   }
   return kOk;
 }

@@ -547,3 +547,41 @@ TEST(Separation, CachedAxisSurvivesSmallMotion) {
   EXPECT_FALSE(provablySeparated(cube, pa, cube, makePose(Vec3(1.9, 0.6, 0.1)), cache));
   EXPECT_FALSE(cache.valid);
 }
+
+// The gap provablySeparated() reports is what World's skip relies on: any rigid motion of
+// the two bodies whose vertices move by less than it together (here a translation of B by
+// up to 0.99 of it and a turn of A whose chord at its circumradius adds the rest) must leave
+// them proved separated by the test with the same cache, and never overlapping.
+TEST(Separation, MotionWithinTheReportedGapStaysSeparated) {
+  Rng rng(91);
+  std::vector<Grain> grains;
+  for (int k = 0; k < 12; ++k) grains.push_back(randomGrain(rng));
+  int proven = 0, positive = 0;
+  for (int trial = 0; trial < 6000; ++trial) {
+    const auto& a = grains[rng.next() % grains.size()].shape;
+    const auto& b = grains[rng.next() % grains.size()].shape;
+    const double rs = a.circumradius() + b.circumradius();
+    const Pose pa = makePose(Vec3(0, 1e-5, 0), rng.rotation());
+    const Pose pb =
+        makePose(pa.position + rng.unitVector() * rng.uniform(0.5, 1.2) * rs, rng.rotation());
+    SeparationCache cache;
+    if (!provablySeparated(a, pa, b, pb, cache)) continue;
+    ++proven;
+    ASSERT_GE(cache.gap, 0.0);
+    if (cache.gap <= 0.0) continue;
+    ++positive;
+    const double share = rng.uniform(0.0, 0.99);
+    const double rest = 0.99 - share;
+    // The turn of A by angle phi moves a vertex at most 2 sin(phi/2) r <= rest * gap.
+    const double phi = 2.0 * std::asin(std::min(1.0, rest * cache.gap / (2.0 * a.circumradius())));
+    const Quat turn(Eigen::AngleAxisd(phi, rng.unitVector()));
+    const Pose pa2 = makePose(pa.position, (turn * pa.rotation).normalized());
+    const Pose pb2 = makePose(pb.position + rng.unitVector() * share * cache.gap, pb.rotation);
+    SeparationCache again = cache;
+    EXPECT_TRUE(provablySeparated(a, pa2, b, pb2, again)) << "trial " << trial;
+    EXPECT_FALSE(intersect(a, pa2, b, pb2).overlapping) << "trial " << trial;
+  }
+  // The spheres prove only the far pairs; most of these come from an axis.
+  EXPECT_GT(proven, 1500);
+  EXPECT_GT(positive, proven * 9 / 10);
+}

@@ -57,9 +57,10 @@ struct SceneRun {
   std::uint64_t hash = 0;
   int largestTeam = 0;
   std::size_t grains = 0, pairs = 0, contacts = 0;
+  std::uint64_t separationTests = 0, separationSkips = 0;
 };
 
-SceneRun runScene(int threads) {
+SceneRun runScene(int threads, bool skipSeparations = true) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const double L = 50 * kUm;
@@ -89,6 +90,7 @@ SceneRun runScene(int threads) {
   w.wire().free = false;
   ShearFlow flow;
   w.setFluid(&flow);
+  w.setSeparationSkipping(skipSeparations);
   w.prepare();
   for (int s = 0; s < 150; ++s) w.step();
   SceneRun r;
@@ -96,6 +98,8 @@ SceneRun runScene(int threads) {
   r.pairs = w.grainPairs().size() + w.largePairs().size();
   r.contacts = w.stats().contacts;
   r.largestTeam = flow.largestTeam;
+  r.separationTests = w.stats().separationTests;
+  r.separationSkips = w.stats().separationSkips;
   Hash h;
   h.add(std::span<const Vec3>(g.pos));
   h.add(std::span<const Vec3>(g.vel));
@@ -125,4 +129,23 @@ TEST(DeterminismGolden, ParallelStepsGiveTheGoldenBytesOnOneTwoAndFourThreads) {
     std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(r.hash));
     EXPECT_EQ(r.hash, kGoldenHash) << "state hash " << hex << " on " << t << " threads";
   }
+}
+
+// A separation proved at an earlier step stands without a new test while the two bodies'
+// motion bounds stay below its gap (World::evaluatePair). That must change no bit: the same
+// scene with every pair tested at every step gives the same hash, while the skip does
+// spare most of the tests (here the boxes fall, collide and tumble in a shear flow, so pairs
+// approach and separate throughout the run).
+TEST(DeterminismGolden, SkippingProvedSeparationsChangesNoBit) {
+  const SceneRun tested = runScene(2, false);
+  const SceneRun skipped = runScene(2, true);
+  EXPECT_EQ(tested.hash, skipped.hash);
+  EXPECT_EQ(tested.contacts, skipped.contacts);
+  EXPECT_EQ(tested.separationSkips, 0U);
+  EXPECT_EQ(tested.separationTests, skipped.separationTests);
+  // Most neighbour pairs of a falling packing are apart by more than a step's motion.
+  EXPECT_GT(skipped.separationSkips, skipped.separationTests / 2);
+  std::printf("separation tests %llu, skipped %llu\n",
+              static_cast<unsigned long long>(skipped.separationTests),
+              static_cast<unsigned long long>(skipped.separationSkips));
 }

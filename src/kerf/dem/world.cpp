@@ -32,6 +32,8 @@ void mergeHistory(const std::vector<PairState>& old, std::vector<PairState>& fre
       p.cache = old[j].cache;
       p.spring = old[j].spring;
       p.touching = old[j].touching;
+      p.sepEpoch = old[j].sepEpoch;
+      p.sepMotion = old[j].sepMotion;
     }
   }
 }
@@ -87,6 +89,7 @@ std::uint32_t World::addShape(geom::ConvexPolyhedron shape) {
 
 void World::replaceShape(std::uint32_t shape, geom::ConvexPolyhedron newShape) {
   shapes_.at(shape) = std::move(newShape);
+  forgetSeparations();
   for (auto& p : largePairs_)
     if (pieces_[p.b].shape == shape) p.cache.valid = false;
 }
@@ -102,6 +105,8 @@ void World::prepare() {
   // checkpoint); a state that does not is a programming error, named here.
   grains_.checkArrays();
   const std::size_t n = grains_.size();
+  forgetSeparations();
+  motion_.assign(n, 0.0);
   grainVolume_.resize(n);
   for (std::size_t i = 0; i < n; ++i) grainVolume_[i] = shapes_[grains_.shape[i]].volume();
   for (std::size_t i = 0; i < n; ++i)
@@ -161,7 +166,7 @@ void World::rebuildNeighbours() {
 }
 
 template <bool kLarge>
-void World::evaluatePair(std::size_t p) {
+int World::evaluatePair(std::size_t p) {
   PairState& ps = kLarge ? largePairs_[p] : grainPairs_[p];
   PairResult& res = kLarge ? largeResults_[p] : grainResults_[p];
   std::uint8_t& touch = kLarge ? largeTouch_[p] : grainTouch_[p];
@@ -185,15 +190,37 @@ void World::evaluatePair(std::size_t p) {
       const double reach = wireRadius_ + grains_.radius[a];
       if (dx * dx + dy * dy > reach * reach) {
         if (updateHistory_) ps.spring.setZero();
-        return;
+        return 0;
       }
     }
   }
   // A pair that touched at the last step almost surely still does: go straight to the
   // exact intersection (it reports no overlap as well); others try to prove separation.
-  if (!ps.touching && geom::provablySeparated(shapeA, poseA, *shapeB, poseB, ps.cache)) {
-    if (updateHistory_) ps.spring.setZero();
-    return;
+  int tested = 0;
+  if (!ps.touching) {
+    // A separation proved earlier in this epoch stands while the two bodies' vertices
+    // together cannot have moved by its gap: then the test would prove it again, by the
+    // same plane or sphere and without changing the cache, so skipping it changes no bit.
+    // The relative slack covers the round-off of the summed bounds.
+    double motion = motion_[a];
+    if constexpr (kLarge) {
+      if (pieces_[ps.b].kind == PieceKind::Wire) motion += wireMotion_;
+    } else {
+      motion += motion_[ps.b];
+    }
+    if (skipSeparations_ && ps.sepEpoch == separationEpoch_ &&
+        (motion - ps.sepMotion) + 1e-12 * motion < ps.cache.gap) {
+      if (updateHistory_) ps.spring.setZero();
+      return 2;
+    }
+    if (geom::provablySeparated(shapeA, poseA, *shapeB, poseB, ps.cache)) {
+      ps.sepEpoch = separationEpoch_;
+      ps.sepMotion = motion;
+      if (updateHistory_) ps.spring.setZero();
+      return 1;
+    }
+    ps.sepEpoch = 0;
+    tested = 1;
   }
   geom::ContactGeometry g = geom::intersect(shapeA, poseA, *shapeB, poseB);
   if (g.overlapping && g.volume > 0.0 && !(g.area > 0.0)) {
@@ -216,7 +243,7 @@ void World::evaluatePair(std::size_t p) {
       ps.spring.setZero();
       ps.touching = false;
     }
-    return;
+    return tested;
   }
   if (updateHistory_) ps.touching = true;
   const Vec3 rA = g.centroid - grains_.pos[a];
@@ -237,6 +264,7 @@ void World::evaluatePair(std::size_t p) {
   res.elastic = f.elastic;
   res.volume = g.volume;
   touch = 1;
+  return tested;
 }
 
 void World::prepareAccumulation() {
@@ -261,17 +289,20 @@ void World::forcesInRegion() {
   phaseStart_ = Clock::now();
   // Narrow phase: every pair writes only its own slot, so the result does not depend on
   // the thread count or the schedule.
+  // Separation tests and skips, counted per thread (into its tally).
+  std::uint64_t counts[3] = {0, 0, 0};
 #pragma omp for schedule(dynamic, 32) nowait
-  for (std::ptrdiff_t p = 0; p < ng; ++p) evaluatePair<false>(static_cast<std::size_t>(p));
+  for (std::ptrdiff_t p = 0; p < ng; ++p)
+    ++counts[evaluatePair<false>(static_cast<std::size_t>(p))];
 #pragma omp for schedule(dynamic, 8)
-  for (std::ptrdiff_t p = 0; p < nl; ++p) evaluatePair<true>(static_cast<std::size_t>(p));
+  for (std::ptrdiff_t p = 0; p < nl; ++p) ++counts[evaluatePair<true>(static_cast<std::size_t>(p))];
 #pragma omp master
   {
     const auto t1 = Clock::now();
     stats_.secondsNarrow += seconds(phaseStart_, t1);
     phaseStart_ = t1;
   }
-  accumulateByOwner();
+  accumulateByOwner(counts[1] + counts[2], counts[2]);
   // The slurry shares its loop among the team (orphaned worksharing in evaluate()); its
   // closing barrier also ends the accumulation. The tallies, the wire's sum and the
   // overlap guard follow on one thread (finishAccumulation, called by the region's owner).
@@ -314,7 +345,7 @@ void World::buildIncidence() {
   incidenceValid_ = true;
 }
 
-void World::accumulateByOwner() {
+void World::accumulateByOwner(std::uint64_t tests, std::uint64_t skips) {
   // Each grain sums its own pairs in pair order: the same additions, in the same order, as
   // one thread walking the pairs, so the bytes do not depend on the thread count. The
   // touching flags (one byte a pair) are scanned; only touching pairs' results are read.
@@ -325,6 +356,8 @@ void World::accumulateByOwner() {
   const double L = params_.periodLength;
   const double warn = params_.overlapWarnFraction;
   Tally tally;
+  tally.tests = tests;
+  tally.skips = skips;
   const auto note = [&tally, warn](double frac, std::size_t q) {
     ++tally.contacts;
     if (frac > warn) ++tally.warnings;
@@ -383,6 +416,8 @@ void World::finishAccumulation() {
     const Tally& t = tallies_[k];
     contacts += t.contacts;
     stats_.overlapWarnings += t.warnings;
+    stats_.separationTests += t.tests;
+    stats_.separationSkips += t.skips;
     if (t.worst > worst || (t.worst == worst && t.worst > 0.0 && t.worstIndex < worstIndex)) {
       worst = t.worst;
       worstIndex = t.worstIndex;

@@ -69,6 +69,10 @@ struct PairState {
   geom::SeparationCache cache;
   Vec3 spring = Vec3::Zero();
   bool touching = false;  // overlapped at the last evaluation: skip the separation test
+  // Separation proved at the last test (World::evaluatePair): the bodies' summed motion
+  // bound then, and the World's epoch it belongs to (0: none). Not checkpointed.
+  std::uint32_t sepEpoch = 0;
+  double sepMotion = 0.0;
 };
 
 /// A pair's history as the checkpoint stores it: PairState with the Eigen members spelled
@@ -120,6 +124,8 @@ struct WorldStats {
   std::uint64_t overlapWarnings = 0;  // contacts above overlapWarnFraction
   std::size_t contacts = 0;           // touching pairs in the last evaluation
   double maxOverlapFraction = 0.0;    // largest V / V_grain in the last evaluation
+  std::uint64_t separationTests = 0;  // pairs tested for separation, all evaluations
+  std::uint64_t separationSkips = 0;  // of those, skipped: a proved separation still stood
   double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0, secondsIntegrate = 0.0;
 };
 
@@ -136,11 +142,22 @@ class World {
   /// Replaces a shape (ingot elements after removal). Invalidates pair caches that use it.
   void replaceShape(std::uint32_t shape, geom::ConvexPolyhedron newShape);
 
-  GrainStore& grains() { return grains_; }
+  // The mutable views may change poses the step does not see: each call forgets the
+  // proved separations (separationEpoch_), so read through a const World where possible.
+  GrainStore& grains() {
+    forgetSeparations();
+    return grains_;
+  }
   const GrainStore& grains() const { return grains_; }
-  WireState& wire() { return wire_; }
+  WireState& wire() {
+    forgetSeparations();
+    return wire_;
+  }
   const WireState& wire() const { return wire_; }
-  std::vector<Piece>& pieces() { return pieces_; }
+  std::vector<Piece>& pieces() {
+    forgetSeparations();
+    return pieces_;
+  }
   const std::vector<Piece>& pieces() const { return pieces_; }
   void setFluid(FluidField* fluid) { fluid_ = fluid; }
 
@@ -198,6 +215,18 @@ class World {
 
  private:
   void rebuildNeighbours();
+  // Every pair's proved separation is forgotten (its next evaluation tests again).
+  void forgetSeparations() { ++separationEpoch_; }
+
+ public:
+  /// Whether a separation proved at an earlier step may stand without a new test (on by
+  /// default; it changes no bit of the results, which tests/physics checks with it off).
+  void setSeparationSkipping(bool on) {
+    skipSeparations_ = on;
+    forgetSeparations();
+  }
+
+ private:
   /// Narrow phase, accumulation and slurry: inside a parallel region of its own.
   void computeForces();
   /// The same, called by every thread of an enclosing region (World::step()'s), up to the
@@ -207,7 +236,7 @@ class World {
   /// each grain adds its own pairs in pair order, so the bytes are those of one thread
   /// summing in pair order) and tallies contacts and overlaps at each pair's first grain,
   /// one slot per thread. No barrier at the end: the caller's next one closes it.
-  void accumulateByOwner();
+  void accumulateByOwner(std::uint64_t tests, std::uint64_t skips);
   /// One thread, after the region's accumulation has ended (a barrier): the wire's sum in
   /// pair order, the wire-ingot contacts, the tallies and the overlap guard (throws).
   void finishAccumulation();
@@ -224,7 +253,7 @@ class World {
   void checkFinite() const;
   std::size_t wireIngotContacts();
   template <bool kLarge>
-  void evaluatePair(std::size_t p);
+  int evaluatePair(std::size_t p);  // 0: no separation test, 1: tested, 2: test skipped
 
   WorldParams params_;
   std::vector<geom::ConvexPolyhedron> shapes_;
@@ -251,14 +280,23 @@ class World {
   struct alignas(64) Tally {  // one cache line per thread
     std::size_t contacts = 0, warnings = 0;
     double worst = 0.0;
-    std::size_t worstIndex = 0;  // into grain pairs, then grain-piece pairs (p + P)
+    std::size_t worstIndex = 0;          // into grain pairs, then grain-piece pairs (p + P)
+    std::uint64_t tests = 0, skips = 0;  // separation tests and skips (narrow phase)
   };
   std::vector<Tally> tallies_;
   std::size_t tallyTeam_ = 0;  // the team that wrote them
   double time_ = 0.0;
   Vec3 wireIngotForce_ = Vec3::Zero();
   std::vector<double> wireIngotNormal_;
-  double wireRadius_ = 0.0;    // circumradius of the wire prism(s) about their axis
+  double wireRadius_ = 0.0;  // circumradius of the wire prism(s) about their axis
+  // Motion bounds for skipping separation tests (evaluatePair): per grain, the summed
+  // distance its vertices can have moved (|dx|_1 + 2 r |dq|_1 per drift, r its circumradius
+  // about the centroid); the wire's summed |dx|_1. Monotone within an epoch; the epoch
+  // changes whenever poses may change outside the step.
+  std::vector<double> motion_;
+  double wireMotion_ = 0.0;
+  std::uint32_t separationEpoch_ = 1;
+  bool skipSeparations_ = true;
   bool updateHistory_ = true;  // false while prepare() re-evaluates forces at the same time
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;

@@ -67,6 +67,7 @@ void World::setPairHistory(std::vector<PairState> grainPairs, std::vector<PairSt
   grainPairs_ = std::move(grainPairs);
   largePairs_ = std::move(largePairs);
   incidenceValid_ = false;
+  forgetSeparations();
 }
 
 void World::remapGrains(std::span<const int> oldToNew) {
@@ -87,6 +88,7 @@ void World::remapGrains(std::span<const int> oldToNew) {
   remap(grainPairs_, true);
   remap(largePairs_, false);
   incidenceValid_ = false;
+  forgetSeparations();
 }
 
 void World::checkState() const {

@@ -2,6 +2,7 @@
 // integration kernels' loops over the grains and the wire.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <string>
@@ -35,9 +36,19 @@ void World::kickGrains(double h, double drift) {
                                     grains_.dragRot[i], grains_.fluidRot[i], h);
     grains_.angMom[i] = k.angMomWorld;
     if (drift > 0.0) {  // the step's drift, fused into the same pass
-      grains_.pos[i] += drift * grains_.vel[i];
-      grains_.pos[i].z() = wrapPeriodic(grains_.pos[i].z(), L);
+      const Vec3 dx = drift * grains_.vel[i];
+      grains_.pos[i] += dx;
+      const double z = grains_.pos[i].z();
+      grains_.pos[i].z() = wrapPeriodic(z, L);
+      const Quat q0 = grains_.rot[i];
       driftBody(grains_.rot[i], k.lBody, invI, drift);
+      // The bound on how far the grain's vertices moved: |dx| plus, for the turn, the chord
+      // of a point at the circumradius, at most 2 r |dq| (|dq| of the nearer sign of q);
+      // 1-norms bound the 2-norms. A periodic wrap jumps by L (the pair's image changes).
+      const double dq = std::min((grains_.rot[i].coeffs() - q0.coeffs()).lpNorm<1>(),
+                                 (grains_.rot[i].coeffs() + q0.coeffs()).lpNorm<1>());
+      motion_[i] +=
+          dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq + (grains_.pos[i].z() != z ? 2.0 * L : 0.0);
       // omega at the drifted orientation, where the forces are evaluated next.
       grains_.omega[i] = grains_.rot[i] * k.lBody.cwiseProduct(invI);
     } else {
@@ -63,6 +74,7 @@ void World::driftWire(double h) {
   if (wire_.free) {
     wire_.position.x() += h * wire_.velocity.x();
     wire_.position.y() += h * wire_.velocity.y();
+    wireMotion_ += std::abs(h * wire_.velocity.x()) + std::abs(h * wire_.velocity.y());
   }
 }
 
@@ -91,6 +103,10 @@ void World::step() {
   const std::ptrdiff_t work = static_cast<std::ptrdiff_t>(
       std::max(grains_.size(), grainPairs_.size() + largePairs_.size()));
   prepareAccumulation();
+  if (motion_.size() != grains_.size()) {  // grains added or removed without prepare()
+    motion_.assign(grains_.size(), 0.0);
+    forgetSeparations();
+  }
   std::exception_ptr error;
 #pragma omp parallel if (work > kParallelMin)
   {

@@ -32,12 +32,17 @@ ContactGeometry intersect(const ConvexPolyhedron& a, const Pose& poseA, const Co
 struct SeparationCache {
   Vec3 axisWorld = Vec3::Zero();
   bool valid = false;
+  /// Set by provablySeparated() when it returns true: a lower bound of the gap between the
+  /// bodies [m] (along the separating axis it found, or between the bounding spheres),
+  /// less the test's margin. While the bodies' vertices together move by less than this,
+  /// the same test would prove them separated again (World skips it; never checkpointed).
+  double gap = 0.0;
 };
 
 /// Cheap test: true when a separating plane proves the bodies do not overlap. Tries the
 /// bounding spheres, then the cached axis, then face normals of both bodies and the
 /// centre-to-centre direction (refreshing the cache). false means "may overlap": run
-/// intersect().
+/// intersect(). On true, cache.gap holds the gap it proved (see SeparationCache).
 bool provablySeparated(const ConvexPolyhedron& a, const Pose& poseA, const ConvexPolyhedron& b,
                        const Pose& poseB, SeparationCache& cache);
 

@@ -123,14 +123,17 @@ const StepRecord& SawingProcess::runStep() {
 }
 
 void SawingProcess::collectIngotContacts(bool sample, PeriodSums& sums) {
-  const auto& pieces = world_->pieces();
+  // Read-only, through a const World: its mutable views would forget the separations the
+  // narrow phase proved (World::grains()), once per DEM step.
+  const dem::World& world = *world_;
+  const auto& pieces = world.pieces();
   const auto verts = profile_.vertices();
-  const double dt = world_->params().dt;
-  detector_.beginSample(world_->time());
-  const auto pairs = world_->largePairs();
-  const auto results = world_->largeResults();
-  const auto touching = world_->largeTouching();
-  const auto& ids = world_->grains().id;
+  const double dt = world.params().dt;
+  detector_.beginSample(world.time());
+  const auto pairs = world.largePairs();
+  const auto results = world.largeResults();
+  const auto touching = world.largeTouching();
+  const auto& ids = world.grains().id;
   for (std::size_t p = 0; p < pairs.size(); ++p) {
     if (!touching[p]) continue;
     const dem::Piece& pc = pieces[pairs[p].b];
