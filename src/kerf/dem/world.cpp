@@ -170,9 +170,21 @@ int World::evaluatePair(std::size_t p) {
   PairState& ps = kLarge ? largePairs_[p] : grainPairs_[p];
   PairResult& res = kLarge ? largeResults_[p] : grainResults_[p];
   std::uint8_t& touch = kLarge ? largeTouch_[p] : grainTouch_[p];
-  res = PairResult{};
-  touch = 0;
+  touch = 0;  // the result is meaningful only where the flag is set
   const std::uint32_t a = ps.a;
+  // The summed motion bounds of the two bodies (see separationStands). Most pairs are
+  // apart: settle those before reading the second body.
+  double motion = motion_[a];
+  if constexpr (kLarge) {
+    if (pieces_[ps.b].kind == PieceKind::Wire) motion += wireMotion_;
+  } else {
+    motion += motion_[ps.b];
+  }
+  if (!ps.touching && separationStands(ps, motion)) {
+    if (updateHistory_) ps.spring.setZero();
+    return 2;
+  }
+  res = PairResult{};
   const Pose poseA{grains_.pos[a], grains_.rot[a]};
   const geom::ConvexPolyhedron& shapeA = shapes_[grains_.shape[a]];
   const PairBody body = pairBody<kLarge>(*this, ps);
@@ -198,21 +210,6 @@ int World::evaluatePair(std::size_t p) {
   // exact intersection (it reports no overlap as well); others try to prove separation.
   int tested = 0;
   if (!ps.touching) {
-    // A separation proved earlier in this epoch stands while the two bodies' vertices
-    // together cannot have moved by its gap: then the test would prove it again, by the
-    // same plane or sphere and without changing the cache, so skipping it changes no bit.
-    // The relative slack covers the round-off of the summed bounds.
-    double motion = motion_[a];
-    if constexpr (kLarge) {
-      if (pieces_[ps.b].kind == PieceKind::Wire) motion += wireMotion_;
-    } else {
-      motion += motion_[ps.b];
-    }
-    if (skipSeparations_ && ps.sepEpoch == separationEpoch_ &&
-        (motion - ps.sepMotion) + 1e-12 * motion < ps.cache.gap) {
-      if (updateHistory_) ps.spring.setZero();
-      return 2;
-    }
     if (geom::provablySeparated(shapeA, poseA, *shapeB, poseB, ps.cache)) {
       ps.sepEpoch = separationEpoch_;
       ps.sepMotion = motion;

@@ -217,6 +217,14 @@ class World {
   void rebuildNeighbours();
   // Every pair's proved separation is forgotten (its next evaluation tests again).
   void forgetSeparations() { ++separationEpoch_; }
+  // A separation proved earlier in this epoch stands while the two bodies' vertices together
+  // cannot have moved by its gap (`motion`: their summed bounds now): then the test would
+  // prove it again, by the same plane or sphere and without changing the cache, so skipping
+  // it changes no bit. The relative slack covers the round-off of the summed bounds.
+  bool separationStands(const PairState& ps, double motion) const {
+    return skipSeparations_ && ps.sepEpoch == separationEpoch_ &&
+           (motion - ps.sepMotion) + 1e-12 * motion < ps.cache.gap;
+  }
 
  public:
   /// Whether a separation proved at an earlier step may stand without a new test (on by
