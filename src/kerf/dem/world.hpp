@@ -196,6 +196,13 @@ class World {
   /// After compaction: renumber grain indices of the pair histories (-1: drop).
   void remapGrains(std::span<const int> oldToNew);
 
+  /// Whether a separation proved at an earlier step may stand without a new test (on by
+  /// default; it changes no bit of the results, which tests/physics checks with it off).
+  void setSeparationSkipping(bool on) {
+    skipSeparations_ = on;
+    forgetSeparations();
+  }
+
   /// Kinetic energy of the grains (translation + rotation) [J].
   double kineticEnergy() const;
 
@@ -226,15 +233,6 @@ class World {
            (motion - ps.sepMotion) + 1e-12 * motion < ps.cache.gap;
   }
 
- public:
-  /// Whether a separation proved at an earlier step may stand without a new test (on by
-  /// default; it changes no bit of the results, which tests/physics checks with it off).
-  void setSeparationSkipping(bool on) {
-    skipSeparations_ = on;
-    forgetSeparations();
-  }
-
- private:
   /// Narrow phase, accumulation and slurry: inside a parallel region of its own.
   void computeForces();
   /// The same, called by every thread of an enclosing region (World::step()'s), up to the
