@@ -58,9 +58,13 @@ struct SceneRun {
   int largestTeam = 0;
   std::size_t grains = 0, pairs = 0, contacts = 0;
   std::uint64_t separationTests = 0, separationSkips = 0;
+  double wireVelocityY = 0.0;
 };
 
-SceneRun runScene(int threads, bool skipSeparations = true) {
+// `movingWire` adds a free wire prism that starts 0.1 um above the top boxes at 20 m/s
+// downwards (no damping, no load: only contacts slow it), so the wire's motion bound is
+// exercised too; the golden scene has a fixed wire and no wire piece.
+SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = false) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const double L = 50 * kUm;
@@ -88,6 +92,20 @@ SceneRun runScene(int threads, bool skipSeparations = true) {
   g.externalForce.assign(g.size(), Vec3::Zero());
   for (std::size_t i = 0; i < g.size(); ++i) g.externalForce[i] = Vec3(0.0, -1e4 * g.mass[i], 0.0);
   w.wire().free = false;
+  if (movingWire) {
+    const double rw = 4 * kUm;
+    dem::Piece wire;
+    wire.shape = w.addShape(geom::ConvexPolyhedron::prism(16, rw, 0.5 * L + kUm));
+    wire.material = dem::kSteel;
+    wire.kind = dem::PieceKind::Wire;
+    wire.spansZ = true;
+    w.pieces().push_back(wire);
+    dem::WireState& ws = w.wire();
+    ws.free = true;
+    ws.mass = 1e3 * dem::kMaterials[dem::kSteel].density * rw * rw * L;  // a few boxes' worth
+    ws.position = Vec3(0.0, 28.0 * kUm, 0.5 * L);
+    ws.velocity = Vec3(0.0, -20.0, 5.0);
+  }
   ShearFlow flow;
   w.setFluid(&flow);
   w.setSeparationSkipping(skipSeparations);
@@ -100,6 +118,7 @@ SceneRun runScene(int threads, bool skipSeparations = true) {
   r.largestTeam = flow.largestTeam;
   r.separationTests = w.stats().separationTests;
   r.separationSkips = w.stats().separationSkips;
+  r.wireVelocityY = w.wire().velocity.y();
   Hash h;
   h.add(std::span<const Vec3>(g.pos));
   h.add(std::span<const Vec3>(g.vel));
@@ -109,6 +128,10 @@ SceneRun runScene(int threads, bool skipSeparations = true) {
   h.add(std::span<const Vec3>(g.torque));
   for (const auto& ps : w.grainPairs()) h.add(std::span<const Vec3>(&ps.spring, 1));
   for (const auto& ps : w.largePairs()) h.add(std::span<const Vec3>(&ps.spring, 1));
+  if (movingWire) {  // (not in the golden scene's hash: its wire is fixed)
+    h.add(std::span<const Vec3>(&w.wire().position, 1));
+    h.add(std::span<const Vec3>(&w.wire().velocity, 1));
+  }
   r.hash = h.h;
   omp_set_num_threads(before);
   return r;
@@ -148,4 +171,18 @@ TEST(DeterminismGolden, SkippingProvedSeparationsChangesNoBit) {
   std::printf("separation tests %llu, skipped %llu\n",
               static_cast<unsigned long long>(skipped.separationTests),
               static_cast<unsigned long long>(skipped.separationSkips));
+}
+
+// The same with a free wire moving into the boxes: its motion bound (the grain-wire pairs'
+// skips) must keep every bit as well.
+TEST(DeterminismGolden, SkippingProvedSeparationsChangesNoBitWithAMovingWire) {
+  const SceneRun tested = runScene(2, false, true);
+  const SceneRun skipped = runScene(2, true, true);
+  EXPECT_EQ(tested.hash, skipped.hash);
+  EXPECT_EQ(tested.contacts, skipped.contacts);
+  EXPECT_EQ(tested.separationSkips, 0U);
+  EXPECT_GT(skipped.separationSkips, skipped.separationTests / 2);
+  // The wire reached the boxes: with no load and no damping only contacts change its speed
+  // (-0.025 m/s by the end here; 1 mm/s is far above round-off and far below that).
+  EXPECT_GT(skipped.wireVelocityY, -20.0 + 1e-3);
 }

@@ -58,7 +58,8 @@ class FluidField {
   /// Fill grains.fluidVel / fluidRot for every grain from its current position. Called by
   /// every thread of the World's parallel region (or by one thread outside a region): an
   /// implementation shares its loop with orphaned worksharing (`omp for`, `omp single`),
-  /// never a parallel region of its own, which would nest.
+  /// never a parallel region of its own, which would nest. It writes only the fluid
+  /// arrays: a pose it changed would escape the narrow phase's motion bounds.
   virtual void evaluate(GrainStore& grains, const WireState& wire) = 0;
 };
 
