@@ -35,6 +35,7 @@ struct SweepOptions {
   int threads = 0;     // 0: cores / (jobs x ranks on this node)
   bool quiet = false;
   bool aggregateOnly = false;
+  std::vector<std::string> reuse;  // --reuse DIR: other sweeps' finished runs
 };
 
 // The study, its cases and the directory, checked before anything runs (exit 2).
@@ -78,6 +79,7 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
   ro.threads =
       o.threads > 0 ? o.threads : std::max(1, cores / (o.jobs * std::max(1, ranks.localSize)));
   ro.quiet = o.quiet;
+  ro.reuse.assign(o.reuse.begin(), o.reuse.end());
   // No live line under mpirun: the ranks share one terminal (which mpirun makes look like a
   // TTY).
   ro.live = ranks.size == 1;
@@ -167,6 +169,14 @@ void setupSweep(CLI::App& root, int* code) {
       ->check(integerIn(0, std::numeric_limits<int>::max()));
   sub->add_option("--threads", opts->threads, "OpenMP threads per case (default cores / jobs)")
       ->check(integerIn(0, kMaxThreads));
+  sub->add_option("--reuse", opts->reuse,
+                  "another sweep's directory: a case with the same keys (all but name) finished "
+                  "there is copied instead of run (repeatable; the runs must come from this kerf "
+                  "version, as a run's bytes depend on the build)")
+      ->type_name("DIR")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+      ->check(CLI::ExistingDirectory);
   sub->add_flag("--aggregate", opts->aggregateOnly,
                 "only rewrite sweep.csv, sweep_mean.csv and figures");
   sub->add_flag("--quiet", opts->quiet, "no progress output (failures are still reported)");

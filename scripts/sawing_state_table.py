@@ -7,13 +7,17 @@ For every case and seed: how the run ended, how often the wire rested on the ing
 window, the largest event force against the lapping force p d_w L, the longest partition at
 the end against its initial length, the window's removal rate against the run's, and the
 rates. Then the means with 2-standard-error intervals over the seeds per case (the
-Preston check: non-overlapping intervals from 0.1 to 0.7 MPa and from 5 to 20 m/s).
+Preston check: non-overlapping intervals from 0.1 to 0.7 MPa and from 5 to 20 m/s), with
+the kerf width and the crack-affected margin (crack minus kerf width). A case is what the
+sweep varied (its directory name without the seed), so the same table serves every study
+(examples/*_reduced.toml), not only the pressure and speed grid.
 Only the standard library: runs wherever kerf's outputs are.
 """
 import csv
 import json
 import math
 import os
+import re
 import sys
 from collections import defaultdict
 
@@ -43,8 +47,10 @@ def main(sweep):
         l0, l1 = profile_lengths(os.path.join(d, "profile.csv"))
         stretch = max(b / a for a, b in zip(l0, l1))
         lap = j["lapping_force_N"] * 1e3
+        label = re.sub(r"^c\d+-", "", name.rsplit("-s", 1)[0])
         rows.append(
             {
+                "case": label,
                 "p": j["pressure_MPa"],
                 "v": j["wire_speed_m_s"],
                 "seed": int(name.rsplit("-s", 1)[1]),
@@ -64,23 +70,25 @@ def main(sweep):
                 "feed": j["feed_rate_um_s"],
                 "kerf": j["kerf_width_um"],
                 "crack": j["crack_width_um"],
+                "margin": j["crack_width_um"] - j["kerf_width_um"],
+                "events": j["window_events"],
                 "wall": j["wall_time_s"],
             }
         )
-    print("| p [MPa] | v [m/s] | seed | steps | stop | wire rests (bearing / at step end) of 30 "
+    print("| case | p [MPa] | v [m/s] | seed | steps | stop | wire rests (bearing / at step end) of 30 "
           "| wire load share | wire removal share | max event F / F_L | longest partition / initial "
           "| window / run removal | run removal [um^3/s] | sawing rate [um/s] | feed rate [um/s] "
           "| kerf [um] | wall [s] |")
-    print("|" + "---|" * 16)
+    print("|" + "---|" * 17)
     for r in rows:
-        print(f"| {r['p']:g} | {r['v']:g} | {r['seed']} | {r['steps']} | {r['stop']} "
+        print(f"| {r['case']} | {r['p']:g} | {r['v']:g} | {r['seed']} | {r['steps']} | {r['stop']} "
               f"| {r['bearing']} / {r['resting']} | {r['load']:.2f} | {r['wire_removal']:.2f} "
               f"| {r['force_ratio']:.2f} | {r['stretch']:.2f} | {r['win_run']:.2f} "
               f"| {r['removal']:.0f} | {r['rate']:.3g} | {r['feed']:.3g} | {r['kerf']:.1f} "
               f"| {r['wall']:.0f} |")
     groups = defaultdict(list)
     for r in rows:
-        groups[(r["p"], r["v"])].append(r)
+        groups[r["case"]].append(r)
 
     def mean_2se(values):
         n = len(values)
@@ -91,16 +99,17 @@ def main(sweep):
         return m, 2 * sd / math.sqrt(n)
 
     print()
-    print("| p [MPa] | v [m/s] | seeds | run removal [um^3/s] (mean ± 2 SE) "
-          "| sawing rate [um/s] | feed rate [um/s] | stationary sawing |")
-    print("|---|---|---|---|---|---|---|")
-    for (p, v), rs in sorted(groups.items()):
+    print("| case | seeds | run removal [um^3/s] (mean ± 2 SE) | sawing rate [um/s] "
+          "| feed rate [um/s] | window events | kerf [um] | crack - kerf [um] "
+          "| stationary sawing |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for case, rs in groups.items():
         out = []
-        for k in ("removal", "rate", "feed"):
+        for k in ("removal", "rate", "feed", "events", "kerf", "margin"):
             m, e = mean_2se([r[k] for r in rs])
             out.append(f"{m:.3g} ± {e:.2g}")
         stat = sum(r["stop"] == "stationary_sawing" for r in rs)
-        print(f"| {p:g} | {v:g} | {len(rs)} | {out[0]} | {out[1]} | {out[2]} | {stat} of {len(rs)} |")
+        print(f"| {case} | {len(rs)} | " + " | ".join(out) + f" | {stat} of {len(rs)} |")
     n = len(rows)
     print()
     print(f"cases x seeds: {n}; wire resting in <= 3 of 30: "

@@ -232,6 +232,49 @@ TEST_F(SweepSlow, ReRunSkipsFinishedCases) {
   EXPECT_EQ(files, stamps.size());
 }
 
+TEST_F(SweepSlow, ReuseCopiesTheFinishedRunOfTheSameKeysFromAnotherSweep) {
+  // Studies share cases (the grit study's F800 case is the shape study's normal one): with
+  // --reuse, a case whose keys equal a finished case of another sweep in all but its name
+  // is that run, copied; only the others run.
+  ASSERT_EQ(first_.code, 0) << first_.err;
+  std::string other = kStudy;
+  other.replace(other.find("seeds = [1, 2]"), 14, "seeds = [2]");
+  other.replace(other.find("[0.1, 0.5]"), 10, "[0.5, 0.3]");
+  const fs::path study = workDir() / "other.toml";
+  std::ofstream(study) << other;
+  const fs::path dir = workDir() / "other";
+  fs::remove_all(dir);
+  const std::string cmd = "sweep '" + study.string() + "' --out '" + dir.string() + "' --jobs 2";
+  const Result r = kerf(cmd + " --reuse '" + dir_.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("1 case reused from --reuse"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("running 1 cases"), std::string::npos) << r.out;
+  // c000 (0.5 MPa, seed 2) is the plain study's c001 under another name: its files, byte for
+  // byte, and its log says where it came from.
+  const fs::path mine = dir / "cases" / "c000-wire.pressure_MPa=0.5-s2";
+  const fs::path theirs = dir_ / "cases" / "c001-wire.pressure_MPa=0.5-s2";
+  for (const char* f : {"steps.csv", "events.csv", "partitions.csv", "summary.json"})
+    EXPECT_EQ(slurp(mine / f), slurp(theirs / f)) << f;
+  EXPECT_NE(slurp(mine / "run.log").find("reused the finished run"), std::string::npos);
+  // c001 (0.3 MPa) matches nothing there and ran.
+  const fs::path ran = dir / "cases" / "c001-wire.pressure_MPa=0.3-s2";
+  ASSERT_TRUE(fs::exists(ran / "summary.json"));
+  EXPECT_EQ(slurp(ran / "run.log").find("reused"), std::string::npos);
+  // The copy is this study's result from now on: a re-run without --reuse skips both (its
+  // name differs from the case's, its keys do not).
+  const Result again = kerf(cmd);
+  ASSERT_EQ(again.code, 0) << again.out << again.err;
+  EXPECT_NE(again.out.find("2 of 2 cases already done"), std::string::npos) << again.out;
+  // A study that shares no keys with it reuses nothing.
+  std::string none = other;
+  none.replace(none.find("\"process.max_steps\" = 2"), 23, "\"process.max_steps\" = 3");
+  std::ofstream(study) << none;
+  fs::remove_all(dir);
+  const Result fresh = kerf(cmd + " --reuse '" + dir_.string() + "'");
+  ASSERT_EQ(fresh.code, 0) << fresh.out << fresh.err;
+  EXPECT_EQ(fresh.out.find("reused"), std::string::npos) << fresh.out;
+}
+
 TEST(SweepFailureSlow, ABrokenCaseIsReportedAndTheOthersFinish) {
   const fs::path study = workDir() / "broken.toml";
   // The second case is invalid only in combination (its evaluation window of 2 steps does

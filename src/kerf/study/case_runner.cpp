@@ -212,16 +212,82 @@ CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
   return {gSignal != 0, progress_.failures()};
 }
 
+// The finished runs of the `--reuse` directories, with their keys.
+struct FinishedRun {
+  fs::path dir;
+  Config config;
+};
+std::vector<FinishedRun> finishedRuns(const std::vector<fs::path>& sweeps) {
+  std::vector<FinishedRun> out;
+  for (const auto& sweep : sweeps) {
+    const fs::path cases = sweep / "cases";
+    if (!fs::is_directory(cases)) continue;
+    std::vector<fs::path> dirs;
+    for (const auto& e : fs::directory_iterator(cases))
+      if (e.is_directory()) dirs.push_back(e.path());
+    std::sort(dirs.begin(), dirs.end());  // the first match wins, whatever the file system's order
+    for (const auto& d : dirs) {
+      if (!readSummary(d).ok) continue;  // not finished (or not a run)
+      try {
+        out.push_back(
+            {d, io::parseConfig(io::readFile(d / "config.toml"), (d / "config.toml").string())});
+      } catch (const std::exception&) {  // not a run kerf can read back: not reusable
+      }
+    }
+  }
+  return out;
+}
+
+// Copies, for each case not done in `dir` (and not interrupted there), a finished run of
+// another sweep with the same keys. Returns how many; each copy's run.log says where from.
+std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::path& dir,
+                          const std::vector<fs::path>& from) {
+  if (from.empty()) return 0;
+  const std::vector<FinishedRun> runs = finishedRuns(from);
+  std::size_t reused = 0;
+  for (const auto* c : mine) {
+    const fs::path cdir = caseDir(dir, c->study);
+    if (!c->error.empty() || caseDone(dir, *c) || fs::exists(cdir / io::kCheckpointFile)) continue;
+    const auto it = std::find_if(runs.begin(), runs.end(), [&](const FinishedRun& r) {
+      return sameRun(r.config, c->study.config);
+    });
+    if (it == runs.end()) continue;
+    // Into a temporary name first: an interrupted copy must not look like a finished case.
+    const fs::path tmp = cdir.string() + ".reusing";
+    fs::remove_all(tmp);
+    fs::create_directories(tmp.parent_path());
+    fs::copy(it->dir, tmp, fs::copy_options::recursive);
+    fs::remove(tmp / io::kLockFile);
+    std::ofstream(tmp / "run.log", std::ios::app)
+        << fmt::format("kerf sweep: reused the finished run {} (every key the same but name)\n",
+                       fs::absolute(it->dir).string());
+    fs::remove_all(cdir);
+    fs::rename(tmp, cdir);
+    ++reused;
+  }
+  return reused;
+}
+
 }  // namespace
+
+bool sameRun(const Config& a, const Config& b) {
+  for (const auto& d : io::configDifferences(a, b, "other"))
+    if (d.rfind("name = ", 0) != 0) return false;
+  return true;
+}
 
 CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir,
                        const CaseRunOptions& options) {
+  const std::size_t reused = reuseFinished(mine, dir, options.reuse);
   // Finished cases (summary.json) are skipped: a re-run only does what is missing.
   std::vector<const SweepCase*> todo;
   for (const auto* c : mine)
     if (!caseDone(dir, *c)) todo.push_back(c);
   const std::size_t skipped = mine.size() - todo.size();
   Progress progress(static_cast<int>(todo.size()), options.quiet, options.live);
+  if (reused > 0)
+    progress.line(fmt::format("{} case{} reused from --reuse (the same keys): copied, not run",
+                              reused, reused == 1 ? "" : "s"));
   if (skipped > 0)
     progress.line(fmt::format("{} of {} cases already done (skipped)", skipped, mine.size()));
   if (todo.empty()) return {};
@@ -239,6 +305,9 @@ std::string foreignResults(const std::vector<SweepCase>& cases, const fs::path& 
     try {
       diff = io::configDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
                                    "this study");
+      // The name alone is a label, not the run: a case reused from another sweep keeps its
+      // own (sameRun).
+      std::erase_if(diff, [](const std::string& d) { return d.rfind("name = ", 0) == 0; });
     } catch (const std::exception& e) {
       diff = {e.what()};
     }

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "kerf/io/config.hpp"
 #include "kerf/study/aggregate.hpp"
 
 namespace kerf::study {
@@ -18,6 +19,9 @@ struct CaseRunOptions {
   int threads = 1;            // OpenMP threads of each case
   bool quiet = false;         // no progress lines (failures are still shown)
   bool live = false;          // a live status line when stdout is a terminal
+  /// Other sweeps' directories (`--reuse`): a case not yet done here whose keys equal those
+  /// of a finished case there (all but `name`) takes a copy of that run instead of running.
+  std::vector<std::filesystem::path> reuse;
 };
 
 struct CaseRunResult {
@@ -29,6 +33,11 @@ struct CaseRunResult {
 /// SIGTERM are forwarded to the running cases, which keep their checkpoints.
 CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const std::filesystem::path& dir,
                        const CaseRunOptions& options);
+
+/// Whether two configs describe the same run: every key equal but `name` (a case's label,
+/// which carries the study's name and the case's index). A run is a function of its keys
+/// (the seed among them), so two such cases give the same bytes from the same kerf build.
+bool sameRun(const Config& a, const Config& b);
 
 /// Results in DIR must be this study's: a case run before under other keys (the study's
 /// [set] edited since) would be skipped as done and aggregated as if it were this study's.
