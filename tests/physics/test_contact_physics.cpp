@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <ostream>
 #include <string>
 
@@ -206,4 +207,34 @@ TEST_P(ContactPhysics, ActionEqualsReaction) {
   const Vec3 total =
       g.torque[0] + g.torque[1] + g.pos[0].cross(g.force[0]) + g.pos[1].cross(g.force[1]);
   EXPECT_LT(total.norm(), 1e-9 * g.force[0].norm() * 10 * kUm);
+}
+
+// The finite check (fused into the drift pass, issue 11): a grain whose state turns non-finite
+// ends the step with an error that names it, whichever entry it is and wherever it sits
+// among the grains; a finite state passes. Parallel and serial teams alike (kParallelMin).
+TEST(FiniteCheck, ANonFiniteGrainEndsTheStepNamingIt) {
+  const double nan = std::nan(""), inf = std::numeric_limits<double>::infinity();
+  for (const int n : {3, 600}) {
+    for (int which = 0; which < 3; ++which) {
+      dem::World w(kerf::testing::params(kL, 1e-10, 0.5, 0.3));
+      for (int i = 0; i < n; ++i)
+        addGrain(w, geom::ConvexPolyhedron::box(Vec3::Constant(2 * kUm)), dem::kSiliconCarbide,
+                 Vec3(300 * kUm + 20 * kUm * (i % 30), 300 * kUm + 20 * kUm * (i / 30), 0.5 * kL));
+      w.wire().free = false;
+      w.prepare();
+      w.step();  // finite: no error
+      const std::size_t bad = n - 2;
+      if (which == 0) w.grains().vel[bad].y() = nan;
+      if (which == 1) w.grains().pos[bad].x() = inf;
+      if (which == 2) w.grains().angMom[bad].z() = -inf;
+      try {
+        w.step();
+        ADD_FAILURE() << "no error for n = " << n << ", entry " << which;
+      } catch (const dem::SimulationError& e) {
+        EXPECT_NE(std::string(e.what()).find("grain " + std::to_string(bad) + " has a non-finite"),
+                  std::string::npos)
+            << e.what();
+      }
+    }
+  }
 }

@@ -257,7 +257,10 @@ class World {
   void kickGrains(double h, double drift);
   void kickWire(double h);
   void driftWire(double h);
-  void checkFinite() const;
+  /// Throws on the first grain (in index order) or the wire with a non-finite position,
+  /// velocity or angular momentum. The step calls it for the grains only when the drift's
+  /// own check (kickGrains, nonFiniteGrain_) saw one, so normally it reads just the wire.
+  void checkFinite(bool grains) const;
   std::size_t wireIngotContacts();
   template <bool kLarge>
   int evaluatePair(std::size_t p);  // 0: no separation test, 1: tested, 2: test skipped
@@ -305,6 +308,9 @@ class World {
   std::uint32_t separationEpoch_ = 1;
   bool skipSeparations_ = true;
   bool updateHistory_ = true;  // false while prepare() re-evaluates forces at the same time
+  // Set (atomic write) by the drift pass when a grain's state has a non-finite entry: the
+  // finite check fused into the team's loop instead of a serial pass over all grains.
+  char nonFiniteGrain_ = 0;
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;
 };

@@ -25,7 +25,11 @@ void World::kickGrains(double h, double drift) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const bool external = !grains_.externalForce.empty();
   const double L = params_.periodLength;
-#pragma omp for schedule(static)
+  // The finite check of the drifted state, fused into this pass: a NaN or infinity in any
+  // entry makes the sum non-finite (finite entries cannot overflow it: positions, velocities
+  // and angular momenta of grains are many orders of magnitude below 1e300).
+  double finiteSum = 0.0;
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
@@ -51,10 +55,17 @@ void World::kickGrains(double h, double drift) {
           dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq + (grains_.pos[i].z() != z ? 2.0 * L : 0.0);
       // omega at the drifted orientation, where the forces are evaluated next.
       grains_.omega[i] = grains_.rot[i] * k.lBody.cwiseProduct(invI);
+      finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
     } else {
       grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
     }
   }
+  if (!std::isfinite(finiteSum)) {
+#pragma omp atomic write
+    nonFiniteGrain_ = 1;
+  }
+  // The loop's barrier, after the flag: the serial section that follows reads it.
+#pragma omp barrier
 }
 
 void World::kickWire(double h) {
@@ -78,8 +89,8 @@ void World::driftWire(double h) {
   }
 }
 
-void World::checkFinite() const {
-  for (std::size_t i = 0; i < grains_.size(); ++i) {
+void World::checkFinite(bool grains) const {
+  for (std::size_t i = 0; grains && i < grains_.size(); ++i) {
     if (!grains_.pos[i].allFinite() || !grains_.vel[i].allFinite() ||
         !grains_.angMom[i].allFinite()) {
       std::ostringstream msg;
@@ -108,6 +119,7 @@ void World::step() {
     forgetSeparations();
   }
   std::exception_ptr error;
+  nonFiniteGrain_ = 0;
 #pragma omp parallel if (work > kParallelMin)
   {
     kickGrains(0.5 * h, h);
@@ -117,7 +129,7 @@ void World::step() {
         // The wire's half kick and drift, as the grains' (its kick reads only its own state).
         kickWire(0.5 * h);
         driftWire(h);
-        checkFinite();
+        checkFinite(nonFiniteGrain_ != 0);
         stats_.secondsIntegrate += secondsSince(t0);
         const double wireMoved = (wire_.position - wireAtBuild_).norm();
         if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
