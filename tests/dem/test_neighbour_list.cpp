@@ -289,6 +289,42 @@ TEST(NeighbourList, RebuildCriterion) {
   EXPECT_TRUE(list.needsRebuild(moved, 0.0));
 }
 
+TEST(NeighbourList, TheDriftPassDecisionIsTheRebuildTest) {
+  // The step takes the largest displacement in its drift pass (displacementSq per grain) and
+  // asks needsRebuildFrom: the same answer as needsRebuild over the positions, for random
+  // moves around the half skin, wraps across z = L and large-body displacements.
+  const double L = 0.2e-3, skin = 1e-6;
+  Rng rng(7);
+  std::vector<Vec3> pos(50);
+  for (auto& p : pos) p = Vec3(rng.uniform(0, 100e-6), rng.uniform(0, 100e-6), rng.uniform(0, L));
+  const std::vector<double> r(pos.size(), 3e-6);
+  NeighbourList list;
+  list.configure(skin, L);
+  EXPECT_FALSE(list.canTrack(pos.size()));  // never built: the full test decides (true)
+  list.build(pos, r, {});
+  ASSERT_TRUE(list.canTrack(pos.size()));
+  EXPECT_FALSE(list.canTrack(pos.size() - 1));
+  int rebuilds = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    std::vector<Vec3> moved = pos;
+    double maxSq = 0.0;
+    for (std::size_t i = 0; i < moved.size(); ++i) {
+      const double step = rng.uniform(0.0, 0.6 * skin) / std::sqrt(3.0);
+      moved[i] +=
+          Vec3(rng.uniform(-step, step), rng.uniform(-step, step), rng.uniform(-step, step));
+      moved[i].z() = wrapPeriodic(moved[i].z(), L);
+      maxSq = std::max(maxSq, list.displacementSq(i, moved[i]));
+    }
+    const double large = rng.uniform(0.0, 0.3 * skin);
+    const bool full = list.needsRebuild(moved, large);
+    rebuilds += full;
+    ASSERT_EQ(list.needsRebuildFrom(maxSq, large), full) << "trial " << trial;
+  }
+  // Both answers occur, so the comparison is not of two constants.
+  EXPECT_GT(rebuilds, 100);
+  EXPECT_LT(rebuilds, 1900);
+}
+
 TEST(NeighbourList, NoContactIsMissedWhileNoRebuildIsNeeded) {
   // The guarantee the DEM relies on: as long as needsRebuild is false, every pair that
   // actually overlaps (distance < r_a + r_b, or a grain inside r of a box) is in the list.

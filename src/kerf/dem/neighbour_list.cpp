@@ -31,27 +31,6 @@ double boxDistanceSq(const Vec3& p, const Vec3& lo, const Vec3& hi, int dims) {
   return d2;
 }
 
-// Minimum image of dz = z_b - z_a and the shift of b that gives it. With both z in [0, L)
-// dz is in (-L, L) and one branch does it; other inputs take the general formula.
-double nearestImageDz(double dz, double L, std::int8_t& shift) {
-  const double half = 0.5 * L;
-  if (dz >= -half && dz < half) {
-    shift = 0;
-    return dz;
-  }
-  if (dz >= half && dz < 1.5 * L) {
-    shift = -1;
-    return dz - L;
-  }
-  if (dz < -half && dz >= -1.5 * L) {
-    shift = 1;
-    return dz + L;
-  }
-  const double m = minimumImage(dz, L);
-  shift = static_cast<std::int8_t>(std::lround((m - dz) / L));
-  return m;
-}
-
 bool pairLess(const NeighbourPair& x, const NeighbourPair& y) {
   if (x.a != y.a) return x.a < y.a;
   if (x.b != y.b) return x.b < y.b;
@@ -251,18 +230,17 @@ void NeighbourList::buildLargePairs(std::span<const Vec3> pos, std::span<const d
 
 bool NeighbourList::needsRebuild(std::span<const Vec3> grainPos,
                                  double largeBodyMaxDisplacement) const {
-  if (!built_ || grainPos.size() != posAtBuild_.size()) return true;
-  const double L = periodLength_;
+  if (!canTrack(grainPos.size())) return true;
   double maxSq = 0.0;
-  for (std::size_t i = 0; i < grainPos.size(); ++i) {
-    const Vec3& p = grainPos[i];
-    const Vec3& q = posAtBuild_[i];
-    const double dx = p.x() - q.x(), dy = p.y() - q.y();
-    std::int8_t shift = 0;                                      // unused: only the distance matters
-    const double dz = nearestImageDz(p.z() - q.z(), L, shift);  // a wrapped grain moved little
-    maxSq = std::max(maxSq, dx * dx + dy * dy + dz * dz);
-  }
-  const double grainMax = std::sqrt(maxSq);
+  for (std::size_t i = 0; i < grainPos.size(); ++i)
+    maxSq = std::max(maxSq, displacementSq(i, grainPos[i]));
+  return needsRebuildFrom(maxSq, largeBodyMaxDisplacement);
+}
+
+bool NeighbourList::needsRebuildFrom(double maxDisplacementSq,
+                                     double largeBodyMaxDisplacement) const {
+  if (!built_) return true;
+  const double grainMax = std::sqrt(maxDisplacementSq);
   // Two grains closing on each other: each may use half the skin. A grain and a large body:
   // kept to the same half-skin budget together (conservative; the list holds a full skin).
   const double half = 0.5 * skin_;

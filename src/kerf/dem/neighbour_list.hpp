@@ -11,11 +11,13 @@
 // Precondition: L >= 2 (2 r_max + skin), so that at most one periodic image of a grain
 // is within reach of another (the minimum image is then the only candidate).
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
 
+#include "kerf/dem/periodic.hpp"
 #include "kerf/geom/vec.hpp"
 
 namespace kerf::dem {
@@ -35,6 +37,27 @@ struct LargeBody {
   bool spansZ;
 };
 
+// Minimum image of dz = z_b - z_a and the shift of b that gives it. With both z in [0, L)
+// dz is in (-L, L) and one branch does it; other inputs take the general formula.
+inline double nearestImageDz(double dz, double L, std::int8_t& shift) {
+  const double half = 0.5 * L;
+  if (dz >= -half && dz < half) {
+    shift = 0;
+    return dz;
+  }
+  if (dz >= half && dz < 1.5 * L) {
+    shift = -1;
+    return dz - L;
+  }
+  if (dz < -half && dz >= -1.5 * L) {
+    shift = 1;
+    return dz + L;
+  }
+  const double m = minimumImage(dz, L);
+  shift = static_cast<std::int8_t>(std::lround((m - dz) / L));
+  return m;
+}
+
 class NeighbourList {
  public:
   void configure(double skin, double periodLengthZ);
@@ -48,6 +71,20 @@ class NeighbourList {
   /// displacement plus the largest grain displacement exceeds skin/2. Also true before the
   /// first build and when the number of grains changed.
   bool needsRebuild(std::span<const Vec3> grainPos, double largeBodyMaxDisplacement) const;
+  /// The same decision from the largest squared grain displacement since the build, as
+  /// displacementSq() gives it per grain (a caller that visits the grains anyway, such as the
+  /// drift pass, takes the maximum there). Valid only while canTrack(n).
+  bool needsRebuildFrom(double maxDisplacementSq, double largeBodyMaxDisplacement) const;
+  /// Whether displacementSq() may be used for n grains: built, with n grains.
+  bool canTrack(std::size_t n) const { return built_ && posAtBuild_.size() == n; }
+  /// Squared distance (minimum image in z) of grain i at p from its position at the build.
+  double displacementSq(std::size_t i, const Vec3& p) const {
+    const Vec3& q = posAtBuild_[i];
+    const double dx = p.x() - q.x(), dy = p.y() - q.y();
+    std::int8_t shift = 0;  // unused: only the distance matters
+    const double dz = nearestImageDz(p.z() - q.z(), periodLength_, shift);  // a wrap moved little
+    return dx * dx + dy * dy + dz * dz;
+  }
 
   /// Grain-grain pairs, a < b, sorted by (a, b): centre distance (minimum image in z)
   /// < r_a + r_b + skin. shiftB makes b's image the nearest one to a.

@@ -311,6 +311,9 @@ class World {
   // Set (atomic write) by the drift pass when a grain's state has a non-finite entry: the
   // finite check fused into the team's loop instead of a serial pass over all grains.
   char nonFiniteGrain_ = 0;
+  // The largest squared displacement of a grain since the neighbour list's build, taken in
+  // the drift pass (NeighbourList::displacementSq) for the step's rebuild test.
+  double maxDisplacementSq_ = 0.0;
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;
 };

@@ -29,6 +29,9 @@ void World::kickGrains(double h, double drift) {
   // entry makes the sum non-finite (finite entries cannot overflow it: positions, velocities
   // and angular momenta of grains are many orders of magnitude below 1e300).
   double finiteSum = 0.0;
+  // The neighbour list's rebuild test, fused too: the largest displacement since its build.
+  const bool track = drift > 0.0 && neighbours_.canTrack(grains_.size());
+  double maxDispSq = 0.0;
 #pragma omp for schedule(static) nowait
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
@@ -56,6 +59,7 @@ void World::kickGrains(double h, double drift) {
       // omega at the drifted orientation, where the forces are evaluated next.
       grains_.omega[i] = grains_.rot[i] * k.lBody.cwiseProduct(invI);
       finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
+      if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
     } else {
       grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
     }
@@ -63,6 +67,10 @@ void World::kickGrains(double h, double drift) {
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
     nonFiniteGrain_ = 1;
+  }
+  if (track) {
+#pragma omp critical(kerf_drift_displacement)
+    maxDisplacementSq_ = std::max(maxDisplacementSq_, maxDispSq);
   }
   // The loop's barrier, after the flag: the serial section that follows reads it.
 #pragma omp barrier
@@ -120,6 +128,7 @@ void World::step() {
   }
   std::exception_ptr error;
   nonFiniteGrain_ = 0;
+  maxDisplacementSq_ = 0.0;
 #pragma omp parallel if (work > kParallelMin)
   {
     kickGrains(0.5 * h, h);
@@ -132,7 +141,10 @@ void World::step() {
         checkFinite(nonFiniteGrain_ != 0);
         stats_.secondsIntegrate += secondsSince(t0);
         const double wireMoved = (wire_.position - wireAtBuild_).norm();
-        if (neighbours_.needsRebuild(grains_.pos, wireMoved)) rebuildNeighbours();
+        const bool rebuild = neighbours_.canTrack(grains_.size())
+                                 ? neighbours_.needsRebuildFrom(maxDisplacementSq_, wireMoved)
+                                 : neighbours_.needsRebuild(grains_.pos, wireMoved);
+        if (rebuild) rebuildNeighbours();
         time_ += h;
         ++stats_.steps;
       } catch (...) {
