@@ -72,8 +72,13 @@ void World::kickGrains(double h, double drift) {
 #pragma omp critical(kerf_drift_displacement)
     maxDisplacementSq_ = std::max(maxDisplacementSq_, maxDispSq);
   }
-  // The loop's barrier, after the flag: the serial section that follows reads it.
+  // After the drift: the loop's barrier, after the flags, which the serial section that
+  // follows reads (with the positions). After the closing half kick none is needed: the
+  // step's last serial section (finishAccumulation, the wire's kick) reads no state the
+  // kick writes, and the region's end waits for the team.
+  if (drift > 0.0) {
 #pragma omp barrier
+  }
 }
 
 void World::kickWire(double h) {
