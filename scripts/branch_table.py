@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
 """Tables `kerf run --resume --branch` variants that continue one saved state.
 
-Usage: scripts/branch_table.py FROM_STEP LABEL=RUN_DIR [LABEL=RUN_DIR ...]
+Usage: scripts/branch_table.py FROM_STEP LABEL=RUN_DIR[@STEP] [LABEL=RUN_DIR[@STEP] ...]
+(@STEP: this run's own FROM_STEP, for bases saved at different steps, e.g. seeds that
+stopped at different steps.)
 
 Each RUN_DIR is a copy of one base run continued from its checkpoint at step FROM_STEP
 under changed keys (docs/VALIDATION.md, "stiffness and time step from one saved state").
@@ -60,7 +62,11 @@ def main(argv):
     rows = []
     for arg in argv[2:]:
         label, run = arg.split("=", 1)
-        rows.append((label, run, branch_stats(run, from_step)))
+        start = from_step
+        if "@" in run:
+            run, at = run.rsplit("@", 1)
+            start = int(at)
+        rows.append((label, run, branch_stats(run, start)))
     cols = ["steps", "dt_ps", "events_per_step", "f_median", "f_p90", "f_max",
             "grain_v0_per_step", "wire_v_per_step", "wire_share", "feed_per_step"]
     head = ["variant", "run"] + cols
