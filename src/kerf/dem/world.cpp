@@ -274,11 +274,11 @@ void World::computeForces() {
   prepareAccumulation();
   const std::ptrdiff_t pairs = static_cast<std::ptrdiff_t>(grainPairs_.size() + largePairs_.size());
 #pragma omp parallel if (pairs > kParallelMin)
-  forcesInRegion();
+  forcesInRegion(true);
   finishAccumulation();
 }
 
-void World::forcesInRegion() {
+void World::forcesInRegion(bool withFluid) {
   // Every thread of the enclosing team runs this (or the one thread outside a region).
   const std::ptrdiff_t ng = static_cast<std::ptrdiff_t>(grainPairs_.size());
   const std::ptrdiff_t nl = static_cast<std::ptrdiff_t>(largePairs_.size());
@@ -303,10 +303,15 @@ void World::forcesInRegion() {
   // The slurry shares its loop among the team (orphaned worksharing in evaluate()); its
   // closing barrier also ends the accumulation. The tallies, the wire's sum and the
   // overlap guard follow on one thread (finishAccumulation, called by the region's owner).
-  if (fluid_ != nullptr) {
-    fluid_->evaluate(grains_, wire_);
-  } else {
+  // In the step (withFluid false) nothing waits here: the closing half kick reads the forces
+  // of the grains its thread summed (the same static partition), and the barrier before
+  // the step's last serial section ends the accumulation.
+  if (withFluid) {
+    if (fluid_ != nullptr) {
+      fluid_->evaluate(grains_, wire_);
+    } else {
 #pragma omp barrier
+    }
   }
 #pragma omp master
   {

@@ -61,6 +61,16 @@ class FluidField {
   /// never a parallel region of its own, which would nest. It writes only the fluid
   /// arrays: a pose it changed would escape the narrow phase's motion bounds.
   virtual void evaluate(GrainStore& grains, const WireState& wire) = 0;
+  /// The step's form of evaluate() (World::step), in two parts. prepareStep: once, on one
+  /// thread, before the team starts the step and after the wire's drift (e.g. a table that
+  /// follows the wire). evaluateAfterDrift: by every thread right after its share of the
+  /// drift, before any barrier; an implementation may use a `schedule(static) nowait` loop
+  /// over the grains, which gives each thread the grains it drifted (the same static
+  /// partition), so no barrier is needed. The defaults are a no-op and evaluate().
+  virtual void prepareStep(const WireState& wire) { (void)wire; }
+  virtual void evaluateAfterDrift(GrainStore& grains, const WireState& wire) {
+    evaluate(grains, wire);
+  }
 };
 
 /// Persistent per-pair state: the cached separating axis and the tangential spring.
@@ -238,7 +248,9 @@ class World {
   void computeForces();
   /// The same, called by every thread of an enclosing region (World::step()'s), up to the
   /// accumulation by owner and the slurry; finishAccumulation() then follows on one thread.
-  void forcesInRegion();
+  /// withFluid: evaluate the fluid after the accumulation (computeForces); the step has
+  /// evaluated it in the drift pass instead and passes false.
+  void forcesInRegion(bool withFluid);
   /// Sums the pair results onto the grains by owner (orphaned `omp for` over the grains:
   /// each grain adds its own pairs in pair order, so the bytes are those of one thread
   /// summing in pair order) and tallies contacts and overlaps at each pair's first grain,

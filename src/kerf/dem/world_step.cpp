@@ -64,6 +64,8 @@ void World::kickGrains(double h, double drift) {
       grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
     }
   }
+  // The fluid at the drifted positions, each thread its own grains (FluidField).
+  if (drift > 0.0 && fluid_ != nullptr) fluid_->evaluateAfterDrift(grains_, wire_);
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
     nonFiniteGrain_ = 1;
@@ -73,9 +75,8 @@ void World::kickGrains(double h, double drift) {
     maxDisplacementSq_ = std::max(maxDisplacementSq_, maxDispSq);
   }
   // After the drift: the loop's barrier, after the flags, which the serial section that
-  // follows reads (with the positions). After the closing half kick none is needed: the
-  // step's last serial section (finishAccumulation, the wire's kick) reads no state the
-  // kick writes, and the region's end waits for the team.
+  // follows reads (with the positions). After the closing half kick World::step waits
+  // itself, before its last serial section (which reads nothing the kick writes).
   if (drift > 0.0) {
 #pragma omp barrier
   }
@@ -131,6 +132,11 @@ void World::step() {
     motion_.assign(grains_.size(), 0.0);
     forgetSeparations();
   }
+  // The wire's half kick and drift first, on this thread: they read only the wire's own
+  // state (its contact force is the last step's), and the fluid's table follows its centre.
+  kickWire(0.5 * h);
+  driftWire(h);
+  if (fluid_ != nullptr) fluid_->prepareStep(wire_);
   std::exception_ptr error;
   nonFiniteGrain_ = 0;
   maxDisplacementSq_ = 0.0;
@@ -140,9 +146,6 @@ void World::step() {
 #pragma omp single
     {
       try {
-        // The wire's half kick and drift, as the grains' (its kick reads only its own state).
-        kickWire(0.5 * h);
-        driftWire(h);
         checkFinite(nonFiniteGrain_ != 0);
         stats_.secondsIntegrate += secondsSince(t0);
         const double wireMoved = (wire_.position - wireAtBuild_).norm();
@@ -156,9 +159,11 @@ void World::step() {
         error = std::current_exception();
       }
     }
-    if (!error) forcesInRegion();
+    if (!error) forcesInRegion(false);
     if (!error) {
       kickGrains(0.5 * h, 0.0);
+      // The accumulation's tallies and the pair results of every thread, for the guard.
+#pragma omp barrier
 #pragma omp single nowait
       {
         double forces = 0.0;  // the accumulation's serial end, timed with the forces

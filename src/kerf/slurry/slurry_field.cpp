@@ -20,20 +20,35 @@ void SlurryField::assignDragCoefficients(dem::GrainStore& grains) const {
   }
 }
 
-void SlurryField::evaluate(dem::GrainStore& grains, const dem::WireState& wire) {
-  // Called by every thread of the World's parallel region (dem::FluidField): one thread
-  // rebuilds the table, then the team shares the grains (orphaned worksharing).
-  const Vec2 centre(wire.position.x(), wire.position.y());
+void SlurryField::rebuildIfMoved(const Vec2& centre) {
   // The gap only changes with the wire position within a DEM period (the ingot is fixed).
-#pragma omp single
   if ((centre - builtAt_).norm() > params_.rebuildDistance) {
     table_.build(centre, params_.wireRadius, profile_);
     builtAt_ = centre;
   }
+}
+
+void SlurryField::evaluate(dem::GrainStore& grains, const dem::WireState& wire) {
+  // Called by every thread of the World's parallel region (dem::FluidField): one thread
+  // rebuilds the table, then the team shares the grains (orphaned worksharing).
+#pragma omp single
+  rebuildIfMoved(Vec2(wire.position.x(), wire.position.y()));
+  evaluateGrains(grains, wire, true);
+}
+
+void SlurryField::prepareStep(const dem::WireState& wire) {
+  rebuildIfMoved(Vec2(wire.position.x(), wire.position.y()));
+}
+
+void SlurryField::evaluateAfterDrift(dem::GrainStore& grains, const dem::WireState& wire) {
+  evaluateGrains(grains, wire, false);
+}
+
+void SlurryField::evaluateGrains(dem::GrainStore& grains, const dem::WireState& wire, bool wait) {
+  const Vec2 centre(wire.position.x(), wire.position.y());
   const double vw = wire.velocity.z();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains.size());
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+  const auto one = [&](std::ptrdiff_t ii) {
     const auto i = static_cast<std::size_t>(ii);
     const Vec2 p(grains.pos[i].x(), grains.pos[i].y());
     const Vec2 d = p - centre;
@@ -43,6 +58,13 @@ void SlurryField::evaluate(dem::GrainStore& grains, const dem::WireState& wire) 
     grains.fluidVel[i] = couetteVelocity(s, h, vw);
     const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
     grains.fluidRot[i] = fluidRotation(radial, h, vw, params_.literalShearTorque);
+  };
+  if (wait) {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) one(ii);
+  } else {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) one(ii);
   }
 }
 

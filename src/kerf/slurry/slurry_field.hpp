@@ -22,11 +22,20 @@ class SlurryField final : public dem::FluidField {
   /// The ingot's inner surface (open polyline in x, y); call when it changes.
   void setProfile(std::span<const Vec2> profile, const Vec2& wireCentre);
   void evaluate(dem::GrainStore& grains, const dem::WireState& wire) override;
+  /// The step's form (dem::FluidField): the table rebuild on one thread before the step,
+  /// then each thread's own grains (a static loop without a barrier) after its drift.
+  void prepareStep(const dem::WireState& wire) override;
+  void evaluateAfterDrift(dem::GrainStore& grains, const dem::WireState& wire) override;
   /// Sets the Stokes coefficients of every grain from its circumscribed radius.
   void assignDragCoefficients(dem::GrainStore& grains) const;
   const GapTable& table() const { return table_; }
 
  private:
+  void rebuildIfMoved(const Vec2& centre);
+  // The grains of the calling thread's static share (orphaned `omp for schedule(static)`);
+  // `wait` adds the loop's barrier.
+  void evaluateGrains(dem::GrainStore& grains, const dem::WireState& wire, bool wait);
+
   SlurryParams params_;
   std::vector<Vec2> profile_;
   GapTable table_;
