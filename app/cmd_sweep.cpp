@@ -170,7 +170,8 @@ void setupSweep(CLI::App& root, int* code) {
   sub->add_option("--threads", opts->threads, "OpenMP threads per case (default cores / jobs)")
       ->check(integerIn(0, kMaxThreads));
   sub->add_option("--reuse", opts->reuse,
-                  "another sweep's directory: a case with the same keys (all but name) finished "
+                  "another sweep's directory: a case with the same keys (all but name and "
+                  "deviations) finished "
                   "there is copied instead of run (repeatable; the runs must come from this kerf "
                   "version, as a run's bytes depend on the build)")
       ->type_name("DIR")

@@ -331,6 +331,10 @@ std::vector<std::string> configDifferences(const Config& a, const Config& b,
   return differences(a, b, bLabel, true);
 }
 
+std::vector<std::string> runDifferences(const Config& a, const Config& b, std::string_view bLabel) {
+  return differences(a, b, bLabel, false);
+}
+
 std::string toToml(const Config& config) {
   std::string out =
       "# kerf configuration: every key with its value; comments give the meaning, unit and\n"

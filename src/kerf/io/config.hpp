@@ -76,6 +76,9 @@ std::vector<std::string> differencesFromPaper(const Config& config);
 /// whose value differs between the two configs, in registry order.
 std::vector<std::string> configDifferences(const Config& a, const Config& b,
                                            std::string_view bLabel);
+/// The same without the top-level keys (name and deviations: a config's label and its
+/// notes, not the run): what makes two runs different.
+std::vector<std::string> runDifferences(const Config& a, const Config& b, std::string_view bLabel);
 /// The known key closest to `key` by edit distance, or "" when none is close.
 std::string closestKey(std::string_view key);
 

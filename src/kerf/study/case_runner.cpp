@@ -258,9 +258,9 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
     fs::create_directories(tmp.parent_path());
     fs::copy(it->dir, tmp, fs::copy_options::recursive);
     fs::remove(tmp / io::kLockFile);
-    std::ofstream(tmp / "run.log", std::ios::app)
-        << fmt::format("kerf sweep: reused the finished run {} (every key the same but name)\n",
-                       fs::absolute(it->dir).string());
+    std::ofstream(tmp / "run.log", std::ios::app) << fmt::format(
+        "kerf sweep: reused the finished run {} (every key the same but name and deviations)\n",
+        fs::absolute(it->dir).string());
     fs::remove_all(cdir);
     fs::rename(tmp, cdir);
     ++reused;
@@ -271,9 +271,7 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
 }  // namespace
 
 bool sameRun(const Config& a, const Config& b) {
-  for (const auto& d : io::configDifferences(a, b, "other"))
-    if (d.rfind("name = ", 0) != 0) return false;
-  return true;
+  return io::runDifferences(a, b, "other").empty();
 }
 
 CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir,
@@ -303,11 +301,9 @@ std::string foreignResults(const std::vector<SweepCase>& cases, const fs::path& 
     if (!c.error.empty() || !fs::exists(ran)) continue;
     std::vector<std::string> diff;
     try {
-      diff = io::configDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
-                                   "this study");
-      // The name alone is a label, not the run: a case reused from another sweep keeps its
-      // own (sameRun).
-      std::erase_if(diff, [](const std::string& d) { return d.rfind("name = ", 0) == 0; });
+      // The name is a label, not the run: a case reused from another sweep keeps its own.
+      diff = io::runDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
+                                "this study");
     } catch (const std::exception& e) {
       diff = {e.what()};
     }

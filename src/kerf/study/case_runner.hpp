@@ -20,7 +20,8 @@ struct CaseRunOptions {
   bool quiet = false;         // no progress lines (failures are still shown)
   bool live = false;          // a live status line when stdout is a terminal
   /// Other sweeps' directories (`--reuse`): a case not yet done here whose keys equal those
-  /// of a finished case there (all but `name`) takes a copy of that run instead of running.
+  /// of a finished case there (all but `name` and `deviations`) takes a copy of that run instead of
+  /// running.
   std::vector<std::filesystem::path> reuse;
 };
 
@@ -34,9 +35,10 @@ struct CaseRunResult {
 CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const std::filesystem::path& dir,
                        const CaseRunOptions& options);
 
-/// Whether two configs describe the same run: every key equal but `name` (a case's label,
-/// which carries the study's name and the case's index). A run is a function of its keys
-/// (the seed among them), so two such cases give the same bytes from the same kerf build.
+/// Whether two configs describe the same run: every key equal but the top-level `name`
+/// (a case's label, with the study's name and the case's index) and `deviations` (notes). A run is
+/// a function of its keys (the seed among them), so two such cases give the same bytes from the
+/// same kerf build.
 bool sameRun(const Config& a, const Config& b);
 
 /// Results in DIR must be this study's: a case run before under other keys (the study's
