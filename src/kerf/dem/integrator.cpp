@@ -34,14 +34,18 @@ Vec3 kickAngular(const Vec3& angMomWorld, const Quat& q, const Vec3& inertiaBody
 }
 
 namespace {
+// The orientation as four scalars, so that the sub-steps keep it in registers.
+struct QuatParts {
+  double w, x, y, z;
+};
+
 // Free rotation about body axis K alone (the flow of T_K = L_K^2 / 2 I_K), exact: the
 // orientation turns by theta = dt L_K / I_K about e_K (q <- q * q_K(theta)) and L_body turns
 // by -theta about e_K, so that L_world = R L_body stays fixed. K is a template argument, so
 // the indices are constants and the product with the axis quaternion (ch, sh e_K) keeps only
 // its non-zero terms.
 template <int K>
-inline void subStep(double& qw, double& qx, double& qy, double& qz, Vec3& lBody, const Vec3& invI,
-                    double dt) {
+inline void subStep(QuatParts& q, Vec3& lBody, const Vec3& invI, double dt) {
   if (invI[K] == 0.0) return;  // locked axis: no spin about it
   const double theta = dt * lBody[K] * invI[K];
   // DEM steps turn grains by tiny angles: below 1e-3 rad the Taylor series to the terms
@@ -68,36 +72,56 @@ inline void subStep(double& qw, double& qx, double& qy, double& qz, Vec3& lBody,
   lBody[I] = c * li + s * lj;
   lBody[J] = -s * li + c * lj;
   // (w, v) * (ch, sh e_K) = (w ch - v_K sh, w sh e_K + ch v + sh v x e_K).
-  const double w = qw, vx = qx, vy = qy, vz = qz;
+  const double w = q.w, vx = q.x, vy = q.y, vz = q.z;
   if constexpr (K == 0) {
-    qw = w * ch - vx * sh;
-    qx = w * sh + vx * ch;
-    qy = vy * ch + vz * sh;
-    qz = vz * ch - vy * sh;
+    q = {w * ch - vx * sh, w * sh + vx * ch, vy * ch + vz * sh, vz * ch - vy * sh};
   } else if constexpr (K == 1) {
-    qw = w * ch - vy * sh;
-    qx = vx * ch - vz * sh;
-    qy = w * sh + vy * ch;
-    qz = vz * ch + vx * sh;
+    q = {w * ch - vy * sh, vx * ch - vz * sh, w * sh + vy * ch, vz * ch + vx * sh};
   } else {
-    qw = w * ch - vz * sh;
-    qx = vx * ch + vy * sh;
-    qy = vy * ch - vx * sh;
-    qz = w * sh + vz * ch;
+    q = {w * ch - vz * sh, vx * ch + vy * sh, vy * ch - vx * sh, w * sh + vz * ch};
   }
+}
+
+inline QuatParts partsOf(const Quat& q) {
+  return {q.w(), q.x(), q.y(), q.z()};
+}
+
+inline Quat normalised(const QuatParts& p) {
+  const double inv = 1.0 / std::sqrt(p.w * p.w + p.x * p.x + p.y * p.y + p.z * p.z);
+  return {p.w * inv, p.x * inv, p.y * inv, p.z * inv};
 }
 }  // namespace
 
 void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h) {
-  double qw = q.w(), qx = q.x(), qy = q.y(), qz = q.z();
+  QuatParts p = partsOf(q);
   // Symmetric (Strang) composition: second order and time-reversible.
-  subStep<0>(qw, qx, qy, qz, lBody, invI, 0.5 * h);
-  subStep<1>(qw, qx, qy, qz, lBody, invI, 0.5 * h);
-  subStep<2>(qw, qx, qy, qz, lBody, invI, h);
-  subStep<1>(qw, qx, qy, qz, lBody, invI, 0.5 * h);
-  subStep<0>(qw, qx, qy, qz, lBody, invI, 0.5 * h);
-  const double inv = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-  q = Quat(qw * inv, qx * inv, qy * inv, qz * inv);
+  subStep<0>(p, lBody, invI, 0.5 * h);
+  subStep<1>(p, lBody, invI, 0.5 * h);
+  subStep<2>(p, lBody, invI, h);
+  subStep<1>(p, lBody, invI, 0.5 * h);
+  subStep<0>(p, lBody, invI, 0.5 * h);
+  q = normalised(p);
+}
+
+void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
+                   double h) {
+  // Each sub-step is a chain of some 15 dependent operations, and the next sub-step waits for
+  // it: one grain alone leaves the floating-point units idle most of the time. The two
+  // grains' sub-steps alternate, so the processor runs one chain while the other waits; each
+  // grain sees exactly driftBody's operations, in driftBody's order (the same bits).
+  QuatParts a = partsOf(qa), b = partsOf(qb);
+  subStep<0>(a, la, invIa, 0.5 * h);
+  subStep<0>(b, lb, invIb, 0.5 * h);
+  subStep<1>(a, la, invIa, 0.5 * h);
+  subStep<1>(b, lb, invIb, 0.5 * h);
+  subStep<2>(a, la, invIa, h);
+  subStep<2>(b, lb, invIb, h);
+  subStep<1>(a, la, invIa, 0.5 * h);
+  subStep<1>(b, lb, invIb, 0.5 * h);
+  subStep<0>(a, la, invIa, 0.5 * h);
+  subStep<0>(b, lb, invIb, 0.5 * h);
+  qa = normalised(a);
+  qb = normalised(b);
 }
 
 void rotateFree(Quat& q, Vec3& angMomWorld, const Vec3& inertiaBody, double h) {

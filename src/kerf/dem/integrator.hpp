@@ -61,6 +61,10 @@ AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
 /// (the world L is fixed by the torque-free flow), so no turn of L into the body frame is
 /// needed; afterwards omega = q (lBody / I) at the new orientation.
 void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h);
+/// driftBody of two bodies in one call, bit for bit the same as two calls: their sub-steps
+/// alternate so that the two dependency chains overlap in the processor.
+void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
+                   double h);
 
 /// 1/2 m |v|^2.
 double translationalEnergy(double mass, const Vec3& v);

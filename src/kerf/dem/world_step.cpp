@@ -24,48 +24,86 @@ void World::kickGrains(double h, double drift) {
   // only reads and writes its own entries, so the bytes do not depend on the thread count.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const bool external = !grains_.externalForce.empty();
+  // The half kick of grain i; returns its angular kick (body L, rotation) for what follows.
+  auto kick = [&](std::size_t i, const Vec3& invI) {
+    const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
+    grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
+                                grains_.fluidVel[i], h);
+    AngularKick k = kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
+                                    grains_.dragRot[i], grains_.fluidRot[i], h);
+    grains_.angMom[i] = k.angMomWorld;
+    return k;
+  };
+  if (drift <= 0.0) {
+    // The closing half kick, over the grains in the static partition that also summed their
+    // forces (accumulateByOwner): it reads them without waiting.
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(ii);
+      const Vec3 invI = inverseInertia(grains_.inertia[i]);
+      const AngularKick k = kick(i, invI);
+      grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
+    }
+    return;
+  }
   const double L = params_.periodLength;
   // The finite check of the drifted state, fused into this pass: a NaN or infinity in any
   // entry makes the sum non-finite (finite entries cannot overflow it: positions, velocities
   // and angular momenta of grains are many orders of magnitude below 1e300).
   double finiteSum = 0.0;
   // The neighbour list's rebuild test, fused too: the largest displacement since its build.
-  const bool track = drift > 0.0 && neighbours_.canTrack(grains_.size());
+  const bool track = neighbours_.canTrack(grains_.size());
   double maxDispSq = 0.0;
+  // The half kick and the translation of grain i; returns the state the turn needs.
+  struct Drifting {
+    AngularKick k;
+    Vec3 invI, dx;
+    Quat q0;
+    double z;
+  };
+  auto kickMove = [&](std::size_t i, Drifting& d) {
+    d.invI = inverseInertia(grains_.inertia[i]);
+    d.k = kick(i, d.invI);
+    d.dx = drift * grains_.vel[i];
+    grains_.pos[i] += d.dx;
+    d.z = grains_.pos[i].z();
+    grains_.pos[i].z() = wrapPeriodic(d.z, L);
+    d.q0 = grains_.rot[i];
+  };
+  // After the turn: the motion bound, omega, and the fused checks.
+  auto finish = [&](std::size_t i, const Drifting& d) {
+    // The bound on how far the grain's vertices moved: |dx| plus, for the turn, the chord
+    // of a point at the circumradius, at most 2 r |dq| (|dq| of the nearer sign of q);
+    // 1-norms bound the 2-norms. A periodic wrap jumps by L (the pair's image changes).
+    const double dq = std::min((grains_.rot[i].coeffs() - d.q0.coeffs()).lpNorm<1>(),
+                               (grains_.rot[i].coeffs() + d.q0.coeffs()).lpNorm<1>());
+    motion_[i] += d.dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq +
+                  (grains_.pos[i].z() != d.z ? 2.0 * L : 0.0);
+    // omega at the drifted orientation, where the forces are evaluated next.
+    grains_.omega[i] = grains_.rot[i] * d.k.lBody.cwiseProduct(d.invI);
+    finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
+    if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
+  };
+  // Two grains an iteration: their turns run interleaved (driftBodyPair), each with its own
+  // operations, so the bytes are those of one grain at a time.
+  const std::ptrdiff_t nPairs = (n + 1) / 2;
 #pragma omp for schedule(static) nowait
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
-    grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
-                                grains_.fluidVel[i], h);
-    const Vec3 invI = inverseInertia(grains_.inertia[i]);
-    AngularKick k = kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
-                                    grains_.dragRot[i], grains_.fluidRot[i], h);
-    grains_.angMom[i] = k.angMomWorld;
-    if (drift > 0.0) {  // the step's drift, fused into the same pass
-      const Vec3 dx = drift * grains_.vel[i];
-      grains_.pos[i] += dx;
-      const double z = grains_.pos[i].z();
-      grains_.pos[i].z() = wrapPeriodic(z, L);
-      const Quat q0 = grains_.rot[i];
-      driftBody(grains_.rot[i], k.lBody, invI, drift);
-      // The bound on how far the grain's vertices moved: |dx| plus, for the turn, the chord
-      // of a point at the circumradius, at most 2 r |dq| (|dq| of the nearer sign of q);
-      // 1-norms bound the 2-norms. A periodic wrap jumps by L (the pair's image changes).
-      const double dq = std::min((grains_.rot[i].coeffs() - q0.coeffs()).lpNorm<1>(),
-                                 (grains_.rot[i].coeffs() + q0.coeffs()).lpNorm<1>());
-      motion_[i] +=
-          dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq + (grains_.pos[i].z() != z ? 2.0 * L : 0.0);
-      // omega at the drifted orientation, where the forces are evaluated next.
-      grains_.omega[i] = grains_.rot[i] * k.lBody.cwiseProduct(invI);
-      finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
-      if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
+  for (std::ptrdiff_t m = 0; m < nPairs; ++m) {
+    const auto i = static_cast<std::size_t>(2 * m);
+    Drifting a;
+    kickMove(i, a);
+    if (i + 1 < grains_.size()) {
+      Drifting b;
+      kickMove(i + 1, b);
+      driftBodyPair(grains_.rot[i], a.k.lBody, a.invI, grains_.rot[i + 1], b.k.lBody, b.invI,
+                    drift);
+      finish(i, a);
+      finish(i + 1, b);
     } else {
-      grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
+      driftBody(grains_.rot[i], a.k.lBody, a.invI, drift);
+      finish(i, a);
     }
   }
-  // The fluid at the drifted positions, each thread its own grains (FluidField).
-  if (drift > 0.0 && fluid_ != nullptr) fluid_->evaluateAfterDrift(grains_, wire_);
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
     nonFiniteGrain_ = 1;
@@ -74,12 +112,16 @@ void World::kickGrains(double h, double drift) {
 #pragma omp critical(kerf_drift_displacement)
     maxDisplacementSq_ = std::max(maxDisplacementSq_, maxDispSq);
   }
-  // After the drift: the loop's barrier, after the flags, which the serial section that
-  // follows reads (with the positions). After the closing half kick World::step waits
-  // itself, before its last serial section (which reads nothing the kick writes).
-  if (drift > 0.0) {
+  // The fluid at the drifted positions (FluidField), its grains shared by a static partition
+  // of the grains, not of the pairs above: wait for every grain's drift first.
+  if (fluid_ != nullptr) {
 #pragma omp barrier
+    fluid_->evaluateAfterDrift(grains_, wire_);
   }
+  // After the drift: the barrier before the serial section that follows, which reads the
+  // flags and the positions. After the closing half kick World::step waits itself, before its
+  // last serial section (which reads nothing the kick writes).
+#pragma omp barrier
 }
 
 void World::kickWire(double h) {

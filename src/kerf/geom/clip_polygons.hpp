@@ -33,8 +33,8 @@ struct ClipBuffers {
   std::array<double, MaxPts> kd;               // their distances to the first cutting plane
   std::array<std::uint8_t, MaxPolys> kOrigin;  // K's faces: kFromK or kShared
   std::array<std::uint8_t, MaxPolys> kSel;     // K's faces taken into the first cut
-  std::array<int, MaxPolys> kFaceIds;
-  std::array<int, MaxPolys> active;  // P's planes that cut K
+  std::array<int, MaxPolys + 1> kFaceIds;      // + 1: firstCut writes a face before counting it
+  std::array<int, MaxPolys> active;            // P's planes that cut K
   std::array<double, MaxPolys> activeKey;
 };
 

@@ -44,19 +44,22 @@ struct PlaneSides {
 };
 inline PlaneSides planeDistances(const Plane& pl, const Vec3* pts, int n, double eps,
                                  double* dist) {
-  PlaneSides s;
+  // Without branches: which side a point falls on follows no pattern a predictor can learn,
+  // and a mispredicted branch per point cost more than the few operations here.
+  bool in = false, out = false, on = false;
   for (int p = 0; p < n; ++p) {
-    double d = pl.normal.dot(pts[p]) - pl.offset;
-    if (d > eps) {
-      s.out = true;
-    } else if (d < -eps) {
-      s.in = true;
-    } else {
-      d = 0.0;
-      s.on = true;
-    }
-    dist[p] = d;
+    const double d = pl.normal.dot(pts[p]) - pl.offset;
+    const bool isOut = d > eps, isIn = d < -eps;
+    const bool isOn = !isOut && !isIn;  // also a NaN, as before
+    out |= isOut;
+    in |= isIn;
+    on |= isOn;
+    dist[p] = isOn ? 0.0 : d;
   }
+  PlaneSides s;
+  s.in = in;
+  s.out = out;
+  s.on = on;
   return s;
 }
 
@@ -174,13 +177,15 @@ class Clipper {
       // kept vertices (in a shallow contact, the few around K's tip).
       int nSel = 0;
       for (int f = 0; f < nf; ++f) buf.kSel[f] = 0;
+      // (Each face is written at the end of the list and counted only when new: no branch
+      // on the flag, whose pattern is as unpredictable as the contact.)
       for (int i = 0; i < nk; ++i)
         if (buf.kd[i] <= 0.0)
-          for (int f : K.vertexFaces(i))
-            if (!buf.kSel[f]) {
-              buf.kSel[f] = 1;
-              buf.kFaceIds[nSel++] = f;
-            }
+          for (int f : K.vertexFaces(i)) {
+            buf.kFaceIds[nSel] = f;
+            nSel += buf.kSel[f] ^ 1;
+            buf.kSel[f] = 1;
+          }
       const IndexedPolys in{K, buf.kFaceIds.data(), buf.kv.data(), buf.kd.data(),
                             buf.kOrigin.data()};
       a_ = a;
