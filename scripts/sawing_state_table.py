@@ -8,7 +8,8 @@ window, the largest event force against the lapping force p d_w L, the longest p
 the end against its initial length, the window's removal rate against the run's, and the
 rates. Then the means with 2-standard-error intervals over the seeds per case (the
 Preston check: non-overlapping intervals from 0.1 to 0.7 MPa and from 5 to 20 m/s), with
-the kerf width and the crack-affected margin (crack minus kerf width). A case is what the
+the kerf width and the crack-affected margin (crack minus kerf width), the window's events
+per step and its event forces (median, 90th percentile, largest; the seeds pooled). A case is what the
 sweep varied (its directory name without the seed), so the same table serves every study
 (examples/*_reduced.toml), not only the pressure and speed grid.
 Only the standard library: runs wherever kerf's outputs are.
@@ -34,6 +35,22 @@ def profile_lengths(path):
         return [math.dist(v[i], v[i + 1]) for i in range(len(v) - 1)]
 
     return lengths(first), lengths(last)
+
+
+def window_forces(path, steps, window):
+    """The largest forces [mN] of the events of the evaluated window (the last `window` steps)."""
+    with open(path) as f:
+        return [float(r["max_force_mN"]) for r in csv.DictReader(f) if int(r["step"]) > steps - window]
+
+
+def quantile(xs, q):
+    """Linear interpolation between order statistics (numpy's default)."""
+    xs = sorted(xs)
+    if not xs:
+        return float("nan")
+    t = q * (len(xs) - 1)
+    i = int(math.floor(t))
+    return xs[i] if i + 1 >= len(xs) else xs[i] + (t - i) * (xs[i + 1] - xs[i])
 
 
 def main(sweep):
@@ -72,6 +89,8 @@ def main(sweep):
                 "crack": j["crack_width_um"],
                 "margin": j["crack_width_um"] - j["kerf_width_um"],
                 "events": j["window_events"],
+                "events_per_step": j["window_events"] / j["window_steps"],
+                "forces": window_forces(os.path.join(d, "events.csv"), j["steps"], j["window_steps"]),
                 "wall": j["wall_time_s"],
             }
         )
@@ -101,15 +120,21 @@ def main(sweep):
     print()
     print("| case | seeds | run removal [um^3/s] (mean ± 2 SE) | sawing rate [um/s] "
           "| feed rate [um/s] | window events | kerf [um] | crack - kerf [um] "
-          "| stationary sawing |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "| stationary sawing | events / step | window event force p50 / p90 / max [mN] "
+          "(seeds pooled) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for case, rs in groups.items():
         out = []
         for k in ("removal", "rate", "feed", "events", "kerf", "margin"):
             m, e = mean_2se([r[k] for r in rs])
             out.append(f"{m:.3g} ± {e:.2g}")
         stat = sum(r["stop"] == "stationary_sawing" for r in rs)
-        print(f"| {case} | {len(rs)} | " + " | ".join(out) + f" | {stat} of {len(rs)} |")
+        eps = sum(r["events_per_step"] for r in rs) / len(rs)
+        forces = [x for r in rs for x in r["forces"]]
+        fq = (f"{quantile(forces, 0.5):.2f} / {quantile(forces, 0.9):.2f} / {max(forces):.2f}"
+              if forces else "–")
+        print(f"| {case} | {len(rs)} | " + " | ".join(out) + f" | {stat} of {len(rs)} "
+              f"| {eps:.2f} | {fq} |")
     n = len(rows)
     print()
     print(f"cases x seeds: {n}; wire resting in <= 3 of 30: "
