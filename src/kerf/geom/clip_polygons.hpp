@@ -48,25 +48,6 @@ inline double pseudoAngle(double x, double y) {
   return x < 0.0 ? 2.0 - y / s : 3.0 + x / s;
 }
 
-// One polygon of a clip's input, as plain pointers held in registers: reading each point
-// through the body's or the buffer's arrays anew would reload their addresses after every
-// store into the byte arrays (which may alias anything).
-struct IndexedPolygon {  // points through an index loop (K's faces)
-  const int* loop;
-  const Vec3* pts;
-  const double* dist;
-  int count;
-  const Vec3& point(int k) const { return pts[loop[k]]; }
-  double distance(int k) const { return dist[loop[k]]; }
-};
-struct PooledPolygon {  // points stored in order (a pool buffer)
-  const Vec3* pts;
-  const double* dist;
-  int count;
-  const Vec3& point(int k) const { return pts[k]; }
-  double distance(int k) const { return dist[k]; }
-};
-
 // K's faces read through their vertex loops (the first cut): only the listed faces.
 struct IndexedPolys {
   const ConvexPolyhedron& body;
@@ -74,10 +55,9 @@ struct IndexedPolys {
   const Vec3* pts;
   const double* dist;
   const std::uint8_t* orig;
-  IndexedPolygon polygon(int q) const {
-    const auto loop = body.faceLoop(faceIds[q]);
-    return {loop.data(), pts, dist, static_cast<int>(loop.size())};
-  }
+  int count(int q) const { return static_cast<int>(body.faceLoop(faceIds[q]).size()); }
+  const Vec3& point(int q, int k) const { return pts[body.faceLoop(faceIds[q])[k]]; }
+  double distance(int q, int k) const { return dist[body.faceLoop(faceIds[q])[k]]; }
   std::uint8_t origin(int q) const { return orig[faceIds[q]]; }
 };
 
@@ -86,10 +66,9 @@ template <class Buf>
 struct PooledPolys {
   const Buf& buf;
   int cur;
-  PooledPolygon polygon(int q) const {
-    const int s = buf.start[cur][q];
-    return {buf.pts[cur].data() + s, buf.dist.data() + s, buf.count[cur][q]};
-  }
+  int count(int q) const { return buf.count[cur][q]; }
+  const Vec3& point(int q, int k) const { return buf.pts[cur][buf.start[cur][q] + k]; }
+  double distance(int q, int k) const { return buf.dist[buf.start[cur][q] + k]; }
   std::uint8_t origin(int q) const { return buf.origin[cur][q]; }
 };
 
@@ -145,17 +124,16 @@ template <class Buf, class Polys>
     return true;
   };
   for (int q = 0; q < nPolyIn; ++q) {
-    const auto poly = in.polygon(q);
-    const int c = poly.count;
+    const int c = in.count(q);
     const int outStart = outN;
     // Room for the worst case of this polygon: every vertex plus one crossing point.
     if (outN + c + 1 > Buf::kMaxPts || outPoly == Buf::kMaxPolys) return ClipStatus::kOverflow;
     int onPlane = 0;
-    double dp = poly.distance(0);
+    double dp = in.distance(q, 0);
     for (int k = 0; k < c; ++k) {
       const int kq = k + 1 == c ? 0 : k + 1;
-      const double dq = poly.distance(kq);
-      const Vec3& p = poly.point(k);
+      const double dq = in.distance(q, kq);
+      const Vec3& p = in.point(q, k);
       if (dp <= 0.0) {
         outPts[outN++] = p;
         if (dp == 0.0) {
@@ -165,7 +143,7 @@ template <class Buf, class Polys>
       }
       if (dp * dq < 0.0) {  // strictly opposite sides (on-plane distances are exactly 0)
         // From the inside end, so both faces sharing the edge get the same bits.
-        const Vec3& pq = poly.point(kq);
+        const Vec3& pq = in.point(q, kq);
         const Vec3 x = dp < 0.0 ? Vec3(p + (dp / (dp - dq)) * (pq - p))
                                 : Vec3(pq + (dq / (dq - dp)) * (p - pq));
         outPts[outN++] = x;
