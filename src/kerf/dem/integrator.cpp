@@ -92,36 +92,39 @@ inline Quat normalised(const QuatParts& p) {
 }
 }  // namespace
 
-void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h) {
-  QuatParts p = partsOf(q);
+namespace {
+// The splitting for N bodies at once: each sub-step is taken for every body before the next
+// one. A sub-step is a chain of some 15 dependent operations, and the next sub-step waits for
+// it, so one body alone leaves the floating-point units idle most of the time; with two, the
+// processor runs one chain while the other waits. Each body sees the same operations in the
+// same order whatever N (the same bits).
+template <int N>
+void driftBodies(Quat* const q[N], Vec3* const l[N], const Vec3* const invI[N], double h) {
+  QuatParts p[N];
+  for (int b = 0; b < N; ++b) p[b] = partsOf(*q[b]);
   // Symmetric (Strang) composition: second order and time-reversible.
-  subStep<0>(p, lBody, invI, 0.5 * h);
-  subStep<1>(p, lBody, invI, 0.5 * h);
-  subStep<2>(p, lBody, invI, h);
-  subStep<1>(p, lBody, invI, 0.5 * h);
-  subStep<0>(p, lBody, invI, 0.5 * h);
-  q = normalised(p);
+  for (int b = 0; b < N; ++b) subStep<0>(p[b], *l[b], *invI[b], 0.5 * h);
+  for (int b = 0; b < N; ++b) subStep<1>(p[b], *l[b], *invI[b], 0.5 * h);
+  for (int b = 0; b < N; ++b) subStep<2>(p[b], *l[b], *invI[b], h);
+  for (int b = 0; b < N; ++b) subStep<1>(p[b], *l[b], *invI[b], 0.5 * h);
+  for (int b = 0; b < N; ++b) subStep<0>(p[b], *l[b], *invI[b], 0.5 * h);
+  for (int b = 0; b < N; ++b) *q[b] = normalised(p[b]);
+}
+}  // namespace
+
+void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h) {
+  Quat* const qs[1] = {&q};
+  Vec3* const ls[1] = {&lBody};
+  const Vec3* const is[1] = {&invI};
+  driftBodies<1>(qs, ls, is, h);
 }
 
 void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
                    double h) {
-  // Each sub-step is a chain of some 15 dependent operations, and the next sub-step waits for
-  // it: one grain alone leaves the floating-point units idle most of the time. The two
-  // grains' sub-steps alternate, so the processor runs one chain while the other waits; each
-  // grain sees exactly driftBody's operations, in driftBody's order (the same bits).
-  QuatParts a = partsOf(qa), b = partsOf(qb);
-  subStep<0>(a, la, invIa, 0.5 * h);
-  subStep<0>(b, lb, invIb, 0.5 * h);
-  subStep<1>(a, la, invIa, 0.5 * h);
-  subStep<1>(b, lb, invIb, 0.5 * h);
-  subStep<2>(a, la, invIa, h);
-  subStep<2>(b, lb, invIb, h);
-  subStep<1>(a, la, invIa, 0.5 * h);
-  subStep<1>(b, lb, invIb, 0.5 * h);
-  subStep<0>(a, la, invIa, 0.5 * h);
-  subStep<0>(b, lb, invIb, 0.5 * h);
-  qa = normalised(a);
-  qb = normalised(b);
+  Quat* const qs[2] = {&qa, &qb};
+  Vec3* const ls[2] = {&la, &lb};
+  const Vec3* const is[2] = {&invIa, &invIb};
+  driftBodies<2>(qs, ls, is, h);
 }
 
 void rotateFree(Quat& q, Vec3& angMomWorld, const Vec3& inertiaBody, double h) {
