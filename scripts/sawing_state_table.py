@@ -19,6 +19,7 @@ import json
 import math
 import os
 import re
+import statistics
 import sys
 from collections import defaultdict
 
@@ -41,16 +42,6 @@ def window_forces(path, steps, window):
     """The largest forces [mN] of the events of the evaluated window (the last `window` steps)."""
     with open(path) as f:
         return [float(r["max_force_mN"]) for r in csv.DictReader(f) if int(r["step"]) > steps - window]
-
-
-def quantile(xs, q):
-    """Linear interpolation between order statistics (numpy's default)."""
-    xs = sorted(xs)
-    if not xs:
-        return float("nan")
-    t = q * (len(xs) - 1)
-    i = int(math.floor(t))
-    return xs[i] if i + 1 >= len(xs) else xs[i] + (t - i) * (xs[i + 1] - xs[i])
 
 
 def main(sweep):
@@ -131,8 +122,11 @@ def main(sweep):
         stat = sum(r["stop"] == "stationary_sawing" for r in rs)
         eps = sum(r["events_per_step"] for r in rs) / len(rs)
         forces = [x for r in rs for x in r["forces"]]
-        fq = (f"{quantile(forces, 0.5):.2f} / {quantile(forces, 0.9):.2f} / {max(forces):.2f}"
-              if forces else "–")
+        # Median and 90th percentile interpolated between order statistics ("inclusive");
+        # scripts/branch_table.py takes the nearest rank instead, as its tables were made.
+        fq = (f"{statistics.median(forces):.2f} / "
+              f"{statistics.quantiles(forces, n=10, method='inclusive')[8]:.2f} / {max(forces):.2f}"
+              if len(forces) >= 2 else "–")
         print(f"| {case} | {len(rs)} | " + " | ".join(out) + f" | {stat} of {len(rs)} "
               f"| {eps:.2f} | {fq} |")
     n = len(rows)
