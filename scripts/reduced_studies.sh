@@ -2,6 +2,7 @@
 # Runs every reduced paper study (examples/*_reduced.toml) with `kerf sweep`, one case per
 # core, into out/studies/<name>. Resumable: run it again after an interruption and the
 # finished cases are skipped. Usage: scripts/reduced_studies.sh [build dir] [study names...]
+# (grit_L02: the grit study in a 0.2 mm cell, long enough for F400; not in the default list.)
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build/release}"

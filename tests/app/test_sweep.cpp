@@ -488,7 +488,9 @@ TEST(SweepExamples, EveryExampleStudyLoadsAndExpands) {
           fs::exists(e.path().parent_path() / (e.path().stem().string() + "_reduced.toml")));
     }
   }
-  EXPECT_EQ(files, 12);  // five paper sections and the sawing-state check, each reduced too
+  // Five paper sections and the sawing-state check, each reduced too, and the reduced grit
+  // study in a 0.2 mm cell (grit_L02_reduced.toml).
+  EXPECT_EQ(files, 13);
 }
 
 TEST(SweepExamplesSlow, EveryExampleCaseCanPlaceItsGrains) {
