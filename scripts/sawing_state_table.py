@@ -101,12 +101,10 @@ def main(sweep):
         groups[r["case"]].append(r)
 
     def mean_2se(values):
-        n = len(values)
-        m = sum(values) / n
-        if n < 2:
+        m = statistics.mean(values)
+        if len(values) < 2:
             return m, float("nan")
-        sd = math.sqrt(sum((x - m) ** 2 for x in values) / (n - 1))
-        return m, 2 * sd / math.sqrt(n)
+        return m, 2 * statistics.stdev(values) / math.sqrt(len(values))
 
     print()
     print("| case | seeds | run removal [um^3/s] (mean ± 2 SE) | sawing rate [um/s] "
