@@ -9,22 +9,6 @@ Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoe
   return (v + hm * (force + dragCoef * fluidVel)) / (1.0 + hm * dragCoef);
 }
 
-AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
-                            const Vec3& torqueWorld, double rotDragCoef,
-                            const Vec3& fluidOmegaWorld, double h) {
-  // omega_b,k = L_b,k / I_k in the principal frame, so the implicit drag decouples per axis:
-  // L_b' = R^T (L + h (tau + c_r Omega_f)) / (1 + h c_r / I_k).
-  AngularKick k;
-  k.rotation = q.toRotationMatrix();
-  const Vec3 rhs =
-      k.rotation.transpose() * (angMomWorld + h * (torqueWorld + rotDragCoef * fluidOmegaWorld));
-  k.lBody = Vec3(rhs.x() / (1.0 + h * rotDragCoef * invI.x()),
-                 rhs.y() / (1.0 + h * rotDragCoef * invI.y()),
-                 rhs.z() / (1.0 + h * rotDragCoef * invI.z()));
-  k.angMomWorld = k.rotation * k.lBody;
-  return k;
-}
-
 Vec3 kickAngular(const Vec3& angMomWorld, const Quat& q, const Vec3& inertiaBody,
                  const Vec3& torqueWorld, double rotDragCoef, const Vec3& fluidOmegaWorld,
                  double h) {

@@ -45,17 +45,52 @@ double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& iner
 /// inverseInertia(inertiaBody), computed once per grain and kick.
 ///
 /// kickAngularBody is kickAngular that also returns what the step needs next: the body
-/// components of the new L and the rotation matrix of q. Rotations are linear, so the three
-/// world vectors are summed before one turn into the body frame, and the matrix (built once)
-/// serves both turns and omega.
+/// components of the new L and, where omegaWorld is given, omega = R (L_b / I) at q.
+/// Rotations are linear, so the three world vectors are summed before one turn into the
+/// body frame, and one rotation matrix R of q serves both turns and omega.
+///
+/// It is inline and works on scalars: R is never stored. Built into a matrix in memory,
+/// written one entry at a time and read back two at a time by the products, every read of a
+/// column waited for the stores before it (a store-to-load forwarding stall: half of the
+/// function's time in the paper's sawing scene, issue 11). The operations and their order
+/// are exactly those of Eigen's toRotationMatrix() and products (the bits are the same:
+/// DeterminismGolden): R^T a sums (R_0k a_0 + R_1k a_1) + R_2k a_2 for each k, and R v sums
+/// (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
 struct AngularKick {
   Vec3 angMomWorld;  // the new L, world frame
   Vec3 lBody;        // the new L, body frame (R^T angMomWorld)
-  Mat3 rotation;     // R of q
 };
-AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
-                            const Vec3& torqueWorld, double rotDragCoef,
-                            const Vec3& fluidOmegaWorld, double h);
+inline AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
+                                   const Vec3& torqueWorld, double rotDragCoef,
+                                   const Vec3& fluidOmegaWorld, double h,
+                                   Vec3* omegaWorld = nullptr) {
+  // R of q (Eigen's QuaternionBase::toRotationMatrix, entry by entry).
+  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
+  const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
+  const double twx = tx * w, twy = ty * w, twz = tz * w;
+  const double txx = tx * x, txy = ty * x, txz = tz * x;
+  const double tyy = ty * y, tyz = tz * y, tzz = tz * z;
+  const double r00 = 1.0 - (tyy + tzz), r01 = txy - twz, r02 = txz + twy;
+  const double r10 = txy + twz, r11 = 1.0 - (txx + tzz), r12 = tyz - twx;
+  const double r20 = txz - twy, r21 = tyz + twx, r22 = 1.0 - (txx + tyy);
+  // omega_b,k = L_b,k / I_k in the principal frame, so the implicit drag decouples per axis:
+  // L_b' = R^T (L + h (tau + c_r Omega_f)) / (1 + h c_r / I_k).
+  const double a0 = angMomWorld.x() + h * (torqueWorld.x() + rotDragCoef * fluidOmegaWorld.x());
+  const double a1 = angMomWorld.y() + h * (torqueWorld.y() + rotDragCoef * fluidOmegaWorld.y());
+  const double a2 = angMomWorld.z() + h * (torqueWorld.z() + rotDragCoef * fluidOmegaWorld.z());
+  const double hc = h * rotDragCoef;
+  const double l0 = ((r00 * a0 + r10 * a1) + r20 * a2) / (1.0 + hc * invI.x());
+  const double l1 = ((r01 * a0 + r11 * a1) + r21 * a2) / (1.0 + hc * invI.y());
+  const double l2 = ((r02 * a0 + r12 * a1) + r22 * a2) / (1.0 + hc * invI.z());
+  if (omegaWorld != nullptr) {
+    const double v0 = l0 * invI.x(), v1 = l1 * invI.y(), v2 = l2 * invI.z();
+    *omegaWorld = Vec3((r00 * v0 + r01 * v1) + r02 * v2, (r10 * v0 + r11 * v1) + r12 * v2,
+                       r20 * v0 + (r21 * v1 + r22 * v2));
+  }
+  return {Vec3((r00 * l0 + r01 * l1) + r02 * l2, (r10 * l0 + r11 * l1) + r12 * l2,
+               r20 * l0 + (r21 * l1 + r22 * l2)),
+          Vec3(l0, l1, l2)};
+}
 
 /// rotateFree on the body components: q and lBody are advanced together by the splitting
 /// (the world L is fixed by the torque-free flow), so no turn of L into the body frame is

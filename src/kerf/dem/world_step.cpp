@@ -25,12 +25,12 @@ void World::kickGrains(double h, double drift) {
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const bool external = !grains_.externalForce.empty();
   // The half kick of grain i; returns its angular kick (body L, rotation) for what follows.
-  auto kick = [&](std::size_t i, const Vec3& invI) {
+  auto kick = [&](std::size_t i, const Vec3& invI, Vec3* omega) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
     grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
                                 grains_.fluidVel[i], h);
     AngularKick k = kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
-                                    grains_.dragRot[i], grains_.fluidRot[i], h);
+                                    grains_.dragRot[i], grains_.fluidRot[i], h, omega);
     grains_.angMom[i] = k.angMomWorld;
     return k;
   };
@@ -41,8 +41,7 @@ void World::kickGrains(double h, double drift) {
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
       const Vec3 invI = inverseInertia(grains_.inertia[i]);
-      const AngularKick k = kick(i, invI);
-      grains_.omega[i] = k.rotation * k.lBody.cwiseProduct(invI);
+      kick(i, invI, &grains_.omega[i]);
     }
     return;
   }
@@ -63,7 +62,7 @@ void World::kickGrains(double h, double drift) {
   };
   auto kickMove = [&](std::size_t i, Drifting& d) {
     d.invI = inverseInertia(grains_.inertia[i]);
-    d.k = kick(i, d.invI);
+    d.k = kick(i, d.invI, nullptr);
     d.dx = drift * grains_.vel[i];
     grains_.pos[i] += d.dx;
     d.z = grains_.pos[i].z();
