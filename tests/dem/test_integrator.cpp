@@ -315,6 +315,80 @@ TEST(DriftBodyPair, GivesTheBitsOfTwoSingleDrifts) {
   }
 }
 
+// A fixed sequence (xorshift), not std::random: the same numbers on every platform.
+struct Xorshift {
+  std::uint64_t state = 0x243f6a8885a308d3ULL;
+  double operator()(double lo, double hi) {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return lo + (hi - lo) * static_cast<double>(state >> 11) * 0x1.0p-53;
+  }
+};
+
+TEST(DriftBodyQuad, GivesTheBitsOfFourSingleDrifts) {
+  // The DEM step turns grains four at a time (World::kickGrains): each of the four must get
+  // exactly the bits driftBody gives it alone, small turns and large, a locked axis among
+  // free bodies.
+  Xorshift uniform;
+  for (int trial = 0; trial < 200; ++trial) {
+    Quat q[4], q1[4];
+    Vec3 l[4], l1[4], invI[4];
+    const double h = uniform(0.5, 1.0);
+    for (int b = 0; b < 4; ++b) {
+      q[b] = Quat(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+      q[b].normalize();
+      invI[b] = Vec3(uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(0.5, 2.0));
+      const double scale = std::pow(10.0, uniform(-6.0, 0.0));  // 1e-6 rad to about 1 rad
+      l[b] = Vec3(uniform(-1, 1) * scale, uniform(-1, 1) * scale, uniform(-1, 1) * scale);
+    }
+    if (trial % 5 == 2) invI[trial % 4].z() = 0.0;
+    for (int b = 0; b < 4; ++b) {
+      q1[b] = q[b];
+      l1[b] = l[b];
+      driftBody(q1[b], l1[b], invI[b], h);
+    }
+    Quat* const qs[4] = {&q[0], &q[1], &q[2], &q[3]};
+    Vec3* const ls[4] = {&l[0], &l[1], &l[2], &l[3]};
+    const Vec3* const is[4] = {&invI[0], &invI[1], &invI[2], &invI[3]};
+    driftBodyQuad(qs, ls, is, h);
+    for (int b = 0; b < 4; ++b) {
+      for (int k = 0; k < 4; ++k) EXPECT_EQ(q[b].coeffs()[k], q1[b].coeffs()[k]);
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(l[b][k], l1[b][k]);
+    }
+  }
+}
+
+TEST(KickAngularBody, GivesTheBitsOfTheEigenReference) {
+  // kickAngularBody works on scalars, so that its rotation matrix stays in registers; it
+  // must give exactly the bits of the same formula through Eigen's rotation matrix and
+  // products (the form it replaced), for the new L, its body components and omega.
+  Xorshift uniform;
+  auto vec = [&](double s) { return Vec3(uniform(-s, s), uniform(-s, s), uniform(-s, s)); };
+  for (int trial = 0; trial < 500; ++trial) {
+    Quat q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    q.normalize();
+    Vec3 invI(uniform(0.1, 10.0), uniform(0.1, 10.0), uniform(0.1, 10.0));
+    if (trial % 9 == 4) invI.x() = 0.0;  // a locked axis
+    const Vec3 l = vec(1.0), tau = vec(3.0), omegaF = vec(2.0);
+    const double cr = uniform(0.0, 5.0), h = uniform(1e-3, 0.5);
+    // The reference: Eigen's matrix and products.
+    const kerf::Mat3 r = q.toRotationMatrix();
+    const Vec3 rhs = r.transpose() * (l + h * (tau + cr * omegaF));
+    const Vec3 lb(rhs.x() / (1.0 + h * cr * invI.x()), rhs.y() / (1.0 + h * cr * invI.y()),
+                  rhs.z() / (1.0 + h * cr * invI.z()));
+    const Vec3 lw = r * lb;
+    const Vec3 omega = r * lb.cwiseProduct(invI);
+    Vec3 omegaK;
+    const AngularKick k = kickAngularBody(l, q, invI, tau, cr, omegaF, h, &omegaK);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(k.lBody[c], lb[c]);
+      EXPECT_EQ(k.angMomWorld[c], lw[c]);
+      EXPECT_EQ(omegaK[c], omega[c]);
+    }
+  }
+}
+
 TEST(KickLinear, ApproachesTerminalVelocityExponentially) {
   // m dv/dt = F + c (u_f - v): v(t) = v_inf + (v0 - v_inf) exp(-c t / m), v_inf = F/c + u_f.
   const double m = 4.6e-13;                   // an F800 grain [kg]

@@ -111,6 +111,10 @@ void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, co
   driftBodies<2>(qs, ls, is, h);
 }
 
+void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h) {
+  driftBodies<4>(q, l, invI, h);
+}
+
 void rotateFree(Quat& q, Vec3& angMomWorld, const Vec3& inertiaBody, double h) {
   // angMomWorld is an invariant of the torque-free flow and is left untouched, which
   // conserves it exactly; lBody only carries the body components through the sub-steps.

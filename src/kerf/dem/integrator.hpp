@@ -101,6 +101,9 @@ void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h);
 void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
                    double h);
 
+/// driftBody of four bodies in one call (two pairs' chains overlap further), bit for bit.
+void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h);
+
 /// 1/2 m |v|^2.
 double translationalEnergy(double mass, const Vec3& v);
 

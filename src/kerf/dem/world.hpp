@@ -317,6 +317,12 @@ class World {
   // changes whenever poses may change outside the step.
   std::vector<double> motion_;
   double wireMotion_ = 0.0;
+  // inverseInertia(inertia) of each grain, for both kicks of every step: 6 divisions a grain
+  // and step fewer (issue 11). Derived from GrainStore::inertia and rebuilt at the first step
+  // of every epoch (any mutable access to the grains starts one) or when the count changes;
+  // the same divisions, so the same bits.
+  std::vector<Vec3> invInertia_;
+  std::uint32_t invInertiaEpoch_ = 0;
   std::uint32_t separationEpoch_ = 1;
   bool skipSeparations_ = true;
   bool updateHistory_ = true;  // false while prepare() re-evaluates forces at the same time

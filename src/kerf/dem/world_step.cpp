@@ -40,8 +40,7 @@ void World::kickGrains(double h, double drift) {
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      const Vec3 invI = inverseInertia(grains_.inertia[i]);
-      kick(i, invI, &grains_.omega[i]);
+      kick(i, invInertia_[i], &grains_.omega[i]);
     }
     return;
   }
@@ -61,7 +60,7 @@ void World::kickGrains(double h, double drift) {
     double z;
   };
   auto kickMove = [&](std::size_t i, Drifting& d) {
-    d.invI = inverseInertia(grains_.inertia[i]);
+    d.invI = invInertia_[i];
     d.k = kick(i, d.invI, nullptr);
     d.dx = drift * grains_.vel[i];
     grains_.pos[i] += d.dx;
@@ -83,24 +82,29 @@ void World::kickGrains(double h, double drift) {
     finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
     if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
   };
-  // Two grains an iteration: their turns run interleaved (driftBodyPair), each with its own
+  // Four grains an iteration: their turns run interleaved (driftBodyQuad), each with its own
   // operations, so the bytes are those of one grain at a time.
-  const std::ptrdiff_t nPairs = (n + 1) / 2;
+  const std::ptrdiff_t nQuads = (n + 3) / 4;
 #pragma omp for schedule(static) nowait
-  for (std::ptrdiff_t m = 0; m < nPairs; ++m) {
-    const auto i = static_cast<std::size_t>(2 * m);
-    Drifting a;
-    kickMove(i, a);
-    if (i + 1 < grains_.size()) {
-      Drifting b;
-      kickMove(i + 1, b);
-      driftBodyPair(grains_.rot[i], a.k.lBody, a.invI, grains_.rot[i + 1], b.k.lBody, b.invI,
-                    drift);
-      finish(i, a);
-      finish(i + 1, b);
+  for (std::ptrdiff_t m = 0; m < nQuads; ++m) {
+    const auto i = static_cast<std::size_t>(4 * m);
+    const std::size_t left = grains_.size() - i;
+    if (left >= 4) {
+      Drifting d[4];
+      for (std::size_t b = 0; b < 4; ++b) kickMove(i + b, d[b]);
+      Quat* const qs[4] = {&grains_.rot[i], &grains_.rot[i + 1], &grains_.rot[i + 2],
+                           &grains_.rot[i + 3]};
+      Vec3* const ls[4] = {&d[0].k.lBody, &d[1].k.lBody, &d[2].k.lBody, &d[3].k.lBody};
+      const Vec3* const is[4] = {&d[0].invI, &d[1].invI, &d[2].invI, &d[3].invI};
+      driftBodyQuad(qs, ls, is, drift);
+      for (std::size_t b = 0; b < 4; ++b) finish(i + b, d[b]);
     } else {
-      driftBody(grains_.rot[i], a.k.lBody, a.invI, drift);
-      finish(i, a);
+      for (std::size_t b = 0; b < left; ++b) {
+        Drifting a;
+        kickMove(i + b, a);
+        driftBody(grains_.rot[i + b], a.k.lBody, a.invI, drift);
+        finish(i + b, a);
+      }
     }
   }
   if (!std::isfinite(finiteSum)) {
@@ -172,6 +176,12 @@ void World::step() {
   if (motion_.size() != grains_.size()) {  // grains added or removed without prepare()
     motion_.assign(grains_.size(), 0.0);
     forgetSeparations();
+  }
+  if (invInertiaEpoch_ != separationEpoch_ || invInertia_.size() != grains_.size()) {
+    invInertia_.resize(grains_.size());
+    for (std::size_t i = 0; i < grains_.size(); ++i)
+      invInertia_[i] = inverseInertia(grains_.inertia[i]);
+    invInertiaEpoch_ = separationEpoch_;
   }
   // The wire's half kick and drift first, on this thread: they read only the wire's own
   // state (its contact force is the last step's), and the fluid's table follows its centre.
