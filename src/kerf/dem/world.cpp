@@ -287,11 +287,15 @@ void World::forcesInRegion(bool withFluid) {
   // Narrow phase: every pair writes only its own slot, so the result does not depend on
   // the thread count or the schedule.
   // Separation tests and skips, counted per thread (into its tally).
+  // Guided schedules: a touching pair costs a microsecond, a skipped one nanoseconds, so the
+  // pairs are shared dynamically, but every chunk taken is an atomic on a counter both
+  // threads write; chunks of 32 and 8 pairs cost 9 % of the channel scene on two threads
+  // (issue 11, bench/README.md), guided chunks start at pairs/threads and shrink to these.
   std::uint64_t counts[3] = {0, 0, 0};
-#pragma omp for schedule(dynamic, 32) nowait
+#pragma omp for schedule(guided, 32) nowait
   for (std::ptrdiff_t p = 0; p < ng; ++p)
     ++counts[evaluatePair<false>(static_cast<std::size_t>(p))];
-#pragma omp for schedule(dynamic, 8)
+#pragma omp for schedule(guided, 16)
   for (std::ptrdiff_t p = 0; p < nl; ++p) ++counts[evaluatePair<true>(static_cast<std::size_t>(p))];
 #pragma omp master
   {
