@@ -379,12 +379,17 @@ TEST(KickAngularBody, GivesTheBitsOfTheEigenReference) {
                   rhs.z() / (1.0 + h * cr * invI.z()));
     const Vec3 lw = r * lb;
     const Vec3 omega = r * lb.cwiseProduct(invI);
-    Vec3 omegaK;
-    const AngularKick k = kickAngularBody(l, q, invI, tau, cr, omegaF, h, &omegaK);
+    Vec3 omegaK, lwK, lbK;
+    kickAngularBody(l, q, invI, tau, cr, omegaF, h, lwK, lbK, &omegaK);
+    // In place, as the step calls it (the output is the input L).
+    Vec3 inPlace = l, lbIn;
+    kickAngularBody(inPlace, q, invI, tau, cr, omegaF, h, inPlace, lbIn);
     for (int c = 0; c < 3; ++c) {
-      EXPECT_EQ(k.lBody[c], lb[c]);
-      EXPECT_EQ(k.angMomWorld[c], lw[c]);
+      EXPECT_EQ(lbK[c], lb[c]);
+      EXPECT_EQ(lwK[c], lw[c]);
       EXPECT_EQ(omegaK[c], omega[c]);
+      EXPECT_EQ(inPlace[c], lw[c]);
+      EXPECT_EQ(lbIn[c], lb[c]);
     }
   }
 }

@@ -12,9 +12,10 @@ Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoe
 Vec3 kickAngular(const Vec3& angMomWorld, const Quat& q, const Vec3& inertiaBody,
                  const Vec3& torqueWorld, double rotDragCoef, const Vec3& fluidOmegaWorld,
                  double h) {
-  return kickAngularBody(angMomWorld, q, inverseInertia(inertiaBody), torqueWorld, rotDragCoef,
-                         fluidOmegaWorld, h)
-      .angMomWorld;
+  Vec3 out, lBody;
+  kickAngularBody(angMomWorld, q, inverseInertia(inertiaBody), torqueWorld, rotDragCoef,
+                  fluidOmegaWorld, h, out, lBody);
+  return out;
 }
 
 namespace {

@@ -44,26 +44,27 @@ double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& iner
 /// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
 /// inverseInertia(inertiaBody), computed once per grain and kick.
 ///
-/// kickAngularBody is kickAngular that also returns what the step needs next: the body
+/// kickAngularBody is kickAngular that also gives what the step needs next: the body
 /// components of the new L and, where omegaWorld is given, omega = R (L_b / I) at q.
 /// Rotations are linear, so the three world vectors are summed before one turn into the
-/// body frame, and one rotation matrix R of q serves both turns and omega.
+/// body frame, and one rotation matrix R of q serves both turns and omega. It writes the new
+/// world L to angMomOut (which may be angMomWorld itself: every input is read first) and its
+/// body components to lBodyOut.
 ///
-/// It is inline and works on scalars: R is never stored. Built into a matrix in memory,
-/// written one entry at a time and read back two at a time by the products, every read of a
-/// column waited for the stores before it (a store-to-load forwarding stall: half of the
-/// function's time in the paper's sawing scene, issue 11). The operations and their order
-/// are exactly those of Eigen's toRotationMatrix() and products (the bits are the same:
-/// DeterminismGolden): R^T a sums (R_0k a_0 + R_1k a_1) + R_2k a_2 for each k, and R v sums
-/// (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
-struct AngularKick {
-  Vec3 angMomWorld;  // the new L, world frame
-  Vec3 lBody;        // the new L, body frame (R^T angMomWorld)
-};
-inline AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
-                                   const Vec3& torqueWorld, double rotDragCoef,
-                                   const Vec3& fluidOmegaWorld, double h,
-                                   Vec3* omegaWorld = nullptr) {
+/// It is inline and works on scalars, and it stores its results one component at a time:
+/// R is never stored, and no vector is assembled in memory from scalars and read back whole.
+/// Built into a matrix, written one entry at a time and read back two at a time by the
+/// products, every read of a column waited for the stores before it (a store-to-load
+/// forwarding stall: half of the function's time in the paper's sawing scene, issue 11);
+/// a returned Vec3 built from three scalars did the same to its caller. The operations and
+/// their order are exactly those of Eigen's toRotationMatrix() and products (the bits are
+/// the same: KickAngularBody.GivesTheBitsOfTheEigenReference): R^T a sums (R_0k a_0 +
+/// R_1k a_1) + R_2k a_2 for each k, and R v sums (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for
+/// k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
+inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
+                            const Vec3& torqueWorld, double rotDragCoef,
+                            const Vec3& fluidOmegaWorld, double h, Vec3& angMomOut,
+                            Vec3& lBodyOut, Vec3* omegaWorld = nullptr) {
   // R of q (Eigen's QuaternionBase::toRotationMatrix, entry by entry).
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
@@ -79,17 +80,28 @@ inline AngularKick kickAngularBody(const Vec3& angMomWorld, const Quat& q, const
   const double a1 = angMomWorld.y() + h * (torqueWorld.y() + rotDragCoef * fluidOmegaWorld.y());
   const double a2 = angMomWorld.z() + h * (torqueWorld.z() + rotDragCoef * fluidOmegaWorld.z());
   const double hc = h * rotDragCoef;
-  const double l0 = ((r00 * a0 + r10 * a1) + r20 * a2) / (1.0 + hc * invI.x());
-  const double l1 = ((r01 * a0 + r11 * a1) + r21 * a2) / (1.0 + hc * invI.y());
-  const double l2 = ((r02 * a0 + r12 * a1) + r22 * a2) / (1.0 + hc * invI.z());
+  const double i0 = invI.x(), i1 = invI.y(), i2 = invI.z();
+  const double l0 = ((r00 * a0 + r10 * a1) + r20 * a2) / (1.0 + hc * i0);
+  const double l1 = ((r01 * a0 + r11 * a1) + r21 * a2) / (1.0 + hc * i1);
+  const double l2 = ((r02 * a0 + r12 * a1) + r22 * a2) / (1.0 + hc * i2);
+  const double m0 = (r00 * l0 + r01 * l1) + r02 * l2;
+  const double m1 = (r10 * l0 + r11 * l1) + r12 * l2;
+  const double m2 = r20 * l0 + (r21 * l1 + r22 * l2);
   if (omegaWorld != nullptr) {
-    const double v0 = l0 * invI.x(), v1 = l1 * invI.y(), v2 = l2 * invI.z();
-    *omegaWorld = Vec3((r00 * v0 + r01 * v1) + r02 * v2, (r10 * v0 + r11 * v1) + r12 * v2,
-                       r20 * v0 + (r21 * v1 + r22 * v2));
+    const double v0 = l0 * i0, v1 = l1 * i1, v2 = l2 * i2;
+    const double o0 = (r00 * v0 + r01 * v1) + r02 * v2;
+    const double o1 = (r10 * v0 + r11 * v1) + r12 * v2;
+    const double o2 = r20 * v0 + (r21 * v1 + r22 * v2);
+    omegaWorld->x() = o0;
+    omegaWorld->y() = o1;
+    omegaWorld->z() = o2;
   }
-  return {Vec3((r00 * l0 + r01 * l1) + r02 * l2, (r10 * l0 + r11 * l1) + r12 * l2,
-               r20 * l0 + (r21 * l1 + r22 * l2)),
-          Vec3(l0, l1, l2)};
+  angMomOut.x() = m0;
+  angMomOut.y() = m1;
+  angMomOut.z() = m2;
+  lBodyOut.x() = l0;
+  lBodyOut.y() = l1;
+  lBodyOut.z() = l2;
 }
 
 /// rotateFree on the body components: q and lBody are advanced together by the splitting

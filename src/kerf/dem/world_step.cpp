@@ -24,15 +24,13 @@ void World::kickGrains(double h, double drift) {
   // only reads and writes its own entries, so the bytes do not depend on the thread count.
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
   const bool external = !grains_.externalForce.empty();
-  // The half kick of grain i; returns its angular kick (body L, rotation) for what follows.
-  auto kick = [&](std::size_t i, const Vec3& invI, Vec3* omega) {
+  // The half kick of grain i; writes the body components of its new L to lBody.
+  auto kick = [&](std::size_t i, const Vec3& invI, Vec3& lBody, Vec3* omega) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
     grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
                                 grains_.fluidVel[i], h);
-    AngularKick k = kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
-                                    grains_.dragRot[i], grains_.fluidRot[i], h, omega);
-    grains_.angMom[i] = k.angMomWorld;
-    return k;
+    kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
+                    grains_.dragRot[i], grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
   };
   if (drift <= 0.0) {
     // The closing half kick, over the grains in the static partition that also summed their
@@ -40,7 +38,8 @@ void World::kickGrains(double h, double drift) {
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       const auto i = static_cast<std::size_t>(ii);
-      kick(i, invInertia_[i], &grains_.omega[i]);
+      Vec3 lBody;
+      kick(i, invInertia_[i], lBody, &grains_.omega[i]);
     }
     return;
   }
@@ -54,14 +53,13 @@ void World::kickGrains(double h, double drift) {
   double maxDispSq = 0.0;
   // The half kick and the translation of grain i; returns the state the turn needs.
   struct Drifting {
-    AngularKick k;
-    Vec3 invI, dx;
+    Vec3 lBody, invI, dx;
     Quat q0;
     double z;
   };
   auto kickMove = [&](std::size_t i, Drifting& d) {
     d.invI = invInertia_[i];
-    d.k = kick(i, d.invI, nullptr);
+    kick(i, d.invI, d.lBody, nullptr);
     d.dx = drift * grains_.vel[i];
     grains_.pos[i] += d.dx;
     d.z = grains_.pos[i].z();
@@ -78,7 +76,7 @@ void World::kickGrains(double h, double drift) {
     motion_[i] += d.dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq +
                   (grains_.pos[i].z() != d.z ? 2.0 * L : 0.0);
     // omega at the drifted orientation, where the forces are evaluated next.
-    grains_.omega[i] = grains_.rot[i] * d.k.lBody.cwiseProduct(d.invI);
+    grains_.omega[i] = grains_.rot[i] * d.lBody.cwiseProduct(d.invI);
     finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
     if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
   };
@@ -94,7 +92,7 @@ void World::kickGrains(double h, double drift) {
       for (std::size_t b = 0; b < 4; ++b) kickMove(i + b, d[b]);
       Quat* const qs[4] = {&grains_.rot[i], &grains_.rot[i + 1], &grains_.rot[i + 2],
                            &grains_.rot[i + 3]};
-      Vec3* const ls[4] = {&d[0].k.lBody, &d[1].k.lBody, &d[2].k.lBody, &d[3].k.lBody};
+      Vec3* const ls[4] = {&d[0].lBody, &d[1].lBody, &d[2].lBody, &d[3].lBody};
       const Vec3* const is[4] = {&d[0].invI, &d[1].invI, &d[2].invI, &d[3].invI};
       driftBodyQuad(qs, ls, is, drift);
       for (std::size_t b = 0; b < 4; ++b) finish(i + b, d[b]);
@@ -102,7 +100,7 @@ void World::kickGrains(double h, double drift) {
       for (std::size_t b = 0; b < left; ++b) {
         Drifting a;
         kickMove(i + b, a);
-        driftBody(grains_.rot[i + b], a.k.lBody, a.invI, drift);
+        driftBody(grains_.rot[i + b], a.lBody, a.invI, drift);
         finish(i + b, a);
       }
     }
