@@ -29,6 +29,11 @@ endif()
 
 add_library(kerf_warnings INTERFACE)
 target_compile_options(kerf_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+# No fused multiply-adds: a compiler may fuse a*b + c where the target has FMA (-march=...)
+# and keep it apart elsewhere, so the same formula would round differently in the scalar and
+# the two-lane drift (integrator.cpp) or between builds. Off, every build rounds as written;
+# on baseline x86-64 (no FMA) this changes no bit.
+target_compile_options(kerf_warnings INTERFACE -ffp-contract=off)
 if(KERF_SANITIZE)
   # -fno-sanitize-recover: an undefined-behaviour finding ends the process, so a test
   # that triggers one fails instead of printing a line nobody reads.

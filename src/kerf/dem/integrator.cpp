@@ -112,8 +112,98 @@ void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, co
   driftBodies<2>(qs, ls, is, h);
 }
 
+namespace {
+// Two bodies in the two lanes of one SSE2 register (GCC's vector extension): every lane
+// sees the scalar sub-step's operations in the same order, and IEEE arithmetic is lane by
+// lane, so each body gets the bits driftBody gives it. Only the Taylor branch is written
+// for lanes (the sub-steps take it whenever smallTurns holds); NaNs, locked axes and large
+// turns take the scalar code.
+using V2 = double __attribute__((vector_size(16)));
+
+struct QuatLanes {
+  V2 w, x, y, z;
+};
+
+template <int K>
+inline void subStepLanes(QuatLanes& q, V2* l, const V2* invI, double dt) {
+  constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k12 = 1.0 / 12.0, k30 = 1.0 / 30.0;
+  const V2 theta = (dt * l[K]) * invI[K];
+  const V2 x = 0.5 * theta;
+  const V2 x2 = x * x;
+  const V2 sh = x * (1.0 - x2 * k6 * (1.0 - x2 * k20));
+  const V2 ch = 1.0 - x2 * 0.5 * (1.0 - x2 * k12 * (1.0 - x2 * k30));
+  const V2 c = ch * ch - sh * sh;
+  const V2 s = 2.0 * sh * ch;
+  constexpr int I = (K + 1) % 3;
+  constexpr int J = (K + 2) % 3;
+  const V2 li = l[I];
+  const V2 lj = l[J];
+  l[I] = c * li + s * lj;
+  l[J] = -s * li + c * lj;
+  const V2 w = q.w, vx = q.x, vy = q.y, vz = q.z;
+  if constexpr (K == 0) {
+    q = {w * ch - vx * sh, w * sh + vx * ch, vy * ch + vz * sh, vz * ch - vy * sh};
+  } else if constexpr (K == 1) {
+    q = {w * ch - vy * sh, vx * ch - vz * sh, w * sh + vy * ch, vz * ch + vx * sh};
+  } else {
+    q = {w * ch - vz * sh, vx * ch + vy * sh, vy * ch - vx * sh, w * sh + vz * ch};
+  }
+}
+
+// Whether every sub-step of this body's drift over h takes subStep's Taylor branch
+// (|theta/2| < 1e-3) with no locked axis. A sub-step spans at most h, and |L_b,K| stays
+// below |L_b|_2 <= |L_b|_1 (the sub-steps turn L_b, keeping its norm up to round-off), so
+// |theta/2| <= h/2 |L_b|_1 max_k 1/I_k; the 1 % margin covers the round-off of this bound
+// and of the norm. A NaN fails the test.
+inline bool smallTurns(const Vec3& l, const Vec3& invI, double h) {
+  const double lo = std::min(invI.x(), std::min(invI.y(), invI.z()));
+  const double hi = std::max(invI.x(), std::max(invI.y(), invI.z()));
+  const double bound = 0.5 * h * (std::abs(l.x()) + std::abs(l.y()) + std::abs(l.z())) * hi;
+  return lo > 0.0 && bound < 0.99e-3;
+}
+
+// The splitting for M pairs of bodies, pair m in lanes (2m, 2m+1); the M chains overlap.
+template <int M>
+void driftLanes(Quat* const* q, Vec3* const* l, const Vec3* const* invI, double h) {
+  QuatLanes p[M];
+  V2 lb[M][3], ii[M][3];
+  for (int m = 0; m < M; ++m) {
+    const Quat& a = *q[2 * m];
+    const Quat& b = *q[2 * m + 1];
+    p[m] = {V2{a.w(), b.w()}, V2{a.x(), b.x()}, V2{a.y(), b.y()}, V2{a.z(), b.z()}};
+    for (int k = 0; k < 3; ++k) {
+      lb[m][k] = V2{(*l[2 * m])[k], (*l[2 * m + 1])[k]};
+      ii[m][k] = V2{(*invI[2 * m])[k], (*invI[2 * m + 1])[k]};
+    }
+  }
+  for (int m = 0; m < M; ++m) subStepLanes<0>(p[m], lb[m], ii[m], 0.5 * h);
+  for (int m = 0; m < M; ++m) subStepLanes<1>(p[m], lb[m], ii[m], 0.5 * h);
+  for (int m = 0; m < M; ++m) subStepLanes<2>(p[m], lb[m], ii[m], h);
+  for (int m = 0; m < M; ++m) subStepLanes<1>(p[m], lb[m], ii[m], 0.5 * h);
+  for (int m = 0; m < M; ++m) subStepLanes<0>(p[m], lb[m], ii[m], 0.5 * h);
+  for (int m = 0; m < M; ++m)
+    for (int j = 0; j < 2; ++j) {
+      for (int k = 0; k < 3; ++k) (*l[2 * m + j])[k] = lb[m][k][j];
+      *q[2 * m + j] = normalised({p[m].w[j], p[m].x[j], p[m].y[j], p[m].z[j]});
+    }
+}
+}  // namespace
+
 void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h) {
-  driftBodies<4>(q, l, invI, h);
+  bool lanes[2];
+  for (int m = 0; m < 2; ++m)
+    lanes[m] = smallTurns(*l[2 * m], *invI[2 * m], h) &&
+               smallTurns(*l[2 * m + 1], *invI[2 * m + 1], h);
+  if (lanes[0] && lanes[1]) {
+    driftLanes<2>(q, l, invI, h);
+    return;
+  }
+  for (int m = 0; m < 2; ++m) {
+    if (lanes[m])
+      driftLanes<1>(q + 2 * m, l + 2 * m, invI + 2 * m, h);
+    else
+      driftBodies<2>(q + 2 * m, l + 2 * m, invI + 2 * m, h);
+  }
 }
 
 void rotateFree(Quat& q, Vec3& angMomWorld, const Vec3& inertiaBody, double h) {
