@@ -359,6 +359,21 @@ TEST(DriftBodyQuad, GivesTheBitsOfFourSingleDrifts) {
   }
 }
 
+TEST(KickLinearInPlace, GivesTheBitsOfKickLinear) {
+  // The step kicks in place, component by component; kickLinear is the Eigen form.
+  Xorshift uniform;
+  auto vec = [&](double s) { return Vec3(uniform(-s, s), uniform(-s, s), uniform(-s, s)); };
+  for (int trial = 0; trial < 500; ++trial) {
+    const Vec3 v = vec(3.0), f = vec(10.0), uf = vec(2.0);
+    const double invMass = trial % 11 == 5 ? 0.0 : uniform(0.01, 100.0);
+    const double c = uniform(0.0, 50.0), h = uniform(1e-4, 0.5);
+    const Vec3 ref = kickLinear(v, f, invMass, c, uf, h);
+    Vec3 w = v;
+    kickLinearInPlace(w, f, invMass, c, uf, h);
+    for (int k = 0; k < 3; ++k) EXPECT_EQ(w[k], ref[k]);
+  }
+}
+
 TEST(KickAngularBody, GivesTheBitsOfTheEigenReference) {
   // kickAngularBody works on scalars, so that its rotation matrix stays in registers; it
   // must give exactly the bits of the same formula through Eigen's rotation matrix and

@@ -22,6 +22,20 @@ namespace kerf::dem {
 Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoef,
                 const Vec3& fluidVel, double h);
 
+/// kickLinear in place, component by component, inline: the same operations (the same
+/// bits), with no vector built in memory and read back whole by the caller (issue 11).
+inline void kickLinearInPlace(Vec3& v, const Vec3& force, double invMass, double dragCoef,
+                              const Vec3& fluidVel, double h) {
+  const double hm = h * invMass;
+  const double d = 1.0 + hm * dragCoef;
+  const double v0 = (v.x() + hm * (force.x() + dragCoef * fluidVel.x())) / d;
+  const double v1 = (v.y() + hm * (force.y() + dragCoef * fluidVel.y())) / d;
+  const double v2 = (v.z() + hm * (force.z() + dragCoef * fluidVel.z())) / d;
+  v.x() = v0;
+  v.y() = v1;
+  v.z() = v2;
+}
+
 /// Angular kick over h: dL/dt = tau + c_r (Omega_f - omega), omega = R I^-1 R^T L, implicit in
 /// the drag term. In the principal body frame this is per component:
 /// L_b' = (L_b + h (tau_b + c_r Omega_b)) / (1 + h c_r / I_k). Returns the new world L.

@@ -27,8 +27,8 @@ void World::kickGrains(double h, double drift) {
   // The half kick of grain i; writes the body components of its new L to lBody.
   auto kick = [&](std::size_t i, const Vec3& invI, Vec3& lBody, Vec3* omega) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
-    grains_.vel[i] = kickLinear(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
-                                grains_.fluidVel[i], h);
+    kickLinearInPlace(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
+                      grains_.fluidVel[i], h);
     kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
                     grains_.dragRot[i], grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
   };
