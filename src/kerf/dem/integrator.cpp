@@ -192,8 +192,8 @@ void driftLanes(Quat* const* q, Vec3* const* l, const Vec3* const* invI, double 
 void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h) {
   bool lanes[2];
   for (int m = 0; m < 2; ++m)
-    lanes[m] = smallTurns(*l[2 * m], *invI[2 * m], h) &&
-               smallTurns(*l[2 * m + 1], *invI[2 * m + 1], h);
+    lanes[m] =
+        smallTurns(*l[2 * m], *invI[2 * m], h) && smallTurns(*l[2 * m + 1], *invI[2 * m + 1], h);
   if (lanes[0] && lanes[1]) {
     driftLanes<2>(q, l, invI, h);
     return;

@@ -77,8 +77,8 @@ double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& iner
 /// k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
 inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
                             const Vec3& torqueWorld, double rotDragCoef,
-                            const Vec3& fluidOmegaWorld, double h, Vec3& angMomOut,
-                            Vec3& lBodyOut, Vec3* omegaWorld = nullptr) {
+                            const Vec3& fluidOmegaWorld, double h, Vec3& angMomOut, Vec3& lBodyOut,
+                            Vec3* omegaWorld = nullptr) {
   // R of q (Eigen's QuaternionBase::toRotationMatrix, entry by entry).
   const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
   const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;

@@ -29,8 +29,8 @@ void World::kickGrains(double h, double drift) {
     const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
     kickLinearInPlace(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
                       grains_.fluidVel[i], h);
-    kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i],
-                    grains_.dragRot[i], grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
+    kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i], grains_.dragRot[i],
+                    grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
   };
   if (drift <= 0.0) {
     // The closing half kick, over the grains in the static partition that also summed their
