@@ -24,40 +24,32 @@ struct QuatParts {
   double w, x, y, z;
 };
 
-// Free rotation about body axis K alone (the flow of T_K = L_K^2 / 2 I_K), exact: the
-// orientation turns by theta = dt L_K / I_K about e_K (q <- q * q_K(theta)) and L_body turns
-// by -theta about e_K, so that L_world = R L_body stays fixed. K is a template argument, so
-// the indices are constants and the product with the axis quaternion (ch, sh e_K) keeps only
-// its non-zero terms.
-template <int K>
-inline void subStep(QuatParts& q, Vec3& lBody, const Vec3& invI, double dt) {
-  if (invI[K] == 0.0) return;  // locked axis: no spin about it
-  const double theta = dt * lBody[K] * invI[K];
-  // DEM steps turn grains by tiny angles: below 1e-3 rad the Taylor series to the terms
-  // kept is exact to double precision (next terms ~ x^7/5040 < 1e-25 relative) and much
-  // cheaper than sincos, which dominated the integration.
-  const double x = 0.5 * theta;
-  double ch, sh;
-  if (std::abs(x) < 1e-3) {
-    const double x2 = x * x;
-    // The reciprocals are constants: multiplications, not five divisions per sub-step.
-    constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k12 = 1.0 / 12.0, k30 = 1.0 / 30.0;
-    sh = x * (1.0 - x2 * k6 * (1.0 - x2 * k20));
-    ch = 1.0 - x2 * 0.5 * (1.0 - x2 * k12 * (1.0 - x2 * k30));
-  } else {
-    ch = std::cos(x);
-    sh = std::sin(x);
-  }
-  const double c = ch * ch - sh * sh;  // cos(theta)
-  const double s = 2.0 * sh * ch;      // sin(theta)
-  constexpr int I = (K + 1) % 3;
-  constexpr int J = (K + 2) % 3;
-  const double li = lBody[I];
-  const double lj = lBody[J];
-  lBody[I] = c * li + s * lj;
-  lBody[J] = -s * li + c * lj;
+// cos and sin of the half-angle x below |x| < 1e-3 rad: the Taylor series to the terms kept
+// is exact to double precision there (next terms ~ x^7/5040 < 1e-25 relative) and much
+// cheaper than sincos, which dominated the integration. T is double or two lanes (V2,
+// below): the same operations in the same order for both.
+template <class T>
+inline void smallHalfAngle(T x, T& ch, T& sh) {
+  const T x2 = x * x;
+  // The reciprocals are constants: multiplications, not five divisions per sub-step.
+  constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k12 = 1.0 / 12.0, k30 = 1.0 / 30.0;
+  sh = x * (1.0 - x2 * k6 * (1.0 - x2 * k20));
+  ch = 1.0 - x2 * 0.5 * (1.0 - x2 * k12 * (1.0 - x2 * k30));
+}
+
+// The turn by theta about body axis K, given cos and sin of theta/2: L_body's other two
+// components turn by -theta and q <- q * (ch, sh e_K). K is a template argument, so the
+// indices are constants and the product with the axis quaternion keeps only its non-zero
+// terms. Q is QuatParts or QuatLanes, T their component type.
+template <int K, class T, class Q>
+inline void turn(Q& q, T& li, T& lj, T ch, T sh) {
+  const T c = ch * ch - sh * sh;  // cos(theta)
+  const T s = 2.0 * sh * ch;      // sin(theta)
+  const T a = li, b = lj;
+  li = c * a + s * b;
+  lj = -s * a + c * b;
   // (w, v) * (ch, sh e_K) = (w ch - v_K sh, w sh e_K + ch v + sh v x e_K).
-  const double w = q.w, vx = q.x, vy = q.y, vz = q.z;
+  const T w = q.w, vx = q.x, vy = q.y, vz = q.z;
   if constexpr (K == 0) {
     q = {w * ch - vx * sh, w * sh + vx * ch, vy * ch + vz * sh, vz * ch - vy * sh};
   } else if constexpr (K == 1) {
@@ -65,6 +57,25 @@ inline void subStep(QuatParts& q, Vec3& lBody, const Vec3& invI, double dt) {
   } else {
     q = {w * ch - vz * sh, vx * ch + vy * sh, vy * ch - vx * sh, w * sh + vz * ch};
   }
+}
+
+// Free rotation about body axis K alone (the flow of T_K = L_K^2 / 2 I_K), exact: the
+// orientation turns by theta = dt L_K / I_K about e_K (q <- q * q_K(theta)) and L_body turns
+// by -theta about e_K, so that L_world = R L_body stays fixed.
+template <int K>
+inline void subStep(QuatParts& q, Vec3& lBody, const Vec3& invI, double dt) {
+  if (invI[K] == 0.0) return;  // locked axis: no spin about it
+  const double theta = dt * lBody[K] * invI[K];
+  // DEM steps turn grains by tiny angles (smallHalfAngle).
+  const double x = 0.5 * theta;
+  double ch, sh;
+  if (std::abs(x) < 1e-3) {
+    smallHalfAngle(x, ch, sh);
+  } else {
+    ch = std::cos(x);
+    sh = std::sin(x);
+  }
+  turn<K>(q, lBody[(K + 1) % 3], lBody[(K + 2) % 3], ch, sh);
 }
 
 inline QuatParts partsOf(const Quat& q) {
@@ -126,28 +137,11 @@ struct QuatLanes {
 
 template <int K>
 inline void subStepLanes(QuatLanes& q, V2* l, const V2* invI, double dt) {
-  constexpr double k6 = 1.0 / 6.0, k20 = 1.0 / 20.0, k12 = 1.0 / 12.0, k30 = 1.0 / 30.0;
   const V2 theta = (dt * l[K]) * invI[K];
   const V2 x = 0.5 * theta;
-  const V2 x2 = x * x;
-  const V2 sh = x * (1.0 - x2 * k6 * (1.0 - x2 * k20));
-  const V2 ch = 1.0 - x2 * 0.5 * (1.0 - x2 * k12 * (1.0 - x2 * k30));
-  const V2 c = ch * ch - sh * sh;
-  const V2 s = 2.0 * sh * ch;
-  constexpr int I = (K + 1) % 3;
-  constexpr int J = (K + 2) % 3;
-  const V2 li = l[I];
-  const V2 lj = l[J];
-  l[I] = c * li + s * lj;
-  l[J] = -s * li + c * lj;
-  const V2 w = q.w, vx = q.x, vy = q.y, vz = q.z;
-  if constexpr (K == 0) {
-    q = {w * ch - vx * sh, w * sh + vx * ch, vy * ch + vz * sh, vz * ch - vy * sh};
-  } else if constexpr (K == 1) {
-    q = {w * ch - vy * sh, vx * ch - vz * sh, w * sh + vy * ch, vz * ch + vx * sh};
-  } else {
-    q = {w * ch - vz * sh, vx * ch + vy * sh, vy * ch - vx * sh, w * sh + vz * ch};
-  }
+  V2 ch, sh;
+  smallHalfAngle(x, ch, sh);
+  turn<K>(q, l[(K + 1) % 3], l[(K + 2) % 3], ch, sh);
 }
 
 // Whether every sub-step of this body's drift over h takes subStep's Taylor branch
