@@ -38,18 +38,31 @@ struct Hash {
 
 // A uniform shear flow along the wire axis, u_z = rate * y, shared among the team like the
 // slurry's (orphaned `omp for`); it records the largest team it ran in.
+// With byRange, the step evaluates it inside the drift pass, range by range (as the
+// slurry), instead of after a barrier: the flow is the same, and so must be every bit.
 class ShearFlow : public dem::FluidField {
  public:
   int largestTeam = 0;
+  bool byRange = false;
   void evaluate(dem::GrainStore& g, const dem::WireState&) override {
     const auto n = static_cast<std::ptrdiff_t>(g.size());
 #pragma omp single
     largestTeam = std::max(largestTeam, omp_get_num_threads());
 #pragma omp for schedule(static)
-    for (std::ptrdiff_t i = 0; i < n; ++i) {
-      g.fluidVel[i] = Vec3(0.0, 0.0, 2e5 * g.pos[i].y());
-      g.fluidRot[i] = Vec3(1e5, 0.0, 0.0);
-    }
+    for (std::ptrdiff_t i = 0; i < n; ++i) at(g, static_cast<std::size_t>(i));
+  }
+  bool evaluatesByRange() const override {
+    return byRange;
+  }
+  void evaluateRange(dem::GrainStore& g, const dem::WireState&, std::size_t begin,
+                     std::size_t end) override {
+    for (std::size_t i = begin; i < end; ++i) at(g, i);
+  }
+
+ private:
+  static void at(dem::GrainStore& g, std::size_t i) {
+    g.fluidVel[i] = Vec3(0.0, 0.0, 2e5 * g.pos[i].y());
+    g.fluidRot[i] = Vec3(1e5, 0.0, 0.0);
   }
 };
 
@@ -64,7 +77,8 @@ struct SceneRun {
 // `movingWire` adds a free wire prism that starts 0.1 um above the top boxes at 20 m/s
 // downwards (no damping, no load: only contacts slow it), so the wire's motion bound is
 // exercised too; the golden scene has a fixed wire and no wire piece.
-SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = false) {
+SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = false,
+                  bool fluidByRange = false) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const double L = 50 * kUm;
@@ -107,6 +121,7 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
     ws.velocity = Vec3(0.0, -20.0, 5.0);
   }
   ShearFlow flow;
+  flow.byRange = fluidByRange;
   w.setFluid(&flow);
   w.setSeparationSkipping(skipSeparations);
   w.prepare();
@@ -151,6 +166,13 @@ TEST(DeterminismGolden, ParallelStepsGiveTheGoldenBytesOnOneTwoAndFourThreads) {
     char hex[32];
     std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(r.hash));
     EXPECT_EQ(r.hash, kGoldenHash) << "state hash " << hex << " on " << t << " threads";
+  }
+}
+
+TEST(DeterminismGolden, AFluidEvaluatedInTheDriftPassGivesTheGoldenBytes) {
+  for (int t : {1, 2}) {
+    SCOPED_TRACE(t);
+    EXPECT_EQ(runScene(t, true, false, true).hash, kGoldenHash);
   }
 }
 

@@ -63,11 +63,17 @@ class FluidField {
   virtual void evaluate(GrainStore& grains, const WireState& wire) = 0;
   /// The step's form of evaluate() (World::step), in two parts. prepareStep: once, on one
   /// thread, before the team starts the step and after the wire's drift (e.g. a table that
-  /// follows the wire). evaluateAfterDrift: by every thread right after its share of the
-  /// drift, before any barrier; an implementation may use a `schedule(static) nowait` loop
-  /// over the grains, which gives each thread the grains it drifted (the same static
-  /// partition), so no barrier is needed. The defaults are a no-op and evaluate().
+  /// follows the wire). Then either evaluateRange, where evaluatesByRange() is true: the
+  /// grains [begin, end) only, called inside the drift pass by the thread that has just
+  /// drifted them, so nothing waits (no worksharing inside; it writes only those grains'
+  /// fluid arrays); or else evaluateAfterDrift, by every thread after a barrier that ends
+  /// the whole drift. The defaults: a no-op, no range form, and evaluate().
   virtual void prepareStep(const WireState& wire) { (void)wire; }
+  virtual bool evaluatesByRange() const { return false; }
+  virtual void evaluateRange(GrainStore& grains, const WireState& wire, std::size_t begin,
+                             std::size_t end) {
+    (void)grains, (void)wire, (void)begin, (void)end;
+  }
   virtual void evaluateAfterDrift(GrainStore& grains, const WireState& wire) {
     evaluate(grains, wire);
   }

@@ -80,6 +80,7 @@ void World::kickGrains(double h, double drift) {
     finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
     if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
   };
+  const bool fluidByRange = fluid_ != nullptr && fluid_->evaluatesByRange();
   // Four grains an iteration: their turns run interleaved (driftBodyQuad), each with its own
   // operations, so the bytes are those of one grain at a time.
   const std::ptrdiff_t nQuads = (n + 3) / 4;
@@ -104,6 +105,8 @@ void World::kickGrains(double h, double drift) {
         finish(i + b, a);
       }
     }
+    // The fluid at these grains' drifted positions, by the thread that drifted them.
+    if (fluidByRange) fluid_->evaluateRange(grains_, wire_, i, i + std::min<std::size_t>(left, 4));
   }
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
@@ -113,9 +116,9 @@ void World::kickGrains(double h, double drift) {
 #pragma omp critical(kerf_drift_displacement)
     maxDisplacementSq_ = std::max(maxDisplacementSq_, maxDispSq);
   }
-  // The fluid at the drifted positions (FluidField), its grains shared by a static partition
-  // of the grains, not of the pairs above: wait for every grain's drift first.
-  if (fluid_ != nullptr) {
+  // A fluid without the range form (FluidField) shares the grains by a partition of its
+  // own: wait for every grain's drift first.
+  if (fluid_ != nullptr && !fluidByRange) {
 #pragma omp barrier
     fluid_->evaluateAfterDrift(grains_, wire_);
   }

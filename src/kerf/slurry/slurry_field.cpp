@@ -33,39 +33,33 @@ void SlurryField::evaluate(dem::GrainStore& grains, const dem::WireState& wire) 
   // rebuilds the table, then the team shares the grains (orphaned worksharing).
 #pragma omp single
   rebuildIfMoved(Vec2(wire.position.x(), wire.position.y()));
-  evaluateGrains(grains, wire, true);
+  const Vec2 centre(wire.position.x(), wire.position.y());
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains.size());
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii)
+    evaluateGrain(grains, centre, wire.velocity.z(), static_cast<std::size_t>(ii));
 }
 
 void SlurryField::prepareStep(const dem::WireState& wire) {
   rebuildIfMoved(Vec2(wire.position.x(), wire.position.y()));
 }
 
-void SlurryField::evaluateAfterDrift(dem::GrainStore& grains, const dem::WireState& wire) {
-  evaluateGrains(grains, wire, false);
+void SlurryField::evaluateRange(dem::GrainStore& grains, const dem::WireState& wire,
+                                std::size_t begin, std::size_t end) {
+  const Vec2 centre(wire.position.x(), wire.position.y());
+  for (std::size_t i = begin; i < end; ++i) evaluateGrain(grains, centre, wire.velocity.z(), i);
 }
 
-void SlurryField::evaluateGrains(dem::GrainStore& grains, const dem::WireState& wire, bool wait) {
-  const Vec2 centre(wire.position.x(), wire.position.y());
-  const double vw = wire.velocity.z();
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains.size());
-  const auto one = [&](std::ptrdiff_t ii) {
-    const auto i = static_cast<std::size_t>(ii);
-    const Vec2 p(grains.pos[i].x(), grains.pos[i].y());
-    const Vec2 d = p - centre;
-    const double r = d.norm();
-    const double h = table_.gap(p);
-    const double s = r - params_.wireRadius;
-    grains.fluidVel[i] = couetteVelocity(s, h, vw);
-    const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
-    grains.fluidRot[i] = fluidRotation(radial, h, vw, params_.literalShearTorque);
-  };
-  if (wait) {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) one(ii);
-  } else {
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) one(ii);
-  }
+void SlurryField::evaluateGrain(dem::GrainStore& grains, const Vec2& centre, double vw,
+                                std::size_t i) const {
+  const Vec2 p(grains.pos[i].x(), grains.pos[i].y());
+  const Vec2 d = p - centre;
+  const double r = d.norm();
+  const double h = table_.gap(p);
+  const double s = r - params_.wireRadius;
+  grains.fluidVel[i] = couetteVelocity(s, h, vw);
+  const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
+  grains.fluidRot[i] = fluidRotation(radial, h, vw, params_.literalShearTorque);
 }
 
 }  // namespace kerf::slurry

@@ -23,18 +23,19 @@ class SlurryField final : public dem::FluidField {
   void setProfile(std::span<const Vec2> profile, const Vec2& wireCentre);
   void evaluate(dem::GrainStore& grains, const dem::WireState& wire) override;
   /// The step's form (dem::FluidField): the table rebuild on one thread before the step,
-  /// then each thread's own grains (a static loop without a barrier) after its drift.
+  /// then each drifted range of grains inside the drift pass.
   void prepareStep(const dem::WireState& wire) override;
-  void evaluateAfterDrift(dem::GrainStore& grains, const dem::WireState& wire) override;
+  bool evaluatesByRange() const override { return true; }
+  void evaluateRange(dem::GrainStore& grains, const dem::WireState& wire, std::size_t begin,
+                     std::size_t end) override;
   /// Sets the Stokes coefficients of every grain from its circumscribed radius.
   void assignDragCoefficients(dem::GrainStore& grains) const;
   const GapTable& table() const { return table_; }
 
  private:
   void rebuildIfMoved(const Vec2& centre);
-  // The grains of the calling thread's static share (orphaned `omp for schedule(static)`);
-  // `wait` adds the loop's barrier.
-  void evaluateGrains(dem::GrainStore& grains, const dem::WireState& wire, bool wait);
+  // The Couette flow and its rotation at grain i's centre.
+  void evaluateGrain(dem::GrainStore& grains, const Vec2& centre, double vw, std::size_t i) const;
 
   SlurryParams params_;
   std::vector<Vec2> profile_;
