@@ -272,27 +272,45 @@ class Clipper {
     const Vec3 ref = pts[0];
     double sixV = 0.0, twiceS = 0.0;
     Vec3 moment = Vec3::Zero(), sK = Vec3::Zero(), sP = Vec3::Zero();
+    // In scalars: a cross product built in memory one component at a time and read back two
+    // at a time stalled each face (store-to-load forwarding). The operations and their order
+    // are Eigen's (cross, dot as (x + y) + z, norm), so the bits are the same.
     for (int q = 0; q < nPoly; ++q) {
       const int s = buf.start[cur][q], c = buf.count[cur][q];
-      const Vec3 a0 = pts[s] - ref;
-      Vec3 prev = pts[s + 1] - ref;
-      Vec3 area2 = a0.cross(prev);  // twice the vector area, edge by edge
+      const double ax = pts[s].x() - ref.x(), ay = pts[s].y() - ref.y(), az = pts[s].z() - ref.z();
+      double px = pts[s + 1].x() - ref.x(), py = pts[s + 1].y() - ref.y(),
+             pz = pts[s + 1].z() - ref.z();
+      // Twice the vector area, edge by edge.
+      double sx = ay * pz - az * py, sy = az * px - ax * pz, sz = ax * py - ay * px;
       for (int k = 2; k < c; ++k) {
-        const Vec3 next = pts[s + k] - ref;
-        const Vec3 cr = prev.cross(next);
-        area2 += cr;
-        const double det = a0.dot(cr);
+        const double nx = pts[s + k].x() - ref.x(), ny = pts[s + k].y() - ref.y(),
+                     nz = pts[s + k].z() - ref.z();
+        const double cx = py * nz - pz * ny, cy = pz * nx - px * nz, cz = px * ny - py * nx;
+        sx += cx;
+        sy += cy;
+        sz += cz;
+        const double det = (ax * cx + ay * cy) + az * cz;
         sixV += det;
-        moment += det * (a0 + prev + next);
-        prev = next;
+        moment.x() += det * ((ax + px) + nx);
+        moment.y() += det * ((ay + py) + ny);
+        moment.z() += det * ((az + pz) + nz);
+        px = nx;
+        py = ny;
+        pz = nz;
       }
-      area2 += prev.cross(a0);
+      sx += py * az - pz * ay;
+      sy += pz * ax - px * az;
+      sz += px * ay - py * ax;
       // Every face of the overlap once, whatever its origin: a shared face is one polygon.
-      twiceS += area2.norm();
-      if (buf.origin[cur][q] == kFromK)
-        sK += area2;
-      else if (buf.origin[cur][q] == kFromP)
-        sP += area2;
+      twiceS += std::sqrt((sx * sx + sy * sy) + sz * sz);
+      double* const side = buf.origin[cur][q] == kFromK   ? sK.data()
+                           : buf.origin[cur][q] == kFromP ? sP.data()
+                                                          : nullptr;
+      if (side != nullptr) {
+        side[0] += sx;
+        side[1] += sy;
+        side[2] += sz;
+      }
     }
     if (!(sixV > 0.0)) return ClipStatus::kSeparated;
     out.volume = sixV / 6.0;
