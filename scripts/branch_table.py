@@ -52,6 +52,8 @@ def branch_stats(run, from_step):
         "feed_per_step": (float(steps[-1]["feed_um"]) - float(steps[0]["feed_um"])) / (n - 1)
         if n > 1 else float("nan"),
         "forces": forces,
+        "events_list": [int(r["events"]) for r in steps],
+        "v0_list": [float(r["removed_volume_um3"]) for r in steps],
     }
 
 
@@ -76,7 +78,8 @@ def main(argv):
         print("| " + " | ".join([label, os.path.basename(run.rstrip("/"))] +
                                 [f"{s[c]:.4g}" for c in cols]) + " |")
     # Per label over the seeds: events and volume pooled (sums over all steps), forces pooled.
-    pooled = defaultdict(lambda: {"steps": 0, "events": 0.0, "v0": 0.0, "forces": [], "n": 0})
+    pooled = defaultdict(lambda: {"steps": 0, "events": 0.0, "v0": 0.0, "forces": [], "n": 0,
+                                  "events_list": [], "v0_list": []})
     order = []
     for label, _, s in rows:
         if label not in pooled:
@@ -86,6 +89,8 @@ def main(argv):
         p["events"] += s["events_per_step"] * s["steps"]
         p["v0"] += s["grain_v0_per_step"] * s["steps"]
         p["forces"] += s["forces"]
+        p["events_list"] += s["events_list"]
+        p["v0_list"] += s["v0_list"]
         p["n"] += 1
     print()
     print("| variant | runs | steps | events/step | ratio to " + order[0] +
@@ -99,6 +104,26 @@ def main(argv):
         print(f"| {label} | {p['n']} | {p['steps']} | {ev:.3g} | {ev / ev_ref:.3g} | {v0:.4g} | "
               f"{v0 / v0_ref:.3g} | {quantile(p['forces'], 0.5):.3g} / "
               f"{quantile(p['forces'], 0.9):.3g} / {max(p['forces']):.3g} |")
+    # The same ratios with two standard errors over the pooled steps (each step one sample;
+    # steps of one run are correlated, so read these as a lower bound of the uncertainty),
+    # the ratio's by propagation of the two relative errors.
+    def two_se(xs):
+        return 2.0 * statistics.stdev(xs) / len(xs) ** 0.5 if len(xs) > 1 else float("nan")
+
+    print()
+    print("| variant | steps | events/step +- 2 SE | ratio +- 2 SE | grain V0/step +- 2 SE [um^3] |"
+          " ratio +- 2 SE |")
+    print("|---|---|---|---|---|---|")
+    for label in order:
+        p = pooled[label]
+        cells = []
+        for key in ("events_list", "v0_list"):
+            m, e = statistics.mean(p[key]), two_se(p[key])
+            mr, er = statistics.mean(ref[key]), two_se(ref[key])
+            r = m / mr
+            re = r * ((e / m) ** 2 + (er / mr) ** 2) ** 0.5 if label != order[0] else 0.0
+            cells += [f"{m:.4g} +- {e:.2g}", f"{r:.3g} +- {re:.2g}"]
+        print(f"| {label} | {p['steps']} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":
