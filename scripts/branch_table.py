@@ -11,7 +11,8 @@ For the steps after FROM_STEP it reports: the DEM time step, events per step, th
 force distribution (median / 90th percentile / max, mN), the grains' removed volume per
 step (the sum of the events' V0 before the scale s), the wire-ingot closure's volume per
 step, the wire's load share, and the feed per step. Then, per label, the mean over all
-bases given with the same label (several seeds) and the ratio of each to the first label.
+bases given with the same label (several seeds), with two standard errors over the pooled
+steps, and the ratio of each to the first label.
 Only the standard library.
 """
 import csv
@@ -77,54 +78,42 @@ def main(argv):
     for label, run, s in rows:
         print("| " + " | ".join([label, os.path.basename(run.rstrip("/"))] +
                                 [f"{s[c]:.4g}" for c in cols]) + " |")
-    # Per label over the seeds: events and volume pooled (sums over all steps), forces pooled.
-    pooled = defaultdict(lambda: {"steps": 0, "events": 0.0, "v0": 0.0, "forces": [], "n": 0,
-                                  "events_list": [], "v0_list": []})
+    # Per label over the seeds: the steps pooled (events and volume per step, each step one
+    # sample, with two standard errors; steps of one run are correlated, so read these as a
+    # lower bound of the uncertainty; a ratio's by propagation of the two relative errors),
+    # and the events' forces pooled.
+    pooled = defaultdict(lambda: {"n": 0, "events_list": [], "v0_list": [], "forces": []})
     order = []
     for label, _, s in rows:
         if label not in pooled:
             order.append(label)
         p = pooled[label]
-        p["steps"] += s["steps"]
-        p["events"] += s["events_per_step"] * s["steps"]
-        p["v0"] += s["grain_v0_per_step"] * s["steps"]
-        p["forces"] += s["forces"]
-        p["events_list"] += s["events_list"]
-        p["v0_list"] += s["v0_list"]
+        for key in ("events_list", "v0_list", "forces"):
+            p[key] += s[key]
         p["n"] += 1
+
+    def mean_2se(xs):
+        m = statistics.mean(xs)
+        return m, (2.0 * statistics.stdev(xs) / len(xs) ** 0.5 if len(xs) > 1 else float("nan"))
+
     print()
-    print("| variant | runs | steps | events/step | ratio to " + order[0] +
-          " | grain V0/step [um^3] | ratio | event force median / p90 / max [mN] |")
+    print("| variant | runs | steps | events/step +- 2 SE | ratio to " + order[0] +
+          " +- 2 SE | grain V0/step +- 2 SE [um^3] | ratio +- 2 SE |"
+          " event force median / p90 / max [mN] |")
     print("|---|---|---|---|---|---|---|---|")
     ref = pooled[order[0]]
     for label in order:
         p = pooled[label]
-        ev, v0 = p["events"] / p["steps"], p["v0"] / p["steps"]
-        ev_ref, v0_ref = ref["events"] / ref["steps"], ref["v0"] / ref["steps"]
-        print(f"| {label} | {p['n']} | {p['steps']} | {ev:.3g} | {ev / ev_ref:.3g} | {v0:.4g} | "
-              f"{v0 / v0_ref:.3g} | {quantile(p['forces'], 0.5):.3g} / "
-              f"{quantile(p['forces'], 0.9):.3g} / {max(p['forces']):.3g} |")
-    # The same ratios with two standard errors over the pooled steps (each step one sample;
-    # steps of one run are correlated, so read these as a lower bound of the uncertainty),
-    # the ratio's by propagation of the two relative errors.
-    def two_se(xs):
-        return 2.0 * statistics.stdev(xs) / len(xs) ** 0.5 if len(xs) > 1 else float("nan")
-
-    print()
-    print("| variant | steps | events/step +- 2 SE | ratio +- 2 SE | grain V0/step +- 2 SE [um^3] |"
-          " ratio +- 2 SE |")
-    print("|---|---|---|---|---|---|")
-    for label in order:
-        p = pooled[label]
         cells = []
         for key in ("events_list", "v0_list"):
-            m, e = statistics.mean(p[key]), two_se(p[key])
-            mr, er = statistics.mean(ref[key]), two_se(ref[key])
+            (m, e), (mr, er) = mean_2se(p[key]), mean_2se(ref[key])
             r = m / mr
             re = r * ((e / m) ** 2 + (er / mr) ** 2) ** 0.5 if label != order[0] else 0.0
             cells += [f"{m:.4g} +- {e:.2g}", f"{r:.3g} +- {re:.2g}"]
-        print(f"| {label} | {p['steps']} | " + " | ".join(cells) + " |")
-
+        forces = p["forces"]
+        print(f"| {label} | {p['n']} | {len(p['events_list'])} | " + " | ".join(cells) +
+              f" | {quantile(forces, 0.5):.3g} / {quantile(forces, 0.9):.3g} / "
+              f"{max(forces):.3g} |")
 
 if __name__ == "__main__":
     main(sys.argv)

@@ -275,46 +275,6 @@ TEST(RotateFree, SymmetricTopPrecessesAtTheAnalyticRate) {
 
 // ---------------------------------------------------------------- implicit Stokes kicks
 
-TEST(DriftBodyPair, GivesTheBitsOfTwoSingleDrifts) {
-  // The DEM step turns grains two at a time (World::kickGrains): each of the pair must get
-  // exactly the bits driftBody gives it alone, for small turns (the Taylor branch), large
-  // ones (sin and cos), a locked axis, and two different bodies side by side.
-  std::uint64_t state = 0x9e3779b97f4a7c15ULL;
-  auto uniform = [&](double lo, double hi) {  // a fixed sequence (xorshift), not std::random
-    state ^= state << 13;
-    state ^= state >> 7;
-    state ^= state << 17;
-    return lo + (hi - lo) * static_cast<double>(state >> 11) * 0x1.0p-53;
-  };
-  for (int trial = 0; trial < 200; ++trial) {
-    Quat qa(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
-    Quat qb(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
-    qa.normalize();
-    qb.normalize();
-    Vec3 invIa(uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(0.5, 2.0));
-    const Vec3 invIb(uniform(0.5, 2.0), uniform(0.5, 2.0), uniform(0.5, 2.0));
-    if (trial % 7 == 3) invIa.y() = 0.0;  // a locked axis beside a free body
-    // Angles from 1e-6 rad (Taylor) to about 1 rad (sin and cos) per step.
-    const double scale = std::pow(10.0, uniform(-6.0, 0.0));
-    Vec3 la(uniform(-1, 1) * scale, uniform(-1, 1) * scale, uniform(-1, 1) * scale);
-    Vec3 lb(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
-    const double h = uniform(0.5, 1.0);
-    Quat qa1 = qa, qb1 = qb;
-    Vec3 la1 = la, lb1 = lb;
-    driftBody(qa1, la1, invIa, h);
-    driftBody(qb1, lb1, invIb, h);
-    driftBodyPair(qa, la, invIa, qb, lb, invIb, h);
-    for (int k = 0; k < 4; ++k) {
-      EXPECT_EQ(qa.coeffs()[k], qa1.coeffs()[k]);
-      EXPECT_EQ(qb.coeffs()[k], qb1.coeffs()[k]);
-    }
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_EQ(la[k], la1[k]);
-      EXPECT_EQ(lb[k], lb1[k]);
-    }
-  }
-}
-
 // A fixed sequence (xorshift), not std::random: the same numbers on every platform.
 struct Xorshift {
   std::uint64_t state = 0x243f6a8885a308d3ULL;
@@ -328,8 +288,9 @@ struct Xorshift {
 
 TEST(DriftBodyQuad, GivesTheBitsOfFourSingleDrifts) {
   // The DEM step turns grains four at a time (World::kickGrains): each of the four must get
-  // exactly the bits driftBody gives it alone, small turns and large, a locked axis among
-  // free bodies.
+  // exactly the bits driftBody gives it alone, small turns (two lanes) and large (sin and
+  // cos, the alternating pair), a locked axis among free bodies, and quads where one pair
+  // takes the lanes and the other not.
   Xorshift uniform;
   for (int trial = 0; trial < 200; ++trial) {
     Quat q[4], q1[4];

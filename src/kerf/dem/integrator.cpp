@@ -115,14 +115,6 @@ void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h) {
   driftBodies<1>(qs, ls, is, h);
 }
 
-void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
-                   double h) {
-  Quat* const qs[2] = {&qa, &qb};
-  Vec3* const ls[2] = {&la, &lb};
-  const Vec3* const is[2] = {&invIa, &invIb};
-  driftBodies<2>(qs, ls, is, h);
-}
-
 namespace {
 // Two bodies in the two lanes of one SSE2 register (GCC's vector extension): every lane
 // sees the scalar sub-step's operations in the same order, and IEEE arithmetic is lane by
@@ -148,7 +140,8 @@ inline void subStepLanes(QuatLanes& q, V2* l, const V2* invI, double dt) {
 // (|theta/2| < 1e-3) with no locked axis. A sub-step spans at most h, and |L_b,K| stays
 // below |L_b|_2 <= |L_b|_1 (the sub-steps turn L_b, keeping its norm up to round-off), so
 // |theta/2| <= h/2 |L_b|_1 max_k 1/I_k; the 1 % margin covers the round-off of this bound
-// and of the norm. A NaN fails the test.
+// and of the norm. A NaN in L fails the test (invI is finite by construction: inverseInertia
+// gives 0 for a non-finite moment, a locked axis).
 inline bool smallTurns(const Vec3& l, const Vec3& invI, double h) {
   const double lo = std::min(invI.x(), std::min(invI.y(), invI.z()));
   const double hi = std::max(invI.x(), std::max(invI.y(), invI.z()));

@@ -56,7 +56,7 @@ Vec3 omegaWorld(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody)
 double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody);
 
 /// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
-/// inverseInertia(inertiaBody), computed once per grain and kick.
+/// inverseInertia(inertiaBody) (the World caches it per grain).
 ///
 /// kickAngularBody is kickAngular that also gives what the step needs next: the body
 /// components of the new L and, where omegaWorld is given, omega = R (L_b / I) at q.
@@ -122,12 +122,9 @@ inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
 /// (the world L is fixed by the torque-free flow), so no turn of L into the body frame is
 /// needed; afterwards omega = q (lBody / I) at the new orientation.
 void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h);
-/// driftBody of two bodies in one call, bit for bit the same as two calls: their sub-steps
-/// alternate so that the two dependency chains overlap in the processor.
-void driftBodyPair(Quat& qa, Vec3& la, const Vec3& invIa, Quat& qb, Vec3& lb, const Vec3& invIb,
-                   double h);
-
-/// driftBody of four bodies in one call (two pairs' chains overlap further), bit for bit.
+/// driftBody of four bodies in one call, bit for bit the same as four calls: two bodies share
+/// the lanes of one register where all their sub-steps take the small-angle branch, else
+/// their sub-steps alternate, and either way the dependency chains overlap in the processor.
 void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h);
 
 /// 1/2 m |v|^2.

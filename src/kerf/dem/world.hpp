@@ -66,16 +66,13 @@ class FluidField {
   /// follows the wire). Then either evaluateRange, where evaluatesByRange() is true: the
   /// grains [begin, end) only, called inside the drift pass by the thread that has just
   /// drifted them, so nothing waits (no worksharing inside; it writes only those grains'
-  /// fluid arrays); or else evaluateAfterDrift, by every thread after a barrier that ends
-  /// the whole drift. The defaults: a no-op, no range form, and evaluate().
+  /// fluid arrays); or else evaluate(), by every thread after a barrier that ends the whole
+  /// drift. The defaults: a no-op and no range form.
   virtual void prepareStep(const WireState& wire) { (void)wire; }
   virtual bool evaluatesByRange() const { return false; }
   virtual void evaluateRange(GrainStore& grains, const WireState& wire, std::size_t begin,
                              std::size_t end) {
     (void)grains, (void)wire, (void)begin, (void)end;
-  }
-  virtual void evaluateAfterDrift(GrainStore& grains, const WireState& wire) {
-    evaluate(grains, wire);
   }
 };
 

@@ -120,7 +120,7 @@ void World::kickGrains(double h, double drift) {
   // own: wait for every grain's drift first.
   if (fluid_ != nullptr && !fluidByRange) {
 #pragma omp barrier
-    fluid_->evaluateAfterDrift(grains_, wire_);
+    fluid_->evaluate(grains_, wire_);
   }
   // After the drift: the barrier before the serial section that follows, which reads the
   // flags and the positions. After the closing half kick World::step waits itself, before its
