@@ -2,7 +2,12 @@
 // ray-circle and ray-line intersections.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -216,3 +221,44 @@ TEST(GapTable, RebuildReusesStorageAndSampleCouetteCombines) {
 }
 
 }  // namespace
+
+// The branch-free polar angle of the per-grain lookup against libm's atan2, in ulps of the
+// result. Bound 2 ulp: q = min/max, the reduced argument r and the octant's pi/2 - t and
+// pi - t each round once (half an ulp each, and r's error enters scaled by at most 1/16);
+// measured: at most 2, about 29 % of the points differ from glibc's correctly rounded value
+// in the last bit.
+TEST(PolarAngle, IsWithinTwoUlpOfAtan2InEveryOctantAndExactOnTheAxes) {
+  auto ulps = [](double a, double b) {
+    std::int64_t ia = 0, ib = 0;
+    std::memcpy(&ia, &a, sizeof a);
+    std::memcpy(&ib, &b, sizeof b);
+    return static_cast<std::int64_t>(std::llabs(ia - ib));
+  };
+  Rng rng(17);
+  std::int64_t worst = 0;
+  for (int k = 0; k < 400000; ++k) {
+    // Every octant, scales from a grain to the wire, and points near the axes and diagonals.
+    const double scale = std::pow(10.0, rng.uniform(-9.0, -2.0));
+    double x = rng.uniform(-1.0, 1.0) * scale, y = rng.uniform(-1.0, 1.0) * scale;
+    if (k % 4 == 1) y = x * (1.0 + rng.uniform(-1e-9, 1e-9));  // near the diagonal
+    if (k % 4 == 2) y = x * rng.uniform(-1e-6, 1e-6);          // near the x axis
+    if (k % 4 == 3) x = y * rng.uniform(-1e-6, 1e-6);          // near the y axis
+    const double mine = kerf::slurry::polarAngle(y, x), ref = std::atan2(y, x);
+    ASSERT_EQ(std::signbit(mine), std::signbit(ref)) << x << " " << y;
+    worst = std::max(worst, ulps(mine, ref));
+  }
+  EXPECT_LE(worst, 2);
+  EXPECT_EQ(kerf::slurry::polarAngle(0.0, 3.0), 0.0);
+  EXPECT_EQ(kerf::slurry::polarAngle(3.0, 0.0), kPi / 2);
+  EXPECT_EQ(kerf::slurry::polarAngle(0.0, -3.0), kPi);
+  EXPECT_EQ(kerf::slurry::polarAngle(-0.0, -3.0), -kPi);
+  EXPECT_EQ(kerf::slurry::polarAngle(-3.0, 0.0), -kPi / 2);
+  EXPECT_EQ(kerf::slurry::polarAngle(2.0, 2.0), kPi / 4);
+  EXPECT_EQ(kerf::slurry::polarAngle(-2.0, -2.0), -3 * kPi / 4);
+  EXPECT_EQ(kerf::slurry::polarAngle(0.0, 0.0), 0.0);
+  EXPECT_TRUE(std::isnan(kerf::slurry::polarAngle(std::nan(""), 1.0)));
+  EXPECT_TRUE(std::isnan(kerf::slurry::polarAngle(1.0, std::nan(""))));
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(kerf::slurry::polarAngle(inf, 1.0), kPi / 2);
+  EXPECT_EQ(kerf::slurry::polarAngle(1.0, -inf), kPi);
+}

@@ -75,7 +75,7 @@ double GapTable::gap(const Vec2& p) const {
   const int n = bins();
   if (n == 0 || !hasHits_) return std::numeric_limits<double>::infinity();  // no ingot
   const Vec2 d = p - centre_;
-  double u = std::atan2(d.y(), d.x()) * (n / kTwoPi);  // in (-n/2, n/2]
+  double u = polarAngle(d.y(), d.x()) * (n / kTwoPi);  // in [-n/2, n/2]
   if (u < 0.0) u += n;
   int i = static_cast<int>(u);
   double f = u - i;

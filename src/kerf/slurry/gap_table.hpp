@@ -1,7 +1,10 @@
 #pragma once
 // The local gap between wire and ingot along each radial ray from the wire centre
 // (MODEL.md 4): h in the Couette profile u_f = v_w (1 - s/h). Tabulated in angle once per
-// wire position, so that the per-grain lookup is one atan2 and a linear interpolation.
+// wire position, so that the per-grain lookup is one polar angle and a linear interpolation.
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -9,6 +12,45 @@
 #include "kerf/slurry/stokes.hpp"
 
 namespace kerf::slurry {
+
+/// atan2(y, x) in [-pi, pi], within 2 ulp of glibc's (tests/slurry/test_gap_table.cpp),
+/// without branches on the quadrant and without the rounding-mode save and restore that
+/// made libm's atan2 about 7 % of a slurry scene's step (bench/README.md). The octant's
+/// ratio q = min/max in [0, 1] is reduced to r = (q - c) / (1 + q c), |r| <= 1/16, about
+/// the nearest c = j/8, and atan(q) = atan(c) + atan(r) with seven terms of the series
+/// (the first left out, r^15/15, is below 2^-56 r). Its bits are the same on every libm.
+/// (0, 0), NaN and infinities go to std::atan2.
+inline double polarAngle(double y, double x) {
+  // atan(j/8), j = 0..8, each the double nearest the exact value (checked to 45 digits).
+  static constexpr double kAtanEighths[9] = {0.0,
+                                             0.12435499454676144,
+                                             0.24497866312686414,
+                                             0.35877067027057225,
+                                             0.4636476090008061,
+                                             0.5585993153435624,
+                                             0.6435011087932844,
+                                             0.7188299996216245,
+                                             0.7853981633974483};
+  constexpr double kHalfPi = 1.5707963267948966, kPi = 3.141592653589793;
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double num = std::min(ax, ay), den = std::max(ax, ay);
+  const double sum = ax + ay;  // NaN if either is, +inf if either is
+  if (!(sum > 0.0 && sum <= std::numeric_limits<double>::max())) return std::atan2(y, x);
+  const double q = num / den;
+  const int j = static_cast<int>(q * 8.0 + 0.5);
+  const double c = 0.125 * j;
+  const double r = (q - c) / (1.0 + q * c);
+  const double z = r * r;
+  const double p =
+      z * (-1.0 / 3 +
+           z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9 + z * (-1.0 / 11 + z * (1.0 / 13))))));
+  double t = kAtanEighths[j] + (r + r * p);
+  // The octant by selects, not branches (which way they go follows no pattern).
+  const bool steep = ay > ax, left = x < 0.0;
+  t = (steep ? kHalfPi : 0.0) + (steep ? -t : t);
+  t = (left ? kPi : 0.0) + (left ? -t : t);
+  return std::copysign(t, y);
+}
 
 class GapTable {
  public:
