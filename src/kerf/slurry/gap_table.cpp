@@ -8,7 +8,6 @@
 
 namespace kerf::slurry {
 namespace {
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
 double cross(const Vec2& a, const Vec2& b) {
   return a.x() * b.y() - a.y() * b.x();
 }
@@ -69,24 +68,6 @@ void GapTable::build(const Vec2& wireCentre, double wireRadius, std::span<const 
     walked += k;
     i = (i + k) % n;
   }
-}
-
-double GapTable::gap(const Vec2& p) const {
-  const int n = bins();
-  if (n == 0 || !hasHits_) return std::numeric_limits<double>::infinity();  // no ingot
-  const Vec2 d = p - centre_;
-  double u = polarAngle(d.y(), d.x()) * (n / kTwoPi);  // in [-n/2, n/2]
-  if (u < 0.0) u += n;
-  int i = static_cast<int>(u);
-  double f = u - i;
-  if (i >= n) {  // u rounded up to n
-    i = 0;
-    f = 0.0;
-  }
-  const int j = i + 1 == n ? 0 : i + 1;
-  const double g =
-      (1.0 - f) * gaps_[static_cast<std::size_t>(i)] + f * gaps_[static_cast<std::size_t>(j)];
-  return std::max(g, minGap_);
 }
 
 CouetteSample sampleCouette(const GapTable& table, const Vec3& pos, double wireSpeed,

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <span>
 #include <vector>
 
@@ -54,6 +55,7 @@ inline double polarAngle(double y, double x) {
 
 class GapTable {
  public:
+  static constexpr double kTwoPi = 2.0 * std::numbers::pi;
   /// Tabulates, at the node angles theta_i = 2 pi i / bins, the distance from the wire
   /// surface to the first intersection of the ray from wireCentre with the profile: the
   /// ingot's inner surface as an open polyline in (x, y) (the kerf's U shape, open towards
@@ -66,8 +68,24 @@ class GapTable {
 
   /// Gap at the angle of p about the centre, linear in angle between nodes, at least
   /// minGap() (the profile may touch or cut into the wire; h = 0 would give an infinite
-  /// shear rate).
-  double gap(const Vec2& p) const;
+  /// shear rate). Inline: it runs for every grain at every step.
+  double gap(const Vec2& p) const {
+    const int n = bins();
+    if (n == 0 || !hasHits_) return std::numeric_limits<double>::infinity();  // no ingot
+    const Vec2 d = p - centre_;
+    double u = polarAngle(d.y(), d.x()) * (n / kTwoPi);  // in [-n/2, n/2]
+    if (u < 0.0) u += n;
+    int i = static_cast<int>(u);
+    double f = u - i;
+    if (i >= n) {  // u rounded up to n
+      i = 0;
+      f = 0.0;
+    }
+    const int j = i + 1 == n ? 0 : i + 1;
+    const double g =
+        (1.0 - f) * gaps_[static_cast<std::size_t>(i)] + f * gaps_[static_cast<std::size_t>(j)];
+    return std::max(g, minGap_);
+  }
   /// |p - c| - r: the distance from the wire surface (s in the Couette profile).
   double surfaceDistance(const Vec2& p) const { return (p - centre_).norm() - radius_; }
 

@@ -1,6 +1,8 @@
 #pragma once
 // Slurry forces on a grain (MODEL.md 4, paper eqs. 1-2): Stokes drag and torque of the
 // sphere circumscribing the grain, in a laminar Couette flow along the wire.
+#include <algorithm>
+
 #include "kerf/geom/vec.hpp"
 
 namespace kerf::slurry {
@@ -15,13 +17,22 @@ double rotationalDragCoefficient(double eta, double R);
 /// wire surface along the radial ray, h the local gap along that ray; s is clamped to
 /// [0, h] (grains overlapping the wire move with it, those beyond the ingot surface see
 /// still fluid). Precondition: h > 0 (GapTable::gap has a positive floor).
-Vec3 couetteVelocity(double s, double h, double wireSpeed);
+/// Inline with fluidRotation: both run for every grain at every step (the slurry's
+/// evaluation), and out of line each returned its vector through memory.
+inline Vec3 couetteVelocity(double s, double h, double wireSpeed) {
+  const double sc = std::clamp(s, 0.0, h);
+  return {0.0, 0.0, wireSpeed * (1.0 - sc / h)};
+}
 
 /// Rotation rate of the Couette flow at a point on the ray with unit direction radialUnit
 /// (from the wire centre, in the x-y plane). u = f(r) z-hat with f' = -v_w / h has
 /// curl u = f'(r) e_r x z-hat = (v_w / h) e_theta, e_theta = z-hat x e_r; the fluid turns at
 /// half the vorticity, Omega_f = (v_w / 2h) e_theta (MODEL.md 4 choice). literal = true gives
 /// the paper's shear-rate vector instead: the same direction with |gamma_dot| = |v_w| / h.
-Vec3 fluidRotation(const Vec2& radialUnit, double h, double wireSpeed, bool literal);
+inline Vec3 fluidRotation(const Vec2& radialUnit, double h, double wireSpeed, bool literal) {
+  // Half the vorticity (v_w / h) e_theta, or the full shear rate for the literal paper form.
+  const double rate = (literal ? 1.0 : 0.5) * wireSpeed / h;
+  return {-rate * radialUnit.y(), rate * radialUnit.x(), 0.0};
+}
 
 }  // namespace kerf::slurry
