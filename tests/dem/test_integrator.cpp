@@ -370,6 +370,76 @@ TEST(KickAngularBody, GivesTheBitsOfTheEigenReference) {
   }
 }
 
+TEST(KickGrainPair, GivesTheBitsOfTwoSingleKicks) {
+  // The step kicks two grains at once, one per lane of a register; each must get exactly
+  // the bits of its own kickLinearInPlace and kickAngularBody, with and without omega, with
+  // locked axes and massless (invMass = 0) grains, and with the angular momentum in place.
+  Xorshift uniform;
+  auto vec = [&](double s) { return Vec3(uniform(-s, s), uniform(-s, s), uniform(-s, s)); };
+  struct Grain {
+    Vec3 vel, force, fluidVel, angMom, invI, torque, fluidRot;
+    Quat rot;
+    double invMass, dragLin, dragRot;
+  };
+  auto draw = [&](int trial) {
+    Grain g;
+    g.vel = vec(3.0);
+    g.force = vec(10.0);
+    g.fluidVel = vec(2.0);
+    g.angMom = vec(1.0);
+    g.torque = vec(3.0);
+    g.fluidRot = vec(2.0);
+    g.rot = Quat(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    g.rot.normalize();
+    g.invI = Vec3(uniform(0.1, 10.0), uniform(0.1, 10.0), uniform(0.1, 10.0));
+    if (trial % 9 == 4) g.invI.y() = 0.0;  // a locked axis
+    g.invMass = trial % 11 == 5 ? 0.0 : uniform(0.01, 100.0);
+    g.dragLin = uniform(0.0, 50.0);
+    g.dragRot = uniform(0.0, 5.0);
+    return g;
+  };
+  for (int trial = 0; trial < 500; ++trial) {
+    const double h = uniform(1e-4, 0.5);
+    const bool withOmega = trial % 2 == 0;
+    Grain g[2] = {draw(trial), draw(trial + 3)};
+    // The references: one grain at a time.
+    Grain ref[2] = {g[0], g[1]};
+    Vec3 lRef[2], oRef[2];
+    for (int b = 0; b < 2; ++b) {
+      kickLinearInPlace(ref[b].vel, ref[b].force, ref[b].invMass, ref[b].dragLin, ref[b].fluidVel,
+                        h);
+      kickAngularBody(ref[b].angMom, ref[b].rot, ref[b].invI, ref[b].torque, ref[b].dragRot,
+                      ref[b].fluidRot, h, ref[b].angMom, lRef[b], withOmega ? &oRef[b] : nullptr);
+    }
+    Vec3 l[2], o[2];
+    KickRefs k[2];
+    for (int b = 0; b < 2; ++b)
+      k[b] = KickRefs{&g[b].vel,
+                      &g[b].force,
+                      g[b].invMass,
+                      g[b].dragLin,
+                      &g[b].fluidVel,
+                      &g[b].angMom,
+                      &g[b].rot,
+                      &g[b].invI,
+                      &g[b].torque,
+                      g[b].dragRot,
+                      &g[b].fluidRot,
+                      &l[b],
+                      withOmega ? &o[b] : nullptr};
+    kickGrainPair(k[0], k[1], h);
+    for (int b = 0; b < 2; ++b)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(g[b].vel[c], ref[b].vel[c]);
+        EXPECT_EQ(g[b].angMom[c], ref[b].angMom[c]);
+        EXPECT_EQ(l[b][c], lRef[b][c]);
+        if (withOmega) {
+          EXPECT_EQ(o[b][c], oRef[b][c]);
+        }
+      }
+  }
+}
+
 TEST(KickLinear, ApproachesTerminalVelocityExponentially) {
   // m dv/dt = F + c (u_f - v): v(t) = v_inf + (v0 - v_inf) exp(-c t / m), v_inf = F/c + u_f.
   const double m = 4.6e-13;                   // an F800 grain [kg]

@@ -24,13 +24,19 @@ Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoe
 
 /// kickLinear in place, component by component, inline: the same operations (the same
 /// bits), with no vector built in memory and read back whole by the caller (issue 11).
+/// The operations of kickLinearInPlace on one component, for T = double or two lanes (V2).
+template <class T>
+inline T kickLinearComponent(T v, T force, T hm, T dragCoef, T fluidVel, T d) {
+  return (v + hm * (force + dragCoef * fluidVel)) / d;
+}
+
 inline void kickLinearInPlace(Vec3& v, const Vec3& force, double invMass, double dragCoef,
                               const Vec3& fluidVel, double h) {
   const double hm = h * invMass;
   const double d = 1.0 + hm * dragCoef;
-  const double v0 = (v.x() + hm * (force.x() + dragCoef * fluidVel.x())) / d;
-  const double v1 = (v.y() + hm * (force.y() + dragCoef * fluidVel.y())) / d;
-  const double v2 = (v.z() + hm * (force.z() + dragCoef * fluidVel.z())) / d;
+  const double v0 = kickLinearComponent(v.x(), force.x(), hm, dragCoef, fluidVel.x(), d);
+  const double v1 = kickLinearComponent(v.y(), force.y(), hm, dragCoef, fluidVel.y(), d);
+  const double v2 = kickLinearComponent(v.z(), force.z(), hm, dragCoef, fluidVel.z(), d);
   v.x() = v0;
   v.y() = v1;
   v.z() = v2;
@@ -75,47 +81,129 @@ double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& iner
 /// the same: KickAngularBody.GivesTheBitsOfTheEigenReference): R^T a sums (R_0k a_0 +
 /// R_1k a_1) + R_2k a_2 for each k, and R v sums (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for
 /// k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
+/// The arithmetic of kickAngularBody on named components, for T = double or two lanes (V2):
+/// a[] = L + h (tau + c_r Omega_f) in, the world L (m), the body L (l) and omega (o, when
+/// withOmega) out. One body per lane, each lane with the scalar's operations in their order.
+template <class T, bool withOmega>
+inline void kickAngularCore(T w, T x, T y, T z, T a0, T a1, T a2, T hc, T i0, T i1, T i2, T (&m)[3],
+                            T (&l)[3], T (&o)[3]) {
+  // R of q (Eigen's QuaternionBase::toRotationMatrix, entry by entry).
+  const T tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
+  const T twx = tx * w, twy = ty * w, twz = tz * w;
+  const T txx = tx * x, txy = ty * x, txz = tz * x;
+  const T tyy = ty * y, tyz = tz * y, tzz = tz * z;
+  const T r00 = 1.0 - (tyy + tzz), r01 = txy - twz, r02 = txz + twy;
+  const T r10 = txy + twz, r11 = 1.0 - (txx + tzz), r12 = tyz - twx;
+  const T r20 = txz - twy, r21 = tyz + twx, r22 = 1.0 - (txx + tyy);
+  // omega_b,k = L_b,k / I_k in the principal frame, so the implicit drag decouples per axis:
+  // L_b' = R^T (L + h (tau + c_r Omega_f)) / (1 + h c_r / I_k).
+  l[0] = ((r00 * a0 + r10 * a1) + r20 * a2) / (1.0 + hc * i0);
+  l[1] = ((r01 * a0 + r11 * a1) + r21 * a2) / (1.0 + hc * i1);
+  l[2] = ((r02 * a0 + r12 * a1) + r22 * a2) / (1.0 + hc * i2);
+  m[0] = (r00 * l[0] + r01 * l[1]) + r02 * l[2];
+  m[1] = (r10 * l[0] + r11 * l[1]) + r12 * l[2];
+  m[2] = r20 * l[0] + (r21 * l[1] + r22 * l[2]);
+  if constexpr (withOmega) {
+    const T v0 = l[0] * i0, v1 = l[1] * i1, v2 = l[2] * i2;
+    o[0] = (r00 * v0 + r01 * v1) + r02 * v2;
+    o[1] = (r10 * v0 + r11 * v1) + r12 * v2;
+    o[2] = r20 * v0 + (r21 * v1 + r22 * v2);
+  }
+}
+
 inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
                             const Vec3& torqueWorld, double rotDragCoef,
                             const Vec3& fluidOmegaWorld, double h, Vec3& angMomOut, Vec3& lBodyOut,
                             Vec3* omegaWorld = nullptr) {
-  // R of q (Eigen's QuaternionBase::toRotationMatrix, entry by entry).
-  const double w = q.w(), x = q.x(), y = q.y(), z = q.z();
-  const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
-  const double twx = tx * w, twy = ty * w, twz = tz * w;
-  const double txx = tx * x, txy = ty * x, txz = tz * x;
-  const double tyy = ty * y, tyz = tz * y, tzz = tz * z;
-  const double r00 = 1.0 - (tyy + tzz), r01 = txy - twz, r02 = txz + twy;
-  const double r10 = txy + twz, r11 = 1.0 - (txx + tzz), r12 = tyz - twx;
-  const double r20 = txz - twy, r21 = tyz + twx, r22 = 1.0 - (txx + tyy);
-  // omega_b,k = L_b,k / I_k in the principal frame, so the implicit drag decouples per axis:
-  // L_b' = R^T (L + h (tau + c_r Omega_f)) / (1 + h c_r / I_k).
   const double a0 = angMomWorld.x() + h * (torqueWorld.x() + rotDragCoef * fluidOmegaWorld.x());
   const double a1 = angMomWorld.y() + h * (torqueWorld.y() + rotDragCoef * fluidOmegaWorld.y());
   const double a2 = angMomWorld.z() + h * (torqueWorld.z() + rotDragCoef * fluidOmegaWorld.z());
   const double hc = h * rotDragCoef;
-  const double i0 = invI.x(), i1 = invI.y(), i2 = invI.z();
-  const double l0 = ((r00 * a0 + r10 * a1) + r20 * a2) / (1.0 + hc * i0);
-  const double l1 = ((r01 * a0 + r11 * a1) + r21 * a2) / (1.0 + hc * i1);
-  const double l2 = ((r02 * a0 + r12 * a1) + r22 * a2) / (1.0 + hc * i2);
-  const double m0 = (r00 * l0 + r01 * l1) + r02 * l2;
-  const double m1 = (r10 * l0 + r11 * l1) + r12 * l2;
-  const double m2 = r20 * l0 + (r21 * l1 + r22 * l2);
+  double m[3], l[3], o[3];
   if (omegaWorld != nullptr) {
-    const double v0 = l0 * i0, v1 = l1 * i1, v2 = l2 * i2;
-    const double o0 = (r00 * v0 + r01 * v1) + r02 * v2;
-    const double o1 = (r10 * v0 + r11 * v1) + r12 * v2;
-    const double o2 = r20 * v0 + (r21 * v1 + r22 * v2);
-    omegaWorld->x() = o0;
-    omegaWorld->y() = o1;
-    omegaWorld->z() = o2;
+    kickAngularCore<double, true>(q.w(), q.x(), q.y(), q.z(), a0, a1, a2, hc, invI.x(), invI.y(),
+                                  invI.z(), m, l, o);
+    omegaWorld->x() = o[0];
+    omegaWorld->y() = o[1];
+    omegaWorld->z() = o[2];
+  } else {
+    kickAngularCore<double, false>(q.w(), q.x(), q.y(), q.z(), a0, a1, a2, hc, invI.x(), invI.y(),
+                                   invI.z(), m, l, o);
   }
-  angMomOut.x() = m0;
-  angMomOut.y() = m1;
-  angMomOut.z() = m2;
-  lBodyOut.x() = l0;
-  lBodyOut.y() = l1;
-  lBodyOut.z() = l2;
+  angMomOut.x() = m[0];
+  angMomOut.y() = m[1];
+  angMomOut.z() = m[2];
+  lBodyOut.x() = l[0];
+  lBodyOut.y() = l[1];
+  lBodyOut.z() = l[2];
+}
+
+/// Two lanes of one SSE2 register (GCC's vector extension, baseline x86-64); IEEE arithmetic
+/// is lane by lane, so each lane gets the bits of the scalar code.
+using V2 = double __attribute__((vector_size(16)));
+
+/// What one half kick of a grain reads and writes (kickGrainPair).
+struct KickRefs {
+  Vec3* vel;
+  const Vec3* force;  // the total force (contacts plus any external force)
+  double invMass, dragLin;
+  const Vec3* fluidVel;
+  Vec3* angMom;
+  const Quat* rot;
+  const Vec3* invI;
+  const Vec3* torque;
+  double dragRot;
+  const Vec3* fluidRot;
+  Vec3* lBody;  // out: the body components of the new L
+  Vec3* omega;  // out, or nullptr: omega at rot
+};
+
+/// kickLinearInPlace and kickAngularBody of two grains at once, one per lane: the bits of
+/// the two single kicks (KickGrainPair.GivesTheBitsOfTwoSingleKicks). Each output is written
+/// after every input of its grain is read, so angMom may be read and written in place.
+inline void kickGrainPair(const KickRefs& a, const KickRefs& b, double h) {
+  auto lanes = [](double x, double y) { return V2{x, y}; };
+  {
+    const V2 hm = h * lanes(a.invMass, b.invMass), c = lanes(a.dragLin, b.dragLin);
+    const V2 d = 1.0 + hm * c;
+    V2 v[3];
+    for (int k = 0; k < 3; ++k)
+      v[k] =
+          kickLinearComponent(lanes((*a.vel)[k], (*b.vel)[k]), lanes((*a.force)[k], (*b.force)[k]),
+                              hm, c, lanes((*a.fluidVel)[k], (*b.fluidVel)[k]), d);
+    for (int k = 0; k < 3; ++k) {
+      (*a.vel)[k] = v[k][0];
+      (*b.vel)[k] = v[k][1];
+    }
+  }
+  const V2 c = lanes(a.dragRot, b.dragRot);
+  V2 am[3];
+  for (int k = 0; k < 3; ++k)
+    am[k] =
+        lanes((*a.angMom)[k], (*b.angMom)[k]) +
+        h * (lanes((*a.torque)[k], (*b.torque)[k]) + c * lanes((*a.fluidRot)[k], (*b.fluidRot)[k]));
+  const V2 hc = h * c;
+  V2 m[3], l[3], o[3];
+  const Quat &qa = *a.rot, &qb = *b.rot;
+  const V2 w = lanes(qa.w(), qb.w()), x = lanes(qa.x(), qb.x()), y = lanes(qa.y(), qb.y()),
+           z = lanes(qa.z(), qb.z());
+  const V2 i0 = lanes(a.invI->x(), b.invI->x()), i1 = lanes(a.invI->y(), b.invI->y()),
+           i2 = lanes(a.invI->z(), b.invI->z());
+  const bool withOmega = a.omega != nullptr && b.omega != nullptr;
+  if (withOmega)
+    kickAngularCore<V2, true>(w, x, y, z, am[0], am[1], am[2], hc, i0, i1, i2, m, l, o);
+  else
+    kickAngularCore<V2, false>(w, x, y, z, am[0], am[1], am[2], hc, i0, i1, i2, m, l, o);
+  for (int k = 0; k < 3; ++k) {
+    (*a.angMom)[k] = m[k][0];
+    (*b.angMom)[k] = m[k][1];
+    (*a.lBody)[k] = l[k][0];
+    (*b.lBody)[k] = l[k][1];
+    if (withOmega) {
+      (*a.omega)[k] = o[k][0];
+      (*b.omega)[k] = o[k][1];
+    }
+  }
 }
 
 /// rotateFree on the body components: q and lBody are advanced together by the splitting

@@ -32,14 +32,71 @@ void World::kickGrains(double h, double drift) {
     kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i], grains_.dragRot[i],
                     grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
   };
+  // Two grains' kicks in the two lanes of a register (kickGrainPair): the bits of two kicks.
+  // total holds each grain's force plus its external force, where there is one.
+  auto kickTwo = [&](std::size_t i, std::size_t j, const Vec3& invIi, const Vec3& invIj,
+                     Vec3& lBodyI, Vec3& lBodyJ, Vec3* omegaI, Vec3* omegaJ) {
+    Vec3 totalI, totalJ;
+    const Vec3* fi = &grains_.force[i];
+    const Vec3* fj = &grains_.force[j];
+    if (external) {
+      totalI = grains_.force[i] + grains_.externalForce[i];
+      totalJ = grains_.force[j] + grains_.externalForce[j];
+      fi = &totalI;
+      fj = &totalJ;
+    }
+    const KickRefs a{&grains_.vel[i],
+                     fi,
+                     grains_.invMass[i],
+                     grains_.dragLin[i],
+                     &grains_.fluidVel[i],
+                     &grains_.angMom[i],
+                     &grains_.rot[i],
+                     &invIi,
+                     &grains_.torque[i],
+                     grains_.dragRot[i],
+                     &grains_.fluidRot[i],
+                     &lBodyI,
+                     omegaI};
+    const KickRefs b{&grains_.vel[j],
+                     fj,
+                     grains_.invMass[j],
+                     grains_.dragLin[j],
+                     &grains_.fluidVel[j],
+                     &grains_.angMom[j],
+                     &grains_.rot[j],
+                     &invIj,
+                     &grains_.torque[j],
+                     grains_.dragRot[j],
+                     &grains_.fluidRot[j],
+                     &lBodyJ,
+                     omegaJ};
+    kickGrainPair(a, b, h);
+  };
   if (drift <= 0.0) {
     // The closing half kick, over the grains in the static partition that also summed their
-    // forces (accumulateByOwner): it reads them without waiting.
+    // forces (accumulateByOwner): it reads them without waiting. A static schedule gives each
+    // thread one run of consecutive grains, taken two at a time (a grain left over alone).
+    std::ptrdiff_t pending = -1;
+    Vec3 lBody[2];
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(ii);
-      Vec3 lBody;
-      kick(i, invInertia_[i], lBody, &grains_.omega[i]);
+      if (pending >= 0 && ii == pending + 1) {
+        const auto i = static_cast<std::size_t>(pending), j = static_cast<std::size_t>(ii);
+        kickTwo(i, j, invInertia_[i], invInertia_[j], lBody[0], lBody[1], &grains_.omega[i],
+                &grains_.omega[j]);
+        pending = -1;
+        continue;
+      }
+      if (pending >= 0) {  // not consecutive (never with a static schedule): alone
+        const auto i = static_cast<std::size_t>(pending);
+        kick(i, invInertia_[i], lBody[0], &grains_.omega[i]);
+      }
+      pending = ii;
+    }
+    if (pending >= 0) {
+      const auto i = static_cast<std::size_t>(pending);
+      kick(i, invInertia_[i], lBody[0], &grains_.omega[i]);
     }
     return;
   }
@@ -57,14 +114,18 @@ void World::kickGrains(double h, double drift) {
     Quat q0;
     double z;
   };
-  auto kickMove = [&](std::size_t i, Drifting& d) {
-    d.invI = invInertia_[i];
-    kick(i, d.invI, d.lBody, nullptr);
+  // The translation of grain i after its kick.
+  auto move = [&](std::size_t i, Drifting& d) {
     d.dx = drift * grains_.vel[i];
     grains_.pos[i] += d.dx;
     d.z = grains_.pos[i].z();
     grains_.pos[i].z() = wrapPeriodic(d.z, L);
     d.q0 = grains_.rot[i];
+  };
+  auto kickMove = [&](std::size_t i, Drifting& d) {
+    d.invI = invInertia_[i];
+    kick(i, d.invI, d.lBody, nullptr);
+    move(i, d);
   };
   // After the turn: the motion bound, omega, and the fused checks.
   auto finish = [&](std::size_t i, const Drifting& d) {
@@ -90,7 +151,13 @@ void World::kickGrains(double h, double drift) {
     const std::size_t left = grains_.size() - i;
     if (left >= 4) {
       Drifting d[4];
-      for (std::size_t b = 0; b < 4; ++b) kickMove(i + b, d[b]);
+      for (std::size_t b = 0; b < 4; b += 2) {
+        d[b].invI = invInertia_[i + b];
+        d[b + 1].invI = invInertia_[i + b + 1];
+        kickTwo(i + b, i + b + 1, d[b].invI, d[b + 1].invI, d[b].lBody, d[b + 1].lBody, nullptr,
+                nullptr);
+      }
+      for (std::size_t b = 0; b < 4; ++b) move(i + b, d[b]);
       Quat* const qs[4] = {&grains_.rot[i], &grains_.rot[i + 1], &grains_.rot[i + 2],
                            &grains_.rot[i + 3]};
       Vec3* const ls[4] = {&d[0].lBody, &d[1].lBody, &d[2].lBody, &d[3].lBody};
