@@ -440,6 +440,31 @@ TEST(KickGrainPair, GivesTheBitsOfTwoSingleKicks) {
   }
 }
 
+TEST(OmegaPair, GivesTheBitsOfEigensRotation) {
+  // After the drift the step turns two grains' body rates into the world frame at once, one
+  // per lane; each must get exactly the bits of Eigen's q * (lBody .* invI).
+  Xorshift uniform;
+  auto vec = [&](double s) { return Vec3(uniform(-s, s), uniform(-s, s), uniform(-s, s)); };
+  auto quat = [&] {
+    Quat q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    q.normalize();
+    return q;
+  };
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Quat qa = quat(), qb = quat();
+    const Vec3 la = vec(2.0), lb = vec(2.0);
+    Vec3 ia(uniform(0.1, 10.0), uniform(0.1, 10.0), uniform(0.1, 10.0)), ib = ia.reverse();
+    if (trial % 7 == 3) ia.z() = 0.0;  // a locked axis
+    const Vec3 refA = qa * la.cwiseProduct(ia), refB = qb * lb.cwiseProduct(ib);
+    Vec3 oa, ob;
+    omegaFromBodyPair(qa, la, ia, qb, lb, ib, oa, ob);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(oa[c], refA[c]);
+      EXPECT_EQ(ob[c], refB[c]);
+    }
+  }
+}
+
 TEST(KickLinear, ApproachesTerminalVelocityExponentially) {
   // m dv/dt = F + c (u_f - v): v(t) = v_inf + (v0 - v_inf) exp(-c t / m), v_inf = F/c + u_f.
   const double m = 4.6e-13;                   // an F800 grain [kg]

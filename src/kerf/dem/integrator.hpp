@@ -142,6 +142,21 @@ inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
 /// is lane by lane, so each lane gets the bits of the scalar code.
 using V2 = double __attribute__((vector_size(16)));
 
+/// omega = q (lBody / I) as Eigen's Quaternion * Vector3 computes it (uv = 2 (q.vec x p),
+/// p + w uv + q.vec x uv, with p = lBody .* invI), for T = double or two lanes (V2): the bits
+/// of `q * lBody.cwiseProduct(invI)` (OmegaPair.GivesTheBitsOfEigensRotation).
+template <class T>
+inline void omegaFromBodyCore(T w, T x, T y, T z, T p0, T p1, T p2, T (&o)[3]) {
+  T u0 = y * p2 - z * p1, u1 = z * p0 - x * p2, u2 = x * p1 - y * p0;
+  u0 = u0 + u0;
+  u1 = u1 + u1;
+  u2 = u2 + u2;
+  const T c0 = y * u2 - z * u1, c1 = z * u0 - x * u2, c2 = x * u1 - y * u0;
+  o[0] = (p0 + w * u0) + c0;
+  o[1] = (p1 + w * u1) + c1;
+  o[2] = (p2 + w * u2) + c2;
+}
+
 /// What one half kick of a grain reads and writes (kickGrainPair).
 struct KickRefs {
   Vec3* vel;
@@ -225,6 +240,22 @@ inline double inverseInertia(double inertia) {
 inline Vec3 inverseInertia(const Vec3& inertiaBody) {
   return {inverseInertia(inertiaBody.x()), inverseInertia(inertiaBody.y()),
           inverseInertia(inertiaBody.z())};
+}
+
+/// omega of two grains after their drift, one per lane (omegaFromBodyCore).
+inline void omegaFromBodyPair(const Quat& qa, const Vec3& lBodyA, const Vec3& invIA, const Quat& qb,
+                              const Vec3& lBodyB, const Vec3& invIB, Vec3& omegaA, Vec3& omegaB) {
+  auto lanes = [](double x, double y) { return V2{x, y}; };
+  V2 o[3];
+  omegaFromBodyCore<V2>(lanes(qa.w(), qb.w()), lanes(qa.x(), qb.x()), lanes(qa.y(), qb.y()),
+                        lanes(qa.z(), qb.z()),
+                        lanes(lBodyA.x() * invIA.x(), lBodyB.x() * invIB.x()),
+                        lanes(lBodyA.y() * invIA.y(), lBodyB.y() * invIB.y()),
+                        lanes(lBodyA.z() * invIA.z(), lBodyB.z() * invIB.z()), o);
+  for (int k = 0; k < 3; ++k) {
+    omegaA[k] = o[k][0];
+    omegaB[k] = o[k][1];
+  }
 }
 
 }  // namespace kerf::dem

@@ -127,7 +127,7 @@ void World::kickGrains(double h, double drift) {
     kick(i, d.invI, d.lBody, nullptr);
     move(i, d);
   };
-  // After the turn: the motion bound, omega, and the fused checks.
+  // After the turn (and omega): the motion bound and the fused checks.
   auto finish = [&](std::size_t i, const Drifting& d) {
     // The bound on how far the grain's vertices moved: |dx| plus, for the turn, the chord
     // of a point at the circumradius, at most 2 r |dq| (|dq| of the nearer sign of q);
@@ -136,8 +136,6 @@ void World::kickGrains(double h, double drift) {
                                (grains_.rot[i].coeffs() + d.q0.coeffs()).lpNorm<1>());
     motion_[i] += d.dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq +
                   (grains_.pos[i].z() != d.z ? 2.0 * L : 0.0);
-    // omega at the drifted orientation, where the forces are evaluated next.
-    grains_.omega[i] = grains_.rot[i] * d.lBody.cwiseProduct(d.invI);
     finiteSum += (grains_.pos[i].sum() + grains_.vel[i].sum()) + grains_.angMom[i].sum();
     if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
   };
@@ -163,12 +161,18 @@ void World::kickGrains(double h, double drift) {
       Vec3* const ls[4] = {&d[0].lBody, &d[1].lBody, &d[2].lBody, &d[3].lBody};
       const Vec3* const is[4] = {&d[0].invI, &d[1].invI, &d[2].invI, &d[3].invI};
       driftBodyQuad(qs, ls, is, drift);
+      // omega at the drifted orientation, where the forces are evaluated next.
+      for (std::size_t b = 0; b < 4; b += 2)
+        omegaFromBodyPair(grains_.rot[i + b], d[b].lBody, d[b].invI, grains_.rot[i + b + 1],
+                          d[b + 1].lBody, d[b + 1].invI, grains_.omega[i + b],
+                          grains_.omega[i + b + 1]);
       for (std::size_t b = 0; b < 4; ++b) finish(i + b, d[b]);
     } else {
       for (std::size_t b = 0; b < left; ++b) {
         Drifting a;
         kickMove(i + b, a);
         driftBody(grains_.rot[i + b], a.lBody, a.invI, drift);
+        grains_.omega[i + b] = grains_.rot[i + b] * a.lBody.cwiseProduct(a.invI);
         finish(i + b, a);
       }
     }
