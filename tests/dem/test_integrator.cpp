@@ -442,7 +442,8 @@ TEST(KickGrainPair, GivesTheBitsOfTwoSingleKicks) {
 
 TEST(OmegaPair, GivesTheBitsOfEigensRotation) {
   // After the drift the step turns two grains' body rates into the world frame at once, one
-  // per lane; each must get exactly the bits of Eigen's q * (lBody .* invI).
+  // per lane; each must get exactly the bits of Eigen's q * (lBody .* invI), as must the
+  // scalar form.
   Xorshift uniform;
   auto vec = [&](double s) { return Vec3(uniform(-s, s), uniform(-s, s), uniform(-s, s)); };
   auto quat = [&] {
@@ -458,9 +459,11 @@ TEST(OmegaPair, GivesTheBitsOfEigensRotation) {
     const Vec3 refA = qa * la.cwiseProduct(ia), refB = qb * lb.cwiseProduct(ib);
     Vec3 oa, ob;
     omegaFromBodyPair(qa, la, ia, qb, lb, ib, oa, ob);
+    const Vec3 single = omegaFromBody(qa, la, ia);  // the step's grains left over from a quad
     for (int c = 0; c < 3; ++c) {
       EXPECT_EQ(oa[c], refA[c]);
       EXPECT_EQ(ob[c], refB[c]);
+      EXPECT_EQ(single[c], refA[c]);
     }
   }
 }

@@ -220,8 +220,6 @@ TEST(GapTable, RebuildReusesStorageAndSampleCouetteCombines) {
   EXPECT_NEAR(sample.rotation.y(), 0.0, 1e-6);
 }
 
-}  // namespace
-
 // The branch-free polar angle of the per-grain lookup against libm's atan2, in ulps of the
 // result. Bound 2 ulp: q = min/max, the reduced argument r and the octant's pi/2 - t and
 // pi - t each round once (half an ulp each, and r's error enters scaled by at most 1/16);
@@ -262,3 +260,5 @@ TEST(PolarAngle, IsWithinTwoUlpOfAtan2InEveryOctantAndExactOnTheAxes) {
   EXPECT_EQ(kerf::slurry::polarAngle(inf, 1.0), kPi / 2);
   EXPECT_EQ(kerf::slurry::polarAngle(1.0, -inf), kPi);
 }
+
+}  // namespace

@@ -10,6 +10,7 @@
 // frame, so the inertia tensor is diag(inertiaBody). A component of inertiaBody that is zero,
 // negative, infinite or NaN marks an axis the body cannot spin about ("locked"): it gets no
 // angular velocity and is skipped in the drift (a point mass, or a body held fixed).
+#include <cassert>
 #include <cmath>
 
 #include "kerf/geom/vec.hpp"
@@ -22,14 +23,14 @@ namespace kerf::dem {
 Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoef,
                 const Vec3& fluidVel, double h);
 
-/// kickLinear in place, component by component, inline: the same operations (the same
-/// bits), with no vector built in memory and read back whole by the caller (issue 11).
 /// The operations of kickLinearInPlace on one component, for T = double or two lanes (V2).
 template <class T>
 inline T kickLinearComponent(T v, T force, T hm, T dragCoef, T fluidVel, T d) {
   return (v + hm * (force + dragCoef * fluidVel)) / d;
 }
 
+/// kickLinear in place, component by component, inline: the same operations (the same
+/// bits), with no vector built in memory and read back whole by the caller (issue 11).
 inline void kickLinearInPlace(Vec3& v, const Vec3& force, double invMass, double dragCoef,
                               const Vec3& fluidVel, double h) {
   const double hm = h * invMass;
@@ -61,26 +62,9 @@ Vec3 omegaWorld(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody)
 /// 1/2 L . omega = 1/2 sum_k L_b,k^2 / I_k (locked axes contribute 0).
 double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody);
 
-/// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
-/// inverseInertia(inertiaBody) (the World caches it per grain).
-///
-/// kickAngularBody is kickAngular that also gives what the step needs next: the body
-/// components of the new L and, where omegaWorld is given, omega = R (L_b / I) at q.
-/// Rotations are linear, so the three world vectors are summed before one turn into the
-/// body frame, and one rotation matrix R of q serves both turns and omega. It writes the new
-/// world L to angMomOut (which may be angMomWorld itself: every input is read first) and its
-/// body components to lBodyOut.
-///
-/// It is inline and works on scalars, and it stores its results one component at a time:
-/// R is never stored, and no vector is assembled in memory from scalars and read back whole.
-/// Built into a matrix, written one entry at a time and read back two at a time by the
-/// products, every read of a column waited for the stores before it (a store-to-load
-/// forwarding stall: half of the function's time in the paper's sawing scene, issue 11);
-/// a returned Vec3 built from three scalars did the same to its caller. The operations and
-/// their order are exactly those of Eigen's toRotationMatrix() and products (the bits are
-/// the same: KickAngularBody.GivesTheBitsOfTheEigenReference): R^T a sums (R_0k a_0 +
-/// R_1k a_1) + R_2k a_2 for each k, and R v sums (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for
-/// k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
+// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
+// inverseInertia(inertiaBody) (the World caches it per grain).
+
 /// The arithmetic of kickAngularBody on named components, for T = double or two lanes (V2):
 /// a[] = L + h (tau + c_r Omega_f) in, the world L (m), the body L (l) and omega (o, when
 /// withOmega) out. One body per lane, each lane with the scalar's operations in their order.
@@ -111,6 +95,23 @@ inline void kickAngularCore(T w, T x, T y, T z, T a0, T a1, T a2, T hc, T i0, T 
   }
 }
 
+/// kickAngularBody is kickAngular that also gives what the step needs next: the body
+/// components of the new L and, where omegaWorld is given, omega = R (L_b / I) at q.
+/// Rotations are linear, so the three world vectors are summed before one turn into the
+/// body frame, and one rotation matrix R of q serves both turns and omega. It writes the new
+/// world L to angMomOut (which may be angMomWorld itself: every input is read first) and its
+/// body components to lBodyOut.
+///
+/// It is inline and works on scalars, and it stores its results one component at a time:
+/// R is never stored, and no vector is assembled in memory from scalars and read back whole.
+/// Built into a matrix, written one entry at a time and read back two at a time by the
+/// products, every read of a column waited for the stores before it (a store-to-load
+/// forwarding stall: half of the function's time in the paper's sawing scene, issue 11);
+/// a returned Vec3 built from three scalars did the same to its caller. The operations and
+/// their order are exactly those of Eigen's toRotationMatrix() and products (the bits are
+/// the same: KickAngularBody.GivesTheBitsOfTheEigenReference): R^T a sums (R_0k a_0 +
+/// R_1k a_1) + R_2k a_2 for each k, and R v sums (R_k0 v_0 + R_k1 v_1) + R_k2 v_2 for
+/// k = 0, 1 and R_20 v_0 + (R_21 v_1 + R_22 v_2).
 inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& invI,
                             const Vec3& torqueWorld, double rotDragCoef,
                             const Vec3& fluidOmegaWorld, double h, Vec3& angMomOut, Vec3& lBodyOut,
@@ -141,6 +142,9 @@ inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
 /// Two lanes of one SSE2 register (GCC's vector extension, baseline x86-64); IEEE arithmetic
 /// is lane by lane, so each lane gets the bits of the scalar code.
 using V2 = double __attribute__((vector_size(16)));
+inline V2 lanes(double a, double b) {
+  return V2{a, b};
+}
 
 /// omega = q (lBody / I) as Eigen's Quaternion * Vector3 computes it (uv = 2 (q.vec x p),
 /// p + w uv + q.vec x uv, with p = lBody .* invI), for T = double or two lanes (V2): the bits
@@ -174,10 +178,11 @@ struct KickRefs {
 };
 
 /// kickLinearInPlace and kickAngularBody of two grains at once, one per lane: the bits of
-/// the two single kicks (KickGrainPair.GivesTheBitsOfTwoSingleKicks). Each output is written
-/// after every input of its grain is read, so angMom may be read and written in place.
+/// the two single kicks (KickGrainPair.GivesTheBitsOfTwoSingleKicks). Each output is
+/// written after every input of its grain is read, so angMom may be read and written in
+/// place. Both grains or neither ask for omega.
 inline void kickGrainPair(const KickRefs& a, const KickRefs& b, double h) {
-  auto lanes = [](double x, double y) { return V2{x, y}; };
+  assert((a.omega == nullptr) == (b.omega == nullptr));
   {
     const V2 hm = h * lanes(a.invMass, b.invMass), c = lanes(a.dragLin, b.dragLin);
     const V2 d = 1.0 + hm * c;
@@ -242,10 +247,17 @@ inline Vec3 inverseInertia(const Vec3& inertiaBody) {
           inverseInertia(inertiaBody.z())};
 }
 
+/// omega of one grain after its drift (omegaFromBodyCore on doubles).
+inline Vec3 omegaFromBody(const Quat& q, const Vec3& lBody, const Vec3& invI) {
+  double o[3];
+  omegaFromBodyCore<double>(q.w(), q.x(), q.y(), q.z(), lBody.x() * invI.x(), lBody.y() * invI.y(),
+                            lBody.z() * invI.z(), o);
+  return {o[0], o[1], o[2]};
+}
+
 /// omega of two grains after their drift, one per lane (omegaFromBodyCore).
 inline void omegaFromBodyPair(const Quat& qa, const Vec3& lBodyA, const Vec3& invIA, const Quat& qb,
                               const Vec3& lBodyB, const Vec3& invIB, Vec3& omegaA, Vec3& omegaB) {
-  auto lanes = [](double x, double y) { return V2{x, y}; };
   V2 o[3];
   omegaFromBodyCore<V2>(lanes(qa.w(), qb.w()), lanes(qa.x(), qb.x()), lanes(qa.y(), qb.y()),
                         lanes(qa.z(), qb.z()),

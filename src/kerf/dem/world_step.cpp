@@ -32,33 +32,48 @@ void World::kickGrains(double h, double drift) {
     kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i], grains_.dragRot[i],
                     grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
   };
-  // What grain i's kick reads and writes; total holds its force plus its external force.
-  auto refs = [&](std::size_t i, Vec3& total, const Vec3& invI, Vec3& lBody, Vec3* omega) {
-    const Vec3* f = &grains_.force[i];
-    if (external) {
-      total = grains_.force[i] + grains_.externalForce[i];
-      f = &total;
-    }
-    return KickRefs{&grains_.vel[i],
-                    f,
-                    grains_.invMass[i],
-                    grains_.dragLin[i],
-                    &grains_.fluidVel[i],
-                    &grains_.angMom[i],
-                    &grains_.rot[i],
-                    &invI,
-                    &grains_.torque[i],
-                    grains_.dragRot[i],
-                    &grains_.fluidRot[i],
-                    &lBody,
-                    omega};
-  };
   // Two grains' kicks in the two lanes of a register (kickGrainPair): the bits of two kicks.
+  // total holds each grain's force plus its external force, where there is one. The two
+  // KickRefs are built here, side by side: through a helper returning one they cost 1 401
+  // instead of 1 326 instructions per grain-step (callgrind, channel; bench/README.md).
   auto kickTwo = [&](std::size_t i, std::size_t j, const Vec3& invIi, const Vec3& invIj,
                      Vec3& lBodyI, Vec3& lBodyJ, Vec3* omegaI, Vec3* omegaJ) {
     Vec3 totalI, totalJ;
-    kickGrainPair(refs(i, totalI, invIi, lBodyI, omegaI), refs(j, totalJ, invIj, lBodyJ, omegaJ),
-                  h);
+    const Vec3* fi = &grains_.force[i];
+    const Vec3* fj = &grains_.force[j];
+    if (external) {
+      totalI = grains_.force[i] + grains_.externalForce[i];
+      totalJ = grains_.force[j] + grains_.externalForce[j];
+      fi = &totalI;
+      fj = &totalJ;
+    }
+    const KickRefs a{&grains_.vel[i],
+                     fi,
+                     grains_.invMass[i],
+                     grains_.dragLin[i],
+                     &grains_.fluidVel[i],
+                     &grains_.angMom[i],
+                     &grains_.rot[i],
+                     &invIi,
+                     &grains_.torque[i],
+                     grains_.dragRot[i],
+                     &grains_.fluidRot[i],
+                     &lBodyI,
+                     omegaI};
+    const KickRefs b{&grains_.vel[j],
+                     fj,
+                     grains_.invMass[j],
+                     grains_.dragLin[j],
+                     &grains_.fluidVel[j],
+                     &grains_.angMom[j],
+                     &grains_.rot[j],
+                     &invIj,
+                     &grains_.torque[j],
+                     grains_.dragRot[j],
+                     &grains_.fluidRot[j],
+                     &lBodyJ,
+                     omegaJ};
+    kickGrainPair(a, b, h);
   };
   if (drift <= 0.0) {
     // The closing half kick, over the grains in the static partition that also summed their
@@ -159,7 +174,7 @@ void World::kickGrains(double h, double drift) {
         Drifting a;
         kickMove(i + b, a);
         driftBody(grains_.rot[i + b], a.lBody, a.invI, drift);
-        grains_.omega[i + b] = grains_.rot[i + b] * a.lBody.cwiseProduct(a.invI);
+        grains_.omega[i + b] = omegaFromBody(grains_.rot[i + b], a.lBody, a.invI);
         finish(i + b, a);
       }
     }

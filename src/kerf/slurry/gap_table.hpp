@@ -55,7 +55,6 @@ inline double polarAngle(double y, double x) {
 
 class GapTable {
  public:
-  static constexpr double kTwoPi = 2.0 * std::numbers::pi;
   /// Tabulates, at the node angles theta_i = 2 pi i / bins, the distance from the wire
   /// surface to the first intersection of the ray from wireCentre with the profile: the
   /// ingot's inner surface as an open polyline in (x, y) (the kerf's U shape, open towards
@@ -102,6 +101,7 @@ class GapTable {
   double minGap() const { return minGap_; }
 
  private:
+  static constexpr double kTwoPi = 2.0 * std::numbers::pi;
   Vec2 centre_ = Vec2::Zero();
   double radius_ = 0.0;
   double minGap_ = 1e-7;
