@@ -240,6 +240,22 @@ Timing timeRounds(const Scene& scene, const BenchOptions& o, std::vector<double>
   return t;
 }
 
+// FNV-1a over the bytes of the grains' state (positions, orientations, angular momenta,
+// velocities) after the timed steps: equal on any thread count and for builds that give
+// the same bits, so a user can check that without writing the state out.
+std::string stateHash(const dem::GrainStore& g) {
+  std::uint64_t h = 1469598103934665603ULL;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ULL;
+  };
+  mix(g.pos.data(), g.pos.size() * sizeof(Vec3));
+  mix(g.rot.data(), g.rot.size() * sizeof(Quat));
+  mix(g.angMom.data(), g.angMom.size() * sizeof(Vec3));
+  mix(g.vel.data(), g.vel.size() * sizeof(Vec3));
+  return fmt::format("{:016x}", h);
+}
+
 int benchCommand(const BenchOptions& o) {
   checkBenchOptions(o);
   const Config c = resolveConfig("", o.preset, o.sets);
@@ -301,7 +317,8 @@ int benchCommand(const BenchOptions& o) {
                        {"cpu", t.cpu}}},
                      {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
                      {"separation_skip_share", skipShare},
-                     {"time_step_s", timeStep}};
+                     {"time_step_s", timeStep},
+                     {"state_hash", stateHash(scene.world->grains())}};
     if (!scene.setup.is_null()) j["setup"] = scene.setup;
     std::printf("%s\n", j.dump().c_str());
   } else {

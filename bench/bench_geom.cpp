@@ -5,6 +5,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 #include <vector>
 
@@ -169,6 +170,50 @@ BENCHMARK(BM_UncachedRejectionF800);
 
 // An ingot element: a 15 um profile segment extruded 10 um outward and 1 mm along z;
 // grains pressed into its inner face (y = 0) by up to a third of their size.
+// Grains against the 64-sided wire (70 um, as the presets build it), in shallow contacts
+// as in the channel: the first touch along the radius by bisection, then pressed in by up
+// to 5 % of d. Arg 1 screens only the sides facing the grain (AxialSides), arg 0 every face.
+void BM_IntersectGrainVsWire(benchmark::State& state) {
+  static const auto setup = [] {
+    auto wire = ConvexPolyhedron::prism(64, 70e-6, 0.5e-3);
+    auto grains = f800Grains(64, 7);
+    Rng rng(8);
+    struct P {
+      int g;
+      Pose pose;
+    };
+    std::vector<P> poses;
+    while (poses.size() < 512) {
+      const int g = static_cast<int>(rng.next() % grains.size());
+      const double phi = rng.uniform(0.0, 6.283185307179586);
+      const Vec3 dir(std::cos(phi), std::sin(phi), 0.0);
+      Pose pose = randomPose(rng, Vec3::Zero());
+      const double z = rng.uniform(-0.4e-3, 0.4e-3);
+      double lo = 0.0, hi = 70e-6 + grains[g].shape.circumradius();
+      for (int it = 0; it < 50; ++it) {
+        pose.position = 0.5 * (lo + hi) * dir + Vec3(0, 0, z);
+        (intersect(grains[g].shape, pose, wire, Pose{}).overlapping ? lo : hi) = 0.5 * (lo + hi);
+      }
+      pose.position = (hi - rng.uniform(0.0, 0.05) * grains[g].dEq) * dir + Vec3(0, 0, z);
+      if (intersect(grains[g].shape, pose, wire, Pose{}).overlapping) poses.push_back({g, pose});
+    }
+    auto plain = wire;
+    plain.dropAxialSides();
+    return std::make_tuple(std::move(wire), std::move(plain), std::move(grains), std::move(poses));
+  }();
+  const auto& [wire, plain, grains, poses] = setup;
+  const ConvexPolyhedron& body = state.range(0) != 0 ? wire : plain;
+  const Pose wirePose;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = poses[i];
+    benchmark::DoNotOptimize(intersect(grains[p.g].shape, p.pose, body, wirePose));
+    i = (i + 1) % poses.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_IntersectGrainVsWire)->Arg(0)->Arg(1);
+
 void BM_IntersectGrainVsBrick(benchmark::State& state) {
   static const auto setup = [] {
     const std::vector<Vec2> quad = {{0, 0}, {15e-6, 0}, {15.5e-6, 10e-6}, {-0.5e-6, 10e-6}};

@@ -585,3 +585,79 @@ TEST(Separation, MotionWithinTheReportedGapStaysSeparated) {
   EXPECT_GT(proven, 1500);
   EXPECT_GT(positive, proven * 9 / 10);
 }
+
+TEST(AxialSides, BuiltForManySidedPrismsOnly) {
+  const double r = 70e-6;
+  const auto wire = ConvexPolyhedron::prism(64, r, 0.5e-3);
+  const AxialSides* ax = wire.axialSides();
+  ASSERT_NE(ax, nullptr);
+  ASSERT_EQ(ax->face.size(), 64u);
+  EXPECT_EQ(ax->otherFaces.size(), 2u);  // the caps
+  // The inradius of the regular 64-gon; 1e-15 relative: the offsets' round-off.
+  EXPECT_NEAR(ax->minOffset, r * std::cos(std::numbers::pi / 64), 1e-15 * r);
+  for (std::size_t k = 1; k < ax->face.size(); ++k)  // sorted by angle
+    EXPECT_LT(std::atan2(ax->ny[k - 1], ax->nx[k - 1]), std::atan2(ax->ny[k], ax->nx[k]));
+  // Each bucket's side faces the bucket's directions within one side spacing.
+  for (int b = 0; b < AxialSides::kBuckets; ++b) {
+    const double phi = 2.0 * std::numbers::pi * (b + 0.5) / AxialSides::kBuckets;
+    if (AxialSides::bucketOf(std::cos(phi), std::sin(phi)) != b) continue;  // pseudo-angle
+    const int k = ax->bucketSide[b];
+    EXPECT_GT(ax->nx[k] * std::cos(phi) + ax->ny[k] * std::sin(phi),
+              std::cos(2.0 * std::numbers::pi / 64));
+  }
+  EXPECT_EQ(ConvexPolyhedron::prism(15, r, 1e-4).axialSides(), nullptr);  // few sides
+  EXPECT_EQ(ConvexPolyhedron::box(Vec3(1, 2, 3)).axialSides(), nullptr);
+  Rng rng(4);
+  EXPECT_EQ(randomGrain(rng).shape.axialSides(), nullptr);
+  // A prism tilted off z has no face along z: no index.
+  EXPECT_EQ(wire.transformed(makePose(Vec3::Zero(), axisAngle(0.1, Vec3::UnitX()))).axialSides(),
+            nullptr);
+}
+
+// The wire's screen visits only the sides facing the grain; the result must be the very
+// bits of the screen over every face, for grains around the whole wire: apart, touching,
+// shallow and deep, centred on sides and on edges, and for a wire moved and turned about
+// its axis.
+TEST(AxialSides, ScreenGivesTheBitsOfTheFullScreen) {
+  const double rw = 70e-6;
+  const auto wire = ConvexPolyhedron::prism(64, rw, 0.5e-3);
+  auto plain = wire;
+  plain.dropAxialSides();
+  ASSERT_EQ(plain.axialSides(), nullptr);
+  Rng rng(11);
+  std::vector<Grain> grains;
+  for (int i = 0; i < 16; ++i) grains.push_back(randomGrain(rng));
+  int overlapping = 0, apart = 0;
+  auto expectSameBits = [](const ContactGeometry& g, const ContactGeometry& h) {
+    ASSERT_EQ(g.overlapping, h.overlapping);
+    ASSERT_EQ(g.volume, h.volume);
+    ASSERT_EQ(g.centroid, h.centroid);
+    ASSERT_EQ(g.normal, h.normal);
+    ASSERT_EQ(g.area, h.area);
+    ASSERT_EQ(g.surface, h.surface);
+    ASSERT_EQ(g.depth, h.depth);
+  };
+  for (int it = 0; it < 20000; ++it) {
+    const auto& grain = grains[it % grains.size()];
+    const double rg = grain.shape.circumradius();
+    // Angles: random, or exactly on a side's middle or a vertex (ties between sides).
+    const int mode = it % 4;
+    const double phi = mode == 0   ? 2.0 * std::numbers::pi * (it % 64) / 64.0
+                       : mode == 1 ? 2.0 * std::numbers::pi * ((it % 64) + 0.5) / 64.0
+                                   : rng.uniform(0.0, 2.0 * std::numbers::pi);
+    const double rho = rng.uniform(rw - 1.2 * rg, rw + 1.6 * rg);
+    const Vec3 c(rho * std::cos(phi), rho * std::sin(phi), rng.uniform(-0.4e-3, 0.4e-3));
+    Pose pw = makePose(Vec3::Zero());
+    if (it % 3 == 0)
+      pw = makePose(Vec3(1e-5, -2e-5, 3e-4), axisAngle(rng.uniform(0.0, 6.3), Vec3::UnitZ()));
+    const Pose pg = makePose(pw.toWorld(c), axisAngle(rng.uniform(0.0, 6.3), rng.unitVector()));
+    const auto g = intersect(grain.shape, pg, wire, pw);
+    const auto h = intersect(grain.shape, pg, plain, pw);
+    expectSameBits(g, h);
+    expectSameBits(intersect(wire, pw, grain.shape, pg), intersect(plain, pw, grain.shape, pg));
+    (g.overlapping ? overlapping : apart)++;
+  }
+  // Both outcomes well represented (the radii drawn straddle the surface).
+  EXPECT_GT(overlapping, 4000);
+  EXPECT_GT(apart, 4000);
+}

@@ -30,23 +30,17 @@ struct ClipBuffers {
   std::array<Vec3, kMaxCut> cut;
   std::array<double, kMaxCut> key;
   std::array<Vec3, MaxPts> kv;                 // K's vertices in P's frame
+  std::array<double, MaxPts> kx, ky, kz;       // the same as structure of arrays
   std::array<double, MaxPts> kd;               // their distances to the first cutting plane
   std::array<std::uint8_t, MaxPolys> kOrigin;  // K's faces: kFromK or kShared
   std::array<std::uint8_t, MaxPolys> kSel;     // K's faces taken into the first cut
   std::array<int, MaxPolys + 1> kFaceIds;      // + 1: firstCut writes a face before counting it
+  std::array<int, MaxPolys> screened;          // P's planes the sphere screen visits (prism)
   std::array<int, MaxPolys> active;            // P's planes that cut K
   std::array<double, MaxPolys> activeKey;
 };
 
 enum class ClipStatus { kSeparated, kOverlap, kOverflow };
-
-// Monotone in atan2(y, x) over [0, 4): orders points by angle without a transcendental.
-inline double pseudoAngle(double x, double y) {
-  const double s = std::abs(x) + std::abs(y);
-  if (s == 0.0) return 0.0;
-  if (y >= 0.0) return x >= 0.0 ? y / s : 1.0 - x / s;
-  return x < 0.0 ? 2.0 - y / s : 3.0 + x / s;
-}
 
 // K's faces read through their vertex loops (the first cut): only the listed faces.
 struct IndexedPolys {

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 
@@ -195,6 +196,53 @@ ConvexPolyhedron ConvexPolyhedron::fromFacePolygons(const std::vector<std::vecto
   return fromVerticesAndPlanes(std::move(cand), planes);
 }
 
+namespace {
+
+// The side index of a prism along z (see AxialSides), or none: every face normal must be
+// exactly perpendicular to z (a side) or exactly along it (a cap), with enough sides.
+std::shared_ptr<const AxialSides> buildAxialSides(const std::vector<Face>& faces) {
+  auto ax = std::make_shared<AxialSides>();
+  std::vector<std::pair<double, int>> sides;
+  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
+    const Vec3& n = faces[f].plane.normal;
+    if (n.z() == 0.0)
+      sides.emplace_back(std::atan2(n.y(), n.x()), f);
+    else if (n.x() == 0.0 && n.y() == 0.0)
+      ax->otherFaces.push_back(f);
+    else
+      return nullptr;
+  }
+  if (static_cast<int>(sides.size()) < AxialSides::kMinSides) return nullptr;
+  std::sort(sides.begin(), sides.end());
+  ax->minOffset = std::numeric_limits<double>::infinity();
+  for (const auto& [angle, f] : sides) {
+    ax->face.push_back(f);
+    ax->nx.push_back(faces[f].plane.normal.x());
+    ax->ny.push_back(faces[f].plane.normal.y());
+    ax->minOffset = std::min(ax->minOffset, faces[f].plane.offset);
+  }
+  // Each bucket starts the search at the side facing the middle of its pseudo-angle range
+  // (the inverse of pseudoAngle, quadrant by quadrant).
+  for (int b = 0; b < AxialSides::kBuckets; ++b) {
+    const double pa = (b + 0.5) * (4.0 / AxialSides::kBuckets);
+    const int q = static_cast<int>(pa);
+    const double t = pa - q;
+    const Vec2 dir = q == 0   ? Vec2(1.0 - t, t)
+                     : q == 1 ? Vec2(-t, 1.0 - t)
+                     : q == 2 ? Vec2(t - 1.0, -t)
+                              : Vec2(t, t - 1.0);
+    int best = 0;
+    for (int k = 1; k < static_cast<int>(ax->face.size()); ++k)
+      if (ax->nx[k] * dir.x() + ax->ny[k] * dir.y() >
+          ax->nx[best] * dir.x() + ax->ny[best] * dir.y())
+        best = k;
+    ax->bucketSide.push_back(best);
+  }
+  return ax;
+}
+
+}  // namespace
+
 void ConvexPolyhedron::finalize() {
   edges_.clear();
   edgeFaces_.clear();
@@ -256,6 +304,7 @@ void ConvexPolyhedron::finalize() {
     soa_[soaStride_ + i] = v.y();
     soa_[2 * soaStride_ + i] = v.z();
   }
+  axial_ = buildAxialSides(faces_);
 }
 
 namespace {

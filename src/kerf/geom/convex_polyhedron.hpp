@@ -2,6 +2,7 @@
 // Convex polyhedra: the shape of every grain, wire piece and ingot element.
 // Built by clipping (a box by half-spaces, as grains are made), immutable afterwards.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -24,6 +25,33 @@ struct Plane {
 struct Face {
   Plane plane;
   std::vector<int> loop;
+};
+
+/// Monotone in atan2(y, x) over [0, 4): orders directions by angle without a transcendental.
+inline double pseudoAngle(double x, double y) {
+  const double s = std::abs(x) + std::abs(y);
+  if (s == 0.0) return 0.0;
+  if (y >= 0.0) return x >= 0.0 ? y / s : 1.0 - x / s;
+  return x < 0.0 ? 2.0 - y / s : 3.0 + x / s;
+}
+
+/// The side faces of a body whose faces all lie parallel or perpendicular to its z axis (a
+/// prism along z), sorted by the angle of their normals: a sphere beside the prism can reach
+/// only the few sides that face it, and the contact screen (intersection.cpp) visits only
+/// those. Built for bodies with at least kMinSides sides (the wire); for fewer, screening
+/// every face costs less than the lookup.
+struct AxialSides {
+  static constexpr int kMinSides = 16;
+  static constexpr int kBuckets = 256;  // over the pseudo-angle [0, 4) of a direction in xy
+  std::vector<int> face;                // side faces, by ascending angle of their normal
+  std::vector<double> nx, ny;           // their unit normals, in the same order
+  std::vector<int> otherFaces;          // every face that is not a side (the caps), ascending
+  std::vector<int> bucketSide;          // per bucket: the side facing the bucket's middle
+  double minOffset = 0.0;               // the smallest side offset (the inradius)
+  /// The bucket of direction (x, y), not both zero.
+  static int bucketOf(double x, double y) {
+    return std::min(static_cast<int>(pseudoAngle(x, y) * (kBuckets / 4.0)), kBuckets - 1);
+  }
 };
 
 /// Mass properties at unit density (multiply by rho for kg, kg m^2).
@@ -97,12 +125,21 @@ class ConvexPolyhedron {
             d.z() * Arr(x + 2 * soaStride_, soaStride_))
         .minCoeff();
   }
+  /// The vertices as structure of arrays: x from soaCoords(), y from soaCoords() +
+  /// soaStride(), z from soaCoords() + 2 soaStride(); padded to a multiple of 4 with vertex 0.
+  const double* soaCoords() const { return soa_.data(); }
+  int soaStride() const { return soaStride_; }
   /// Bounding sphere: the centroid (snapped to the body origin when it lies there to
   /// round-off, as for grains, so a world centre needs no rotation) and a radius holding
   /// every vertex.
   const Vec3& boundingCentre() const { return boundCentre_; }
   bool boundingCentreAtOrigin() const { return boundAtOrigin_; }
   double boundingRadius() const { return boundRadius_; }
+  /// The side index when the body is a prism along z with many sides, else nullptr.
+  const AxialSides* axialSides() const { return axial_ ? axial_.get() : nullptr; }
+  /// Drops the side index, so the contact screen visits every face: for the tests and
+  /// benchmarks that compare the two screens.
+  void dropAxialSides() { axial_.reset(); }
   /// Face f's vertex loop as a contiguous span (same order as faces()[f].loop).
   std::span<const int> faceLoop(int f) const {
     return {loopIndex_.data() + loopStart_[f],
@@ -139,6 +176,7 @@ class ConvexPolyhedron {
   Vec3 boundCentre_ = Vec3::Zero();
   bool boundAtOrigin_ = true;
   double boundRadius_ = 0.0;
+  std::shared_ptr<const AxialSides> axial_;  // shared: immutable once built, copies share it
 };
 
 /// Mass properties of a closed polyhedron given by outward-oriented face polygons.

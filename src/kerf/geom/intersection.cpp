@@ -16,6 +16,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -63,6 +65,72 @@ inline PlaneSides planeDistances(const Plane& pl, const Vec3* pts, int n, double
   return s;
 }
 
+// Two lanes of an SSE2 register (GCC vector extensions; the baseline x86-64 target).
+using D2 = double __attribute__((vector_size(16)));
+using M2 = long long __attribute__((vector_size(16)));  // lane masks of D2 comparisons
+inline D2 load2(const double* p) {
+  D2 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void store2(double* p, D2 v) {
+  std::memcpy(p, &v, sizeof v);
+}
+inline D2 splat(double x) {
+  return D2{x, x};
+}
+
+// K's vertices in P's frame, from K's structure-of-arrays copy two at a time, into both
+// layouts: kv for the clipper's polygons, kx/ky/kz for the first cut's distances. The
+// operations and their order are those of Eigen's Rrel * v + trel, so the bits are the
+// same: Eigen takes rows 0 and 1 as a packet, (r0 x + r1 y) + r2 z, and row 2 as a scalar
+// sum split in halves, r0 x + (r1 y + r2 z); then + t. Writes a whole pair: index nk when nk is odd
+// (the padding repeats vertex 0).
+template <class Buf>
+void verticesInFrame(Buf& buf, const ConvexPolyhedron& K, const Mat3& R, const Vec3& t, int nk) {
+  const double* sx = K.soaCoords();
+  const double* sy = sx + K.soaStride();
+  const double* sz = sy + K.soaStride();
+  for (int i = 0; i < nk; i += 2) {
+    const D2 x = load2(sx + i), y = load2(sy + i), z = load2(sz + i);
+    const D2 X = ((splat(R(0, 0)) * x + splat(R(0, 1)) * y) + splat(R(0, 2)) * z) + t.x();
+    const D2 Y = ((splat(R(1, 0)) * x + splat(R(1, 1)) * y) + splat(R(1, 2)) * z) + t.y();
+    const D2 Z = (splat(R(2, 0)) * x + (splat(R(2, 1)) * y + splat(R(2, 2)) * z)) + t.z();
+    store2(buf.kx.data() + i, X);
+    store2(buf.ky.data() + i, Y);
+    store2(buf.kz.data() + i, Z);
+    buf.kv[i] = Vec3(X[0], Y[0], Z[0]);
+    buf.kv[i + 1] = Vec3(X[1], Y[1], Z[1]);
+  }
+}
+
+// planeDistances on points held as structure of arrays, two at a time: the same distances
+// (Eigen's dot is (x + y) + z) and flags. Reads and writes a whole last pair; the extra lane
+// is a copy of a real point (verticesInFrame), so the flags cannot change.
+inline PlaneSides planeDistancesSoA(const Plane& pl, const double* x, const double* y,
+                                    const double* z, int n, double eps, double* dist) {
+  const D2 nx = splat(pl.normal.x()), ny = splat(pl.normal.y()), nz = splat(pl.normal.z());
+  const D2 off = splat(pl.offset), hi = splat(eps), lo = splat(-eps);
+  M2 in = {0, 0}, out = {0, 0}, on = {0, 0};
+  for (int p = 0; p < n; p += 2) {
+    const D2 d = ((nx * load2(x + p) + ny * load2(y + p)) + nz * load2(z + p)) - off;
+    const M2 isOut = d > hi, isIn = d < lo;
+    const M2 cut = isOut | isIn;  // not on the plane (a NaN counts as on it, as before)
+    out |= isOut;
+    in |= isIn;
+    on |= ~cut;
+    M2 bits;
+    std::memcpy(&bits, &d, sizeof bits);
+    bits &= cut;  // on the plane: +0.0
+    std::memcpy(dist + p, &bits, sizeof bits);
+  }
+  PlaneSides s;
+  s.in = (in[0] | in[1]) != 0;
+  s.out = (out[0] | out[1]) != 0;
+  s.on = (on[0] | on[1]) != 0;
+  return s;
+}
+
 // The clip of K (the smaller body, vertices mapped into P's frame) by P's face planes, in
 // stages: screen P's planes with K's bounding sphere, the first cut straight from K's
 // indexed faces, the later cuts on the pooled polygons, and the divergence theorem over
@@ -78,7 +146,7 @@ class Clipper {
     const int nk = static_cast<int>(K_.vertices().size());
     const int nf = static_cast<int>(K_.faces().size());
     if (nk > Buf::kMaxPts || nf > Buf::kMaxPolys) return ClipStatus::kOverflow;
-    for (int i = 0; i < nk; ++i) buf.kv[i] = Rrel * K_.vertices()[i] + trel;
+    verticesInFrame(buf, K_, Rrel, trel, nk);
     const Vec3 cK = Rrel * K_.centroid() + trel;
     if (auto st = screenPlanes(cK); st != ClipStatus::kOverlap) return st;
     if (nActive_ == 0) return wholeKInside(cK, out);
@@ -100,11 +168,12 @@ class Clipper {
     // would be reloaded after each store into buf's byte and int arrays (they may alias).
     const double rK = K_.circumradius();
     const auto& pFaces = P_.faces();
-    const int np = static_cast<int>(pFaces.size());
     int nActive = 0;
-    for (int j = 0; j < np; ++j) {
+    // One plane: skipped when the sphere lies strictly inside, separating when the sphere
+    // lies on or outside, else kept in order of the key.
+    auto visit = [&](int j) -> ClipStatus {
       const double sc = pFaces[j].plane.normal.dot(cK) - pFaces[j].plane.offset;
-      if (sc + rK < -eps) continue;
+      if (sc + rK < -eps) return ClipStatus::kOverlap;
       if (sc - rK >= -eps) return ClipStatus::kSeparated;
       if (nActive == Buf::kMaxPolys) return ClipStatus::kOverflow;
       int e = nActive - 1;
@@ -116,9 +185,87 @@ class Clipper {
       buf.active[e + 1] = j;
       buf.activeKey[e + 1] = sc;
       ++nActive;
+      return ClipStatus::kOverlap;
+    };
+    const int nListed = P_.axialSides() != nullptr ? screenedSides(cK, rK, eps) : -1;
+    if (nListed >= 0) {
+      // The same planes in the same (ascending) order as the full loop would keep: the
+      // sides left out lie beyond the sphere by a margin (screenedSides), so neither the
+      // active list, its order, nor a separating plane can differ.
+      for (int i = 0; i < nListed; ++i)
+        if (auto st = visit(buf.screened[i]); st != ClipStatus::kOverlap) return st;
+    } else {
+      const int np = static_cast<int>(pFaces.size());
+      for (int j = 0; j < np; ++j)
+        if (auto st = visit(j); st != ClipStatus::kOverlap) return st;
     }
     nActive_ = nActive;
     return ClipStatus::kOverlap;
+  }
+
+  // P a prism along z with many sides (the wire): the planes the sphere (centre cK, radius
+  // rK) can reach, in buf.screened by ascending face index; -1 where the index cannot
+  // decide and every face is screened. A side j reaches the sphere only if
+  // n_j . c - d_j >= -rK - eps, so only if n_j . u >= q = (d_min - rK - eps) / rho, with u
+  // the direction of c in xy and rho its length. n_j . u = cos(angle between) falls
+  // monotonically away from the side facing u, so those sides are one run about it. The
+  // run is taken with q lowered by 1e-9, far above the round-off of the dot products
+  // (1e-16), so that a side left out has n_j . c - d_j below -rK - eps by 1e-9 rho: the
+  // full screen, in floating point, would skip it too.
+  int screenedSides(const Vec3& c, double rK, double eps) {
+    const AxialSides& ax = *P_.axialSides();
+    const double h = ax.minOffset - rK - eps;
+    const double rho2 = c.x() * c.x() + c.y() * c.y();
+    // Near the axis the margin 1e-9 rho would shrink towards round-off: screen everything.
+    if (!(h > 0.0) || !(rho2 > 1e-6 * ax.minOffset * ax.minOffset)) return -1;
+    const double rho = std::sqrt(rho2);
+    const double q = h / rho - 1e-9;
+    const int nSides = static_cast<int>(ax.face.size());
+    // The faces picked, as bits: at most 128 (a body with more is screened in full).
+    if (static_cast<int>(P_.faces().size()) > 128 || Buf::kMaxPolys < 128) return -1;
+    std::uint64_t pick[2] = {0, 0};
+    int* out = buf_.screened.data();
+    if (q <= 1.0) {  // above 1 no side can reach: the sphere is inside all of them
+      const double ux = c.x() / rho, uy = c.y() / rho;
+      auto dot = [&](int k) { return ax.nx[k] * ux + ax.ny[k] * uy; };
+      auto next = [&](int k) { return k + 1 == nSides ? 0 : k + 1; };
+      auto prev = [&](int k) { return k == 0 ? nSides - 1 : k - 1; };
+      // Climb to the side facing u (one step or none from the bucket's side).
+      int j = ax.bucketSide[AxialSides::bucketOf(ux, uy)];
+      double dj = dot(j);
+      for (int step = 0;; ++step) {
+        if (step == 4) return -1;  // not where the bucket promised: let the full screen decide
+        const double dr = dot(next(j)), dl = dot(prev(j));
+        if (dr > dj && dr >= dl) {
+          j = next(j);
+          dj = dr;
+        } else if (dl > dj) {
+          j = prev(j);
+          dj = dl;
+        } else {
+          break;
+        }
+      }
+      // No side facing the sphere within the margin: a sphere inside the prism's inscribed
+      // cylinder near a vertex direction. Rare; the full screen decides.
+      if (dj < q) return -1;
+      int lo = j, run = 1;
+      for (int k = next(j); run < nSides && dot(k) >= q; k = next(k)) ++run;
+      for (int k = prev(j); run < nSides && dot(k) >= q; k = prev(k)) {
+        lo = k;
+        ++run;
+      }
+      for (int i = 0, k = lo; i < run; ++i, k = next(k)) {
+        const int f = ax.face[k];
+        pick[f >> 6] |= std::uint64_t{1} << (f & 63);
+      }
+    }
+    for (int f : ax.otherFaces) pick[f >> 6] |= std::uint64_t{1} << (f & 63);
+    // In ascending face order, as the full screen visits them.
+    int n = 0;
+    for (int w = 0; w < 2; ++w)
+      for (std::uint64_t m = pick[w]; m != 0; m &= m - 1) out[n++] = 64 * w + __builtin_ctzll(m);
+    return n;
   }
 
   // No plane of P reaches K's sphere: the overlap is K itself, its surface, and its
@@ -160,7 +307,8 @@ class Clipper {
     int a = a_;
     while (a < nActive) {
       const Plane& pl = pFaces[buf.active[a++]].plane;
-      const PlaneSides s = planeDistances(pl, buf.kv.data(), nk, eps, buf.kd.data());
+      const PlaneSides s = planeDistancesSoA(pl, buf.kx.data(), buf.ky.data(), buf.kz.data(), nk,
+                                             eps, buf.kd.data());
       if (!s.in) return ClipStatus::kSeparated;  // all on or outside: zero volume
       if (!s.out) {
         // Nothing to cut. A face lying in the plane belongs to both surfaces (coplanar
