@@ -168,12 +168,18 @@ class Clipper {
     // would be reloaded after each store into buf's byte and int arrays (they may alias).
     const double rK = K_.circumradius();
     const auto& pFaces = P_.faces();
+    // A many-sided prism (the wire) lists the planes to visit: the same planes in the same
+    // (ascending) order as the full loop would keep, since the sides left out lie beyond
+    // the sphere by a margin (screenedSides); so neither the active list, its order, nor a
+    // separating plane can differ. Every other body visits all its planes.
+    const int nListed = P_.axialSides() != nullptr ? screenedSides(cK, rK, eps) : -1;
+    const int* listed = nListed >= 0 ? buf.screened.data() : nullptr;
+    const int np = nListed >= 0 ? nListed : static_cast<int>(pFaces.size());
     int nActive = 0;
-    // One plane: skipped when the sphere lies strictly inside, separating when the sphere
-    // lies on or outside, else kept in order of the key.
-    auto visit = [&](int j) -> ClipStatus {
+    for (int i = 0; i < np; ++i) {
+      const int j = listed != nullptr ? listed[i] : i;
       const double sc = pFaces[j].plane.normal.dot(cK) - pFaces[j].plane.offset;
-      if (sc + rK < -eps) return ClipStatus::kOverlap;
+      if (sc + rK < -eps) continue;
       if (sc - rK >= -eps) return ClipStatus::kSeparated;
       if (nActive == Buf::kMaxPolys) return ClipStatus::kOverflow;
       int e = nActive - 1;
@@ -185,19 +191,6 @@ class Clipper {
       buf.active[e + 1] = j;
       buf.activeKey[e + 1] = sc;
       ++nActive;
-      return ClipStatus::kOverlap;
-    };
-    const int nListed = P_.axialSides() != nullptr ? screenedSides(cK, rK, eps) : -1;
-    if (nListed >= 0) {
-      // The same planes in the same (ascending) order as the full loop would keep: the
-      // sides left out lie beyond the sphere by a margin (screenedSides), so neither the
-      // active list, its order, nor a separating plane can differ.
-      for (int i = 0; i < nListed; ++i)
-        if (auto st = visit(buf.screened[i]); st != ClipStatus::kOverlap) return st;
-    } else {
-      const int np = static_cast<int>(pFaces.size());
-      for (int j = 0; j < np; ++j)
-        if (auto st = visit(j); st != ClipStatus::kOverlap) return st;
     }
     nActive_ = nActive;
     return ClipStatus::kOverlap;

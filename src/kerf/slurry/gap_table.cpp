@@ -71,18 +71,7 @@ void GapTable::build(const Vec2& wireCentre, double wireRadius, std::span<const 
 
 CouetteSample sampleCouette(const GapTable& table, const Vec3& pos, double wireSpeed,
                             bool literal) {
-  const Vec2 p = pos.head<2>();
-  const Vec2 d = p - table.centre();
-  const double r = d.norm();
-  // On the wire axis the radial direction is undefined; any direction will do there (the
-  // point is inside the wire, where only the clamped velocity v_w matters).
-  const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
-  CouetteSample out;
-  out.gap = table.gap(p);
-  out.s = r - table.wireRadius();
-  out.velocity = couetteVelocity(out.s, out.gap, wireSpeed);
-  out.rotation = fluidRotation(radial, out.gap, wireSpeed, literal);
-  return out;
+  return couetteAt(table, table.centre(), table.wireRadius(), pos.head<2>(), wireSpeed, literal);
 }
 
 }  // namespace kerf::slurry

@@ -117,7 +117,26 @@ struct CouetteSample {
   double gap;
   double s;
 };
-/// Evaluates MODEL.md 4 at pos (its z is irrelevant: the flow is the same at every z).
+/// MODEL.md 4 at the point p (x, y) for a wire centred at `centre` with radius `wireRadius`:
+/// the gap from the table, s = |p - centre| - wireRadius, and the flow from them. The one
+/// formula of the step (SlurryField::evaluateGrain, with the wire's own centre) and of
+/// sampleCouette. Inline: it runs for every grain at every step.
+inline CouetteSample couetteAt(const GapTable& table, const Vec2& centre, double wireRadius,
+                               const Vec2& p, double wireSpeed, bool literal) {
+  const Vec2 d = p - centre;
+  const double r = d.norm();
+  CouetteSample out;
+  out.gap = table.gap(p);
+  out.s = r - wireRadius;
+  out.velocity = couetteVelocity(out.s, out.gap, wireSpeed);
+  // On the wire axis the radial direction is undefined; any direction will do there (the
+  // point is inside the wire, where only the clamped velocity v_w matters).
+  const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
+  out.rotation = fluidRotation(radial, out.gap, wireSpeed, literal);
+  return out;
+}
+/// couetteAt about the table's own centre and wire radius, at pos (its z is irrelevant:
+/// the flow is the same at every z).
 CouetteSample sampleCouette(const GapTable& table, const Vec3& pos, double wireSpeed, bool literal);
 
 }  // namespace kerf::slurry

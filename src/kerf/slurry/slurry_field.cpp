@@ -53,13 +53,10 @@ void SlurryField::evaluateRange(dem::GrainStore& grains, const dem::WireState& w
 void SlurryField::evaluateGrain(dem::GrainStore& grains, const Vec2& centre, double vw,
                                 std::size_t i) const {
   const Vec2 p(grains.pos[i].x(), grains.pos[i].y());
-  const Vec2 d = p - centre;
-  const double r = d.norm();
-  const double h = table_.gap(p);
-  const double s = r - params_.wireRadius;
-  grains.fluidVel[i] = couetteVelocity(s, h, vw);
-  const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
-  grains.fluidRot[i] = fluidRotation(radial, h, vw, params_.literalShearTorque);
+  const CouetteSample c =
+      couetteAt(table_, centre, params_.wireRadius, p, vw, params_.literalShearTorque);
+  grains.fluidVel[i] = c.velocity;
+  grains.fluidRot[i] = c.rotation;
 }
 
 }  // namespace kerf::slurry
