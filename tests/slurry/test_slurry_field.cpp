@@ -83,3 +83,65 @@ TEST(SlurryField, EveryGrainGetsTheCouetteFlowAboutTheWiresOwnCentre) {
                                    g.fluidVel[i].z()));
   EXPECT_GT(largest, 1e-3 * vw);
 }
+
+// The two-grain evaluation (couetteAtPair, GapTable::gapPair) against two single ones, bit
+// for bit: points all round the wire, inside it, on its axis, beyond the ingot, at the
+// table's centre (the polar angle's atan2 fallback) and with no ingot at all.
+TEST(SlurryField, TwoGrainsAtATimeGiveTheBitsOfOneAtATime) {
+  const double R0 = 90e-6, rw = 70e-6;
+  kerf::slurry::GapTable table;
+  table.build(Vec2(0.0, 1e-6), rw, circle(R0, 150));
+  kerf::slurry::GapTable empty;
+  empty.build(Vec2::Zero(), rw, {});
+  Rng rng(9);
+  auto point = [&](int kind) {
+    const double a = rng.uniform(-3.2, 3.2);
+    const double r = kind == 0 ? rng.uniform(0.0, 1.2 * R0) : 0.0;
+    return kind == 2 ? Vec2(0.0, 1e-6) : Vec2(r * std::cos(a), r * std::sin(a));
+  };
+  for (int k = 0; k < 20000; ++k) {
+    const auto& t = k % 7 == 6 ? empty : table;
+    // Mostly general points; some on the wire's axis (r = 0) or the table's centre.
+    const Vec2 p0 = point(k % 11 == 3 ? 1 : (k % 13 == 5 ? 2 : 0));
+    const Vec2 p1 = point(k % 17 == 4 ? 1 : (k % 19 == 7 ? 2 : 0));
+    const Vec2 centre = k % 3 == 0 ? Vec2(0.0, 1e-6) : Vec2(0.0, 1.05e-6);
+    const double vw = k % 2 == 0 ? 5.0 : -3.0;
+    const bool literal = k % 5 == 0;
+    double h0 = 0.0, h1 = 0.0;
+    t.gapPair(p0, p1, h0, h1);
+    ASSERT_EQ(h0, t.gap(p0));
+    ASSERT_EQ(h1, t.gap(p1));
+    Vec3 v0, w0, v1, w1;
+    kerf::slurry::couetteAtPair(t, centre, rw, p0, p1, vw, literal, v0, w0, v1, w1);
+    const auto s0 = kerf::slurry::couetteAt(t, centre, rw, p0, vw, literal);
+    const auto s1 = kerf::slurry::couetteAt(t, centre, rw, p1, vw, literal);
+    ASSERT_EQ(v0, s0.velocity);
+    ASSERT_EQ(w0, s0.rotation);
+    ASSERT_EQ(v1, s1.velocity);
+    ASSERT_EQ(w1, s1.rotation);
+  }
+}
+
+// couetteAt is the formula of MODEL.md 4 in Eigen's own terms (the form the step used
+// before it was written once for one or two lanes): the same bits.
+TEST(SlurryField, CouetteAtGivesTheBitsOfTheEigenFormula) {
+  const double R0 = 90e-6, rw = 70e-6;
+  kerf::slurry::GapTable table;
+  table.build(Vec2::Zero(), rw, circle(R0, 150));
+  Rng rng(10);
+  for (int k = 0; k < 20000; ++k) {
+    const double a = rng.uniform(-3.2, 3.2), r = rng.uniform(0.0, 1.2 * R0);
+    const Vec2 p(r * std::cos(a), r * std::sin(a));
+    const Vec2 centre(1e-7 * rng.uniform(-1.0, 1.0), 1e-7 * rng.uniform(-1.0, 1.0));
+    const bool literal = k % 2 == 0;
+    const Vec2 d = p - centre;
+    const double dn = d.norm();
+    const double h = table.gap(p);
+    const Vec3 vel = kerf::slurry::couetteVelocity(dn - rw, h, 5.0);
+    const Vec2 radial = dn > 0.0 ? Vec2(d / dn) : Vec2(1.0, 0.0);
+    const Vec3 rot = kerf::slurry::fluidRotation(radial, h, 5.0, literal);
+    const auto s = kerf::slurry::couetteAt(table, centre, rw, p, 5.0, literal);
+    ASSERT_EQ(s.velocity, vel);
+    ASSERT_EQ(s.rotation, rot);
+  }
+}

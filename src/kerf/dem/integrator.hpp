@@ -13,6 +13,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "kerf/geom/lanes.hpp"
 #include "kerf/geom/vec.hpp"
 
 namespace kerf::dem {
@@ -139,12 +140,8 @@ inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
   lBodyOut.z() = l[2];
 }
 
-/// Two lanes of one SSE2 register (GCC's vector extension, baseline x86-64); IEEE arithmetic
-/// is lane by lane, so each lane gets the bits of the scalar code.
-using V2 = double __attribute__((vector_size(16)));
-inline V2 lanes(double a, double b) {
-  return V2{a, b};
-}
+// Two lanes of one SSE2 register: kerf::V2 and kerf::lanes (geom/lanes.hpp); IEEE
+// arithmetic is lane by lane, so each lane gets the bits of the scalar code.
 
 /// omega = q (lBody / I) as Eigen's Quaternion * Vector3 computes it (uv = 2 (q.vec x p),
 /// p + w uv + q.vec x uv, with p = lBody .* invI), for T = double or two lanes (V2): the bits

@@ -22,6 +22,7 @@
 #include <memory>
 
 #include "kerf/geom/clip_polygons.hpp"
+#include "kerf/geom/lanes.hpp"
 
 namespace kerf::geom {
 namespace {
@@ -65,21 +66,6 @@ inline PlaneSides planeDistances(const Plane& pl, const Vec3* pts, int n, double
   return s;
 }
 
-// Two lanes of an SSE2 register (GCC vector extensions; the baseline x86-64 target).
-using D2 = double __attribute__((vector_size(16)));
-using M2 = long long __attribute__((vector_size(16)));  // lane masks of D2 comparisons
-inline D2 load2(const double* p) {
-  D2 v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-inline void store2(double* p, D2 v) {
-  std::memcpy(p, &v, sizeof v);
-}
-inline D2 splat(double x) {
-  return D2{x, x};
-}
-
 // K's vertices in P's frame, from K's structure-of-arrays copy two at a time, into both
 // layouts: kv for the clipper's polygons, kx/ky/kz for the first cut's distances. The
 // operations and their order are those of Eigen's Rrel * v + trel, so the bits are the
@@ -92,10 +78,10 @@ void verticesInFrame(Buf& buf, const ConvexPolyhedron& K, const Mat3& R, const V
   const double* sy = sx + K.soaStride();
   const double* sz = sy + K.soaStride();
   for (int i = 0; i < nk; i += 2) {
-    const D2 x = load2(sx + i), y = load2(sy + i), z = load2(sz + i);
-    const D2 X = ((splat(R(0, 0)) * x + splat(R(0, 1)) * y) + splat(R(0, 2)) * z) + t.x();
-    const D2 Y = ((splat(R(1, 0)) * x + splat(R(1, 1)) * y) + splat(R(1, 2)) * z) + t.y();
-    const D2 Z = (splat(R(2, 0)) * x + (splat(R(2, 1)) * y + splat(R(2, 2)) * z)) + t.z();
+    const V2 x = load2(sx + i), y = load2(sy + i), z = load2(sz + i);
+    const V2 X = ((splat(R(0, 0)) * x + splat(R(0, 1)) * y) + splat(R(0, 2)) * z) + t.x();
+    const V2 Y = ((splat(R(1, 0)) * x + splat(R(1, 1)) * y) + splat(R(1, 2)) * z) + t.y();
+    const V2 Z = (splat(R(2, 0)) * x + (splat(R(2, 1)) * y + splat(R(2, 2)) * z)) + t.z();
     store2(buf.kx.data() + i, X);
     store2(buf.ky.data() + i, Y);
     store2(buf.kz.data() + i, Z);
@@ -109,11 +95,11 @@ void verticesInFrame(Buf& buf, const ConvexPolyhedron& K, const Mat3& R, const V
 // is a copy of a real point (verticesInFrame), so the flags cannot change.
 inline PlaneSides planeDistancesSoA(const Plane& pl, const double* x, const double* y,
                                     const double* z, int n, double eps, double* dist) {
-  const D2 nx = splat(pl.normal.x()), ny = splat(pl.normal.y()), nz = splat(pl.normal.z());
-  const D2 off = splat(pl.offset), hi = splat(eps), lo = splat(-eps);
+  const V2 nx = splat(pl.normal.x()), ny = splat(pl.normal.y()), nz = splat(pl.normal.z());
+  const V2 off = splat(pl.offset), hi = splat(eps), lo = splat(-eps);
   M2 in = {0, 0}, out = {0, 0}, on = {0, 0};
   for (int p = 0; p < n; p += 2) {
-    const D2 d = ((nx * load2(x + p) + ny * load2(y + p)) + nz * load2(z + p)) - off;
+    const V2 d = ((nx * load2(x + p) + ny * load2(y + p)) + nz * load2(z + p)) - off;
     const M2 isOut = d > hi, isIn = d < lo;
     const M2 cut = isOut | isIn;  // not on the plane (a NaN counts as on it, as before)
     out |= isOut;

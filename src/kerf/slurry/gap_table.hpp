@@ -9,10 +9,68 @@
 #include <span>
 #include <vector>
 
+#include "kerf/geom/lanes.hpp"
 #include "kerf/geom/vec.hpp"
 #include "kerf/slurry/stokes.hpp"
 
 namespace kerf::slurry {
+
+namespace detail {
+// atan(j/8), j = 0..8, each the double nearest the exact value (checked to 45 digits).
+inline constexpr double kAtanEighths[9] = {0.0,
+                                           0.12435499454676144,
+                                           0.24497866312686414,
+                                           0.35877067027057225,
+                                           0.4636476090008061,
+                                           0.5585993153435624,
+                                           0.6435011087932844,
+                                           0.7188299996216245,
+                                           0.7853981633974483};
+// The nearest eighth c = j/8 of q in [0, 1] and atan(c).
+inline void nearestEighth(double q, double& c, double& atanC) {
+  const int j = static_cast<int>(q * 8.0 + 0.5);
+  c = 0.125 * j;
+  atanC = kAtanEighths[j];
+}
+inline void nearestEighth(V2 q, V2& c, V2& atanC) {
+  double c0 = 0.0, c1 = 0.0, a0 = 0.0, a1 = 0.0;
+  nearestEighth(q[0], c0, a0);
+  nearestEighth(q[1], c1, a1);
+  c = lanes(c0, c1);
+  atanC = lanes(a0, a1);
+}
+}  // namespace detail
+
+/// polarAngle's arithmetic for T = double or two lanes (V2), for finite (y, x) not both zero
+/// (polarAngle sends the others to std::atan2).
+template <class T>
+inline T polarAngleFinite(T y, T x) {
+  constexpr double kHalfPi = 1.5707963267948966, kPi = 3.141592653589793;
+  const T ax = absLanes(x), ay = absLanes(y);
+  const T num = minLanes(ax, ay), den = maxLanes(ax, ay);
+  const T q = num / den;
+  T c, atanC;
+  detail::nearestEighth(q, c, atanC);
+  const T r = (q - c) / (1.0 + q * c);
+  const T z = r * r;
+  const T p =
+      z * (-1.0 / 3 +
+           z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9 + z * (-1.0 / 11 + z * (1.0 / 13))))));
+  T t = atanC + (r + r * p);
+  // The octant by selects, not branches (which way they go follows no pattern).
+  const auto steep = ay > ax;
+  const auto left = x < 0.0;
+  t = select(steep, T{} + kHalfPi, T{}) + select(steep, -t, t);
+  t = select(left, T{} + kPi, T{}) + select(left, -t, t);
+  return copySign(t, y);
+}
+
+/// Whether polarAngleFinite applies: |x| + |y| positive and finite (not NaN, not infinite,
+/// not both zero).
+inline bool polarAngleIsFinite(double y, double x) {
+  const double sum = std::abs(x) + std::abs(y);  // NaN if either is, +inf if either is
+  return sum > 0.0 && sum <= std::numeric_limits<double>::max();
+}
 
 /// atan2(y, x) in [-pi, pi], within 2 ulp of glibc's (tests/slurry/test_gap_table.cpp),
 /// without branches on the quadrant and without the rounding-mode save and restore that
@@ -22,35 +80,8 @@ namespace kerf::slurry {
 /// (the first left out, r^15/15, is below 2^-56 r). Its bits are the same on every libm.
 /// (0, 0), NaN and infinities go to std::atan2.
 inline double polarAngle(double y, double x) {
-  // atan(j/8), j = 0..8, each the double nearest the exact value (checked to 45 digits).
-  static constexpr double kAtanEighths[9] = {0.0,
-                                             0.12435499454676144,
-                                             0.24497866312686414,
-                                             0.35877067027057225,
-                                             0.4636476090008061,
-                                             0.5585993153435624,
-                                             0.6435011087932844,
-                                             0.7188299996216245,
-                                             0.7853981633974483};
-  constexpr double kHalfPi = 1.5707963267948966, kPi = 3.141592653589793;
-  const double ax = std::abs(x), ay = std::abs(y);
-  const double num = std::min(ax, ay), den = std::max(ax, ay);
-  const double sum = ax + ay;  // NaN if either is, +inf if either is
-  if (!(sum > 0.0 && sum <= std::numeric_limits<double>::max())) return std::atan2(y, x);
-  const double q = num / den;
-  const int j = static_cast<int>(q * 8.0 + 0.5);
-  const double c = 0.125 * j;
-  const double r = (q - c) / (1.0 + q * c);
-  const double z = r * r;
-  const double p =
-      z * (-1.0 / 3 +
-           z * (1.0 / 5 + z * (-1.0 / 7 + z * (1.0 / 9 + z * (-1.0 / 11 + z * (1.0 / 13))))));
-  double t = kAtanEighths[j] + (r + r * p);
-  // The octant by selects, not branches (which way they go follows no pattern).
-  const bool steep = ay > ax, left = x < 0.0;
-  t = (steep ? kHalfPi : 0.0) + (steep ? -t : t);
-  t = (left ? kPi : 0.0) + (left ? -t : t);
-  return std::copysign(t, y);
+  if (!polarAngleIsFinite(y, x)) return std::atan2(y, x);
+  return polarAngleFinite(y, x);
 }
 
 class GapTable {
@@ -69,10 +100,31 @@ class GapTable {
   /// minGap() (the profile may touch or cut into the wire; h = 0 would give an infinite
   /// shear rate). Inline: it runs for every grain at every step.
   double gap(const Vec2& p) const {
-    const int n = bins();
-    if (n == 0 || !hasHits_) return std::numeric_limits<double>::infinity();  // no ingot
+    if (bins() == 0 || !hasHits_) return std::numeric_limits<double>::infinity();  // no ingot
     const Vec2 d = p - centre_;
-    double u = polarAngle(d.y(), d.x()) * (n / kTwoPi);  // in [-n/2, n/2]
+    return gapAtAngle(polarAngle(d.y(), d.x()));
+  }
+  /// gap() at two points, their polar angles taken two at a time: the same bits.
+  void gapPair(const Vec2& p0, const Vec2& p1, double& h0, double& h1) const {
+    if (bins() == 0 || !hasHits_) {
+      h0 = h1 = std::numeric_limits<double>::infinity();
+      return;
+    }
+    const Vec2 d0 = p0 - centre_, d1 = p1 - centre_;
+    if (polarAngleIsFinite(d0.y(), d0.x()) && polarAngleIsFinite(d1.y(), d1.x())) {
+      const V2 a = polarAngleFinite(lanes(d0.y(), d1.y()), lanes(d0.x(), d1.x()));
+      h0 = gapAtAngle(a[0]);
+      h1 = gapAtAngle(a[1]);
+    } else {
+      h0 = gapAtAngle(polarAngle(d0.y(), d0.x()));
+      h1 = gapAtAngle(polarAngle(d1.y(), d1.x()));
+    }
+  }
+  /// The gap at polar angle `angle` (radians, in [-pi, pi]) about the centre; for a table
+  /// with hits (gap() says what the others give).
+  double gapAtAngle(double angle) const {
+    const int n = bins();
+    double u = angle * (n / kTwoPi);  // in [-n/2, n/2]
     if (u < 0.0) u += n;
     int i = static_cast<int>(u);
     double f = u - i;
@@ -121,20 +173,53 @@ struct CouetteSample {
 /// the gap from the table, s = |p - centre| - wireRadius, and the flow from them. The one
 /// formula of the step (SlurryField::evaluateGrain, with the wire's own centre) and of
 /// sampleCouette. Inline: it runs for every grain at every step.
-inline CouetteSample couetteAt(const GapTable& table, const Vec2& centre, double wireRadius,
-                               const Vec2& p, double wireSpeed, bool literal) {
-  const Vec2 d = p - centre;
-  const double r = d.norm();
-  CouetteSample out;
-  out.gap = table.gap(p);
-  out.s = r - wireRadius;
-  out.velocity = couetteVelocity(out.s, out.gap, wireSpeed);
+/// couetteAt's arithmetic once the gap h is known, for T = double or two lanes (V2): from
+/// the offset (dx, dy) of the point from the wire centre, s, the axial speed uz and the
+/// rotation rate (ox, oy, 0).
+template <class T>
+inline void couetteFlow(T dx, T dy, T h, double wireRadius, double wireSpeed, bool literal, T& s,
+                        T& uz, T& ox, T& oy) {
+  const T r = sqrtLanes(dx * dx + dy * dy);
+  s = r - wireRadius;
+  uz = couetteSpeed(s, h, wireSpeed);
   // On the wire axis the radial direction is undefined; any direction will do there (the
   // point is inside the wire, where only the clamped velocity v_w matters).
-  const Vec2 radial = r > 0.0 ? Vec2(d / r) : Vec2(1.0, 0.0);
-  out.rotation = fluidRotation(radial, out.gap, wireSpeed, literal);
+  const auto off = r > 0.0;
+  const T rx = select(off, dx / r, T{} + 1.0), ry = select(off, dy / r, T{});
+  const T rate = shearRotationRate(h, wireSpeed, literal);
+  ox = -rate * ry;
+  oy = rate * rx;
+}
+
+inline CouetteSample couetteAt(const GapTable& table, const Vec2& centre, double wireRadius,
+                               const Vec2& p, double wireSpeed, bool literal) {
+  CouetteSample out;
+  out.gap = table.gap(p);
+  double uz = 0.0, ox = 0.0, oy = 0.0;
+  couetteFlow(p.x() - centre.x(), p.y() - centre.y(), out.gap, wireRadius, wireSpeed, literal,
+              out.s, uz, ox, oy);
+  out.velocity = Vec3(0.0, 0.0, uz);
+  out.rotation = Vec3(ox, oy, 0.0);
   return out;
 }
+
+/// couetteAt at two points, two lanes at a time (the same bits): the flow's velocity and
+/// rotation at each.
+inline void couetteAtPair(const GapTable& table, const Vec2& centre, double wireRadius,
+                          const Vec2& p0, const Vec2& p1, double wireSpeed, bool literal,
+                          Vec3& vel0, Vec3& rot0, Vec3& vel1, Vec3& rot1) {
+  double h0 = 0.0, h1 = 0.0;
+  table.gapPair(p0, p1, h0, h1);
+  V2 s, uz, ox, oy;
+  couetteFlow(lanes(p0.x() - centre.x(), p1.x() - centre.x()),
+              lanes(p0.y() - centre.y(), p1.y() - centre.y()), lanes(h0, h1), wireRadius, wireSpeed,
+              literal, s, uz, ox, oy);
+  vel0 = Vec3(0.0, 0.0, uz[0]);
+  vel1 = Vec3(0.0, 0.0, uz[1]);
+  rot0 = Vec3(ox[0], oy[0], 0.0);
+  rot1 = Vec3(ox[1], oy[1], 0.0);
+}
+
 /// couetteAt about the table's own centre and wire radius, at pos (its z is irrelevant:
 /// the flow is the same at every z).
 CouetteSample sampleCouette(const GapTable& table, const Vec3& pos, double wireSpeed, bool literal);

@@ -47,7 +47,16 @@ void SlurryField::prepareStep(const dem::WireState& wire) {
 void SlurryField::evaluateRange(dem::GrainStore& grains, const dem::WireState& wire,
                                 std::size_t begin, std::size_t end) {
   const Vec2 centre(wire.position.x(), wire.position.y());
-  for (std::size_t i = begin; i < end; ++i) evaluateGrain(grains, centre, wire.velocity.z(), i);
+  // Two grains at a time (couetteAtPair: the bits of two single evaluations).
+  std::size_t i = begin;
+  for (; i + 1 < end; i += 2) {
+    const Vec2 p0(grains.pos[i].x(), grains.pos[i].y());
+    const Vec2 p1(grains.pos[i + 1].x(), grains.pos[i + 1].y());
+    couetteAtPair(table_, centre, params_.wireRadius, p0, p1, wire.velocity.z(),
+                  params_.literalShearTorque, grains.fluidVel[i], grains.fluidRot[i],
+                  grains.fluidVel[i + 1], grains.fluidRot[i + 1]);
+  }
+  if (i < end) evaluateGrain(grains, centre, wire.velocity.z(), i);
 }
 
 void SlurryField::evaluateGrain(dem::GrainStore& grains, const Vec2& centre, double vw,

@@ -3,6 +3,7 @@
 // sphere circumscribing the grain, in a laminar Couette flow along the wire.
 #include <algorithm>
 
+#include "kerf/geom/lanes.hpp"
 #include "kerf/geom/vec.hpp"
 
 namespace kerf::slurry {
@@ -18,10 +19,22 @@ double rotationalDragCoefficient(double eta, double R);
 /// [0, h] (grains overlapping the wire move with it, those beyond the ingot surface see
 /// still fluid). Precondition: h > 0 (GapTable::gap has a positive floor).
 /// Inline with fluidRotation: both run for every grain at every step (the slurry's
-/// evaluation), and out of line each returned its vector through memory.
+/// evaluation), and out of line each returned its vector through memory. The axial speed
+/// is couetteSpeed, for T = double or two lanes (V2): one formula for the scalar and the
+/// two-grain evaluation, so both give the same bits.
+template <class T>
+inline T couetteSpeed(T s, T h, double wireSpeed) {
+  const T sc = clampLanes(s, T{}, h);
+  return wireSpeed * (1.0 - sc / h);
+}
 inline Vec3 couetteVelocity(double s, double h, double wireSpeed) {
-  const double sc = std::clamp(s, 0.0, h);
-  return {0.0, 0.0, wireSpeed * (1.0 - sc / h)};
+  return {0.0, 0.0, couetteSpeed(s, h, wireSpeed)};
+}
+
+/// The rate |Omega_f| of fluidRotation, for T = double or V2.
+template <class T>
+inline T shearRotationRate(T h, double wireSpeed, bool literal) {
+  return (literal ? 1.0 : 0.5) * wireSpeed / h;
 }
 
 /// Rotation rate of the Couette flow at a point on the ray with unit direction radialUnit
@@ -31,7 +44,7 @@ inline Vec3 couetteVelocity(double s, double h, double wireSpeed) {
 /// the paper's shear-rate vector instead: the same direction with |gamma_dot| = |v_w| / h.
 inline Vec3 fluidRotation(const Vec2& radialUnit, double h, double wireSpeed, bool literal) {
   // Half the vorticity (v_w / h) e_theta, or the full shear rate for the literal paper form.
-  const double rate = (literal ? 1.0 : 0.5) * wireSpeed / h;
+  const double rate = shearRotationRate(h, wireSpeed, literal);
   return {-rate * radialUnit.y(), rate * radialUnit.x(), 0.0};
 }
 
