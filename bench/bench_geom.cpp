@@ -168,8 +168,24 @@ void BM_UncachedRejectionF800(benchmark::State& state) {
 }
 BENCHMARK(BM_UncachedRejectionF800);
 
-// An ingot element: a 15 um profile segment extruded 10 um outward and 1 mm along z;
-// grains pressed into its inner face (y = 0) by up to a third of their size.
+// A grain (index into a set) at a pose, against one large body at the origin.
+struct PosedGrain {
+  int g;
+  Pose pose;
+};
+
+void runPosed(benchmark::State& state, const std::vector<Grain>& grains,
+              const std::vector<PosedGrain>& poses, const ConvexPolyhedron& body) {
+  const Pose bodyPose;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const auto& p = poses[i];
+    benchmark::DoNotOptimize(intersect(grains[p.g].shape, p.pose, body, bodyPose));
+    i = (i + 1) % poses.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 // Grains against the 64-sided wire (70 um, as the presets build it), in shallow contacts
 // as in the channel: the first touch along the radius by bisection, then pressed in by up
 // to 5 % of d. Arg 1 screens only the sides facing the grain (AxialSides), arg 0 every face.
@@ -178,11 +194,7 @@ void BM_IntersectGrainVsWire(benchmark::State& state) {
     auto wire = ConvexPolyhedron::prism(64, 70e-6, 0.5e-3);
     auto grains = f800Grains(64, 7);
     Rng rng(8);
-    struct P {
-      int g;
-      Pose pose;
-    };
-    std::vector<P> poses;
+    std::vector<PosedGrain> poses;
     while (poses.size() < 512) {
       const int g = static_cast<int>(rng.next() % grains.size());
       const double phi = rng.uniform(0.0, 6.283185307179586);
@@ -202,29 +214,19 @@ void BM_IntersectGrainVsWire(benchmark::State& state) {
     return std::make_tuple(std::move(wire), std::move(plain), std::move(grains), std::move(poses));
   }();
   const auto& [wire, plain, grains, poses] = setup;
-  const ConvexPolyhedron& body = state.range(0) != 0 ? wire : plain;
-  const Pose wirePose;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = poses[i];
-    benchmark::DoNotOptimize(intersect(grains[p.g].shape, p.pose, body, wirePose));
-    i = (i + 1) % poses.size();
-  }
-  state.SetItemsProcessed(state.iterations());
+  runPosed(state, grains, poses, state.range(0) != 0 ? wire : plain);
 }
 BENCHMARK(BM_IntersectGrainVsWire)->Arg(0)->Arg(1);
 
+// An ingot element: a 15 um profile segment extruded 10 um outward and 1 mm along z;
+// grains pressed into its inner face (y = 0) by up to a third of their size.
 void BM_IntersectGrainVsBrick(benchmark::State& state) {
   static const auto setup = [] {
     const std::vector<Vec2> quad = {{0, 0}, {15e-6, 0}, {15.5e-6, 10e-6}, {-0.5e-6, 10e-6}};
     auto brick = ConvexPolyhedron::extrudedPolygon(quad, -0.5e-3, 0.5e-3);
     auto grains = f800Grains(64, 5);
     Rng rng(6);
-    struct P {
-      int g;
-      Pose pose;
-    };
-    std::vector<P> poses;
+    std::vector<PosedGrain> poses;
     while (poses.size() < 512) {
       const int g = static_cast<int>(rng.next() % grains.size());
       const double r = grains[g].shape.circumradius();
@@ -235,14 +237,7 @@ void BM_IntersectGrainVsBrick(benchmark::State& state) {
     return std::make_tuple(std::move(brick), std::move(grains), std::move(poses));
   }();
   const auto& [brick, grains, poses] = setup;
-  const Pose brickPose;
-  std::size_t i = 0;
-  for (auto _ : state) {
-    const auto& p = poses[i];
-    benchmark::DoNotOptimize(intersect(grains[p.g].shape, p.pose, brick, brickPose));
-    i = (i + 1) % poses.size();
-  }
-  state.SetItemsProcessed(state.iterations());
+  runPosed(state, grains, poses, brick);
 }
 BENCHMARK(BM_IntersectGrainVsBrick);
 
