@@ -70,8 +70,8 @@ inline PlaneSides planeDistances(const Plane& pl, const Vec3* pts, int n, double
 // layouts: kv for the clipper's polygons, kx/ky/kz for the first cut's distances. The
 // operations and their order are those of Eigen's Rrel * v + trel, so the bits are the
 // same: Eigen takes rows 0 and 1 as a packet, (r0 x + r1 y) + r2 z, and row 2 as a scalar
-// sum split in halves, r0 x + (r1 y + r2 z); then + t. Writes a whole pair: index nk when nk is odd
-// (the padding repeats vertex 0).
+// sum split in halves, r0 x + (r1 y + r2 z); then + t. Writes a whole pair: index nk when
+// nk is odd (the padding repeats vertex 0).
 template <class Buf>
 void verticesInFrame(Buf& buf, const ConvexPolyhedron& K, const Mat3& R, const Vec3& t, int nk) {
   const double* sx = K.soaCoords();
