@@ -61,6 +61,24 @@ TEST(BenchCommandSlow, ChannelSceneReportsRateContactsAndPhases) {
   EXPECT_EQ(j.at("steps_per_s").get<double>(), rounds[1]);
 }
 
+TEST(BenchCommandSlow, StateHashIsTheSameOnOneAndTwoThreadsAndFollowsTheState) {
+  // state_hash: the grains' state after the timed steps, as 16 hex digits. The same on 1 and
+  // 2 threads (results are bitwise independent of the thread count); one more timed step
+  // moves the grains and changes it.
+  auto hashOf = [](int threads, int steps) {
+    const Result r =
+        runKerf("bench --scene channel --grains 120 --steps " + std::to_string(steps) +
+                " --repeat 1 --warmup 300 --threads " + std::to_string(threads) + " --json");
+    const nlohmann::json j = checkedJson(r, "channel", steps);
+    return j.at("state_hash").get<std::string>();
+  };
+  const std::string one = hashOf(1, 5), two = hashOf(2, 5);
+  ASSERT_EQ(one.size(), 16u);
+  EXPECT_EQ(one.find_first_not_of("0123456789abcdef"), std::string::npos);
+  EXPECT_EQ(one, two);
+  EXPECT_NE(hashOf(1, 6), one);
+}
+
 TEST(BenchCommandSlow, SawingSceneClosesTheGapBeforeTiming) {
   // tiny's wire starts 12 um from the front; the approach ends when the wire has stalled
   // on the grains, which then carry its load: the gap is narrower than at the start (by
