@@ -326,12 +326,12 @@ int benchCommand(const BenchOptions& o) {
         "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination "
         "%.2f), "
         "%.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, narrow %.1f %%, forces %.1f %%, "
-        "integration %.1f %% (%llu rebuilds, %.0f %% of separation tests skipped)\n",
+        "integration %.1f %% (%llu rebuilds, %.0f %% of separation tests skipped) | state %s\n",
         o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain,
         coordination, stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall,
         100 * split[1] / t.wall, 100 * split[2] / t.wall, 100 * split[3] / t.wall,
         static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds),
-        100.0 * skipShare);
+        100.0 * skipShare, stateHash(scene.world->grains()).c_str());
   }
   return kOk;
 }
