@@ -19,6 +19,7 @@
 #include "bench_scenes.hpp"
 #include "cli_checks.hpp"
 #include "command.hpp"
+#include "kerf/dem/state_hash.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
@@ -240,20 +241,10 @@ Timing timeRounds(const Scene& scene, const BenchOptions& o, std::vector<double>
   return t;
 }
 
-// FNV-1a over the bytes of the grains' state (positions, orientations, angular momenta,
-// velocities) after the timed steps: equal on any thread count and for builds that give
-// the same bits, so a user can check that without writing the state out.
+// The grains' state after the timed steps (dem::grainStateHash), as 16 hex digits: equal on
+// any thread count and for builds that give the same bits.
 std::string stateHash(const dem::GrainStore& g) {
-  std::uint64_t h = 1469598103934665603ULL;
-  auto mix = [&h](const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t i = 0; i < bytes; ++i) h = (h ^ p[i]) * 1099511628211ULL;
-  };
-  mix(g.pos.data(), g.pos.size() * sizeof(Vec3));
-  mix(g.rot.data(), g.rot.size() * sizeof(Quat));
-  mix(g.angMom.data(), g.angMom.size() * sizeof(Vec3));
-  mix(g.vel.data(), g.vel.size() * sizeof(Vec3));
-  return fmt::format("{:016x}", h);
+  return fmt::format("{:016x}", dem::grainStateHash(g));
 }
 
 int benchCommand(const BenchOptions& o) {

@@ -2,6 +2,7 @@
 // Carlo reference, symmetry, bounds, and a battery of degenerate contacts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -597,15 +598,22 @@ TEST(AxialSides, BuiltForManySidedPrismsOnly) {
   EXPECT_NEAR(ax->minOffset, r * std::cos(std::numbers::pi / 64), 1e-15 * r);
   for (std::size_t k = 1; k < ax->face.size(); ++k)  // sorted by angle
     EXPECT_LT(std::atan2(ax->ny[k - 1], ax->nx[k - 1]), std::atan2(ax->ny[k], ax->nx[k]));
-  // Each bucket's side faces the bucket's directions within one side spacing.
-  for (int b = 0; b < AxialSides::kBuckets; ++b) {
-    const double phi = 2.0 * std::numbers::pi * (b + 0.5) / AxialSides::kBuckets;
-    if (AxialSides::bucketOf(std::cos(phi), std::sin(phi)) != b) continue;  // pseudo-angle
-    const int k = ax->bucketSide[b];
-    EXPECT_GT(ax->nx[k] * std::cos(phi) + ax->ny[k] * std::sin(phi),
+  // Every direction's bucket starts at a side within one side spacing of it: the side is
+  // within half a spacing of the bucket's middle, and a bucket is narrower than the other
+  // half (4/256 of pseudo-angle, under 0.04 rad, against a spacing of 0.098).
+  std::vector<int> seen(AxialSides::kBuckets, 0);
+  for (int k = 0; k < 100000; ++k) {
+    const double phi = 2.0 * std::numbers::pi * (k + 0.5) / 100000;
+    const int b = AxialSides::bucketOf(std::cos(phi), std::sin(phi));
+    ASSERT_GE(b, 0);
+    ASSERT_LT(b, AxialSides::kBuckets);
+    seen[b] = 1;
+    const int side = ax->bucketSide[b];
+    EXPECT_GT(ax->nx[side] * std::cos(phi) + ax->ny[side] * std::sin(phi),
               std::cos(2.0 * std::numbers::pi / 64));
   }
-  EXPECT_EQ(ConvexPolyhedron::prism(15, r, 1e-4).axialSides(), nullptr);  // few sides
+  EXPECT_EQ(std::count(seen.begin(), seen.end(), 1), AxialSides::kBuckets);  // all reached
+  EXPECT_EQ(ConvexPolyhedron::prism(15, r, 1e-4).axialSides(), nullptr);     // few sides
   EXPECT_EQ(ConvexPolyhedron::box(Vec3(1, 2, 3)).axialSides(), nullptr);
   Rng rng(4);
   EXPECT_EQ(randomGrain(rng).shape.axialSides(), nullptr);

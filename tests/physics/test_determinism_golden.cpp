@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <span>
 
+#include "kerf/dem/state_hash.hpp"
 #include "kerf/geom/random.hpp"
 #include "world_fixture.hpp"
 
@@ -25,16 +26,6 @@ using namespace kerf;
 namespace {
 constexpr double kUm = 1e-6;
 constexpr std::uint64_t kGoldenHash = 0xa1137c153d3f5beeULL;  // the lean integrator (issue 11)
-
-// FNV-1a over raw bytes.
-struct Hash {
-  std::uint64_t h = 1469598103934665603ULL;
-  template <class T>
-  void add(std::span<const T> v) {
-    const auto* p = reinterpret_cast<const unsigned char*>(v.data());
-    for (std::size_t i = 0; i < v.size_bytes(); ++i) h = (h ^ p[i]) * 1099511628211ULL;
-  }
-};
 
 // A uniform shear flow along the wire axis, u_z = rate * y, shared among the team like the
 // slurry's (orphaned `omp for`); it records the largest team it ran in.
@@ -134,7 +125,7 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
   r.separationTests = w.stats().separationTests;
   r.separationSkips = w.stats().separationSkips;
   r.wireVelocityY = w.wire().velocity.y();
-  Hash h;
+  dem::StateHash h;
   h.add(std::span<const Vec3>(g.pos));
   h.add(std::span<const Vec3>(g.vel));
   h.add(std::span<const Vec3>(g.angMom));

@@ -121,7 +121,7 @@ namespace {
 // lane, so each body gets the bits driftBody gives it. Only the Taylor branch is written
 // for lanes (the sub-steps take it whenever smallTurns holds); NaNs, locked axes and large
 // turns take the scalar code.
-// (V2 itself is declared in integrator.hpp.)
+// (V2 is kerf::V2, geom/lanes.hpp.)
 
 struct QuatLanes {
   V2 w, x, y, z;

@@ -24,7 +24,8 @@ namespace kerf::dem {
 Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoef,
                 const Vec3& fluidVel, double h);
 
-/// The operations of kickLinearInPlace on one component, for T = double or two lanes (V2).
+/// The operations of kickLinearInPlace on one component, for T = double or two lanes (V2,
+/// geom/lanes.hpp: IEEE arithmetic is lane by lane, so each lane gets the scalar's bits).
 template <class T>
 inline T kickLinearComponent(T v, T force, T hm, T dragCoef, T fluidVel, T d) {
   return (v + hm * (force + dragCoef * fluidVel)) / d;
@@ -139,9 +140,6 @@ inline void kickAngularBody(const Vec3& angMomWorld, const Quat& q, const Vec3& 
   lBodyOut.y() = l[1];
   lBodyOut.z() = l[2];
 }
-
-// Two lanes of one SSE2 register: kerf::V2 and kerf::lanes (geom/lanes.hpp); IEEE
-// arithmetic is lane by lane, so each lane gets the bits of the scalar code.
 
 /// omega = q (lBody / I) as Eigen's Quaternion * Vector3 computes it (uv = 2 (q.vec x p),
 /// p + w uv + q.vec x uv, with p = lBody .* invI), for T = double or two lanes (V2): the bits

@@ -169,10 +169,6 @@ struct CouetteSample {
   double gap;
   double s;
 };
-/// MODEL.md 4 at the point p (x, y) for a wire centred at `centre` with radius `wireRadius`:
-/// the gap from the table, s = |p - centre| - wireRadius, and the flow from them. The one
-/// formula of the step (SlurryField::evaluateGrain, with the wire's own centre) and of
-/// sampleCouette. Inline: it runs for every grain at every step.
 /// couetteAt's arithmetic once the gap h is known, for T = double or two lanes (V2): from
 /// the offset (dx, dy) of the point from the wire centre, s, the axial speed uz and the
 /// rotation rate (ox, oy, 0).
@@ -191,6 +187,10 @@ inline void couetteFlow(T dx, T dy, T h, double wireRadius, double wireSpeed, bo
   oy = rate * rx;
 }
 
+/// MODEL.md 4 at the point p (x, y) for a wire centred at `centre` with radius `wireRadius`:
+/// the gap from the table, s = |p - centre| - wireRadius, and the flow from them. The one
+/// formula of the step (SlurryField::evaluateGrain, with the wire's own centre) and of
+/// sampleCouette. Inline: it runs for every grain at every step.
 inline CouetteSample couetteAt(const GapTable& table, const Vec2& centre, double wireRadius,
                                const Vec2& p, double wireSpeed, bool literal) {
   CouetteSample out;
