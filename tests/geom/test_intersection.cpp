@@ -669,3 +669,90 @@ TEST(AxialSides, ScreenGivesTheBitsOfTheFullScreen) {
   EXPECT_GT(overlapping, 4000);
   EXPECT_GT(apart, 4000);
 }
+
+// The first cut of a vertex tip (one vertex of the clipped body inside the plane, none on
+// it) is written straight from the vertex's loop turns; it must give the very bits of the
+// general Sutherland-Hodgman pass. Grains against grains, an ingot element and the wire,
+// pressed in along random directions by a little (mostly one vertex through one face) up
+// to a lot (several vertices, several planes), in both argument orders.
+TEST(VertexTip, FirstCutGivesTheBitsOfTheGeneralClip) {
+  Rng rng(23);
+  std::vector<Grain> grains;
+  for (int i = 0; i < 24; ++i) grains.push_back(randomGrain(rng, rng.uniform(2e-6, 14e-6)));
+  std::vector<ConvexPolyhedron> plainGrains;
+  for (const auto& g : grains) {
+    ASSERT_TRUE(g.shape.vertexTurnsValid());
+    plainGrains.push_back(g.shape);
+    plainGrains.back().dropVertexTurns();
+  }
+  const std::vector<Vec2> quad = {{0, 0}, {15e-6, 0}, {15.5e-6, 10e-6}, {-0.5e-6, 10e-6}};
+  const auto brick = ConvexPolyhedron::extrudedPolygon(quad, -0.5e-3, 0.5e-3);
+  const auto wire = ConvexPolyhedron::prism(64, 70e-6, 0.5e-3);
+  auto expectSameBits = [](const ContactGeometry& g, const ContactGeometry& h) {
+    ASSERT_EQ(g.overlapping, h.overlapping);
+    ASSERT_EQ(g.volume, h.volume);
+    ASSERT_EQ(g.centroid, h.centroid);
+    ASSERT_EQ(g.normal, h.normal);
+    ASSERT_EQ(g.area, h.area);
+    ASSERT_EQ(g.surface, h.surface);
+    ASSERT_EQ(g.depth, h.depth);
+  };
+  int overlapping = 0, oneVertexIn = 0;
+  for (int it = 0; it < 12000; ++it) {
+    const int k = static_cast<int>(rng.next() % grains.size());
+    const ConvexPolyhedron& grain = grains[k].shape;
+    const ConvexPolyhedron& plain = plainGrains[k];
+    // The other body: another grain (then the smaller of the two is clipped, which may be
+    // either), the brick or the wire (the grain is clipped).
+    const int kind = it % 3;
+    const int k2 = static_cast<int>(rng.next() % grains.size());
+    const ConvexPolyhedron& other =
+        kind == 0 ? grains[k2].shape : (kind == 1 ? brick : wire);
+    const ConvexPolyhedron& otherPlain = kind == 0 ? plainGrains[k2] : other;
+    const Pose po = kind == 0 ? makePose(Vec3(1e-6, -2e-6, 3e-6), rng.rotation()) : Pose{};
+    Vec3 target = po.position;
+    Vec3 dir = rng.unitVector();
+    if (kind == 1) {  // into the brick's inner face y = 0 from below
+      target = Vec3(rng.uniform(0.0, 15e-6), 0.0, rng.uniform(-4e-4, 4e-4));
+      dir = Vec3(rng.uniform(-0.3, 0.3), -1.0, rng.uniform(-0.3, 0.3)).normalized();
+    } else if (kind == 2) {  // onto the wire from outside, radially
+      const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+      dir = Vec3(std::cos(phi), std::sin(phi), 0.0);
+      target = Vec3(0, 0, rng.uniform(-4e-4, 4e-4));
+    }
+    Pose pg = makePose(Vec3::Zero(), rng.rotation());
+    // The first touch along dir by bisection, then pressed in by 1e-5 to 0.3 of the size.
+    const double reach = grain.circumradius() + other.circumradius() + 1e-3 * (kind == 1);
+    double lo = 0.0, hi = kind == 2 ? 70e-6 + grain.circumradius() : reach;
+    if (kind == 1) {
+      lo = -grain.circumradius();
+      hi = grain.circumradius();
+    }
+    for (int step = 0; step < 60; ++step) {
+      const double mid = 0.5 * (lo + hi);
+      pg.position = target + mid * dir;
+      (intersect(grain, pg, other, po).overlapping ? lo : hi) = mid;
+    }
+    const double press = std::pow(10.0, rng.uniform(-5.0, std::log10(0.3))) * grains[k].dEq;
+    pg.position = target + (hi - press) * dir;
+    const auto g = intersect(grain, pg, other, po);
+    expectSameBits(g, intersect(plain, pg, otherPlain, po));
+    expectSameBits(intersect(other, po, grain, pg), intersect(otherPlain, po, plain, pg));
+    if (!g.overlapping) continue;
+    ++overlapping;
+    // How many vertices of the clipped body (the smaller) lie inside the other.
+    const bool grainClipped = kind != 0 || grain.circumradius() <= other.circumradius();
+    const ConvexPolyhedron& clipped = grainClipped ? grain : other;
+    const ConvexPolyhedron& host = grainClipped ? other : grain;
+    const Pose& pc = grainClipped ? pg : po;
+    const Pose& ph = grainClipped ? po : pg;
+    int in = 0;
+    for (const Vec3& v : clipped.vertices()) in += inside(host, ph, pc.toWorld(v)) ? 1 : 0;
+    oneVertexIn += in == 1 ? 1 : 0;
+  }
+  // The presses straddle the tip case: many single-vertex tips, and many deeper overlaps
+  // (seed 23: all 12 000 overlap, 6 872 with one vertex inside).
+  EXPECT_GT(overlapping, 10000);
+  EXPECT_GT(oneVertexIn, 3000);
+  EXPECT_LT(oneVertexIn, overlapping - 2000);
+}

@@ -285,9 +285,26 @@ void ConvexPolyhedron::finalize() {
   }
   vertexFaceStart_.assign(1, 0);
   vertexFaceIndex_.clear();
-  for (const auto& l : vf) {
-    vertexFaceIndex_.insert(vertexFaceIndex_.end(), l.begin(), l.end());
+  vertexTurn_.clear();
+  turnsValid_ = true;
+  for (int v = 0; v < nv; ++v) {
+    vertexFaceIndex_.insert(vertexFaceIndex_.end(), vf[v].begin(), vf[v].end());
     vertexFaceStart_.push_back(static_cast<int>(vertexFaceIndex_.size()));
+    for (int f : vf[v]) {
+      const auto& loop = faces_[f].loop;
+      const std::size_t c = loop.size();
+      LoopTurn t;
+      int seen = 0;
+      for (std::size_t k = 0; k < c; ++k)
+        if (loop[k] == v) {
+          ++seen;
+          t.prev = loop[(k + c - 1) % c];
+          t.next = loop[(k + 1) % c];
+          t.first = k == 0;
+        }
+      turnsValid_ = turnsValid_ && seen == 1 && c >= 3;
+      vertexTurn_.push_back(t);
+    }
   }
   // Bounding sphere for the separation tests: centred on the body origin when the centroid
   // is there to round-off (1e-9 of the size), so that world centres need no rotation.

@@ -150,6 +150,23 @@ class ConvexPolyhedron {
     return {vertexFaceIndex_.data() + vertexFaceStart_[v],
             static_cast<std::size_t>(vertexFaceStart_[v + 1] - vertexFaceStart_[v])};
   }
+  /// Where vertex v sits in the loop of each face vertexFaces(v) names (same order): the
+  /// vertices before and after it, and whether it opens the loop. The contact kernel's
+  /// vertex-tip cut reads them (intersection.cpp).
+  struct LoopTurn {
+    int prev = 0, next = 0;
+    bool first = false;
+  };
+  std::span<const LoopTurn> vertexTurns(int v) const {
+    return {vertexTurn_.data() + vertexFaceStart_[v],
+            static_cast<std::size_t>(vertexFaceStart_[v + 1] - vertexFaceStart_[v])};
+  }
+  /// True when every vertex appears once in each loop of its faces, so vertexTurns() holds
+  /// (always for a body built by the factories; false only for a degenerate one).
+  bool vertexTurnsValid() const { return turnsValid_; }
+  /// Marks the loop turns unusable, so the contact kernel clips every first cut by the
+  /// general pass: for the tests and benchmarks that compare the two.
+  void dropVertexTurns() { turnsValid_ = false; }
 
  private:
   // Builds vertex list, loops, edges and mass properties from face polygons given as
@@ -171,6 +188,8 @@ class ConvexPolyhedron {
   // Flattened adjacency and coordinates for the contact kernels.
   std::vector<int> loopStart_, loopIndex_;
   std::vector<int> vertexFaceStart_, vertexFaceIndex_;
+  std::vector<LoopTurn> vertexTurn_;  // parallel to vertexFaceIndex_
+  bool turnsValid_ = false;
   std::vector<double> soa_;  // x[0..n), y[0..n), z[0..n), n = vertex count padded to 4
   int soaStride_ = 0;
   Vec3 boundCentre_ = Vec3::Zero();

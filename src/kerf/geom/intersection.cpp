@@ -300,6 +300,19 @@ class Clipper {
           }
         continue;
       }
+      a_ = a;
+      // One vertex of K inside the plane and none on it: K's tip poking through one face of
+      // P, the commonest shallow contact (more than half the channel's). Its faces keep
+      // a triangle each, written straight from the vertex's loop turns.
+      if (K.vertexTurnsValid()) {
+        int nKept = 0, tip = 0;
+        for (int i = 0; i < nk; ++i) {
+          const bool kept = buf.kd[i] <= 0.0;
+          nKept += kept ? 1 : 0;
+          tip = kept ? i : tip;
+        }
+        if (nKept == 1 && buf.kd[tip] < 0.0) return tipCut(tip, pl.normal);
+      }
       // Only faces with a vertex on or inside the plane keep anything: those meeting at the
       // kept vertices (in a shallow contact, the few around K's tip).
       int nSel = 0;
@@ -315,7 +328,6 @@ class Clipper {
           }
       const IndexedPolys in{K, buf.kFaceIds.data(), buf.kv.data(), buf.kd.data(),
                             buf.kOrigin.data()};
-      a_ = a;
       return clipPolygons(buf, in, nSel, pl.normal, s.on, dedupe2, 0, nPoly_, nPts_);
     }
     a_ = a;
@@ -332,6 +344,59 @@ class Clipper {
     }
     nPoly_ = nPoly;
     nPts_ = nPts;
+    return ClipStatus::kOverlap;
+  }
+
+  // The first cut when K's vertex v alone lies inside the plane (outward normal n) and no
+  // vertex on it: what clipPolygons makes of v's faces, point for point and bit for bit,
+  // without walking their loops. Each face keeps v and the points where its two edges at v
+  // leave the half-space, in the order Sutherland-Hodgman emits them (v first where v opens
+  // the loop); a cut point is taken from the inside end, as there, so the two faces sharing
+  // an edge hold the same bits. The cap is the faces' exit points, in face order, ordered
+  // by orderCap as clipPolygons orders them.
+  ClipStatus tipCut(int v, const Vec3& n) {
+    Buf& buf = buf_;
+    const auto faces = K_.vertexFaces(v);
+    const auto turns = K_.vertexTurns(v);
+    const int d = static_cast<int>(faces.size());
+    if (d >= Buf::kMaxPolys || 4 * d > Buf::kMaxPts || d > Buf::kMaxCut)
+      return ClipStatus::kOverflow;
+    const Vec3& pv = buf.kv[v];
+    const double dv = buf.kd[v];
+    Vec3* outPts = buf.pts[0].data();
+    int outN = 0;
+    for (int q = 0; q < d; ++q) {
+      const auto& t = turns[q];
+      const Vec3& pNext = buf.kv[t.next];
+      const Vec3& pPrev = buf.kv[t.prev];
+      const double dNext = buf.kd[t.next], dPrev = buf.kd[t.prev];
+      const Vec3 xOut(pv + (dv / (dv - dNext)) * (pNext - pv));
+      const Vec3 xIn(pv + (dv / (dv - dPrev)) * (pPrev - pv));
+      buf.start[0][q] = outN;
+      buf.count[0][q] = 3;
+      buf.origin[0][q] = buf.kOrigin[faces[q]];
+      if (t.first) {
+        outPts[outN] = pv;
+        outPts[outN + 1] = xOut;
+        outPts[outN + 2] = xIn;
+      } else {
+        outPts[outN] = xIn;
+        outPts[outN + 1] = pv;
+        outPts[outN + 2] = xOut;
+      }
+      outN += 3;
+      buf.cut[q] = xOut;
+    }
+    nPoly_ = d;
+    nPts_ = outN;
+    if (d < 3) return ClipStatus::kSeparated;  // as clipPolygons: no closed polytope
+    orderCap(buf, d, n);
+    buf.start[0][d] = outN;
+    buf.count[0][d] = d;
+    buf.origin[0][d] = kFromP;
+    for (int c = 0; c < d; ++c) outPts[outN++] = buf.cut[c];
+    nPoly_ = d + 1;
+    nPts_ = outN;
     return ClipStatus::kOverlap;
   }
 
