@@ -305,6 +305,15 @@ void ConvexPolyhedron::finalize() {
       turnsValid_ = turnsValid_ && seen == 1 && c >= 3;
       vertexTurn_.push_back(t);
     }
+    // The face sharing each face's entry edge: the one whose next vertex is its prev.
+    const std::size_t first = vertexTurn_.size() - vf[v].size();
+    for (std::size_t q = first; q < vertexTurn_.size(); ++q) {
+      int from = -1;
+      for (std::size_t r = first; r < vertexTurn_.size(); ++r)
+        if (vertexTurn_[r].next == vertexTurn_[q].prev) from = static_cast<int>(r - first);
+      turnsValid_ = turnsValid_ && from >= 0;
+      vertexTurn_[q].inFrom = std::max(from, 0);
+    }
   }
   // Bounding sphere for the separation tests: centred on the body origin when the centroid
   // is there to round-off (1e-9 of the size), so that world centres need no rotation.

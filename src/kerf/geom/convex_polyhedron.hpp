@@ -151,10 +151,12 @@ class ConvexPolyhedron {
             static_cast<std::size_t>(vertexFaceStart_[v + 1] - vertexFaceStart_[v])};
   }
   /// Where vertex v sits in the loop of each face vertexFaces(v) names (same order): the
-  /// vertices before and after it, and whether it opens the loop. The contact kernel's
-  /// vertex-tip cut reads them (intersection.cpp).
+  /// vertices before and after it, whether it opens the loop, and which of v's faces (its
+  /// index in vertexFaces(v)) has `prev` after v, i.e. shares the edge to prev. The contact
+  /// kernel's vertex-tip cut reads them (intersection.cpp).
   struct LoopTurn {
     int prev = 0, next = 0;
+    int inFrom = 0;
     bool first = false;
   };
   std::span<const LoopTurn> vertexTurns(int v) const {

@@ -363,15 +363,18 @@ class Clipper {
       return ClipStatus::kOverflow;
     const Vec3& pv = buf.kv[v];
     const double dv = buf.kd[v];
+    // Each edge at v once: face q leaves through its edge to t.next, and enters through the
+    // edge that face t.inFrom leaves through.
+    for (int q = 0; q < d; ++q) {
+      const int u = turns[q].next;
+      buf.cut[q] = pv + (dv / (dv - buf.kd[u])) * (buf.kv[u] - pv);
+    }
     Vec3* outPts = buf.pts[0].data();
     int outN = 0;
     for (int q = 0; q < d; ++q) {
       const auto& t = turns[q];
-      const Vec3& pNext = buf.kv[t.next];
-      const Vec3& pPrev = buf.kv[t.prev];
-      const double dNext = buf.kd[t.next], dPrev = buf.kd[t.prev];
-      const Vec3 xOut(pv + (dv / (dv - dNext)) * (pNext - pv));
-      const Vec3 xIn(pv + (dv / (dv - dPrev)) * (pPrev - pv));
+      const Vec3& xOut = buf.cut[q];
+      const Vec3& xIn = buf.cut[t.inFrom];
       buf.start[0][q] = outN;
       buf.count[0][q] = 3;
       buf.origin[0][q] = buf.kOrigin[faces[q]];
@@ -385,7 +388,6 @@ class Clipper {
         outPts[outN + 2] = xOut;
       }
       outN += 3;
-      buf.cut[q] = xOut;
     }
     nPoly_ = d;
     nPts_ = outN;
