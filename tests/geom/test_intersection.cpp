@@ -706,8 +706,7 @@ TEST(VertexTip, FirstCutGivesTheBitsOfTheGeneralClip) {
     // either), the brick or the wire (the grain is clipped).
     const int kind = it % 3;
     const int k2 = static_cast<int>(rng.next() % grains.size());
-    const ConvexPolyhedron& other =
-        kind == 0 ? grains[k2].shape : (kind == 1 ? brick : wire);
+    const ConvexPolyhedron& other = kind == 0 ? grains[k2].shape : (kind == 1 ? brick : wire);
     const ConvexPolyhedron& otherPlain = kind == 0 ? plainGrains[k2] : other;
     const Pose po = kind == 0 ? makePose(Vec3(1e-6, -2e-6, 3e-6), rng.rotation()) : Pose{};
     Vec3 target = po.position;
