@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -304,14 +305,20 @@ class Clipper {
       // One vertex of K inside the plane and none on it: K's tip poking through one face of
       // P, the commonest shallow contact (more than half the channel's). Its faces keep
       // a triangle each, written straight from the vertex's loop turns.
-      if (K.vertexTurnsValid()) {
-        int nKept = 0, tip = 0;
-        for (int i = 0; i < nk; ++i) {
-          const bool kept = buf.kd[i] <= 0.0;
-          nKept += kept ? 1 : 0;
-          tip = kept ? i : tip;
+      // The kept vertices (kd <= 0: inside, or on the plane at +0.0) as one bit each, two
+      // lanes at a time; the padding lane past an odd nk is masked off.
+      if (K.vertexTurnsValid() && nk <= 64) {
+        std::uint64_t kept = 0;
+        const V2 zero = splat(0.0);
+        for (int p = 0; p < nk; p += 2) {
+          const M2 k = load2(buf.kd.data() + p) <= zero;
+          kept |= static_cast<std::uint64_t>(_mm_movemask_pd(reinterpret_cast<__m128d>(k))) << p;
         }
-        if (nKept == 1 && buf.kd[tip] < 0.0) return tipCut(tip, pl.normal);
+        if (nk < 64) kept &= (std::uint64_t{1} << nk) - 1;
+        if (std::has_single_bit(kept)) {
+          const int tip = std::countr_zero(kept);
+          if (buf.kd[tip] < 0.0) return tipCut(tip, pl.normal);
+        }
       }
       // Only faces with a vertex on or inside the plane keep anything: those meeting at the
       // kept vertices (in a shallow contact, the few around K's tip).
