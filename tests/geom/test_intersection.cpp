@@ -622,6 +622,17 @@ TEST(AxialSides, BuiltForManySidedPrismsOnly) {
             nullptr);
 }
 
+// Every field of two intersections, bit for bit (a fast path against the general one).
+static void expectSameBits(const ContactGeometry& g, const ContactGeometry& h) {
+  ASSERT_EQ(g.overlapping, h.overlapping);
+  ASSERT_EQ(g.volume, h.volume);
+  ASSERT_EQ(g.centroid, h.centroid);
+  ASSERT_EQ(g.normal, h.normal);
+  ASSERT_EQ(g.area, h.area);
+  ASSERT_EQ(g.surface, h.surface);
+  ASSERT_EQ(g.depth, h.depth);
+}
+
 // The wire's screen visits only the sides facing the grain; the result must be the very
 // bits of the screen over every face, for grains around the whole wire: apart, touching,
 // shallow and deep, centred on sides and on edges, and for a wire moved and turned about
@@ -636,15 +647,6 @@ TEST(AxialSides, ScreenGivesTheBitsOfTheFullScreen) {
   std::vector<Grain> grains;
   for (int i = 0; i < 16; ++i) grains.push_back(randomGrain(rng));
   int overlapping = 0, apart = 0;
-  auto expectSameBits = [](const ContactGeometry& g, const ContactGeometry& h) {
-    ASSERT_EQ(g.overlapping, h.overlapping);
-    ASSERT_EQ(g.volume, h.volume);
-    ASSERT_EQ(g.centroid, h.centroid);
-    ASSERT_EQ(g.normal, h.normal);
-    ASSERT_EQ(g.area, h.area);
-    ASSERT_EQ(g.surface, h.surface);
-    ASSERT_EQ(g.depth, h.depth);
-  };
   for (int it = 0; it < 20000; ++it) {
     const auto& grain = grains[it % grains.size()];
     const double rg = grain.shape.circumradius();
@@ -688,15 +690,6 @@ TEST(VertexTip, FirstCutGivesTheBitsOfTheGeneralClip) {
   const std::vector<Vec2> quad = {{0, 0}, {15e-6, 0}, {15.5e-6, 10e-6}, {-0.5e-6, 10e-6}};
   const auto brick = ConvexPolyhedron::extrudedPolygon(quad, -0.5e-3, 0.5e-3);
   const auto wire = ConvexPolyhedron::prism(64, 70e-6, 0.5e-3);
-  auto expectSameBits = [](const ContactGeometry& g, const ContactGeometry& h) {
-    ASSERT_EQ(g.overlapping, h.overlapping);
-    ASSERT_EQ(g.volume, h.volume);
-    ASSERT_EQ(g.centroid, h.centroid);
-    ASSERT_EQ(g.normal, h.normal);
-    ASSERT_EQ(g.area, h.area);
-    ASSERT_EQ(g.surface, h.surface);
-    ASSERT_EQ(g.depth, h.depth);
-  };
   int overlapping = 0, oneVertexIn = 0;
   for (int it = 0; it < 12000; ++it) {
     const int k = static_cast<int>(rng.next() % grains.size());
