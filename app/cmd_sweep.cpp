@@ -3,6 +3,10 @@
 // (each case one `kerf run` child process) and the aggregation (sweep.csv, sweep_mean.csv,
 // the figures), which rank 0 does once every rank is done.
 #include <fmt/format.h>
+#include <sched.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #include <algorithm>
 #include <chrono>
@@ -27,12 +31,27 @@ namespace kerf::app {
 namespace fs = std::filesystem;
 namespace {
 
+// The cores this sweep may use: OpenMP's default team (OMP_NUM_THREADS where set, else the
+// CPUs of this process's affinity mask: what a batch scheduler's cpuset, `taskset` or
+// mpirun's binding leaves it). Not std::thread::hardware_concurrency(): that counts every
+// core of the node, and a sweep given 4 cores of a 64-core node would start 64 threads per
+// case, each DEM step then waiting at its barriers for threads that have no core.
+int usableCores() {
+#ifdef _OPENMP
+  return std::max(1, omp_get_max_threads());
+#else
+  cpu_set_t set;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+#endif
+}
+
 struct SweepOptions {
   std::string study;
   std::string out;  // "" -> out/<study name>
   int jobs = 1;
   int caseIndex = -1;  // --case K
-  int threads = 0;     // 0: cores / (jobs x ranks on this node)
+  int threads = 0;     // 0: usableCores() / (jobs x ranks on this node)
   bool quiet = false;
   bool aggregateOnly = false;
   std::vector<std::string> reuse;  // --reuse DIR: other sweeps' finished runs
@@ -72,7 +91,7 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
     if ((o.caseIndex < 0 || c.study.index == o.caseIndex) &&
         c.study.index % ranks.size == ranks.rank)
       mine.push_back(&c);
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int cores = usableCores();
   study::CaseRunOptions ro;
   ro.exe = fs::read_symlink("/proc/self/exe");
   ro.jobs = o.jobs;
@@ -167,7 +186,8 @@ void setupSweep(CLI::App& root, int* code) {
   sub->add_option("--case", opts->caseIndex,
                   "run only case K (0-based; for batch-array schedulers)")
       ->check(integerIn(0, std::numeric_limits<int>::max()));
-  sub->add_option("--threads", opts->threads, "OpenMP threads per case (default cores / jobs)")
+  sub->add_option("--threads", opts->threads,
+                  "OpenMP threads per case (default: usable cores / jobs)")
       ->check(integerIn(0, kMaxThreads));
   sub->add_option("--reuse", opts->reuse,
                   "another sweep's directory: a case with the same keys (all but name and "

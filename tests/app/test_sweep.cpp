@@ -2,6 +2,7 @@
 // a broken case, the same study under mpirun, and every example study file.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -296,6 +297,40 @@ TEST(SweepFailureSlow, ABrokenCaseIsReportedAndTheOthersFinish) {
   EXPECT_EQ(all.numbers("case"), (std::vector<double>{0, 2}));
   EXPECT_EQ(all.numbers("process.max_steps"), (std::vector<double>{2, 3}));
   EXPECT_EQ(all.numbers("steps"), (std::vector<double>{2, 3}));
+}
+
+TEST(SweepThreadsSlow, EachCaseGetsTheCoresTheSweepMayUseNotTheNodes) {
+  // A batch job given part of a node (a cpuset, `taskset`, mpirun's binding) must not start
+  // a thread per core of the whole node in every case: with more threads than cores each
+  // DEM step waits at its barriers for threads that have no core. The default is the
+  // sweep's own cores (its affinity mask, or OMP_NUM_THREADS) over --jobs.
+  cpu_set_t own;
+  ASSERT_EQ(sched_getaffinity(0, sizeof own, &own), 0);
+  const int cores = CPU_COUNT(&own);
+  if (cores < 2 || !fs::exists("/usr/bin/taskset"))
+    GTEST_SKIP() << "needs two usable cores and /usr/bin/taskset (util-linux) to tell one "
+                    "core from the node's "
+                 << cores;
+  const fs::path study = workDir() / "threads.toml";
+  std::ofstream(study) << "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = 2\n"
+                          "\"process.window_steps\" = 2\n";
+  auto line = [&](const std::string& prefix, const std::string& jobs) {
+    const fs::path dir = workDir() / "threads";
+    fs::remove_all(dir);
+    const Result r =
+        kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --jobs " + jobs,
+             "env -u OMP_NUM_THREADS " + prefix);
+    EXPECT_EQ(r.code, 0) << r.out << r.err;
+    return r.out;
+  };
+  auto each = [](int t) { return fmt::format(" {} thread{} each", t, t == 1 ? "" : "s"); };
+  // The whole mask: all its cores for the one case; half each with --jobs 2.
+  EXPECT_NE(line("", "1").find(each(cores)), std::string::npos) << each(cores);
+  EXPECT_NE(line("", "2").find(each(cores / 2)), std::string::npos) << each(cores / 2);
+  // One core of the node: one thread, whatever the node has.
+  EXPECT_NE(line("/usr/bin/taskset -c 0", "1").find(each(1)), std::string::npos);
+  // OMP_NUM_THREADS, as `kerf run` takes it.
+  EXPECT_NE(line("OMP_NUM_THREADS=1", "1").find(each(1)), std::string::npos);
 }
 
 TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
