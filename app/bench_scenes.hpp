@@ -19,9 +19,10 @@ struct BenchOptions {
   int repeat = 1;   // timed rounds of `steps` after one warm-up; rates are their median
   int warmup = -1;  // -1: the scene's default (channel 20000, sawing 50000, box 40000)
   int threads = 0;
-  double pressure_MPa = 5.0;    // channel
-  double gravity = 1e7;         // box [m/s^2]
-  double approachBoost = 10.0;  // sawing: lapping pressure factor while the wire closes the gap
+  std::vector<int> threadCurve;  // --thread-curve: every count timed from one prepared state
+  double pressure_MPa = 5.0;     // channel
+  double gravity = 1e7;          // box [m/s^2]
+  double approachBoost = 10.0;   // sawing: lapping pressure factor while the wire closes the gap
   bool json = false;
   // Which options the user gave (a scene refuses those that do not apply to it).
   bool grainsGiven = false, pressureGiven = false, gravityGiven = false, boostGiven = false;

@@ -81,12 +81,12 @@ Timing timeSteps(const Scene& s, int steps) {
 // preset (default quick: stiffness x 0.04; the cost per contact does not depend on it) and
 // a 5 MPa lapping pressure, so that the wire crosses the gap and packs the grains against
 // the front during the warm-up.
-std::unique_ptr<saw::SawingProcess> channelProcess(const BenchOptions& o, Config c) {
+Config channelConfig(const BenchOptions& o, Config c) {
   c.grains.count = o.grains;
   c.domain.length_mm = std::max(0.05, o.grains / 2400.0);
   c.wire.pressure_MPa = o.pressure_MPa;
   c.process.period_us = 1.0;
-  return std::make_unique<saw::SawingProcess>(c);
+  return c;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -174,10 +174,54 @@ void checkBenchOptions(const BenchOptions& o) {
 struct PreparedScene {
   Scene scene;
   std::unique_ptr<saw::SawingProcess> process;
+  Config processConfig;  // what `process` was built from (channel, sawing)
   BoxScene box;
   int warmup = 0;
   double timeStep = 0.0;
 };
+
+// The scene's state (a process's checkpoint, or the box world's), to time every count of
+// --thread-curve from the very same state.
+std::vector<std::byte> sceneState(const PreparedScene& ps) {
+  io::ArchiveWriter w;
+  io::ArchiveSaver saver{w};
+  if (ps.process)
+    ps.process->serialize(saver);
+  else
+    ps.box.world->serialize(saver);
+  return w.bytes();
+}
+
+// A fresh scene of the same set-up in the state `bytes` (sceneState), as a resumed run
+// continues a checkpoint.
+PreparedScene restoredScene(const PreparedScene& from, const std::vector<std::byte>& bytes,
+                            const BenchOptions& o, const Config& c) {
+  PreparedScene ps;
+  ps.scene.setup = from.scene.setup;
+  ps.warmup = from.warmup;
+  ps.timeStep = from.timeStep;
+  io::ArchiveReader r(bytes, "bench scene state");
+  io::ArchiveLoader loader{r};
+  if (from.process) {
+    ps.processConfig = from.processConfig;
+    ps.process = std::make_unique<saw::SawingProcess>(ps.processConfig);
+    ps.process->serialize(loader);
+    r.expectEnd();
+    ps.process->restored();
+    saw::SawingProcess* p = ps.process.get();
+    ps.scene.world = &p->world();
+    ps.scene.step = [p] { p->advanceDem(1); };
+  } else {
+    ps.box = makeBox(o, c);
+    dem::World* w = ps.box.world.get();
+    w->serialize(loader);
+    r.expectEnd();
+    w->prepare();
+    ps.scene.world = w;
+    ps.scene.step = [w] { w->step(); };
+  }
+  return ps;
+}
 
 PreparedScene prepareScene(const BenchOptions& o, const Config& c) {
   PreparedScene ps;
@@ -205,9 +249,11 @@ PreparedScene prepareScene(const BenchOptions& o, const Config& c) {
   } else {
     if (o.scene == "channel") {
       if (warmup < 0) warmup = 20000;
-      ps.process = channelProcess(o, c);
+      ps.processConfig = channelConfig(o, c);
+      ps.process = std::make_unique<saw::SawingProcess>(ps.processConfig);
     } else {
       if (warmup < 0) warmup = 50000;
+      ps.processConfig = c;
       ps.process = sawingProcess(o, c, scene.setup);
     }
     saw::SawingProcess* p = ps.process.get();
@@ -247,9 +293,143 @@ std::string stateHash(const dem::GrainStore& g) {
   return fmt::format("{:016x}", dem::grainStateHash(g));
 }
 
+// One thread count's measurement: --repeat rounds, the median rate, contacts, the phase
+// split and the state after them.
+struct Measured {
+  int threads = 1;
+  Timing t;
+  std::vector<double> roundRates;
+  double stepsPerSecond = 0.0, grains = 0.0, perGrain = 0.0, coordination = 0.0;
+  double skipShare = 0.0;
+  double split[4] = {0.0, 0.0, 0.0, 0.0};  // neighbour, narrow, forces, integrate [s]
+  std::string hash;
+};
+
+Measured measure(const Scene& scene, const BenchOptions& o, int threads) {
+  Measured m;
+  m.threads = threads;
+  m.t = timeRounds(scene, o, m.roundRates);
+  const Timing& t = m.t;
+  std::vector<double> sorted = m.roundRates;
+  std::sort(sorted.begin(), sorted.end());
+  const std::size_t mid = sorted.size() / 2;
+  m.stepsPerSecond = sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
+  m.grains = static_cast<double>(scene.world->grains().size());
+  m.split[0] = t.after.secondsNeighbour - t.before.secondsNeighbour;
+  m.split[1] = t.after.secondsNarrow - t.before.secondsNarrow;
+  m.split[2] = t.after.secondsForces - t.before.secondsForces;
+  m.split[3] = t.after.secondsIntegrate - t.before.secondsIntegrate;
+  // Touching pairs per grain (each pair once, grain-wall and wire-ingot pairs included),
+  // mean over the timed steps; and the coordination number of the last step: contacts
+  // per grain counted at both grains of a pair, walls once (what DEM codes usually quote).
+  m.perGrain = t.contactsPerStep / m.grains;
+  m.coordination =
+      (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / m.grains;
+  // Of the pairs that reached the separation test in the timed steps, the share whose
+  // separation proved at an earlier step still stood (World::evaluatePair).
+  const auto tests = t.after.separationTests - t.before.separationTests;
+  m.skipShare = tests > 0
+                    ? static_cast<double>(t.after.separationSkips - t.before.separationSkips) /
+                          static_cast<double>(tests)
+                    : 0.0;
+  m.hash = stateHash(scene.world->grains());
+  return m;
+}
+
+// What one thread count measured, as the JSON report's fields.
+nlohmann::json measuredJson(const Measured& m) {
+  const Timing& t = m.t;
+  return {{"threads", m.threads},
+          {"round_steps_per_s", m.roundRates},
+          {"contacts_per_step", t.contactsPerStep},
+          {"contacts_per_grain", m.perGrain},
+          {"coordination_number", m.coordination},
+          {"steps_per_s", m.stepsPerSecond},
+          {"grain_steps_per_s", m.stepsPerSecond * m.grains},
+          {"seconds",
+           {{"neighbour", m.split[0]},
+            {"narrow", m.split[1]},
+            {"forces", m.split[2]},
+            {"integrate", m.split[3]},
+            {"total", t.wall},
+            {"cpu", t.cpu}}},
+          {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
+          {"separation_skip_share", m.skipShare},
+          {"state_hash", m.hash}};
+}
+
+std::string measuredLine(const Measured& m) {
+  const Timing& t = m.t;
+  return fmt::format(
+      "{} threads, {:.0f} contacts/step ({:.3f} per grain, coordination {:.2f}), {:.1f} steps/s, "
+      "{:.3g} grain-steps/s | neighbour {:.1f} %, narrow {:.1f} %, forces {:.1f} %, integration "
+      "{:.1f} % ({} rebuilds, {:.0f} % of separation tests skipped) | state {}",
+      m.threads, t.contactsPerStep, m.perGrain, m.coordination, m.stepsPerSecond,
+      m.stepsPerSecond * m.grains, 100 * m.split[0] / t.wall, 100 * m.split[1] / t.wall,
+      100 * m.split[2] / t.wall, 100 * m.split[3] / t.wall,
+      t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare, m.hash);
+}
+
+void setThreads([[maybe_unused]] int threads) {
+#ifdef _OPENMP
+  omp_set_num_threads(threads);
+#endif
+}
+
+// --thread-curve: the scene prepared once (on the most threads asked for), its state kept,
+// and every count timed from that state in a fresh scene, so that the counts differ in
+// nothing but the threads and must end in the same state_hash. Exit 1 where they do not.
+int threadCurve(const BenchOptions& o, const Config& c) {
+  const int most = *std::max_element(o.threadCurve.begin(), o.threadCurve.end());
+  setThreads(most);
+  const PreparedScene prepared = prepareScene(o, c);
+  const std::vector<std::byte> state = sceneState(prepared);
+  std::vector<Measured> curve;
+  for (const int threads : o.threadCurve) {
+    setThreads(threads);
+    const PreparedScene ps = restoredScene(prepared, state, o, c);
+    curve.push_back(measure(ps.scene, o, threads));
+  }
+  bool same = true;
+  for (const auto& m : curve) same &= m.hash == curve.front().hash;
+  const double base = curve.front().stepsPerSecond;
+  if (o.json) {
+    nlohmann::json rows = nlohmann::json::array();
+    for (const auto& m : curve) {
+      nlohmann::json r = measuredJson(m);
+      r["speedup"] = m.stepsPerSecond / base;
+      rows.push_back(r);
+    }
+    nlohmann::json j{{"scene", o.scene},
+                     {"preset", c.name},
+                     {"grains", curve.front().grains},
+                     {"steps", o.steps},
+                     {"repeat", o.repeat},
+                     {"warmup", prepared.warmup},
+                     {"time_step_s", prepared.timeStep},
+                     {"thread_curve", rows},
+                     {"same_state_hash", same}};
+    if (!prepared.scene.setup.is_null()) j["setup"] = prepared.scene.setup;
+    std::printf("%s\n", j.dump().c_str());
+  } else {
+    std::printf("scene %s (%s): %d grains, %d steps x %d rounds from one state\n", o.scene.c_str(),
+                c.name.c_str(), static_cast<int>(curve.front().grains), o.steps, o.repeat);
+    for (const auto& m : curve)
+      std::printf("  speedup %.2f: %s\n", m.stepsPerSecond / base, measuredLine(m).c_str());
+  }
+  if (!same) {
+    std::fprintf(stderr,
+                 "kerf bench: the thread counts ended in different states (state_hash): the "
+                 "results depend on the thread count\n");
+    return kFailed;
+  }
+  return kOk;
+}
+
 int benchCommand(const BenchOptions& o) {
   checkBenchOptions(o);
   const Config c = resolveConfig("", o.preset, o.sets);
+  if (!o.threadCurve.empty()) return threadCurve(o, c);
 #ifdef _OPENMP
   if (o.threads > 0) omp_set_num_threads(o.threads);
   const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
@@ -257,72 +437,21 @@ int benchCommand(const BenchOptions& o) {
   const int threads = 1;
 #endif
   const PreparedScene prepared = prepareScene(o, c);
-  const Scene& scene = prepared.scene;
-  const int warmup = prepared.warmup;
-  const double timeStep = prepared.timeStep;
-  std::vector<double> roundRates;
-  const Timing t = timeRounds(scene, o, roundRates);
-  std::vector<double> sorted = roundRates;
-  std::sort(sorted.begin(), sorted.end());
-  const std::size_t mid = sorted.size() / 2;
-  const double stepsPerSecond =
-      sorted.size() % 2 == 1 ? sorted[mid] : 0.5 * (sorted[mid - 1] + sorted[mid]);
-  const double n = static_cast<double>(scene.world->grains().size());
-  const double split[4] = {t.after.secondsNeighbour - t.before.secondsNeighbour,
-                           t.after.secondsNarrow - t.before.secondsNarrow,
-                           t.after.secondsForces - t.before.secondsForces,
-                           t.after.secondsIntegrate - t.before.secondsIntegrate};
-  // Touching pairs per grain (each pair once, grain-wall and wire-ingot pairs included),
-  // mean over the timed steps; and the coordination number of the last step: contacts
-  // per grain counted at both grains of a pair, walls once (what DEM codes usually quote).
-  const double perGrain = t.contactsPerStep / n;
-  const double coordination =
-      (2.0 * static_cast<double>(t.grainGrain) + static_cast<double>(t.grainLarge)) / n;
-  // Of the pairs that reached the separation test in the timed steps, the share whose
-  // separation proved at an earlier step still stood (World::evaluatePair).
-  const auto tests = t.after.separationTests - t.before.separationTests;
-  const double skipShare =
-      tests > 0 ? static_cast<double>(t.after.separationSkips - t.before.separationSkips) /
-                      static_cast<double>(tests)
-                : 0.0;
+  const Measured m = measure(prepared.scene, o, threads);
   if (o.json) {
-    nlohmann::json j{{"scene", o.scene},
-                     {"preset", c.name},
-                     {"grains", n},
-                     {"threads", threads},
-                     {"steps", o.steps},
-                     {"repeat", o.repeat},
-                     {"round_steps_per_s", roundRates},
-                     {"warmup", warmup},
-                     {"contacts_per_step", t.contactsPerStep},
-                     {"contacts_per_grain", perGrain},
-                     {"coordination_number", coordination},
-                     {"steps_per_s", stepsPerSecond},
-                     {"grain_steps_per_s", stepsPerSecond * n},
-                     {"seconds",
-                      {{"neighbour", split[0]},
-                       {"narrow", split[1]},
-                       {"forces", split[2]},
-                       {"integrate", split[3]},
-                       {"total", t.wall},
-                       {"cpu", t.cpu}}},
-                     {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
-                     {"separation_skip_share", skipShare},
-                     {"time_step_s", timeStep},
-                     {"state_hash", stateHash(scene.world->grains())}};
-    if (!scene.setup.is_null()) j["setup"] = scene.setup;
+    nlohmann::json j = measuredJson(m);
+    j.update({{"scene", o.scene},
+              {"preset", c.name},
+              {"grains", m.grains},
+              {"steps", o.steps},
+              {"repeat", o.repeat},
+              {"warmup", prepared.warmup},
+              {"time_step_s", prepared.timeStep}});
+    if (!prepared.scene.setup.is_null()) j["setup"] = prepared.scene.setup;
     std::printf("%s\n", j.dump().c_str());
   } else {
-    std::printf(
-        "scene %s (%s): %d grains, %d threads, %.0f contacts/step (%.3f per grain, coordination "
-        "%.2f), "
-        "%.1f steps/s, %.3g grain-steps/s | neighbour %.1f %%, narrow %.1f %%, forces %.1f %%, "
-        "integration %.1f %% (%llu rebuilds, %.0f %% of separation tests skipped) | state %s\n",
-        o.scene.c_str(), c.name.c_str(), static_cast<int>(n), threads, t.contactsPerStep, perGrain,
-        coordination, stepsPerSecond, stepsPerSecond * n, 100 * split[0] / t.wall,
-        100 * split[1] / t.wall, 100 * split[2] / t.wall, 100 * split[3] / t.wall,
-        static_cast<unsigned long long>(t.after.neighbourRebuilds - t.before.neighbourRebuilds),
-        100.0 * skipShare, stateHash(scene.world->grains()).c_str());
+    std::printf("scene %s (%s): %d grains, %s\n", o.scene.c_str(), c.name.c_str(),
+                static_cast<int>(m.grains), measuredLine(m).c_str());
   }
   return kOk;
 }
@@ -354,8 +483,15 @@ void setupBench(CLI::App& root, int* code) {
          "the wire slides over the packed grains after the approach, default 50000; box: pouring "
          "and settling, default 40000)")
       ->check(integerIn(0, std::numeric_limits<int>::max()));
-  sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")
-      ->check(integerIn(0, kMaxThreads));
+  CLI::Option* threads =
+      sub->add_option("--threads", o->threads, "OpenMP threads (default: all cores)")
+          ->check(integerIn(0, kMaxThreads));
+  sub->add_option("--thread-curve", o->threadCurve,
+                  "thread counts, e.g. 1,2,4,8,16: the scene prepared once, each count timed "
+                  "from the same state (its speedup over the first, and the same state_hash)")
+      ->delimiter(',')
+      ->check(integerIn(1, kMaxThreads))
+      ->excludes(threads);
   CLI::Option* pressure =
       sub->add_option("--pressure", o->pressure_MPa, "lapping pressure of the channel scene [MPa]")
           ->check(numberIn(0.0, 10.0, true));  // as wire.pressure_MPa

@@ -107,6 +107,51 @@ TEST(BenchCommandSlow, BoxScenePoursAndSettlesTheGrains) {
   EXPECT_LT(j.at("setup").at("kinetic_energy_per_m_g_d50").get<double>(), 0.1);
 }
 
+TEST(BenchCommandSlow, ThreadCurveTimesEveryCountFromTheSameState) {
+  // --thread-curve: the scene prepared once, its state kept, every count timed from it in a
+  // fresh scene. So the counts see the same contacts and end in the same state; a count
+  // that went on from where the one before it stopped would not (the third row, one thread
+  // again, checks that). Both ways a scene is kept: a process (sawing) and a bare world (box).
+  for (const std::string scene :
+       {"sawing --preset tiny --warmup 50", "box --grains 40 --warmup 2000"}) {
+    const Result r =
+        runKerf("bench --scene " + scene + " --steps 5 --repeat 2 --thread-curve 1,2,1 --json");
+    ASSERT_EQ(r.code, 0) << scene << "\n" << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("steps"), 5);
+    EXPECT_TRUE(j.at("same_state_hash").get<bool>()) << scene;
+    const auto& rows = j.at("thread_curve");
+    ASSERT_EQ(rows.size(), 3u) << scene;
+    const double grains = j.at("grains").get<double>();
+    const double base = rows[0].at("steps_per_s").get<double>();
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const auto& row = rows[k];
+      EXPECT_EQ(row.at("threads"), k == 1 ? 2 : 1);
+      EXPECT_EQ(row.at("state_hash"), rows[0].at("state_hash")) << scene << " row " << k;
+      EXPECT_EQ(row.at("contacts_per_step"), rows[0].at("contacts_per_step")) << scene;
+      EXPECT_EQ(row.at("round_steps_per_s").size(), 2u);
+      EXPECT_NEAR(row.at("grain_steps_per_s").get<double>(),
+                  row.at("steps_per_s").get<double>() * grains,
+                  1e-9 * row.at("grain_steps_per_s").get<double>());  // rounding only
+      EXPECT_NEAR(row.at("speedup").get<double>(), row.at("steps_per_s").get<double>() / base,
+                  1e-12);  // rounding only
+    }
+    EXPECT_GT(rows[0].at("contacts_per_step").get<double>(), 0.0) << scene;
+  }
+}
+
+TEST(BenchCommand, ThreadCurveRefusesCountsBelowOneAndTakesNoThreads) {
+  const Result zero = runKerf("bench --thread-curve 1,0 --steps 1 --warmup 0");
+  EXPECT_EQ(zero.code, 2);
+  EXPECT_NE(zero.err.find("--thread-curve: 0 is out of range; allowed: an integer from 1"),
+            std::string::npos)
+      << zero.err;
+  const Result both = runKerf("bench --thread-curve 1,2 --threads 2 --steps 1 --warmup 0");
+  EXPECT_EQ(both.code, 2);
+  EXPECT_NE(both.err.find("excludes"), std::string::npos) << both.err;
+  EXPECT_TRUE(zero.out.empty() && both.out.empty());
+}
+
 TEST(BenchCommand, BadOptionsExitWithTwoAndSayWhatIsAllowed) {
   struct Case {
     std::string args, mustContain;
