@@ -107,6 +107,27 @@ double wireGap(const saw::SawingProcess& p) {
   return p.profile().distanceTo(Vec2(w.x(), w.y())) - p.params().wireRadius;
 }
 
+// A process's state through the checkpoint serializer, and a fresh process of config `c`
+// in that state (`source` names it in a loader's error), as a resumed run continues.
+std::vector<std::byte> processState(saw::SawingProcess& p) {  // saving only reads p
+  io::ArchiveWriter w;
+  io::ArchiveSaver saver{w};
+  p.serialize(saver);
+  return w.bytes();
+}
+
+std::unique_ptr<saw::SawingProcess> processInState(const Config& c,
+                                                   const std::vector<std::byte>& bytes,
+                                                   const char* source) {
+  auto p = std::make_unique<saw::SawingProcess>(c);
+  io::ArchiveReader r(bytes, source);
+  io::ArchiveLoader loader{r};
+  p->serialize(loader);
+  r.expectEnd();
+  p->restored();
+  return p;
+}
+
 std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const Config& c,
                                                   nlohmann::json& setup) {
   Config fast = c;
@@ -127,15 +148,7 @@ std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const C
           "(wire gap {:.2f} um of {:.2f} um at the start)",
           steps, wireGap(approach) * 1e6, gap0 * 1e6));
   }
-  io::ArchiveWriter w;
-  io::ArchiveSaver saver{w};
-  approach.serialize(saver);
-  auto p = std::make_unique<saw::SawingProcess>(c);
-  io::ArchiveReader r(w.bytes(), "sawing scene approach");
-  io::ArchiveLoader loader{r};
-  p->serialize(loader);
-  r.expectEnd();
-  p->restored();
+  auto p = processInState(c, processState(approach), "sawing scene approach");
   setup = {{"approach_pressure_MPa", fast.wire.pressure_MPa},
            {"approach_steps", steps},
            {"approach_peak_wire_speed_m_s", peak},
@@ -183,12 +196,10 @@ struct PreparedScene {
 // The scene's state (a process's checkpoint, or the box world's), to time every count of
 // --thread-curve from the very same state.
 std::vector<std::byte> sceneState(const PreparedScene& ps) {
+  if (ps.process) return processState(*ps.process);
   io::ArchiveWriter w;
   io::ArchiveSaver saver{w};
-  if (ps.process)
-    ps.process->serialize(saver);
-  else
-    ps.box.world->serialize(saver);
+  ps.box.world->serialize(saver);
   return w.bytes();
 }
 
@@ -200,20 +211,17 @@ PreparedScene restoredScene(const PreparedScene& from, const std::vector<std::by
   ps.scene.setup = from.scene.setup;
   ps.warmup = from.warmup;
   ps.timeStep = from.timeStep;
-  io::ArchiveReader r(bytes, "bench scene state");
-  io::ArchiveLoader loader{r};
   if (from.process) {
     ps.processConfig = from.processConfig;
-    ps.process = std::make_unique<saw::SawingProcess>(ps.processConfig);
-    ps.process->serialize(loader);
-    r.expectEnd();
-    ps.process->restored();
+    ps.process = processInState(ps.processConfig, bytes, "bench scene state");
     saw::SawingProcess* p = ps.process.get();
     ps.scene.world = &p->world();
     ps.scene.step = [p] { p->advanceDem(1); };
   } else {
     ps.box = makeBox(o, c);
     dem::World* w = ps.box.world.get();
+    io::ArchiveReader r(bytes, "bench scene state");
+    io::ArchiveLoader loader{r};
     w->serialize(loader);
     r.expectEnd();
     w->prepare();
