@@ -187,7 +187,6 @@ void checkBenchOptions(const BenchOptions& o) {
 struct PreparedScene {
   Scene scene;
   std::unique_ptr<saw::SawingProcess> process;
-  Config processConfig;  // what `process` was built from (channel, sawing)
   BoxScene box;
   int warmup = 0;
   double timeStep = 0.0;
@@ -212,8 +211,7 @@ PreparedScene restoredScene(const PreparedScene& from, const std::vector<std::by
   ps.warmup = from.warmup;
   ps.timeStep = from.timeStep;
   if (from.process) {
-    ps.processConfig = from.processConfig;
-    ps.process = processInState(ps.processConfig, bytes, "bench scene state");
+    ps.process = processInState(from.process->config(), bytes, "bench scene state");
     saw::SawingProcess* p = ps.process.get();
     ps.scene.world = &p->world();
     ps.scene.step = [p] { p->advanceDem(1); };
@@ -257,11 +255,9 @@ PreparedScene prepareScene(const BenchOptions& o, const Config& c) {
   } else {
     if (o.scene == "channel") {
       if (warmup < 0) warmup = 20000;
-      ps.processConfig = channelConfig(o, c);
-      ps.process = std::make_unique<saw::SawingProcess>(ps.processConfig);
+      ps.process = std::make_unique<saw::SawingProcess>(channelConfig(o, c));
     } else {
       if (warmup < 0) warmup = 50000;
-      ps.processConfig = c;
       ps.process = sawingProcess(o, c, scene.setup);
     }
     saw::SawingProcess* p = ps.process.get();
@@ -378,9 +374,14 @@ std::string measuredLine(const Measured& m) {
       t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare, m.hash);
 }
 
-void setThreads([[maybe_unused]] int threads) {
+// --threads and --thread-curve: the app's choice, process-wide (the core sets nothing
+// global); 0 keeps OpenMP's default. Returns the threads a parallel region will get.
+int setThreads([[maybe_unused]] int threads) {
 #ifdef _OPENMP
-  omp_set_num_threads(threads);
+  if (threads > 0) omp_set_num_threads(threads);
+  return omp_get_max_threads();
+#else
+  return 1;
 #endif
 }
 
@@ -438,12 +439,7 @@ int benchCommand(const BenchOptions& o) {
   checkBenchOptions(o);
   const Config c = resolveConfig("", o.preset, o.sets);
   if (!o.threadCurve.empty()) return threadCurve(o, c);
-#ifdef _OPENMP
-  if (o.threads > 0) omp_set_num_threads(o.threads);
-  const int threads = o.threads > 0 ? o.threads : omp_get_max_threads();
-#else
-  const int threads = 1;
-#endif
+  const int threads = setThreads(o.threads);
   const PreparedScene prepared = prepareScene(o, c);
   const Measured m = measure(prepared.scene, o, threads);
   if (o.json) {

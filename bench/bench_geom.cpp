@@ -59,11 +59,9 @@ const PairSet& demOverlapPairs() {
       const Pose pa = randomPose(rng, Vec3::Zero());
       const Vec3 dir = rng.unitVector();
       Pose pb = randomPose(rng, Vec3::Zero());
-      double lo = 0.0, hi = A.circumradius() + B.circumradius();
-      for (int it = 0; it < 50; ++it) {
-        pb.position = 0.5 * (lo + hi) * dir;
-        (intersect(A, pa, B, pb).overlapping ? lo : hi) = 0.5 * (lo + hi);
-      }
+      const double hi =
+          firstTouch(B, pb, A, pa, Vec3::Zero(), dir, 0.0, A.circumradius() + B.circumradius(), 50)
+              .hi;
       pb.position = (hi - rng.uniform(0.0, 0.05) * s.grains[b].dEq) * dir;
       if (intersect(A, pa, B, pb).overlapping) s.pairs.push_back({a, b, pa, pb, {}});
     }
@@ -201,11 +199,9 @@ void BM_IntersectGrainVsWire(benchmark::State& state) {
       const Vec3 dir(std::cos(phi), std::sin(phi), 0.0);
       Pose pose = randomPose(rng, Vec3::Zero());
       const double z = rng.uniform(-0.4e-3, 0.4e-3);
-      double lo = 0.0, hi = 70e-6 + grains[g].shape.circumradius();
-      for (int it = 0; it < 50; ++it) {
-        pose.position = 0.5 * (lo + hi) * dir + Vec3(0, 0, z);
-        (intersect(grains[g].shape, pose, wire, Pose{}).overlapping ? lo : hi) = 0.5 * (lo + hi);
-      }
+      const double hi = firstTouch(grains[g].shape, pose, wire, Pose{}, Vec3(0, 0, z), dir, 0.0,
+                                   70e-6 + grains[g].shape.circumradius(), 50)
+                            .hi;
       pose.position = (hi - rng.uniform(0.0, 0.05) * grains[g].dEq) * dir + Vec3(0, 0, z);
       if (intersect(grains[g].shape, pose, wire, Pose{}).overlapping) poses.push_back({g, pose});
     }

@@ -62,11 +62,7 @@ std::vector<Press> shallowPresses(const Bodies& s, Kind kind) {
     }
     Pose pg;
     pg.rotation = rng.rotation();
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      pg.position = target + mid * dir;
-      (intersect(g.shape, pg, *other, po).overlapping ? lo : hi) = mid;
-    }
+    hi = firstTouch(g.shape, pg, *other, po, target, dir, lo, hi, 60).hi;
     pg.position = target + (hi - std::pow(10.0, rng.uniform(-4.0, -1.3)) * g.dEq) * dir;
     if (intersect(g.shape, pg, *other, po).overlapping) out.push_back({&g.shape, other, pg, po});
   }

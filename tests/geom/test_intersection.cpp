@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <vector>
 
@@ -103,6 +104,28 @@ TEST(Intersection, OffsetCubesAnalytic) {
     EXPECT_NEAR(g.area, s.norm(), 1e-12);
     EXPECT_NEAR((g.normal - R * s.normalized()).norm(), 0.0, 1e-12);
     expectSymmetric(cube, pa, cube, pb);
+  }
+}
+
+TEST(Intersection, FirstTouchFindsWhereTwoCubesMeet) {
+  // Unit cubes, one moved along a direction from overlap (s = 0) to apart (s = 3): their
+  // faces meet at s = 1 / cos(angle to x) (the moving cube slides off along y and z, which
+  // does not part them sooner: its x extent reaches the other's first). intersect()
+  // treats distances below kOnPlaneRel (1e-12) of the bodies' size as touching, so the
+  // bracket may stop short of the exact touch by about that: 1e-11 covers it.
+  const auto cube = ConvexPolyhedron::box(Vec3(0.5, 0.5, 0.5));
+  const Pose fixed = makePose(Vec3(2, -1, 0.5));
+  for (const Vec3& d : {Vec3(1, 0, 0), Vec3(1, 0.2, -0.1)}) {
+    const Vec3 dir = d.normalized();
+    const auto [lo, hi] =
+        firstTouch(cube, makePose(Vec3::Zero()), cube, fixed, fixed.position, dir, 0.0, 3.0, 60);
+    const double touch = 1.0 / dir.x();
+    EXPECT_LT(lo, hi);
+    // 60 halvings of 3 reach the spacing of doubles near s = 1 (2.2e-16) before they end.
+    EXPECT_LE(hi - lo, 4.0 * std::numeric_limits<double>::epsilon() * hi);
+    EXPECT_NEAR(hi, touch, 1e-11);
+    EXPECT_TRUE(intersect(cube, makePose(fixed.position + lo * dir), cube, fixed).overlapping);
+    EXPECT_FALSE(intersect(cube, makePose(fixed.position + hi * dir), cube, fixed).overlapping);
   }
 }
 
@@ -466,11 +489,8 @@ TEST(Intersection, ThousandsOfRandomDegeneratePairs) {
     // Bisection on the centre distance along a random direction: the first touch.
     const Vec3 dir = rng.unitVector();
     const Quat qr = rng.rotation();
-    double lo = 0.0, hi = a.circumradius() + b.circumradius();
-    for (int it = 0; it < 60; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      (intersect(a, pa, b, makePose(pa.position + mid * dir, qr)).overlapping ? lo : hi) = mid;
-    }
+    const auto [lo, hi] = firstTouch(b, makePose(pa.position, qr), a, pa, pa.position, dir, 0.0,
+                                     a.circumradius() + b.circumradius(), 60);
     for (double s : {lo, hi, 0.5 * (lo + hi)}) {
       const Pose pb = makePose(pa.position + s * dir, qr);
       const auto g = intersect(a, pa, b, pb);
@@ -720,11 +740,7 @@ TEST(VertexTip, FirstCutGivesTheBitsOfTheGeneralClip) {
       lo = -grain.circumradius();
       hi = grain.circumradius();
     }
-    for (int step = 0; step < 60; ++step) {
-      const double mid = 0.5 * (lo + hi);
-      pg.position = target + mid * dir;
-      (intersect(grain, pg, other, po).overlapping ? lo : hi) = mid;
-    }
+    hi = firstTouch(grain, pg, other, po, target, dir, lo, hi, 60).hi;
     const double press = std::pow(10.0, rng.uniform(-5.0, std::log10(0.3))) * grains[k].dEq;
     pg.position = target + (hi - press) * dir;
     const auto g = intersect(grain, pg, other, po);

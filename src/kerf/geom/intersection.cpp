@@ -631,4 +631,15 @@ ContactGeometry intersect(const ConvexPolyhedron& a, const Pose& poseA, const Co
   return g;
 }
 
+TouchBracket firstTouch(const ConvexPolyhedron& moving, Pose pose, const ConvexPolyhedron& fixed,
+                        const Pose& fixedPose, const Vec3& origin, const Vec3& dir, double lo,
+                        double hi, int iterations) {
+  for (int it = 0; it < iterations; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    pose.position = origin + mid * dir;
+    (intersect(moving, pose, fixed, fixedPose).overlapping ? lo : hi) = mid;
+  }
+  return {lo, hi};
+}
+
 }  // namespace kerf::geom

@@ -28,6 +28,18 @@ struct ContactGeometry {
 ContactGeometry intersect(const ConvexPolyhedron& a, const Pose& poseA, const ConvexPolyhedron& b,
                           const Pose& poseB);
 
+/// The first touch along a line, by bisection of intersect(): body `moving`, turned as
+/// `pose` and placed at origin + s dir, overlaps `fixed` (at `fixedPose`) for s = lo and
+/// not for s = hi. Halves [lo, hi] `iterations` times and returns the last bracket: lo
+/// overlapping, hi apart, (hi - lo) / 2^iterations wide. (The contact workloads of the tests
+/// and benchmarks are built from it: a first touch, then pressed in by a chosen depth.)
+struct TouchBracket {
+  double lo = 0.0, hi = 0.0;
+};
+TouchBracket firstTouch(const ConvexPolyhedron& moving, Pose pose, const ConvexPolyhedron& fixed,
+                        const Pose& fixedPose, const Vec3& origin, const Vec3& dir, double lo,
+                        double hi, int iterations);
+
 /// Per-pair cache of a separating direction (world frame), kept between time steps.
 struct SeparationCache {
   Vec3 axisWorld = Vec3::Zero();
