@@ -36,8 +36,15 @@ void setupRun(CLI::App& root, int* code) {
   sub->add_option("--set", opts->sets,
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");
   sub->add_option("--out", opts->out, "output directory (default out/<config name>-<time>)");
-  sub->add_option("--threads", opts->threads, "OpenMP threads (default: all cores)")
+  sub->add_option("--threads", opts->threads,
+                  "OpenMP threads, fixed (default: up to the cores this run may use, fewer "
+                  "while other programs keep some of them busy)")
       ->check(integerIn(0, kMaxThreads));
+  sub->add_option("--max-threads", opts->maxThreads,
+                  "at most this many threads, fewer while other programs keep cores busy "
+                  "(default: the cores this run may use)")
+      ->check(integerIn(1, kMaxThreads))
+      ->excludes("--threads");
   sub->add_flag("--resume", opts->resume, "continue the run in --out from its last checkpoint");
   sub->add_flag("--branch", opts->branch,
                 "with --resume: continue under changed contact, removal, process or output keys, "

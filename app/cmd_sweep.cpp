@@ -97,6 +97,8 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
   ro.jobs = o.jobs;
   ro.threads =
       o.threads > 0 ? o.threads : std::max(1, cores / (o.jobs * std::max(1, ranks.localSize)));
+  // Given --threads, each case keeps it; else each follows the cores other programs leave.
+  ro.fixedThreads = o.threads > 0;
   ro.quiet = o.quiet;
   ro.reuse.assign(o.reuse.begin(), o.reuse.end());
   // No live line under mpirun: the ranks share one terminal (which mpirun makes look like a
@@ -187,7 +189,8 @@ void setupSweep(CLI::App& root, int* code) {
                   "run only case K (0-based; for batch-array schedulers)")
       ->check(integerIn(0, std::numeric_limits<int>::max()));
   sub->add_option("--threads", opts->threads,
-                  "OpenMP threads per case (default: usable cores / jobs)")
+                  "OpenMP threads per case, fixed (default: usable cores / jobs, fewer while "
+                  "other programs keep cores busy)")
       ->check(integerIn(0, kMaxThreads));
   sub->add_option("--reuse", opts->reuse,
                   "another sweep's directory: a case with the same keys (all but name and "

@@ -21,6 +21,7 @@
 #include "command.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/config.hpp"
+#include "kerf/io/core_share.hpp"
 #include "kerf/io/figures.hpp"
 #include "kerf/io/output_dir.hpp"
 #include "kerf/io/presets.hpp"
@@ -289,6 +290,29 @@ void printStart(const RunOptions& o, const RunSession& s) {
                o.resume ? fmt::format(" (resumed at step {})", s.resumeStep).c_str() : "");
 }
 
+/// The team's size now (OpenMP's, or 1 without OpenMP).
+int teamSize() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
+
+/// The thread count: fixed (--threads N), or up to the cores this run may use, following
+/// the ones other programs leave free.
+void printThreads(const RunOptions& o, const io::CoreShare* share) {
+  if (o.quiet) return;
+  if (share == nullptr || !share->measuring())
+    std::fprintf(stderr, "  %d thread%s%s\n", teamSize(), teamSize() == 1 ? "" : "s",
+                 share == nullptr ? " (--threads)" : " (the free cores cannot be read here)");
+  else
+    std::fprintf(stderr,
+                 "  up to %d threads, fewer while other programs keep cores busy (--threads N "
+                 "fixes the count)\n",
+                 teamSize());
+}
+
 void printLine(bool tty, const std::string& line) {
   if (tty)
     std::fprintf(stderr, "\r%s\x1b[K", line.c_str());
@@ -301,15 +325,32 @@ struct StepClock {
   Clock::time_point stepStart = Clock::now(), lastProgress = stepStart;
 };
 
-/// Progress inside a process step (a paper-scale step takes minutes or more): the process
-/// reports DEM steps done every kProgressEvery steps; this prints at most every few seconds
-/// on a terminal (a line that the step's own line then overwrites), less often into a log,
-/// with the time left in the step from the rate so far.
-void watchProgress(saw::SawingProcess& process, const Config& config, bool tty, StepClock& clock) {
-  constexpr int kProgressEvery = 1000;
+/// The team of the next DEM steps (`kerf run` without --threads): as many threads as the
+/// cores other programs leave free (io::CoreShare). Applied between DEM steps; the result
+/// does not depend on it.
+void followCoreShare(io::CoreShare& share) {
+#ifdef _OPENMP
+  const int n = share.poll();
+  if (n != omp_get_max_threads()) omp_set_num_threads(n);
+#else
+  (void)share;
+#endif
+}
+
+/// Inside a process step, every kDemEvery DEM steps: the team follows the free cores
+/// (`share`, when the thread count is not fixed) and, unless quiet, progress is printed
+/// (a paper-scale step takes minutes or more) at most every few seconds on a terminal (a
+/// line that the step's own line then overwrites), less often into a log, with the time
+/// left in the step from the rate so far.
+void watchDem(saw::SawingProcess& process, const Config& config, bool tty, bool quiet,
+              io::CoreShare* share, StepClock& clock) {
+  constexpr int kDemEvery = 1000;
+  if (quiet && share == nullptr) return;
   const double interval = tty ? 3.0 : 60.0;  // [s] of wall time
   process.setDemObserver(
-      [&process, &config, &clock, tty, interval](int done, int total) {
+      [&process, &config, &clock, tty, quiet, share, interval](int done, int total) {
+        if (share != nullptr) followCoreShare(*share);
+        if (quiet) return;
         const Clock::time_point now = Clock::now();
         if (std::chrono::duration<double>(now - clock.lastProgress).count() < interval) return;
         clock.lastProgress = now;
@@ -321,7 +362,7 @@ void watchProgress(saw::SawingProcess& process, const Config& config, bool tty, 
                         100.0 * done / total, done / std::max(elapsed, 1e-9),
                         formatDuration(elapsed * (total - done) / done)));
       },
-      kProgressEvery);
+      kDemEvery);
 }
 
 /// The process steps to the end, each written and checkpointed: kOk, or how it stopped.
@@ -345,10 +386,10 @@ int runSteps(const RunOptions& o, RunSession& s, io::RunOutput& output, bool tty
       const double left = perStep * (s.config.process.max_steps - r.step);
       const double demRate = setup.demStepsPerPeriod / std::max(r.wallSeconds, 1e-9);
       printLine(tty, fmt::format("step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} "
-                                 "um/s  {:6.0f} DEM steps/s  grains {:5d}  left <= {}",
+                                 "um/s  {:6.0f} DEM steps/s  threads {}  grains {:5d}  left <= {}",
                                  r.step, s.config.process.max_steps, r.kerfWidth * 1e6,
-                                 r.crackWidth * 1e6, so.sawingRate * 1e6, demRate, r.grainsInZone,
-                                 formatDuration(left)));
+                                 r.crackWidth * 1e6, so.sawingRate * 1e6, demRate, teamSize(),
+                                 r.grainsInZone, formatDuration(left)));
     }
   } catch (const saw::Interrupted&) {
     if (tty && !o.quiet) std::fprintf(stderr, "\n");
@@ -394,7 +435,8 @@ int runSimulation(const RunOptions& o) {
   resolveRun(o, s);
   s.wall0 = Clock::now();
   // Built before anything is written: a set-up that cannot run is bad input, no outputs.
-  buildProcess(s.built, s.config, o.threads);
+  // --threads N, or the most that --max-threads allows (the team then follows the free cores).
+  buildProcess(s.built, s.config, o.threads > 0 ? o.threads : o.maxThreads);
   saw::SawingProcess& process = *s.built;
   // Held to the end: a second `kerf run` (or --resume) on the same directory is refused.
   if (!o.resume) {
@@ -426,7 +468,11 @@ int runSimulation(const RunOptions& o) {
   const bool tty = isatty(STDERR_FILENO) != 0;
   printStart(o, s);
   StepClock clock;
-  if (!o.quiet) watchProgress(process, s.config, tty, clock);
+  // Without --threads the team follows the cores other programs leave free.
+  std::optional<io::CoreShare> share;
+  if (o.threads <= 0) share.emplace(teamSize());
+  watchDem(process, s.config, tty, o.quiet, share ? &*share : nullptr, clock);
+  printThreads(o, share ? &*share : nullptr);
   if (const int code = runSteps(o, s, output, tty, clock); code != kOk) return code;
   finishRun(o, s, output);
   return kOk;

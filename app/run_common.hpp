@@ -16,7 +16,8 @@ struct RunOptions {
   std::string preset;             // preset name ("" none)
   std::vector<std::string> sets;  // "key=value" overrides
   std::string out;                // output directory ("" default out/<name>-<time>)
-  int threads = 0;                // 0: OpenMP default
+  int threads = 0;                // fixed OpenMP threads; 0: follow the free cores
+  int maxThreads = 0;             // following the free cores, at most this many; 0: all usable
   bool resume = false;
   bool branch = false;  // with resume: --set may change model keys (loadRunCheckpoint)
   bool quiet = false;

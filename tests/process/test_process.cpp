@@ -128,7 +128,7 @@ TEST(Process, TheCoreLeavesTheThreadCountToTheCaller) {
   omp_set_num_threads(1);
 }
 
-TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
+TEST(ProcessSlow, DenseSceneOnTwoThreadsOrAChangingTeamIsTheSameBytesAsOnOne) {
   // Above dem::kParallelMin grains the step runs in parallel (one region: kick and drift,
   // narrow phase, slurry, kick shared among the threads; accumulation in pair order): the
   // channel scene of `kerf bench` at a small size, grains pressed between the wire
@@ -144,10 +144,19 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
     Vec3 wire;
     std::size_t contacts, pairs;
   };
+  // threads 0: the team changes between DEM steps (1, 2, 3, 1, ...), as `kerf run` changes
+  // it when the free cores change (io::CoreShare).
   auto run = [&c](int threads) {
-    omp_set_num_threads(threads);  // the caller's choice (kerf run --threads)
+    omp_set_num_threads(threads > 0 ? threads : 1);  // the caller's choice (kerf run --threads)
     saw::SawingProcess p(c);
-    p.advanceDem(6000);
+    if (threads > 0) {
+      p.advanceDem(6000);
+    } else {
+      for (int k = 0; k < 12; ++k) {
+        omp_set_num_threads(1 + k % 3);
+        p.advanceDem(500);
+      }
+    }
     const dem::World& w = p.world();
     const dem::GrainStore& g = w.grains();
     return State{g.pos,
@@ -158,7 +167,8 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
                  w.stats().contacts,
                  w.grainPairs().size() + w.largePairs().size()};
   };
-  const State one = run(1), two = run(2);
+  const State one = run(1), two = run(2), changing = run(0);
+  omp_set_num_threads(1);
   ASSERT_GT(static_cast<std::ptrdiff_t>(one.pos.size()), dem::kParallelMin);
   ASSERT_GT(one.contacts, 20u) << "too few touching pairs to test the accumulation";
   EXPECT_GT(static_cast<std::ptrdiff_t>(one.pairs), dem::kParallelMin);
@@ -168,6 +178,12 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsIsTheSameBytesAsOnOne) {
   EXPECT_TRUE(sameBytes(one.force, two.force));
   EXPECT_EQ(std::memcmp(&one.wire, &two.wire, sizeof(Vec3)), 0);
   EXPECT_EQ(one.contacts, two.contacts);
+  EXPECT_TRUE(sameBytes(one.pos, changing.pos));
+  EXPECT_TRUE(sameBytes(one.vel, changing.vel));
+  EXPECT_TRUE(sameBytes(one.angMom, changing.angMom));
+  EXPECT_TRUE(sameBytes(one.force, changing.force));
+  EXPECT_EQ(std::memcmp(&one.wire, &changing.wire, sizeof(Vec3)), 0);
+  EXPECT_EQ(one.contacts, changing.contacts);
 }
 
 TEST(ProcessSlow, DemObserverSeesIncreasingCountsAndChangesNothing) {

@@ -153,7 +153,8 @@ void Runner::start(const SweepCase& c) {
     io::writeFileAtomic(toml, io::toToml(c.study.config));
     args.insert(args.end(), {toml.string(), "--out", cdir.string()});
   }
-  args.insert(args.end(), {"--threads", std::to_string(o_.threads), "--quiet"});
+  args.insert(args.end(), {o_.fixedThreads ? "--threads" : "--max-threads",
+                           std::to_string(o_.threads), "--quiet"});
   io::ChildOutput out;
   out.log = log;
   running_.push_back({io::startProcess(args, out, o_.exe), &c, Clock::now()});
@@ -289,8 +290,9 @@ CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const fs::path
   if (skipped > 0)
     progress.line(fmt::format("{} of {} cases already done (skipped)", skipped, mine.size()));
   if (todo.empty()) return {};
-  progress.line(fmt::format("running {} cases, {} at a time, {} thread{} each", todo.size(),
-                            options.jobs, options.threads, options.threads == 1 ? "" : "s"));
+  progress.line(fmt::format("running {} cases, {} at a time, {}{} thread{} each", todo.size(),
+                            options.jobs, options.fixedThreads ? "" : "up to ", options.threads,
+                            options.threads == 1 ? "" : "s"));
   Runner runner(dir, options, progress);
   return runner.run(todo);
 }

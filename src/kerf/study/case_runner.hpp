@@ -17,6 +17,8 @@ struct CaseRunOptions {
   std::filesystem::path exe;  // the kerf executable the cases run (this one)
   int jobs = 1;               // cases at once
   int threads = 1;            // OpenMP threads of each case
+  bool fixedThreads = false;  // true: always `threads`; false: at most, fewer while other
+                              // programs keep cores busy (kerf run --max-threads)
   bool quiet = false;         // no progress lines (failures are still shown)
   bool live = false;          // a live status line when stdout is a terminal
   /// Other sweeps' directories (`--reuse`): a case not yet done here whose keys equal those
