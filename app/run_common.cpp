@@ -473,7 +473,12 @@ int runSimulation(const RunOptions& o) {
   if (o.threads <= 0) share.emplace(teamSize());
   watchDem(process, s.config, tty, o.quiet, share ? &*share : nullptr, clock);
   printThreads(o, share ? &*share : nullptr);
-  if (const int code = runSteps(o, s, output, tty, clock); code != kOk) return code;
+  const int code = runSteps(o, s, output, tty, clock);
+  if (!o.quiet && share && share->changes() > 0)
+    std::fprintf(
+        stderr, "  the team followed the free cores: %d to %d threads, changed %d time%s\n",
+        share->fewest(), share->maxThreads(), share->changes(), share->changes() == 1 ? "" : "s");
+  if (code != kOk) return code;
   finishRun(o, s, output);
   return kOk;
 }

@@ -61,6 +61,7 @@ class CoreShare {
   int poll();
   int threads() const { return threads_; }
   int fewest() const { return fewest_; }  // the smallest team used so far
+  int maxThreads() const { return max_; }
   int changes() const { return changes_; }
   /// Other programs' cores at the last sample (0 before the first).
   double othersCores() const { return others_; }
