@@ -315,7 +315,9 @@ class Clipper {
           kept |= static_cast<std::uint64_t>(_mm_movemask_pd(reinterpret_cast<__m128d>(k))) << p;
         }
         if (nk < 64) kept &= (std::uint64_t{1} << nk) - 1;
-        if (std::has_single_bit(kept)) {
+        // One bit set, without std::has_single_bit: on baseline x86-64 (no popcnt) that is a
+        // call into libgcc's __popcountdi2 (0.35 % of the intersect_calls workload).
+        if (kept != 0 && (kept & (kept - 1)) == 0) {
           const int tip = std::countr_zero(kept);
           if (buf.kd[tip] < 0.0) return tipCut(tip, pl.normal);
         }
