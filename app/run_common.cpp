@@ -310,7 +310,7 @@ void printThreads(const RunOptions& o, const io::CoreShare* share) {
     std::fprintf(stderr,
                  "  up to %d threads, fewer while other programs keep cores busy (--threads N "
                  "fixes the count)\n",
-                 teamSize());
+                 share->maxThreads());
 }
 
 void printLine(bool tty, const std::string& line) {
@@ -470,7 +470,10 @@ int runSimulation(const RunOptions& o) {
   StepClock clock;
   // Without --threads the team follows the cores other programs leave free.
   std::optional<io::CoreShare> share;
-  if (o.threads <= 0) share.emplace(teamSize());
+  if (o.threads <= 0) {
+    share.emplace(teamSize());
+    followCoreShare(*share);  // no more threads than CPUs from the start
+  }
   watchDem(process, s.config, tty, o.quiet, share ? &*share : nullptr, clock);
   printThreads(o, share ? &*share : nullptr);
   const int code = runSteps(o, s, output, tty, clock);

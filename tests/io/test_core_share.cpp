@@ -125,3 +125,15 @@ TEST(CoreShare, AnotherProcessSpinningOnACoreLeavesOneFewer) {
   EXPECT_LT(n, cpus) << "others measured: " << share.othersCores() << " cores";
   EXPECT_GE(share.othersCores(), 0.5);
 }
+
+TEST(CoreShare, NoMoreThreadsThanTheCpusOfTheAffinityMask) {
+  // OMP_NUM_THREADS=64 on a 2-CPU cpuset would make every barrier wait for threads without
+  // a CPU: the most is the mask's CPU count, from the start.
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  ASSERT_EQ(sched_getaffinity(0, sizeof set, &set), 0);
+  const CoreShare share(CPU_COUNT(&set) + 7);
+  if (!share.measuring()) GTEST_SKIP() << "/proc/stat cannot be read here";
+  EXPECT_EQ(share.maxThreads(), CPU_COUNT(&set));
+  EXPECT_EQ(share.threads(), CPU_COUNT(&set));
+}

@@ -80,6 +80,9 @@ CoreShare::CoreShare(int maxThreads, double interval)
   for (int c = 0; c < CPU_SETSIZE; ++c)
     if (CPU_ISSET(c, &set)) cpus_.push_back(c);
   if (cpus_.empty()) return;
+  // More threads than CPUs to run them on would wait for each other at every barrier.
+  max_ = std::min(max_, static_cast<int>(cpus_.size()));
+  threads_ = fewest_ = max_;
   const long hz = sysconf(_SC_CLK_TCK);
   if (hz > 0) ticksPerSecond_ = static_cast<double>(hz);
   buffer_.reserve(1 << 16);

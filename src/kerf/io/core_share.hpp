@@ -48,8 +48,8 @@ int threadsForShare(double othersCores, int cpus, int maxThreads);
 /// so a short burst of another program does not make the team swing.
 class CoreShare {
  public:
-  /// maxThreads: the largest team (the cores this process may use). interval: seconds of
-  /// wall time between samples.
+  /// maxThreads: the largest team (the cores this process may use; no more than the CPUs of
+  /// its affinity mask). interval: seconds of wall time between samples.
   explicit CoreShare(int maxThreads, double interval = 1.0);
   /// For tests of decide(): `cpus` allowed CPUs and `ticksPerSecond` ticks a second, given
   /// instead of read; nothing is sampled (measuring() is false, poll() keeps the count).
