@@ -172,18 +172,15 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsOrAChangingTeamIsTheSameBytesAsOnOne) {
   ASSERT_GT(static_cast<std::ptrdiff_t>(one.pos.size()), dem::kParallelMin);
   ASSERT_GT(one.contacts, 20u) << "too few touching pairs to test the accumulation";
   EXPECT_GT(static_cast<std::ptrdiff_t>(one.pairs), dem::kParallelMin);
-  EXPECT_TRUE(sameBytes(one.pos, two.pos));
-  EXPECT_TRUE(sameBytes(one.vel, two.vel));
-  EXPECT_TRUE(sameBytes(one.angMom, two.angMom));
-  EXPECT_TRUE(sameBytes(one.force, two.force));
-  EXPECT_EQ(std::memcmp(&one.wire, &two.wire, sizeof(Vec3)), 0);
-  EXPECT_EQ(one.contacts, two.contacts);
-  EXPECT_TRUE(sameBytes(one.pos, changing.pos));
-  EXPECT_TRUE(sameBytes(one.vel, changing.vel));
-  EXPECT_TRUE(sameBytes(one.angMom, changing.angMom));
-  EXPECT_TRUE(sameBytes(one.force, changing.force));
-  EXPECT_EQ(std::memcmp(&one.wire, &changing.wire, sizeof(Vec3)), 0);
-  EXPECT_EQ(one.contacts, changing.contacts);
+  for (const State* other : {&two, &changing}) {
+    SCOPED_TRACE(other == &two ? "two threads" : "a changing team");
+    EXPECT_TRUE(sameBytes(one.pos, other->pos));
+    EXPECT_TRUE(sameBytes(one.vel, other->vel));
+    EXPECT_TRUE(sameBytes(one.angMom, other->angMom));
+    EXPECT_TRUE(sameBytes(one.force, other->force));
+    EXPECT_EQ(std::memcmp(&one.wire, &other->wire, sizeof(Vec3)), 0);
+    EXPECT_EQ(one.contacts, other->contacts);
+  }
 }
 
 TEST(ProcessSlow, DemObserverSeesIncreasingCountsAndChangesNothing) {
