@@ -5,7 +5,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <limits>
 #include <thread>
 #include <vector>
@@ -63,7 +65,7 @@ TEST(CoreShare, TheTeamIsTheCoresOthersLeaveRoundedAndWithinOneToTheMost) {
   EXPECT_EQ(threadsForShare(std::numeric_limits<double>::quiet_NaN(), 4, 4), 4);
 }
 
-TEST(CoreShare, FewerThreadsAtOnceMoreOnlyWhenTwoSamplesAgree) {
+TEST(CoreShare, FewerThreadsAtOnceMoreWhenSamplesAgreeAndMoreSlowlyAfterAnUndoneRise) {
   // 2 CPUs, 100 ticks a second. A sample: 1 s of wall time, this process's CPU seconds,
   // the two CPUs' busy ticks.
   CoreShare share(2, 2, 100.0);
@@ -81,10 +83,16 @@ TEST(CoreShare, FewerThreadsAtOnceMoreOnlyWhenTwoSamplesAgree) {
   EXPECT_EQ(share.decide(1.0, 1.0, 100), 2);
   EXPECT_EQ(share.changes(), 2);
   EXPECT_EQ(share.fewest(), 1);
-  // A burst between two quiet samples resets the count.
+  // A burst undoes that rise: the next rise waits for four samples in a row, and a burst
+  // among them starts the count again.
   EXPECT_EQ(share.decide(1.0, 1.0, 200), 1);
   EXPECT_EQ(share.decide(1.0, 1.5, 180), 1);  // 0.3 cores of others: wants 2 (first)
   EXPECT_EQ(share.decide(1.0, 0.5, 150), 1);  // 1 core of others: stays, count reset
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(share.decide(1.0, 1.0, 100), 1) << i;
+  EXPECT_EQ(share.decide(1.0, 1.0, 100), 2);
+  // That rise held for four samples: the next needs two again.
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(share.decide(1.0, 2.0, 200), 2);
+  EXPECT_EQ(share.decide(1.0, 1.0, 200), 1);  // a drop (its rise had held: no doubling)
   EXPECT_EQ(share.decide(1.0, 1.0, 100), 1);
   EXPECT_EQ(share.decide(1.0, 1.0, 100), 2);
   // No time passed: nothing to decide.
@@ -136,4 +144,34 @@ TEST(CoreShare, NoMoreThreadsThanTheCpusOfTheAffinityMask) {
   if (!share.measuring()) GTEST_SKIP() << "/proc/stat cannot be read here";
   EXPECT_EQ(share.maxThreads(), CPU_COUNT(&set));
   EXPECT_EQ(share.threads(), CPU_COUNT(&set));
+}
+
+TEST(CoreShare, SeveralRunsOnOneMachineSettleInsteadOfSwinging) {
+  // A model of three runs on 4 CPUs, each with its own CoreShare: a run's threads get their
+  // share of the CPUs (all of them while the threads fit, else t / T of the 4), and each
+  // sample sees all 4 CPUs busy as far as the threads fill them. All start on 4 threads.
+  // Each sees 1-2 cores free at the same moments and would grow at once, then find the
+  // machine oversubscribed and shrink; the back-off keeps the oversubscribed samples few.
+  constexpr int kCpus = 4, kRuns = 3, kSamples = 300;
+  std::vector<CoreShare> runs;
+  for (int r = 0; r < kRuns; ++r) runs.emplace_back(kCpus, kCpus, 100.0);
+  int over = 0;
+  for (int k = 0; k < kSamples; ++k) {
+    int total = 0;
+    for (const auto& r : runs) total += r.threads();
+    if (total > kCpus) ++over;
+    const double busy = std::min(total, kCpus);
+    std::vector<int> next;
+    for (auto& r : runs) {
+      const double own = total <= kCpus ? r.threads() : r.threads() * double(kCpus) / total;
+      next.push_back(r.decide(1.0, own, static_cast<std::uint64_t>(100.0 * busy + 0.5)));
+    }
+    for (int r = 0; r < kRuns; ++r) EXPECT_GE(next[r], 1);
+  }
+  // Without the back-off (a rise after every two agreeing samples) this model is
+  // oversubscribed in a third of its samples.
+  EXPECT_LT(over, kSamples / 20) << over << " of " << kSamples << " samples oversubscribed";
+  int total = 0;
+  for (const auto& r : runs) total += r.threads();
+  EXPECT_GE(total, kRuns);
 }

@@ -146,19 +146,29 @@ int CoreShare::decide(double wallSeconds, double ownCpuSeconds, std::uint64_t bu
   const int cpus = cpus_.empty() ? max_ : static_cast<int>(cpus_.size());
   others_ = std::clamp(busyCores - ownCores, 0.0, static_cast<double>(cpus));
   const int target = threadsForShare(others_, cpus, max_);
+  constexpr int kMostUpNeeded = 64;
   int next = threads_;
   if (target < threads_) {
     next = target;
     pendingUp_ = 0;
+    if (lastUp_) upNeeded_ = std::min(2 * upNeeded_, kMostUpNeeded);  // the rise was undone
   } else if (target > threads_) {
-    if (++pendingUp_ >= 2) {
+    if (++pendingUp_ >= upNeeded_) {
       next = target;
       pendingUp_ = 0;
     }
   } else {
     pendingUp_ = 0;
   }
-  if (next != threads_) ++changes_;
+  if (next != threads_) {
+    ++changes_;
+    lastUp_ = next > threads_;
+    sinceChange_ = 0;
+  } else if (lastUp_ && ++sinceChange_ >= upNeeded_) {
+    // The last rise held as long as it had waited: settled, and the next may come sooner.
+    lastUp_ = false;
+    if (upNeeded_ > 2) upNeeded_ /= 2;
+  }
   threads_ = next;
   fewest_ = std::min(fewest_, threads_);
   return threads_;

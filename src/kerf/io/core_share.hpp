@@ -45,7 +45,10 @@ int threadsForShare(double othersCores, int cpus, int maxThreads);
 /// it between DEM steps (cheap while a second has not passed) and applies the answer with
 /// omp_set_num_threads. A lower count is taken at the first sample that calls for it (a
 /// stall costs more than a core left idle); a higher one when two samples in a row agree,
-/// so a short burst of another program does not make the team swing.
+/// so a short burst of another program does not make the team swing. Several such
+/// programs on one machine see each other's cores free at the same moment and would all
+/// grow at once, then all shrink: so a rise that the next drop undoes doubles the samples
+/// the next rise needs (up to 64), and a rise that holds that long halves them again.
 class CoreShare {
  public:
   /// maxThreads: the largest team (the cores this process may use; no more than the CPUs of
@@ -83,7 +86,10 @@ class CoreShare {
   double lastWall_ = 0.0, lastCpu_ = 0.0;
   std::uint64_t lastBusy_ = 0;
   int threads_, fewest_, changes_ = 0;
-  int pendingUp_ = 0;  // samples in a row that asked for more threads
+  int pendingUp_ = 0;    // samples in a row that asked for more threads
+  int upNeeded_ = 2;     // how many of them a rise needs (doubled when a rise had to be undone)
+  bool lastUp_ = false;  // the last change was a rise that has not yet held upNeeded_ samples
+  int sinceChange_ = 0;  // samples since that rise
   double others_ = 0.0;
 };
 
