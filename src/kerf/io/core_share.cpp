@@ -124,7 +124,10 @@ bool CoreShare::read(double& wall, double& ownCpu, std::uint64_t& busy) {
 
 int CoreShare::poll() {
   if (!measuring_) return threads_;
-  if (steadySeconds() - lastWall_ < interval_) return threads_;
+  // The first sample comes sooner: a run started beside another one would otherwise spend
+  // its first second with a team the cores cannot hold (3.5 times slower on this VM).
+  const double due = samples_ == 0 ? std::min(interval_, kFirstInterval) : interval_;
+  if (steadySeconds() - lastWall_ < due) return threads_;
   double wall = 0.0, cpu = 0.0;
   std::uint64_t busy = 0;
   if (!read(wall, cpu, busy)) {
@@ -133,6 +136,7 @@ int CoreShare::poll() {
   }
   const std::uint64_t delta = busy >= lastBusy_ ? busy - lastBusy_ : 0;
   const int n = decide(wall - lastWall_, cpu - lastCpu_, delta);
+  ++samples_;
   lastWall_ = wall;
   lastCpu_ = cpu;
   lastBusy_ = busy;

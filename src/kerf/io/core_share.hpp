@@ -52,7 +52,8 @@ int threadsForShare(double othersCores, int cpus, int maxThreads);
 class CoreShare {
  public:
   /// maxThreads: the largest team (the cores this process may use; no more than the CPUs of
-  /// its affinity mask). interval: seconds of wall time between samples.
+  /// its affinity mask). interval: seconds of wall time between samples (the first one after
+  /// kFirstInterval, or interval if shorter).
   explicit CoreShare(int maxThreads, double interval = 1.0);
   /// For tests of decide(): `cpus` allowed CPUs and `ticksPerSecond` ticks a second, given
   /// instead of read; nothing is sampled (measuring() is false, poll() keeps the count).
@@ -78,7 +79,9 @@ class CoreShare {
   bool read(double& wall, double& ownCpu, std::uint64_t& busy);
 
   int max_;
+  static constexpr double kFirstInterval = 0.25;  // [s]: 25 ticks a CPU at USER_HZ = 100
   double interval_;
+  int samples_ = 0;  // taken by poll()
   bool measuring_ = false;
   std::vector<int> cpus_;
   std::string buffer_;  // /proc/stat, read into storage kept between samples
