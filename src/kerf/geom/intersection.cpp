@@ -93,28 +93,32 @@ void verticesInFrame(Buf& buf, const ConvexPolyhedron& K, const Mat3& R, const V
 
 // planeDistances on points held as structure of arrays, two at a time: the same distances
 // (Eigen's dot is (x + y) + z) and flags. Reads and writes a whole last pair; the extra lane
-// is a copy of a real point (verticesInFrame), so the flags cannot change.
+// is a copy of a real point (verticesInFrame), so the flags cannot change. Written with SSE2
+// intrinsics on the masks: as GCC vector-extension masks (`on |= ~cut`, `bits &= cut`) GCC 12
+// turned the compare results into per-lane selects it cannot do in SSE2 (no 64-bit integer
+// compare) and took each lane apart with scalar moves and cmov, 55 instructions a pair
+// instead of 22.
 inline PlaneSides planeDistancesSoA(const Plane& pl, const double* x, const double* y,
                                     const double* z, int n, double eps, double* dist) {
   const V2 nx = splat(pl.normal.x()), ny = splat(pl.normal.y()), nz = splat(pl.normal.z());
-  const V2 off = splat(pl.offset), hi = splat(eps), lo = splat(-eps);
-  M2 in = {0, 0}, out = {0, 0}, on = {0, 0};
+  const V2 off = splat(pl.offset);
+  const __m128d hi = _mm_set1_pd(eps), lo = _mm_set1_pd(-eps);
+  __m128d in = _mm_setzero_pd(), out = _mm_setzero_pd();
+  __m128d allCut = _mm_castsi128_pd(_mm_set1_epi32(-1));
   for (int p = 0; p < n; p += 2) {
-    const V2 d = ((nx * load2(x + p) + ny * load2(y + p)) + nz * load2(z + p)) - off;
-    const M2 isOut = d > hi, isIn = d < lo;
-    const M2 cut = isOut | isIn;  // not on the plane (a NaN counts as on it, as before)
-    out |= isOut;
-    in |= isIn;
-    on |= ~cut;
-    M2 bits;
-    std::memcpy(&bits, &d, sizeof bits);
-    bits &= cut;  // on the plane: +0.0
-    std::memcpy(dist + p, &bits, sizeof bits);
+    const __m128d d = ((nx * load2(x + p) + ny * load2(y + p)) + nz * load2(z + p)) - off;
+    const __m128d isOut = _mm_cmpgt_pd(d, hi), isIn = _mm_cmplt_pd(d, lo);
+    // Not on the plane (a NaN counts as on it, as before).
+    const __m128d cut = _mm_or_pd(isOut, isIn);
+    out = _mm_or_pd(out, isOut);
+    in = _mm_or_pd(in, isIn);
+    allCut = _mm_and_pd(allCut, cut);
+    _mm_storeu_pd(dist + p, _mm_and_pd(d, cut));  // on the plane: +0.0
   }
   PlaneSides s;
-  s.in = (in[0] | in[1]) != 0;
-  s.out = (out[0] | out[1]) != 0;
-  s.on = (on[0] | on[1]) != 0;
+  s.in = _mm_movemask_pd(in) != 0;
+  s.out = _mm_movemask_pd(out) != 0;
+  s.on = _mm_movemask_pd(allCut) != 3;  // some lane not cut
   return s;
 }
 
