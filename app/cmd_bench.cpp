@@ -26,10 +26,6 @@
 #include "kerf/saw/process.hpp"
 #include "run_common.hpp"
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 namespace kerf::app {
 namespace {
 constexpr double kUm = 1e-6;
@@ -107,23 +103,31 @@ double wireGap(const saw::SawingProcess& p) {
   return p.profile().distanceTo(Vec2(w.x(), w.y())) - p.params().wireRadius;
 }
 
-// A process's state through the checkpoint serializer, and a fresh process of config `c`
-// in that state (`source` names it in a loader's error), as a resumed run continues.
-std::vector<std::byte> processState(saw::SawingProcess& p) {  // saving only reads p
+// The state of anything with serialize() (a process, a world) through the checkpoint
+// serializer, and that state loaded into a fresh one (`source` names it in a loader's
+// error), as a checkpoint is saved and resumed.
+template <class T>
+std::vector<std::byte> stateOf(T& x) {  // saving only reads x
   io::ArchiveWriter w;
   io::ArchiveSaver saver{w};
-  p.serialize(saver);
+  x.serialize(saver);
   return w.bytes();
 }
 
+template <class T>
+void loadState(T& x, const std::vector<std::byte>& bytes, const char* source) {
+  io::ArchiveReader r(bytes, source);
+  io::ArchiveLoader loader{r};
+  x.serialize(loader);
+  r.expectEnd();
+}
+
+// A fresh process of config `c` in the state `bytes`, as a resumed run continues.
 std::unique_ptr<saw::SawingProcess> processInState(const Config& c,
                                                    const std::vector<std::byte>& bytes,
                                                    const char* source) {
   auto p = std::make_unique<saw::SawingProcess>(c);
-  io::ArchiveReader r(bytes, source);
-  io::ArchiveLoader loader{r};
-  p->serialize(loader);
-  r.expectEnd();
+  loadState(*p, bytes, source);
   p->restored();
   return p;
 }
@@ -148,7 +152,7 @@ std::unique_ptr<saw::SawingProcess> sawingProcess(const BenchOptions& o, const C
           "(wire gap {:.2f} um of {:.2f} um at the start)",
           steps, wireGap(approach) * 1e6, gap0 * 1e6));
   }
-  auto p = processInState(c, processState(approach), "sawing scene approach");
+  auto p = processInState(c, stateOf(approach), "sawing scene approach");
   setup = {{"approach_pressure_MPa", fast.wire.pressure_MPa},
            {"approach_steps", steps},
            {"approach_peak_wire_speed_m_s", peak},
@@ -195,11 +199,7 @@ struct PreparedScene {
 // The scene's state (a process's checkpoint, or the box world's), to time every count of
 // --thread-curve from the very same state.
 std::vector<std::byte> sceneState(const PreparedScene& ps) {
-  if (ps.process) return processState(*ps.process);
-  io::ArchiveWriter w;
-  io::ArchiveSaver saver{w};
-  ps.box.world->serialize(saver);
-  return w.bytes();
+  return ps.process ? stateOf(*ps.process) : stateOf(*ps.box.world);
 }
 
 // A fresh scene of the same set-up in the state `bytes` (sceneState), as a resumed run
@@ -218,10 +218,7 @@ PreparedScene restoredScene(const PreparedScene& from, const std::vector<std::by
   } else {
     ps.box = makeBox(o, c);
     dem::World* w = ps.box.world.get();
-    io::ArchiveReader r(bytes, "bench scene state");
-    io::ArchiveLoader loader{r};
-    w->serialize(loader);
-    r.expectEnd();
+    loadState(*w, bytes, "bench scene state");
     w->prepare();
     ps.scene.world = w;
     ps.scene.step = [w] { w->step(); };
@@ -374,28 +371,17 @@ std::string measuredLine(const Measured& m) {
       t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare, m.hash);
 }
 
-// --threads and --thread-curve: the app's choice, process-wide (the core sets nothing
-// global); 0 keeps OpenMP's default. Returns the threads a parallel region will get.
-int setThreads([[maybe_unused]] int threads) {
-#ifdef _OPENMP
-  if (threads > 0) omp_set_num_threads(threads);
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
-
 // --thread-curve: the scene prepared once (on the most threads asked for), its state kept,
 // and every count timed from that state in a fresh scene, so that the counts differ in
 // nothing but the threads and must end in the same state_hash. Exit 1 where they do not.
 int threadCurve(const BenchOptions& o, const Config& c) {
   const int most = *std::max_element(o.threadCurve.begin(), o.threadCurve.end());
-  setThreads(most);
+  setTeamSize(most);
   const PreparedScene prepared = prepareScene(o, c);
   const std::vector<std::byte> state = sceneState(prepared);
   std::vector<Measured> curve;
   for (const int threads : o.threadCurve) {
-    setThreads(threads);
+    setTeamSize(threads);
     const PreparedScene ps = restoredScene(prepared, state, o, c);
     curve.push_back(measure(ps.scene, o, threads));
   }
@@ -439,7 +425,7 @@ int benchCommand(const BenchOptions& o) {
   checkBenchOptions(o);
   const Config c = resolveConfig("", o.preset, o.sets);
   if (!o.threadCurve.empty()) return threadCurve(o, c);
-  const int threads = setThreads(o.threads);
+  const int threads = setTeamSize(o.threads);
   const PreparedScene prepared = prepareScene(o, c);
   const Measured m = measure(prepared.scene, o, threads);
   if (o.json) {

@@ -3,10 +3,6 @@
 // (each case one `kerf run` child process) and the aggregation (sweep.csv, sweep_mean.csv,
 // the figures), which rank 0 does once every rank is done.
 #include <fmt/format.h>
-#include <sched.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include <algorithm>
 #include <chrono>
@@ -15,7 +11,6 @@
 #include <limits>
 #include <memory>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "cli_checks.hpp"
@@ -26,6 +21,7 @@
 #include "kerf/study/aggregate.hpp"
 #include "kerf/study/case_runner.hpp"
 #include "kerf/study/ranks.hpp"
+#include "run_common.hpp"
 
 namespace kerf::app {
 namespace fs = std::filesystem;
@@ -37,13 +33,7 @@ namespace {
 // core of the node, and a sweep given 4 cores of a 64-core node would start 64 threads per
 // case, each DEM step then waiting at its barriers for threads that have no core.
 int usableCores() {
-#ifdef _OPENMP
-  return std::max(1, omp_get_max_threads());
-#else
-  cpu_set_t set;
-  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
-  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-#endif
+  return teamSize();
 }
 
 struct SweepOptions {

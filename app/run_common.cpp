@@ -168,12 +168,7 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from)
 /// Builds the run's process before anything is written: a set-up that cannot be built is
 /// bad input, with no outputs.
 void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config, int threads) {
-#ifdef _OPENMP
-  // --threads: the app's choice, process-wide (the core sets nothing global).
-  if (threads > 0) omp_set_num_threads(threads);
-#else
-  (void)threads;
-#endif
+  setTeamSize(threads);  // --threads or --max-threads
   try {
     built.emplace(config);
   } catch (const saw::SetupError& e) {
@@ -290,15 +285,6 @@ void printStart(const RunOptions& o, const RunSession& s) {
                o.resume ? fmt::format(" (resumed at step {})", s.resumeStep).c_str() : "");
 }
 
-/// The team's size now (OpenMP's, or 1 without OpenMP).
-int teamSize() {
-#ifdef _OPENMP
-  return omp_get_max_threads();
-#else
-  return 1;
-#endif
-}
-
 /// The thread count: fixed (--threads N), or up to the cores this run may use, following
 /// the ones other programs leave free.
 void printThreads(const RunOptions& o, const io::CoreShare* share) {
@@ -329,12 +315,8 @@ struct StepClock {
 /// cores other programs leave free (io::CoreShare). Applied between DEM steps; the result
 /// does not depend on it.
 void followCoreShare(io::CoreShare& share) {
-#ifdef _OPENMP
   const int n = share.poll();
-  if (n != omp_get_max_threads()) omp_set_num_threads(n);
-#else
-  (void)share;
-#endif
+  if (n != teamSize()) setTeamSize(n);
 }
 
 /// Inside a process step, every kDemEvery DEM steps: the team follows the free cores
@@ -429,6 +411,21 @@ void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
 }
 
 }  // namespace
+
+int teamSize() {
+#ifdef _OPENMP
+  return std::max(1, omp_get_max_threads());
+#else
+  return 1;
+#endif
+}
+
+int setTeamSize([[maybe_unused]] int threads) {
+#ifdef _OPENMP
+  if (threads > 0) omp_set_num_threads(threads);
+#endif
+  return teamSize();
+}
 
 int runSimulation(const RunOptions& o) {
   RunSession s;

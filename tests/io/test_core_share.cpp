@@ -35,12 +35,9 @@ TEST(CoreShare, ProcStatSumsTheBusyTicksOfTheListedCpusOnly) {
   // busy = user + nice + system + irq + softirq: cpu0 100+10+50+1+2 = 163, cpu3
   // 600+60+190+6+14 = 870; idle, iowait and steal are not counted, nor the aggregate line.
   const std::vector<int> cpus{0, 3};
-  const auto t = parseProcStat(kStat, cpus);
-  ASSERT_TRUE(t.has_value());
-  EXPECT_EQ(t->busy, 163u + 870u);
-  EXPECT_EQ(t->lines, 2u);
+  EXPECT_EQ(parseProcStat(kStat, cpus), std::optional<std::uint64_t>(163u + 870u));
   const std::vector<int> one{1};
-  EXPECT_EQ(parseProcStat(kStat, one)->busy, 200u + 20u + 60u + 3u + 4u);
+  EXPECT_EQ(parseProcStat(kStat, one), std::optional<std::uint64_t>(200u + 20u + 60u + 3u + 4u));
 }
 
 TEST(CoreShare, ProcStatWithoutALineForAListedCpuOrWithABrokenLineGivesNothing) {
@@ -131,6 +128,9 @@ TEST(CoreShare, AnotherProcessSpinningOnACoreLeavesOneFewer) {
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
   EXPECT_LT(n, cpus) << "others measured: " << share.othersCores() << " cores";
+  // The child spun for the whole 0.8 s: one core, or at least half of one where it shared
+  // its core with other work (then that work counts as others too). Half a core is also
+  // what rounding needs to take one thread off.
   EXPECT_GE(share.othersCores(), 0.5);
 }
 
@@ -169,7 +169,9 @@ TEST(CoreShare, SeveralRunsOnOneMachineSettleInsteadOfSwinging) {
     for (int r = 0; r < kRuns; ++r) EXPECT_GE(next[r], 1);
   }
   // Without the back-off (a rise after every two agreeing samples) this model is
-  // oversubscribed in a third of its samples.
+  // oversubscribed in 100 of its 300 samples, with it in 9 (the first sample and one per
+  // undone rise, whose waits double: 2, 4, 8, ... 64): the bound of 5 % lies between, with
+  // room for a rule that backs off a little later.
   EXPECT_LT(over, kSamples / 20) << over << " of " << kSamples << " samples oversubscribed";
   int total = 0;
   for (const auto& r : runs) total += r.threads();

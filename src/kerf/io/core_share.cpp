@@ -37,8 +37,9 @@ double processCpuSeconds() {
 
 }  // namespace
 
-std::optional<CpuTicks> parseProcStat(std::string_view text, std::span<const int> cpus) {
-  CpuTicks t;
+std::optional<std::uint64_t> parseProcStat(std::string_view text, std::span<const int> cpus) {
+  std::uint64_t busy = 0;
+  std::size_t lines = 0;
   std::size_t lineStart = 0;
   while (lineStart < text.size()) {
     std::size_t lineEnd = text.find('\n', lineStart);
@@ -57,11 +58,11 @@ std::optional<CpuTicks> parseProcStat(std::string_view text, std::span<const int
     for (auto& v : f)
       if (!nextNumber(line, pos, v)) return std::nullopt;
     // user, nice, system; idle, iowait skipped; irq, softirq.
-    t.busy += f[0] + f[1] + f[2] + f[5] + f[6];
-    ++t.lines;  // the kernel lists each CPU once
+    busy += f[0] + f[1] + f[2] + f[5] + f[6];
+    ++lines;  // the kernel lists each CPU once
   }
-  if (t.lines != cpus.size()) return std::nullopt;
-  return t;
+  if (lines != cpus.size()) return std::nullopt;
+  return busy;
 }
 
 int threadsForShare(double othersCores, int cpus, int maxThreads) {
@@ -73,7 +74,11 @@ int threadsForShare(double othersCores, int cpus, int maxThreads) {
 }
 
 CoreShare::CoreShare(int maxThreads, double interval)
-    : max_(std::max(1, maxThreads)), interval_(interval), threads_(max_), fewest_(max_) {
+    : max_(std::max(1, maxThreads)),
+      interval_(interval),
+      cpuCount_(max_),
+      threads_(max_),
+      fewest_(max_) {
   cpu_set_t set;
   CPU_ZERO(&set);
   if (sched_getaffinity(0, sizeof set, &set) != 0) return;
@@ -81,7 +86,8 @@ CoreShare::CoreShare(int maxThreads, double interval)
     if (CPU_ISSET(c, &set)) cpus_.push_back(c);
   if (cpus_.empty()) return;
   // More threads than CPUs to run them on would wait for each other at every barrier.
-  max_ = std::min(max_, static_cast<int>(cpus_.size()));
+  cpuCount_ = static_cast<int>(cpus_.size());
+  max_ = std::min(max_, cpuCount_);
   threads_ = fewest_ = max_;
   const long hz = sysconf(_SC_CLK_TCK);
   if (hz > 0) ticksPerSecond_ = static_cast<double>(hz);
@@ -92,7 +98,7 @@ CoreShare::CoreShare(int maxThreads, double interval)
 CoreShare::CoreShare(int maxThreads, int cpus, double ticksPerSecond)
     : max_(std::max(1, maxThreads)),
       interval_(1.0),
-      cpus_(static_cast<std::size_t>(std::max(1, cpus)), 0),
+      cpuCount_(std::max(1, cpus)),
       ticksPerSecond_(ticksPerSecond),
       threads_(max_),
       fewest_(max_) {}
@@ -118,7 +124,7 @@ bool CoreShare::read(double& wall, double& ownCpu, std::uint64_t& busy) {
   ownCpu = processCpuSeconds();
   const auto ticks = parseProcStat(std::string_view(buffer_.data(), used), cpus_);
   if (!ticks) return false;
-  busy = ticks->busy;
+  busy = *ticks;
   return true;
 }
 
@@ -147,9 +153,8 @@ int CoreShare::decide(double wallSeconds, double ownCpuSeconds, std::uint64_t bu
   if (!(wallSeconds > 0.0)) return threads_;
   const double busyCores = static_cast<double>(busyTicksDelta) / ticksPerSecond_ / wallSeconds;
   const double ownCores = std::max(0.0, ownCpuSeconds) / wallSeconds;
-  const int cpus = cpus_.empty() ? max_ : static_cast<int>(cpus_.size());
-  others_ = std::clamp(busyCores - ownCores, 0.0, static_cast<double>(cpus));
-  const int target = threadsForShare(others_, cpus, max_);
+  others_ = std::clamp(busyCores - ownCores, 0.0, static_cast<double>(cpuCount_));
+  const int target = threadsForShare(others_, cpuCount_, max_);
   constexpr int kMostUpNeeded = 64;
   int next = threads_;
   if (target < threads_) {

@@ -22,19 +22,13 @@
 
 namespace kerf::io {
 
-/// Time spent by a set of CPUs, in clock ticks of /proc/stat (USER_HZ).
-struct CpuTicks {
-  /// user + nice + system + irq + softirq: running something. Not idle or iowait (nothing
-  /// to run), and not steal (a virtual CPU the host ran something else on: not a program
-  /// of this machine, and no thread of ours can have that time back by being fewer).
-  std::uint64_t busy = 0;
-  std::uint64_t lines = 0;  // the "cpuN" lines summed
-};
-
-/// The ticks of /proc/stat's text summed over the lines "cpuN" whose N is in `cpus`.
+/// The busy clock ticks (USER_HZ) of /proc/stat's text, summed over the lines "cpuN" whose N
+/// is in `cpus`: user + nice + system + irq + softirq, running something. Not idle or iowait
+/// (nothing to run), and not steal (a virtual CPU the host ran something else on: not a
+/// program of this machine, and no thread of ours can have that time back by being fewer).
 /// nullopt when a listed CPU has no line or a line does not parse (then no share can be
 /// measured, and the caller keeps its thread count).
-std::optional<CpuTicks> parseProcStat(std::string_view text, std::span<const int> cpus);
+std::optional<std::uint64_t> parseProcStat(std::string_view text, std::span<const int> cpus);
 
 /// The team for the next steps when other programs kept `othersCores` of the `cpus` CPUs
 /// this process may run on busy: the cores left, rounded to the nearest, at least 1 and at
@@ -83,7 +77,9 @@ class CoreShare {
   double interval_;
   int samples_ = 0;  // taken by poll()
   bool measuring_ = false;
-  std::vector<int> cpus_;
+  std::vector<int> cpus_;  // the affinity mask's CPUs (empty in the tests' constructor)
+  int cpuCount_;        // cpus_.size(), or maxThreads where the mask cannot be read, or the tests'
+                        // count
   std::string buffer_;  // /proc/stat, read into storage kept between samples
   double ticksPerSecond_ = 100.0;
   double lastWall_ = 0.0, lastCpu_ = 0.0;
