@@ -27,21 +27,12 @@ namespace kerf::app {
 namespace fs = std::filesystem;
 namespace {
 
-// The cores this sweep may use: OpenMP's default team (OMP_NUM_THREADS where set, else the
-// CPUs of this process's affinity mask: what a batch scheduler's cpuset, `taskset` or
-// mpirun's binding leaves it). Not std::thread::hardware_concurrency(): that counts every
-// core of the node, and a sweep given 4 cores of a 64-core node would start 64 threads per
-// case, each DEM step then waiting at its barriers for threads that have no core.
-int usableCores() {
-  return teamSize();
-}
-
 struct SweepOptions {
   std::string study;
   std::string out;  // "" -> out/<study name>
   int jobs = 1;
   int caseIndex = -1;  // --case K
-  int threads = 0;     // 0: usableCores() / (jobs x ranks on this node)
+  int threads = 0;     // 0: the usable cores / (jobs x ranks on this node)
   bool quiet = false;
   bool aggregateOnly = false;
   std::vector<std::string> reuse;  // --reuse DIR: other sweeps' finished runs
@@ -81,7 +72,12 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
     if ((o.caseIndex < 0 || c.study.index == o.caseIndex) &&
         c.study.index % ranks.size == ranks.rank)
       mine.push_back(&c);
-  const int cores = usableCores();
+  // The cores this sweep may use: OpenMP's default team (OMP_NUM_THREADS where set, else the
+  // CPUs of this process's affinity mask: what a batch scheduler's cpuset, `taskset` or
+  // mpirun's binding leaves it). Not std::thread::hardware_concurrency(): that counts every
+  // core of the node, and a sweep given 4 cores of a 64-core node would start 64 threads per
+  // case, each DEM step then waiting at its barriers for threads that have no core.
+  const int cores = teamSize();
   study::CaseRunOptions ro;
   ro.exe = fs::read_symlink("/proc/self/exe");
   ro.jobs = o.jobs;
