@@ -380,8 +380,9 @@ int threadCurve(const BenchOptions& o, const Config& c) {
   const PreparedScene prepared = prepareScene(o, c);
   const std::vector<std::byte> state = sceneState(prepared);
   std::vector<Measured> curve;
-  for (const int threads : o.threadCurve) {
-    setTeamSize(threads);
+  for (const int asked : o.threadCurve) {
+    // The team the steps get (1 in a build without OpenMP), as the single-count path reports.
+    const int threads = setTeamSize(asked);
     const PreparedScene ps = restoredScene(prepared, state, o, c);
     curve.push_back(measure(ps.scene, o, threads));
   }
