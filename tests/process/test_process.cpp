@@ -413,6 +413,7 @@ TEST(ProcessSlow, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
   c.ingot.initial_gap_um = 8.0;
   c.wire.pressure_MPa = 1.0;
   c.process.period_us = 1.0;
+  c.wire.ingot_removal = "preston";
   Config none = c;
   none.wire.ingot_removal = "none";
   saw::SawingProcess p(c), q(none);

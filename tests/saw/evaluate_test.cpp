@@ -22,7 +22,11 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   // Window steps: front partition k removes at r = A sin(theta_k) + C exactly, one event of
   // 5 mN each; the steps before the window have 10x the rate, more events and 50 mN, which
   // must not count.
-  const double A = 2e-6, C = 0.5e-6;  // [m/s]
+  // The front advances at the fitted maximum A + C = 20 mm/s of process time, and the
+  // window's removed volume V a step makes v_eq = V / (dT W L) the same speed.
+  const double A = 16e-3, C = 4e-3;  // [m/s]
+  const double length = c.domain.length_mm * 1e-3;
+  const double V = (A + C) * 25e-6 * profile.kerfWidth() * length;  // [m^3] per window step
   std::vector<StepRecord> steps(nSteps);
   std::vector<std::vector<PartitionRecord>> parts(nSteps, std::vector<PartitionRecord>(np));
   for (int s = 0; s < nSteps; ++s) {
@@ -30,14 +34,14 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
     steps[s].step = s + 1;
     steps[s].kerfWidth = profile.kerfWidth();
     steps[s].moved = true;
-    steps[s].time = (s + 1) * 25e-6;                          // paper period
-    steps[s].removedVolume = (inWindow ? 1.0 : 3.0) * 1e-18;  // 1 or 3 um^3 a step
+    steps[s].time = (s + 1) * 25e-6;  // paper period
+    steps[s].removedVolume = (inWindow ? 1.0 : 3.0) * V;
     // The wire on the ingot in the first 10 steps and in 3 window steps (the stop rule
     // allows 10 % of 30).
     steps[s].wireGap = (s < 10 || (inWindow && s % 10 == 0)) ? -0.2e-6 : 1e-6;
-    // The front advances with the wire: 1 um of feed a step, the gap holding;
-    // each step stands for s dT = 2 x 25 us of process time.
-    steps[s].feed = (s + 1) * 1e-6;
+    // The front advances with the wire: (A + C) s dT = 1 um of feed a step, the gap
+    // holding; each step stands for s dT = 2 x 25 us of process time.
+    steps[s].feed = (s + 1) * (A + C) * 50e-6;
     steps[s].scale = 2.0;
     for (int k = profile.frontFirst(); k <= profile.frontLast(); ++k) {
       const double r = A * std::sin(profile.angle(k)) + C;
@@ -49,13 +53,18 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   }
   const Results r = evaluateRun(c, steps, parts, profile, {}, {}, 0);
   EXPECT_EQ(r.windowSteps, window);
-  EXPECT_TRUE(r.converged);  // width constant, every step moved, wire off, front advancing
+  // Width constant, every step moved, wire off, front advancing, the rates agreeing.
+  EXPECT_TRUE(r.converged) << r.stopDetail;
   EXPECT_EQ(r.stopReason, "stationary_sawing");
   // Time-consistent rates: 30 um of feed in 30 x 2 x 25 us; the depths' sine is the rates'.
   // Sums of 30 terms of order 1e-6 (1e-15 absolute) and a least-squares fit (1e-12
   // relative, as for the sawing rate above).
   EXPECT_NEAR(r.windowProcessTime, 30 * 2 * 25e-6, 1e-15);
-  EXPECT_NEAR(r.feedRate, 30e-6 / (30 * 2 * 25e-6), 1e-12);
+  EXPECT_NEAR(r.feedRate, A + C, 1e-12 * (A + C));
+  // v_eq: V per 25 us of DEM time over W L (sums of 30 terms, 1e-12 relative).
+  EXPECT_NEAR(r.equivalentFeedRate, A + C, 1e-12 * (A + C));
+  // The fit's offset is the sine's C (uniform growth), exact as the maximum below.
+  EXPECT_NEAR(r.fit.c, C, 1e-12 * (A + C));
   EXPECT_NEAR(r.timeWeightedSawingRate, A + C, 1e-12 * (A + C));
   // An exact sine: the fit returns it (QR round-off ~1e-16 relative; 1e-12 leaves room).
   EXPECT_NEAR(r.sawingRate, A + C, 1e-12 * (A + C));
@@ -69,10 +78,10 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_EQ(r.windowEvents, 25 * window);
   EXPECT_EQ(r.windowWireContactSteps, 3);  // steps 10, 20, 30 (0-based) of 10..39
   EXPECT_EQ(r.windowWireBearingSteps, 3);  // no load share set: the same steps
-  // Removed volume per time: 1 um^3 per 25 us in the window; (10*3 + 30*1) um^3 in 1 ms.
-  EXPECT_NEAR(r.windowRemovalRate, 1e-18 / 25e-6, 1e-12 * 1e-18 / 25e-6);
-  EXPECT_NEAR(r.runRemovalRate, 60e-18 / 1e-3, 1e-12 * 60e-18 / 1e-3);
-  EXPECT_NEAR(r.removedVolume, 60e-18, 1e-12 * 60e-18);
+  // Removed volume per time: V per 25 us in the window; (10*3 + 30*1) V in 1 ms.
+  EXPECT_NEAR(r.windowRemovalRate, V / 25e-6, 1e-12 * V / 25e-6);
+  EXPECT_NEAR(r.runRemovalRate, 60 * V / 1e-3, 1e-12 * 60 * V / 1e-3);
+  EXPECT_NEAR(r.removedVolume, 60 * V, 1e-12 * 60 * V);
   EXPECT_DOUBLE_EQ(r.maxEventForce, 5e-3);
   // Crack depth of the largest window force on every front partition.
   const double lc = RemovalModel(c.removal).crackDepth(5e-3);
@@ -99,12 +108,44 @@ std::vector<StepRecord> records(int n, int resting, double feedPerStep, double g
   return steps;
 }
 
+// Partition records of the steps that agree with their feed, and the steps' removal and
+// time to match: each front partition removes at v sin(theta_k), v the window's feed rate
+// (so the fitted maximum is v), and each step removes v W L dT in dT of DEM time (so
+// v_eq = v). The stop rule's earlier conditions are then what the records decide.
+std::vector<std::vector<PartitionRecord>> agreeing(const Config& c, std::vector<StepRecord>& steps,
+                                                   double rateFactor = 1.0) {
+  const double period = c.process.period_us * 1e-6, length = c.domain.length_mm * 1e-3;
+  const int n = static_cast<int>(steps.size());
+  const int np = c.ingot.front_partitions + 2 * c.ingot.flank_partitions;
+  const int window = std::min(c.process.window_steps, n);
+  const double feed = steps.back().feed - (n > window ? steps[n - window - 1].feed : 0.0);
+  double processTime = 0.0;
+  for (int s = n - window; s < n; ++s) processTime += steps[s].scale * period;
+  const double v = processTime > 0.0 ? feed / processTime : 0.0;
+  std::vector<std::vector<PartitionRecord>> parts(n, std::vector<PartitionRecord>(np));
+  for (int s = 0; s < n; ++s) {
+    steps[s].time = (s + 1) * period;
+    steps[s].removedVolume = v * steps[s].kerfWidth * length * period;
+    for (int j = 0; j < c.ingot.front_partitions; ++j)
+      parts[s][c.ingot.flank_partitions + j].rate =
+          rateFactor * v * std::sin(IngotProfile::nominalFrontAngle(j, c.ingot.front_partitions));
+  }
+  return parts;
+}
+
+// The stop rule on `steps` with agreeing partition records (the front's rates scaled by
+// `rateFactor`).
+StopCheck stop(const Config& c, std::vector<StepRecord> steps, double rateFactor = 1.0) {
+  const auto parts = agreeing(c, steps, rateFactor);
+  return stopCheck(c, steps, parts);
+}
+
 TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   Config c;
   // 3 of 30 allowed. A 2 um gap otherwise: the resting steps at the end give a fitted
   // front lag of 0.038 (0.049 with four), far within 0.2, so the resting rule decides.
-  EXPECT_TRUE(stopCheck(c, records(40, 3, 1e-6, 0.0, 2e-6)).stationary);
-  const StopCheck resting = stopCheck(c, records(40, 4, 1e-6, 0.0, 2e-6));
+  EXPECT_TRUE(stop(c, records(40, 3, 1e-6, 0.0, 2e-6)).stationary);
+  const StopCheck resting = stop(c, records(40, 4, 1e-6, 0.0, 2e-6));
   EXPECT_FALSE(resting.stationary);
   EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
 }
@@ -116,33 +157,33 @@ TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   Config c;
   auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // the tenth session's seed 3
-  EXPECT_FALSE(stopCheck(c, steps).stationary);
+  EXPECT_FALSE(stop(c, steps).stationary);
   c.process.wire_bearing_share = 0.5;  // the rule before the tenth session: passes
-  EXPECT_TRUE(stopCheck(c, steps).stationary);
+  EXPECT_TRUE(stop(c, steps).stationary);
   c.process.wire_bearing_share = 0.1;
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;  // the grains carry 95 %
-  EXPECT_TRUE(stopCheck(c, steps).stationary);
+  EXPECT_TRUE(stop(c, steps).stationary);
 }
 
 TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
   Config c;
   // The wire does not advance: a constant width alone is not sawing.
-  EXPECT_FALSE(stopCheck(c, records(40, 0, 0.0, 0.0)).stationary);
+  EXPECT_FALSE(stop(c, records(40, 0, 0.0, 0.0)).stationary);
   // The wire advances but the front stays behind: the gap shrinks by 0.8 um a step
   // against 1 um of feed (a fitted lag of 0.8, beyond the default 0.2).
-  const StopCheck lag = stopCheck(c, records(40, 0, 1e-6, -0.8e-6));
+  const StopCheck lag = stop(c, records(40, 0, 1e-6, -0.8e-6));
   EXPECT_FALSE(lag.stationary);
   EXPECT_NE(lag.reason.find("front did not advance"), std::string::npos) << lag.reason;
   EXPECT_NE(lag.reason.find("is 0.8 of the wire's feed"), std::string::npos) << lag.reason;
   // The eighth session's 0.5 MPa runs at step 40: the front at 0.43-0.69 of the wire's
   // speed. A third of the feed is now too much; 0.15 is sawing; a front that runs away
   // from the wire (the gap opening by 0.25 of the feed) is not stationary either.
-  EXPECT_FALSE(stopCheck(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
-  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.15e-6)).stationary);
-  EXPECT_FALSE(stopCheck(c, records(40, 0, 1e-6, 0.25e-6)).stationary);
+  EXPECT_FALSE(stop(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
+  EXPECT_TRUE(stop(c, records(40, 0, 1e-6, -0.15e-6)).stationary);
+  EXPECT_FALSE(stop(c, records(40, 0, 1e-6, 0.25e-6)).stationary);
   // The limit is the key's: at 0.5 the third passes.
   c.process.max_front_lag_fraction = 0.5;
-  EXPECT_TRUE(stopCheck(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
+  EXPECT_TRUE(stop(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
 }
 
 TEST(StopRule, TheFrontLagIsFittedOverTheWholeWindow) {
@@ -157,7 +198,7 @@ TEST(StopRule, TheFrontLagIsFittedOverTheWholeWindow) {
     const int i = s - 10;  // window index
     steps[s].wireGap = 20e-6 - 6e-6 * std::clamp((i - 9) / 10.0, 0.0, 1.0);
   }
-  const StopCheck r = stopCheck(c, steps);
+  const StopCheck r = stop(c, steps);
   EXPECT_FALSE(r.stationary);
   EXPECT_NE(r.reason.find("front did not advance"), std::string::npos) << r.reason;
 }
@@ -169,9 +210,9 @@ TEST(StopRule, AKerfStillWideningAgainstTheFeedIsNotStationary) {
   // it) and 0.048 um per um of feed: stationary at the default 0.1, not at 0.04.
   auto steps = records(40, 0, 1e-6, 0.0);
   for (int s = 0; s < 40; ++s) steps[s].kerfWidth = 160e-6 + 0.05e-6 * s;
-  EXPECT_TRUE(stopCheck(c, steps).stationary);
+  EXPECT_TRUE(stop(c, steps).stationary);
   c.process.max_kerf_widening_per_feed = 0.04;
-  const StopCheck w = stopCheck(c, steps);
+  const StopCheck w = stop(c, steps);
   EXPECT_FALSE(w.stationary);
   EXPECT_NE(w.reason.find("max_kerf_widening_per_feed"), std::string::npos) << w.reason;
   // A slow front: 0.1 um of feed a step (3 um over the window) against the same widening,
@@ -179,14 +220,43 @@ TEST(StopRule, AKerfStillWideningAgainstTheFeedIsNotStationary) {
   c = Config{};
   auto slow = records(40, 0, 0.1e-6, 0.0);
   for (int s = 0; s < 40; ++s) slow[s].kerfWidth = 160e-6 + 0.05e-6 * s;
-  EXPECT_FALSE(stopCheck(c, slow).stationary);
+  EXPECT_FALSE(stop(c, slow).stationary);
   // A constant width passes whatever the feed (the front-lag rule checks the feed).
-  EXPECT_TRUE(stopCheck(c, records(40, 0, 0.1e-6, 0.0)).stationary);
+  EXPECT_TRUE(stop(c, records(40, 0, 0.1e-6, 0.0)).stationary);
+}
+
+TEST(StopRule, TheWindowsRatesMustAgree) {
+  Config c;
+  const auto steps = records(40, 0, 1e-6, 0.0);
+  EXPECT_TRUE(stop(c, steps).stationary);
+  // The front's rates at 1.2 / 0.85 of the feed rate are within the default 1.25; at 1.4
+  // or 0.7 the sine's maximum disagrees with the feed rate.
+  EXPECT_TRUE(stop(c, steps, 1.2).stationary);
+  EXPECT_TRUE(stop(c, steps, 0.85).stationary);
+  const StopCheck high = stop(c, steps, 1.4);
+  EXPECT_FALSE(high.stationary);
+  EXPECT_NE(high.reason.find("rates disagree"), std::string::npos) << high.reason;
+  EXPECT_NE(high.reason.find("maximum is 1.4 "), std::string::npos) << high.reason;
+  EXPECT_FALSE(stop(c, steps, 0.7).stationary);
+  c.process.max_rate_ratio = 1.5;  // the key's factor
+  EXPECT_TRUE(stop(c, steps, 1.4).stationary);
+  EXPECT_TRUE(stop(c, steps, 0.7).stationary);
+  // v_eq a third of the feed rate (the removal going into something else than the advance,
+  // or the process time stretched by steps of few events): not stationary.
+  c.process.max_rate_ratio = 1.25;
+  auto s3 = steps;
+  auto parts = agreeing(c, s3);
+  for (auto& r : s3) r.removedVolume /= 3.0;
+  const StopCheck veq = stopCheck(c, s3, parts);
+  EXPECT_FALSE(veq.stationary);
+  EXPECT_NE(veq.reason.find("feed rate 0.333 times"), std::string::npos) << veq.reason;
+  // Without partition records of the same steps the rates cannot be compared.
+  EXPECT_FALSE(stopCheck(c, s3, {}).stationary);
 }
 
 TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
   Config c;
-  const StopCheck s = stopCheck(c, records(20, 0, 1e-6, 0.0));
+  const StopCheck s = stop(c, records(20, 0, 1e-6, 0.0));
   EXPECT_FALSE(s.stationary);
   EXPECT_FALSE(s.reason.empty());
 }

@@ -475,5 +475,100 @@ TEST(IngotProfileRadial, FromTheWireCentreKeepsTheLayoutAttachedToTheWire) {
   EXPECT_NEAR((c.vertices()[33] - before.vertices()[33]).x(), 1e-6, kPosTol);
 }
 
+// The profile's window (ingot.remesh = "window"): the mesh attached to the wire's centre.
+TEST(IngotProfileWindow, TheInitialKerfIsItsOwnWindow) {
+  // Front vertices on the rays at the layout's angles, flanks at the layout's heights: the
+  // resampled semicircle is the semicircle (polar interpolation keeps a circle about the
+  // centre; cos/sin round-off of 1e-16 x 1e-4 m), the flanks straight at -/+ R0.
+  IngotProfile p = defaultKerf();
+  const IngotProfile before = p;
+  p.remeshWindow(kCentre, kR0);
+  for (int i = 0; i <= 41; ++i) {
+    EXPECT_NEAR(p.vertices()[i].x(), before.vertices()[i].x(), kPosTol) << i;
+    EXPECT_NEAR(p.vertices()[i].y(), before.vertices()[i].y(), kPosTol) << i;
+  }
+}
+
+TEST(IngotProfileWindow, AFrontThatTranslatesWithTheWireComesBackToTheSameWindow) {
+  // The stationary state in the wire's frame: the front is cut f ahead (the semicircle moved
+  // by +f in y, the flanks extended up to it), then the frame re-centred by -f. The window
+  // drops the extra f of flank behind and gives back the initial kerf.
+  const double f = 7e-6;
+  const IngotProfile start = defaultKerf();
+  std::vector<Vec2> v(start.vertices().begin(), start.vertices().end());
+  const double bottom = kCentre.y() - kR0;
+  for (int i = 0; i <= 41; ++i) {
+    if (i >= 8 && i <= 33) {
+      v[i].y() += f;  // the front, and the junctions with it
+    } else {
+      const double t = (v[i].y() - bottom) / kR0;  // flanks: stretched up to the junction
+      v[i].y() = bottom + t * (kR0 + f);
+    }
+    v[i].y() -= f;  // re-centred on the wire
+  }
+  IngotProfile p = start;
+  p.setVertices(v);
+  p.remeshWindow(kCentre, kR0);
+  for (int i = 0; i <= 41; ++i) {
+    // The flanks' linear interpolation and the chords of the front: a few ulps of 1e-4 m.
+    EXPECT_NEAR(p.vertices()[i].x(), start.vertices()[i].x(), 1e4 * kPosTol) << i;
+    EXPECT_NEAR(p.vertices()[i].y(), start.vertices()[i].y(), 1e4 * kPosTol) << i;
+  }
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 1e4 * kPosTol);
+}
+
+TEST(IngotProfileWindow, AWiderKerfFurtherBehindThanTheFlankLengthLeavesTheWindow) {
+  // A kerf whose old, wider part (R0 + 5 um) lies more than R0 behind the wire's centre:
+  // after the remesh the width is that of the slot around the wire, 2 R0, not the old one.
+  const IngotProfile start = defaultKerf();
+  std::vector<Vec2> v(start.vertices().begin(), start.vertices().end());
+  const double bottom = kCentre.y() - kR0;
+  // On each side the lowest vertex 20 um below the window and 5 um further out, the next
+  // one just below the window on the slot's wall: the shoulder lies wholly behind it.
+  for (int i : {0, 41}) {
+    v[i].y() = bottom - 20e-6;
+    v[i].x() += (v[i].x() < kCentre.x() ? -5e-6 : 5e-6);
+  }
+  for (int i : {1, 40}) v[i].y() = bottom - 1e-6;
+  IngotProfile p = start;
+  p.setVertices(v);
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0 + 10e-6, kPosTol);
+  p.remeshWindow(kCentre, kR0);
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 1e4 * kPosTol);
+  EXPECT_NEAR(p.vertices()[0].y(), bottom, kPosTol);  // the window's bottom
+  EXPECT_NEAR(p.vertices()[41].y(), bottom, kPosTol);
+}
+
+TEST(IngotProfileWindow, ANarrowerSlotCutAheadNarrowsTheKerfOnceTheWireIsPastTheOldOne) {
+  // The wire advances by steps of 4 um into material it cuts with a front of radius
+  // R1 < R0 about its centre: after each step the front is the circle R1 about the new
+  // centre, the rest of the old profile stays. Once the wire is more than R0 past the old
+  // kerf, the window holds only the new slot: width 2 R1. No partition grows beyond twice
+  // its length in the layout.
+  const double r1 = kR0 - 12e-6, step = 4e-6;
+  IngotProfile p = defaultKerf();
+  std::vector<double> l0(41);
+  for (int k = 0; k < 41; ++k) l0[k] = p.length(k);
+  for (int s = 0; s < 60; ++s) {
+    // The cut: every vertex inside the circle r1 about the centre `step` ahead moves out to
+    // it (a material surface only recedes), then the frame shifts by -step.
+    std::vector<Vec2> v(p.vertices().begin(), p.vertices().end());
+    const Vec2 ahead = kCentre + Vec2(0.0, step);
+    for (Vec2& q : v) {
+      const Vec2 d = q - ahead;
+      if (d.norm() < r1) q = ahead + r1 * d.normalized();
+      q.y() -= step;
+    }
+    p.setVertices(v);
+    p.remeshWindow(kCentre, kR0);
+    for (int k = 0; k < 41; ++k) EXPECT_LE(p.length(k), 2.0 * l0[k]) << s << " " << k;
+  }
+  // The flanks hold the trace of the new front's widest points, r1 from the centre line,
+  // sampled through the chord from the junction to the first front vertex: that chord lies
+  // inside the circle by up to r1 (1 - cos(pi / 25)) = 0.68 um, hence 0.7 um a side.
+  EXPECT_LE(p.kerfWidth(), 2.0 * r1 + kPosTol * 1e4);
+  EXPECT_GE(p.kerfWidth(), 2.0 * r1 - 1.4e-6);
+}
+
 }  // namespace
 }  // namespace kerf::saw

@@ -39,7 +39,10 @@ TEST(ProcessParams, ConvertEveryUserUnitOnce) {
   EXPECT_EQ(p.world.normalLaw, dem::NormalLaw::NassauerKuna);
   EXPECT_TRUE(p.radialUpdate);
   EXPECT_TRUE(p.elasticEventForce);
-  EXPECT_TRUE(p.prestonWire);
+  EXPECT_FALSE(p.prestonWire);  // the paper's wire-ingot contact removes nothing
+  EXPECT_FALSE(p.windowRemesh);
+  EXPECT_EQ(p.rateMemorySteps, 1);
+  EXPECT_EQ(p.footprintDiameters, 0.0);
   ASSERT_NE(p.grains.grit, nullptr);
 }
 
@@ -65,12 +68,16 @@ TEST(ProcessParams, ChoicesAreParsedOnce) {
   c.contact.law = "volumetric";
   c.ingot.update = "normal";
   c.removal.event_force = "total";
-  c.wire.ingot_removal = "none";
+  c.wire.ingot_removal = "preston";
+  c.ingot.remesh = "window";
+  c.removal.rate_memory_steps = 7;
   const ProcessParams p(c);
   EXPECT_EQ(p.world.normalLaw, dem::NormalLaw::Volumetric);
   EXPECT_FALSE(p.radialUpdate);
   EXPECT_FALSE(p.elasticEventForce);
-  EXPECT_FALSE(p.prestonWire);
+  EXPECT_TRUE(p.prestonWire);
+  EXPECT_TRUE(p.windowRemesh);
+  EXPECT_EQ(p.rateMemorySteps, 7);
   c.grains.grit = "F9999";
   EXPECT_THROW(ProcessParams{c}, std::runtime_error);
 }

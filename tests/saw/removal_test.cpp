@@ -191,5 +191,48 @@ TEST(DepositFootprint, UnequalPartitionsAndEveryPositionConserve) {
       }
 }
 
+TEST(ComputeRemoval, DepthsFromRatesIsTheSecondHalfOfComputeRemoval) {
+  // The same rates through depthsFromRates give computeRemoval's bits.
+  const std::vector<double> v0 = {1e-18, 3e-18, 0.0, 2e-18}, area = {2e-9, 3e-9, 1e-9, 4e-9};
+  RemovalStep full, half;
+  computeRemoval(v0, area, 25e-6, 2e-6, full);
+  depthsFromRates(full.rate, 25e-6, 2e-6, half);
+  EXPECT_EQ(half.depth, full.depth);
+  EXPECT_EQ(half.scale, full.scale);
+  EXPECT_EQ(half.maxRate, full.maxRate);
+  EXPECT_TRUE(half.moved);
+  depthsFromRates(std::vector<double>(4, 0.0), 25e-6, 2e-6, half);
+  EXPECT_FALSE(half.moved);
+  EXPECT_EQ(half.scale, 0.0);
+}
+
+TEST(RememberedRates, TheMeanOverThisStepAndTheOnesBefore) {
+  // Three recorded steps of two partitions and this one: the mean of the last N.
+  std::vector<std::vector<PartitionRecord>> earlier(3, std::vector<PartitionRecord>(2));
+  const double rates[3][2] = {{8.0, 0.0}, {1.0, 2.0}, {3.0, 4.0}};
+  for (int s = 0; s < 3; ++s)
+    for (int k = 0; k < 2; ++k) earlier[s][k].rate = rates[s][k];
+  const std::vector<double> now = {5.0, 0.0};
+  std::vector<double> out;
+  rememberedRates(now, earlier, 1, out);  // the paper: this step alone, bit for bit
+  EXPECT_EQ(out, now);
+  rememberedRates(now, earlier, 2, out);  // (3 + 5) / 2, (4 + 0) / 2: exact in binary
+  EXPECT_EQ(out, (std::vector<double>{4.0, 2.0}));
+  rememberedRates(now, earlier, 3, out);
+  EXPECT_EQ(out, (std::vector<double>{3.0, 2.0}));
+  rememberedRates(now, earlier, 100, out);  // fewer steps recorded than N: all of them
+  EXPECT_EQ(out, (std::vector<double>{17.0 / 4.0, 6.0 / 4.0}));
+  // A partition that had events in the memory but none now still moves.
+  RemovalStep step;
+  rememberedRates(std::vector<double>{0.0, 0.0}, earlier, 2, out);
+  depthsFromRates(out, 25e-6, 2e-6, step);
+  EXPECT_TRUE(step.moved);
+  EXPECT_EQ(step.depth[1], 2e-6);  // the larger remembered rate sets du*
+  EXPECT_EQ(step.depth[0], 2e-6 * (1.5 / 2.0));
+  // Records of another partition count are refused.
+  earlier.back().resize(3);
+  EXPECT_THROW(rememberedRates(now, earlier, 2, out), std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace kerf::saw

@@ -48,6 +48,10 @@ const std::vector<std::string>* updateChoices() {
   static const std::vector<std::string> c = {"radial", "normal"};
   return &c;
 }
+const std::vector<std::string>* remeshChoices() {
+  static const std::vector<std::string> c = {"material", "window"};
+  return &c;
+}
 const std::vector<std::string>* lawChoices() {
   static const std::vector<std::string> c = dem::modelNames(dem::kNormalModels);
   return &c;
@@ -194,6 +198,11 @@ const std::vector<KeySpec>& registry() {
        "profile update: radial (the paper: vertices move radially, front elements widen) or "
        "normal (along each partition's normal with mitred joints; the earlier choice)",
        anyNumber(), updateChoices},
+      {KERF_KEY(ingot, remesh), "",
+       "where the profile's vertices sit between steps: material (they move with it; the whole "
+       "cut stays in the profile) or window (resampled each step on a mesh attached to the "
+       "wire; material more than the flank length behind the wire's centre leaves)",
+       anyNumber(), remeshChoices},
 
       // air (1.8e-5 Pa s) to 1000x the paper's 0.1 (a paste)
       {KERF_KEY(slurry, viscosity_Pa_s), "Pa s", "slurry viscosity eta (Stokes drag, eqs. 1-2)",
@@ -275,6 +284,11 @@ const std::vector<KeySpec>& registry() {
        "width, in grain diameters, over which one event's V0 is spread along the profile "
        "about its contact point; 0 = all into the partition hit",
        closed(0, 10)},
+      // 1 (the paper: no memory) to 1000 steps, beyond any run's evaluation window
+      {KERF_KEY(removal, rate_memory_steps), "",
+       "steps over which each partition's rate is averaged before the profile update (this "
+       "step and the ones before it); 1 = this step's rates alone",
+       closed(1, 1000)},
 
       // 0.1 ns (a few paper DEM steps) to 400x the paper's 25 us
       {KERF_KEY(process, period_us), "us", "DEM time per process step, Delta T", closed(1e-4, 1e4)},
@@ -313,6 +327,11 @@ const std::vector<KeySpec>& registry() {
        "stationary sawing: the kerf width's max - min over the window must stay below this "
        "fraction of the wire's feed (the kerf has stopped widening)",
        openClosed(0, 10)},
+      // a ratio (1: exact agreement, never met by a sampled rate) to 1000 (off in effect)
+      {KERF_KEY(process, max_rate_ratio), "",
+       "stationary sawing: the fitted sine's maximum and the volume-equivalent feed rate "
+       "must each lie within this factor of the window's feed rate, either way",
+       closed(1, 1000)},
 
       // process.max_steps' bound
       {KERF_KEY(output, vtk_every), "",

@@ -20,9 +20,12 @@ struct PresetSource {
 // clang-format off
 constexpr std::array kPresets = {
 PresetSource{"paper",
-"the paper's baseline exactly: L = 1 mm, 4800 F800 grains, 5 m/s, 0.1 MPa, dT = 25 us, du* = 2 um, full stiffness",
+"the paper's baseline exactly: L = 1 mm, 4800 F800 grains, 5 m/s, 0.1 MPa, dT = 25 us, du* = 2 um, full stiffness, every event into the partition hit, no wire-ingot removal, no slurry renewal; hours per process step",
 R"toml(
-# All defaults: the paper's baseline (MODEL.md).
+# All defaults: the paper's baseline (MODEL.md). Nothing that kerf adds to the paper is on:
+# no footprint spreading, no wire-ingot removal, no rate memory, no inflow or renewal, one
+# friction coefficient, the profile's vertices moving with the material. The wire's damper
+# is the paper's (a force proportional to the velocity), its time constant kerf's choice.
 deviations = []
 )toml"},
 
@@ -40,7 +43,8 @@ deviations = [
   "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, eleventh session)",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
-  "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
+  "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
+  "wire.ingot_removal = preston (paper: none, the wire-ingot contact is not in its removal): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs, standing in for the fines between wire and ingot",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
   "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
   "process.max_steps = 100 (kerf default: 400): bounds the run time; summary.json's stop_reason says whether the run became stationary",
@@ -54,6 +58,9 @@ length_mm = 0.1
 count = 480
 zone_behind_wire_um = 70
 replenish = true
+
+[wire]
+ingot_removal = "preston"
 
 [contact]
 stiffness_scale = 0.04
@@ -89,7 +96,8 @@ deviations = [
   "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, eleventh session)",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
-  "removal.footprint_diameters = 3 (kerf default: 1): each event's volume is spread over three grain diameters of the front",
+  "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front",
+  "wire.ingot_removal = preston (paper: none): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
   "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
   "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
@@ -102,6 +110,9 @@ length_mm = 0.1
 count = 480
 zone_behind_wire_um = 70
 replenish = true
+
+[wire]
+ingot_removal = "preston"
 
 [contact]
 stiffness_scale = 0.04
@@ -136,6 +147,8 @@ deviations = [
   "removal.release_force_mN = 0.05 (paper: 1): scaled like the critical force",
   "process.period_us = 2 (paper: 25): 12.5x less DEM time per process step, so few removal events per step",
   "process.max_steps = 40 (kerf default: 400): a test run of a few steps, not expected to become stationary",
+  "removal.footprint_diameters = 1 (paper: 0, all into the partition hit): each event's volume is spread over one grain diameter of the front",
+  "wire.ingot_removal = preston (paper: none): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs",
 ]
 
 [domain]
@@ -144,6 +157,9 @@ length_mm = 0.05
 [grains]
 count = 120
 min_diameter_um = 4.0
+
+[wire]
+ingot_removal = "preston"
 
 [ingot]
 initial_gap_um = 12
@@ -155,6 +171,7 @@ overlap_abort_fraction = 0.9
 [removal]
 critical_force_mN = 0.15
 release_force_mN = 0.05
+footprint_diameters = 1
 
 [process]
 period_us = 2.0

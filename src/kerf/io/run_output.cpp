@@ -340,6 +340,8 @@ nlohmann::json summaryJson(const Config& config, const saw::Results& r,
   j["stop_detail"] = r.stopDetail;
   j["feed_rate_um_s"] = r.feedRate * kToUm;
   j["time_weighted_sawing_rate_um_s"] = r.timeWeightedSawingRate * kToUm;
+  j["sine_offset_um_s"] = r.fit.c * kToUm;
+  j["equivalent_feed_rate_um_s"] = r.equivalentFeedRate * kToUm;
   j["window_process_time_s"] = r.windowProcessTime;
   j["window_wire_load_share"] = r.windowWireLoadShare;
   j["window_wire_removal_share"] = r.windowWireRemovalShare;

@@ -115,6 +115,8 @@ const std::vector<std::string>& summaryFields() {
                                                   "run_removal_rate_um3_s",
                                                   "feed_rate_um_s",
                                                   "time_weighted_sawing_rate_um_s",
+                                                  "sine_offset_um_s",
+                                                  "equivalent_feed_rate_um_s",
                                                   "window_wire_load_share",
                                                   "window_wire_removal_share",
                                                   "front_lag_fraction",

@@ -54,8 +54,9 @@ struct WireConfig {
   /// contact stands for the unresolved fines and film between wire and ingot and removes,
   /// per unit of normal impulse, what the run's resolved grains remove per unit of their
   /// normal impulse on the ingot so far: Preston's law, calibrated in the same run) or
-  /// "none" (it only carries load).
-  std::string ingot_removal = "preston";
+  /// "none" (it only carries load; the paper, which has no wire-ingot contact in its
+  /// removal, default).
+  std::string ingot_removal = "none";
 };
 
 struct IngotConfig {
@@ -75,6 +76,13 @@ struct IngotConfig {
   /// flanks along x, so circular elements widen) or "normal" (each partition along its
   /// current normal with mitred joints; the earlier choice, kept for comparison).
   std::string update = "radial";
+  /// Where the profile's vertices sit between steps (docs/MODEL.md 5, "The profile's
+  /// window"): "material" (they move with the material they bound, so every part of the
+  /// kerf ever cut stays in the profile) or "window" (after each step the profile is
+  /// resampled on a mesh attached to the wire: front vertices on the rays from the wire's
+  /// centre at the layout's angles, flank vertices at the layout's heights below it, down
+  /// to the initial flank length; material further behind has left the process zone).
+  std::string remesh = "material";
 };
 
 struct SlurryConfig {
@@ -122,8 +130,12 @@ struct RemovalConfig {
   /// of the grain's volume-equivalent diameter, centred on the contact point (choice, see
   /// docs/MODEL.md): the profile is the z-average of grains that tumble and drift, so no
   /// single grain digs a pocket narrower than itself. 0: all of V0 goes to the partition
-  /// that was hit (the paper's literal bookkeeping).
-  double footprint_diameters = 1.0;
+  /// that was hit (the paper's literal bookkeeping, default).
+  double footprint_diameters = 0.0;
+  /// Steps over which each partition's rate is averaged before the profile update (choice,
+  /// docs/MODEL.md 5, "Rate memory"): the scale and depths of eqs. 5-6 come from the mean
+  /// rate of this step and the N - 1 before it. 1: this step's rates alone (the paper).
+  int rate_memory_steps = 1;
 };
 
 struct ProcessConfig {
@@ -150,6 +162,11 @@ struct ProcessConfig {
   /// than it saws widens by tenths of a micrometre per micrometre of feed, inside the
   /// relative tolerance (1 % of 160 um) when the front advances slowly (choice).
   double max_kerf_widening_per_feed = 0.1;
+  /// ... and the window's rates must agree (choice, MODEL.md 6): the fitted sine's maximum
+  /// and the volume-equivalent feed rate (removal rate / (kerf width L)) each within this
+  /// factor of the feed rate, either way. In a stationary state all three are the speed at
+  /// which the front advances.
+  double max_rate_ratio = 1.25;
 };
 
 struct OutputConfig {

@@ -84,7 +84,74 @@ std::string stillWidening(const Config& config, const std::vector<StepRecord>& s
 }
 }  // namespace
 
-StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) {
+WindowRates windowRates(const Config& config, const std::vector<StepRecord>& steps,
+                        const std::vector<std::vector<PartitionRecord>>& partitions, int window) {
+  WindowRates w;
+  const int n = static_cast<int>(steps.size());
+  window = std::min(window, n);
+  if (window <= 0 || partitions.size() != steps.size()) return w;
+  const int first = n - window;
+  const std::size_t np = partitions.back().size();
+  w.meanRate.assign(np, 0.0);
+  const double period = config.process.period_us * 1e-6;
+  double removed = 0.0, width = 0.0;
+  for (int s = first; s < n; ++s) {
+    w.processTime += steps[s].scale * period;
+    removed += steps[s].removedVolume + steps[s].wireRemovedVolume;
+    width += steps[s].kerfWidth / window;
+    for (std::size_t k = 0; k < np && k < partitions[s].size(); ++k)
+      w.meanRate[k] += partitions[s][k].rate / window;
+  }
+  // Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
+  // in the layout (MODEL.md 6), not the direction its element faces after many updates.
+  std::vector<double> theta, rate;
+  const int frontFirst = config.ingot.flank_partitions;
+  const int frontCount = config.ingot.front_partitions;
+  for (int j = 0; j < frontCount && static_cast<std::size_t>(frontFirst + j) < np; ++j) {
+    theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
+    rate.push_back(w.meanRate[static_cast<std::size_t>(frontFirst + j)]);
+  }
+  if (rate.size() >= 3) {
+    w.fit = analysis::fitSine(theta, rate);
+    w.fitted = true;
+  }
+  if (w.processTime > 0.0)
+    w.feedRate = windowFeed(steps, static_cast<std::size_t>(first)) / w.processTime;
+  const double t0 = first > 0 ? steps[first - 1].time : 0.0;
+  const double tw = steps.back().time - t0;
+  const double length = config.domain.length_mm * 1e-3;
+  if (tw > 0.0 && width > 0.0 && length > 0.0)
+    w.equivalentFeedRate = removed / tw / (width * length);
+  return w;
+}
+
+namespace {
+// The window's rates must agree (process.max_rate_ratio): in a stationary state the front
+// advances at the feed rate, so the fitted sine's maximum (the front's normal speed at its
+// apex) and the volume-equivalent feed rate (all of the removal going into the advance)
+// are that speed too. Where they are not, the time scale s of the steps or the shape of
+// the front is still changing, or the rates are shot noise. Returns what failed, or "".
+std::string ratesDisagree(const Config& config, const std::vector<StepRecord>& steps,
+                          const std::vector<std::vector<PartitionRecord>>& partitions) {
+  const WindowRates w = windowRates(config, steps, partitions, config.process.window_steps);
+  if (!w.fitted || !(w.feedRate > 0.0))
+    return "the window's rates cannot be compared (no sine fit over the front, or no feed)";
+  const double f = config.process.max_rate_ratio;
+  const double sine = w.fit.maximum / w.feedRate, veq = w.equivalentFeedRate / w.feedRate;
+  auto within = [f](double q) { return q >= 1.0 / f && q <= f; };
+  if (within(sine) && within(veq)) return "";
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the window's rates disagree: the fitted sine's maximum is %.3g and the "
+                "volume-equivalent feed rate %.3g times the feed rate (allowed: within a "
+                "factor process.max_rate_ratio = %g either way)",
+                sine, veq, f);
+  return text;
+}
+}  // namespace
+
+StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
+                    const std::vector<std::vector<PartitionRecord>>& partitions) {
   StopCheck out;
   const int window = config.process.window_steps;
   const int have = static_cast<int>(steps.size());
@@ -126,24 +193,28 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps) 
   }
   out.reason = frontLag(config, steps, first);
   if (!out.reason.empty()) return out;
+  out.reason = ratesDisagree(config, steps, partitions);
+  if (!out.reason.empty()) return out;
   out.stationary = true;
   out.reason = "stationary_sawing";
   return out;
 }
 
-bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps) {
-  return stopCheck(config, steps).stationary;
+bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps,
+                    const std::vector<std::vector<PartitionRecord>>& partitions) {
+  return stopCheck(config, steps, partitions).stationary;
 }
 
 namespace {
-void setStopReason(Results& r, const Config& config, const std::vector<StepRecord>& steps) {
-  const StopCheck stop = stopCheck(config, steps);
+void setStopReason(Results& r, const Config& config, const std::vector<StepRecord>& steps,
+                   const std::vector<std::vector<PartitionRecord>>& partitions) {
+  const StopCheck stop = stopCheck(config, steps, partitions);
   r.converged = stop.stationary;
   if (stop.stationary) {
     r.stopReason = "stationary_sawing";
     r.stopDetail =
         "kerf width stationary over the window, the profile moving, the wire off the "
-        "ingot and the front advancing with it";
+        "ingot, the front advancing with it and the window's rates agreeing";
   } else if (r.steps >= config.process.max_steps) {
     r.stopReason = "max_steps";
     r.stopDetail = "process.max_steps reached; not stationary sawing: " + stop.reason;
@@ -160,19 +231,15 @@ std::vector<double> windowSums(Results& r, const Config& config,
                                const std::vector<std::vector<PartitionRecord>>& partitions,
                                int np) {
   const int window = r.windowSteps;
-  r.meanRate.assign(np, 0.0);
   r.windowMaxForce.assign(np, 0.0);
   std::vector<double> windowDepth(static_cast<std::size_t>(np), 0.0);
   double wireV = 0.0, grainV = 0.0;
-  const double period = config.process.period_us * 1e-6;
   for (int s = r.steps - window; s < r.steps; ++s) {
-    r.windowProcessTime += steps[s].scale * period;
     r.windowWireLoadShare += steps[s].wireLoadShare / window;
     wireV += steps[s].wireRemovedVolume;
     grainV += steps[s].removedVolume;
     for (int k = 0; k < np; ++k) {
       windowDepth[k] += partitions[s][k].depth;
-      r.meanRate[k] += partitions[s][k].rate / window;
       r.windowMaxForce[k] = std::max(r.windowMaxForce[k], partitions[s][k].maxForce);
       r.windowEvents += partitions[s][k].events;
     }
@@ -194,30 +261,31 @@ std::vector<double> windowSums(Results& r, const Config& config,
   return windowDepth;
 }
 
-// Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
-// in the layout (MODEL.md 6), not the direction its element faces after many updates;
-// then the time-consistent feed rate.
+// The window's rates (windowRates: the partitions' mean rates, the sine over the front, the
+// feed rate and v_eq), the front's plain mean rate and the time-weighted sawing rate.
 void frontRates(Results& r, const Config& config, const std::vector<StepRecord>& steps,
+                const std::vector<std::vector<PartitionRecord>>& partitions,
                 std::span<const double> windowDepth, int np) {
-  std::vector<double> theta, rate, timeRate;
+  WindowRates w = windowRates(config, steps, partitions, r.windowSteps);
+  r.meanRate = std::move(w.meanRate);
+  r.meanRate.resize(static_cast<std::size_t>(np), 0.0);
+  r.windowProcessTime = w.processTime;
+  r.feedRate = w.feedRate;
+  r.equivalentFeedRate = w.equivalentFeedRate;
+  std::vector<double> theta, timeRate;
   const int frontFirst = config.ingot.flank_partitions;
   const int frontCount = config.ingot.front_partitions;
   for (int j = 0; j < frontCount && frontFirst + j < np; ++j) {
     const int k = frontFirst + j;
     theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
-    rate.push_back(r.meanRate[k]);
     timeRate.push_back(r.windowProcessTime > 0.0 ? windowDepth[k] / r.windowProcessTime : 0.0);
     r.frontMeanRate += r.meanRate[k];
   }
-  if (!rate.empty()) r.frontMeanRate /= static_cast<double>(rate.size());
-  if (r.windowSteps > 0 && rate.size() >= 3) {
-    r.fit = analysis::fitSine(theta, rate);
+  if (!theta.empty()) r.frontMeanRate /= static_cast<double>(theta.size());
+  if (r.windowSteps > 0 && w.fitted) {
+    r.fit = w.fit;
     r.sawingRate = r.fit.maximum;
     r.timeWeightedSawingRate = analysis::fitSine(theta, timeRate).maximum;
-  }
-  if (r.steps > 0 && r.windowProcessTime > 0.0) {
-    const int first = r.steps - r.windowSteps;
-    r.feedRate = windowFeed(steps, static_cast<std::size_t>(first)) / r.windowProcessTime;
   }
   r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
 }
@@ -243,14 +311,14 @@ Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
   const RemovalModel removal(config.removal);
   const int np = finalProfile.partitionCount();
   r.steps = static_cast<int>(steps.size());
-  setStopReason(r, config, steps);
+  setStopReason(r, config, steps, partitions);
   r.grainsLost = grainsLost;
   r.windowSteps = std::min(config.process.window_steps, r.steps);
   const std::vector<double> windowDepth = windowSums(r, config, steps, partitions, np);
   r.crackDepth.assign(np, 0.0);
   for (int k = 0; k < np; ++k)
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
-  frontRates(r, config, steps, windowDepth, np);
+  frontRates(r, config, steps, partitions, windowDepth, np);
   r.kerfWidth = finalProfile.kerfWidth();
   r.initialKerfWidth =
       (config.wire.diameter_um + 2.0 * config.ingot.side_gap_ratio * config.ingot.initial_gap_um) *

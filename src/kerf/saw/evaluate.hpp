@@ -61,6 +61,10 @@ struct Results {
   /// process time. feedRate = wire feed / sum(s dT); timeWeightedSawingRate = the fitted
   /// sine's maximum of sum(du_k) / sum(s dT) per partition [m/s].
   double feedRate = 0.0, timeWeightedSawingRate = 0.0;
+  /// The volume-equivalent feed rate v_eq [m/s]: the window's removal rate (grains and wire,
+  /// per DEM time) over the mean kerf width times L, the speed at which a front of the
+  /// kerf's width would advance if all of the removed volume went into the advance.
+  double equivalentFeedRate = 0.0;
   double windowProcessTime = 0.0;    // sum of s dT over the window [s]
   double windowWireLoadShare = 0.0;  // mean over the window
   /// How fast the wire-ingot gap closed over the window, per unit of the wire's feed: minus
@@ -97,8 +101,29 @@ struct StopCheck {
   bool stationary = false;
   std::string reason;  // "stationary_sawing" or what is missing, in words
 };
-StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps);
+/// ... and, last, the window's three rates agree (process.max_rate_ratio): the fitted sine's
+/// maximum and the volume-equivalent feed rate each within that factor of the feed rate
+/// (windowRates), which needs the partition records of the same steps.
+StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
+                    const std::vector<std::vector<PartitionRecord>>& partitions);
 /// stopCheck(...).stationary.
-bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps);
+bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps,
+                    const std::vector<std::vector<PartitionRecord>>& partitions);
+
+/// The rates of the last `window` steps (MODEL.md 6), shared by the stop rule and
+/// evaluateRun: each partition's mean rate, the sine fitted to the front's (partitions
+/// flank_partitions .. + front_partitions at their nominal angles; `fitted` false with fewer
+/// than three), the process time sum(s dT), the feed rate (the wire's feed over it) and the
+/// volume-equivalent feed rate (Results::equivalentFeedRate).
+struct WindowRates {
+  std::vector<double> meanRate;  // per partition [m/s]
+  analysis::SineFit fit{};
+  bool fitted = false;
+  double processTime = 0.0;         // [s]
+  double feedRate = 0.0;            // [m/s]
+  double equivalentFeedRate = 0.0;  // [m/s]
+};
+WindowRates windowRates(const Config& config, const std::vector<StepRecord>& steps,
+                        const std::vector<std::vector<PartitionRecord>>& partitions, int window);
 
 }  // namespace kerf::saw

@@ -182,6 +182,81 @@ void IngotProfile::offset(std::span<const double> du) {
   }
 }
 
+namespace {
+// An angle difference wrapped into (-pi, pi].
+double wrapAngle(double a) {
+  constexpr double kPi = std::numbers::pi;
+  while (a > kPi) a -= 2.0 * kPi;
+  while (a <= -kPi) a += 2.0 * kPi;
+  return a;
+}
+
+// The x where the polyline `v` crosses the height y nearest to cx on one side (left: the
+// largest x <= cx; right: the smallest x >= cx). `fallback` where it does not cross.
+double flankCrossing(std::span<const Vec2> v, double y, double cx, bool left, double fallback) {
+  bool found = false;
+  double best = fallback;
+  for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+    const Vec2& a = v[k];
+    const Vec2& b = v[k + 1];
+    const double lo = std::min(a.y(), b.y()), hi = std::max(a.y(), b.y());
+    if (y < lo || y > hi || !(hi > lo)) continue;
+    const double x = a.x() + (y - a.y()) * (b.x() - a.x()) / (b.y() - a.y());
+    if (left ? x > cx : x < cx) continue;
+    if (!found || (left ? x > best : x < best)) best = x;
+    found = true;
+  }
+  return best;
+}
+
+// The radius at which the ray from c at angle theta crosses the polyline `v`, nearest to c,
+// interpolated linearly in the angle along each crossed segment; `fallback` where none is.
+double frontCrossing(std::span<const Vec2> v, const Vec2& c, double theta, double fallback) {
+  bool found = false;
+  double best = fallback;
+  for (std::size_t k = 0; k + 1 < v.size(); ++k) {
+    const Vec2 a = v[k] - c, b = v[k + 1] - c;
+    const double ta = std::atan2(a.y(), a.x());
+    const double span = wrapAngle(std::atan2(b.y(), b.x()) - ta);
+    if (!(std::abs(span) > 0.0)) continue;
+    const double t = wrapAngle(theta - ta) / span;
+    if (t < 0.0 || t > 1.0) continue;
+    const double r = a.norm() + t * (b.norm() - a.norm());
+    if (!found || r < best) best = r;
+    found = true;
+  }
+  return best;
+}
+}  // namespace
+
+void IngotProfile::remeshWindow(const Vec2& centre, double flankLength) {
+  if (!(flankLength > 0.0))
+    throw std::invalid_argument("IngotProfile::remeshWindow: the flank length must be > 0");
+  const int n = partitionCount();
+  const int left = frontFirst_, front = frontLast_ - frontFirst_ + 1, right = n - frontLast_ - 1;
+  if (left < 1 || right < 1 || front < 1)
+    throw std::invalid_argument("IngotProfile::remeshWindow: needs two flanks and a front");
+  oldVertices_.assign(vertices_.begin(), vertices_.end());
+  const std::span<const Vec2> old(oldVertices_);
+  const double cx = centre.x(), cy = centre.y();
+  auto level = [&](int i, int count) {  // height of flank vertex i (0 = bottom) of count
+    return cy - flankLength * (1.0 - static_cast<double>(i) / count);
+  };
+  for (int i = 0; i <= left; ++i)  // left flank bottom -> top, then the left junction
+    vertices_[static_cast<std::size_t>(i)] =
+        Vec2(flankCrossing(old, level(i, left), cx, true, old.front().x()), level(i, left));
+  for (int j = 1; j < front; ++j) {
+    const double theta = std::numbers::pi * (1.0 - static_cast<double>(j) / front);
+    const Vec2 u(std::cos(theta), std::sin(theta));
+    const std::size_t i = static_cast<std::size_t>(frontFirst_ + j);
+    const double r = frontCrossing(old, centre, theta, (old[i] - centre).norm());
+    vertices_[i] = centre + r * u;
+  }
+  for (int i = right; i >= 0; --i)  // the right junction, then the right flank top -> bottom
+    vertices_[static_cast<std::size_t>(n - i)] =
+        Vec2(flankCrossing(old, level(i, right), cx, false, old.back().x()), level(i, right));
+}
+
 IngotProfile IngotProfile::offsetCopy(std::span<const double> du) const {
   IngotProfile copy = *this;
   copy.offset(du);

@@ -59,9 +59,11 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   frontPartitions = c.ingot.front_partitions;
   elementsAlongWire = c.ingot.elements_along_wire;
   radialUpdate = c.ingot.update != "normal";
+  windowRemesh = c.ingot.remesh == "window";
   period = c.process.period_us * kUm;
   maxDepth = c.process.max_depth_um * kUm;
   footprintDiameters = c.removal.footprint_diameters;
+  rateMemorySteps = c.removal.rate_memory_steps;
   elasticEventForce = c.removal.event_force != "total";
   prestonWire = c.wire.ingot_removal == "preston";
   zoneBehindWire = c.grains.zone_behind_wire_um * kUm;

@@ -47,11 +47,13 @@ struct ProcessParams {
   double initialSideGap = 0.0;  // the same at the sides (ingot.side_gap_ratio) [m]
   double ingotThickness = 0.0;  // of the elements [m]
   int flankPartitions = 0, frontPartitions = 0, elementsAlongWire = 1;
-  bool radialUpdate = true;  // ingot.update = "radial" (else "normal": offset)
+  bool radialUpdate = true;   // ingot.update = "radial" (else "normal": offset)
+  bool windowRemesh = false;  // ingot.remesh = "window" (else "material")
   // Removal and the process step.
   double period = 0.0;            // dT [s]
   double maxDepth = 0.0;          // du* [m]
   double footprintDiameters = 0;  // footprint width / d_eq
+  int rateMemorySteps = 1;        // removal.rate_memory_steps
   bool elasticEventForce = true;  // removal.event_force = "elastic" (else "total")
   bool prestonWire = true;        // wire.ingot_removal = "preston" (else "none")
   // The process zone.

@@ -211,6 +211,12 @@ void SawingProcess::computeStepRemoval(StepRecord& rec) {
     }
   }
   computeRemoval(sumV0_, ingot_.areas(), params_.period, params_.maxDepth, removalStep_);
+  // Rate memory (removal.rate_memory_steps, docs/MODEL.md 5): the depths from the mean rate
+  // of this step and the ones before it; the records keep this step's own rates.
+  if (params_.rateMemorySteps > 1) {
+    rememberedRates(removalStep_.rate, partitions_, params_.rateMemorySteps, memoryRate_);
+    depthsFromRates(memoryRate_, params_.period, params_.maxDepth, removalStep_);
+  }
 }
 
 std::vector<PartitionRecord> SawingProcess::partitionRecords() const {
@@ -244,6 +250,10 @@ void SawingProcess::moveProfileAndRecentre(StepRecord& rec) {
   w.position.y() = 0.0;
   for (Vec3& p : world_->grains().pos) p.y() -= dy;
   profile_.translate(Vec2(0.0, -dy));
+  // The profile's window (ingot.remesh = "window", docs/MODEL.md 5): resampled on the mesh
+  // attached to the wire's centre, now at (x, 0), with flanks the initial R0 long.
+  if (params_.windowRemesh)
+    profile_.remeshWindow(Vec2(w.position.x(), 0.0), params_.wireRadius + params_.initialGap);
   // The ingot elements from the moved and translated profile: one rebuild per step.
   ingot_.rebuild(profile_, *world_);
   rec.feed = feed_;
@@ -320,7 +330,7 @@ void SawingProcess::fillFromBehind() {
 }
 
 bool SawingProcess::converged() const {
-  return kerfStationary(config_, steps_);
+  return kerfStationary(config_, steps_, partitions_);
 }
 
 bool SawingProcess::finished() const {

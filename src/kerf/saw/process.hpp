@@ -149,6 +149,7 @@ class SawingProcess {
   IngotPieces ingot_;
   EventDetector detector_;
   RemovalStep removalStep_;
+  std::vector<double> memoryRate_;  // the remembered rates (removal.rate_memory_steps)
   std::vector<double> sumV0_, stepMaxForce_, arcStart_, wireImpulse_;
   std::vector<int> stepEvents_;
   std::vector<ForceSample> forceSamples_;

@@ -44,13 +44,19 @@ void computeRemoval(std::span<const double> sumV0, std::span<const double> area,
   if (!(period > 0.0)) throw std::invalid_argument("computeRemoval: period must be > 0");
   const std::size_t n = sumV0.size();
   out.rate.resize(n);  // no allocation once the buffers have this size
-  out.depth.resize(n);
-  double rMax = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
+  for (std::size_t k = 0; k < n; ++k)
     // A partition of zero area cannot receive an event; treat it as no removal.
     out.rate[k] = area[k] > 0.0 ? sumV0[k] / (area[k] * period) : 0.0;
-    rMax = std::max(rMax, out.rate[k]);
-  }
+  depthsFromRates(out.rate, period, maxDepth, out);
+}
+
+void depthsFromRates(std::span<const double> rate, double period, double maxDepth,
+                     RemovalStep& out) {
+  if (!(period > 0.0)) throw std::invalid_argument("depthsFromRates: period must be > 0");
+  const std::size_t n = rate.size();
+  out.depth.resize(n);
+  double rMax = 0.0;
+  for (std::size_t k = 0; k < n; ++k) rMax = std::max(rMax, rate[k]);
   out.maxRate = rMax;
   if (!(rMax > 0.0)) {  // no event anywhere: nothing moves (MODEL.md 5)
     std::fill(out.depth.begin(), out.depth.end(), 0.0);
@@ -60,8 +66,26 @@ void computeRemoval(std::span<const double> sumV0, std::span<const double> area,
   }
   out.scale = maxDepth / (rMax * period);
   // du_k = r_k s dT = du* r_k / r_max; the ratio form makes the largest depth exactly du*.
-  for (std::size_t k = 0; k < n; ++k) out.depth[k] = maxDepth * (out.rate[k] / rMax);
+  for (std::size_t k = 0; k < n; ++k) out.depth[k] = maxDepth * (rate[k] / rMax);
   out.moved = true;
+}
+
+void rememberedRates(std::span<const double> current,
+                     std::span<const std::vector<PartitionRecord>> earlier, int memorySteps,
+                     std::vector<double>& out) {
+  out.assign(current.begin(), current.end());
+  const std::size_t used =
+      std::min(earlier.size(), static_cast<std::size_t>(std::max(memorySteps, 1) - 1));
+  if (used == 0) return;
+  // Oldest first, then this step: one order of summation, whatever N.
+  std::fill(out.begin(), out.end(), 0.0);
+  for (std::size_t i = earlier.size() - used; i < earlier.size(); ++i) {
+    if (earlier[i].size() != current.size())
+      throw std::invalid_argument("rememberedRates: a step with another partition count");
+    for (std::size_t k = 0; k < out.size(); ++k) out[k] += earlier[i][k].rate;
+  }
+  const double n = static_cast<double>(used + 1);
+  for (std::size_t k = 0; k < out.size(); ++k) out[k] = (out[k] + current[k]) / n;
 }
 
 void depositFootprint(std::span<const double> arcStart, int partition, double along, double width,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "kerf/saw/config.hpp"
+#include "kerf/saw/records.hpp"
 
 namespace kerf::saw {
 
@@ -52,6 +53,18 @@ struct RemovalStep {
 /// No removal anywhere (all sumV0 zero): rates and depths 0, scale 0, moved = false.
 void computeRemoval(std::span<const double> sumV0, std::span<const double> area, double period,
                     double maxDepth, RemovalStep& out);
+/// The scale and depths of eqs. 5-6 from given rates r_k [m/s] (computeRemoval's second
+/// half): s = du*/(r_max dT), du_k = du* r_k / r_max, maxRate = r_max; out.rate is left as
+/// it is. All rates zero: depths 0, scale 0, moved = false.
+void depthsFromRates(std::span<const double> rate, double period, double maxDepth,
+                     RemovalStep& out);
+/// The rates a profile update uses with removal.rate_memory_steps = N (docs/MODEL.md 5,
+/// "Rate memory"): the mean of each partition's rate over this step (`current`) and the
+/// N - 1 steps before it (`earlier`: the run's partition records, oldest first; fewer at
+/// the start of a run), written to `out`. N = 1: `current` itself, the paper's update.
+void rememberedRates(std::span<const double> current,
+                     std::span<const std::vector<PartitionRecord>> earlier, int memorySteps,
+                     std::vector<double>& out);
 
 /// Adds the volume v0 of one event to sumV0, spread over its footprint (choice, see
 /// docs/MODEL.md "Footprint"): uniformly over an interval of the profile's arc length

@@ -44,6 +44,8 @@ LABELS = {
     "run_removal_rate_um3_s": "removed volume per time, whole run [um^3/s]",
     "feed_rate_um_s": "time-consistent feed rate [um/s]",
     "time_weighted_sawing_rate_um_s": "time-weighted sawing rate [um/s]",
+    "sine_offset_um_s": "fitted sine's offset c [um/s]",
+    "equivalent_feed_rate_um_s": "volume-equivalent feed rate [um/s]",
     "window_wire_load_share": "share of the load on the wire-ingot contact",
     "window_wire_removal_share": "share of the removal by the wire-ingot contact (Preston)",
     "front_lag_fraction": "wire-ingot gap closing per unit of feed, fitted over the window",
