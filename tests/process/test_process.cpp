@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -440,4 +441,55 @@ TEST(ProcessSlow, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
     }
   }
   EXPECT_TRUE(checked) << "the wire never carried load after a grain event in 30 steps";
+}
+
+TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume) {
+  // ingot.remesh = "window" with a rate memory of 4 steps, under a load that makes the wire
+  // advance: after every step the flanks end R0 below the wire's centre and the front's
+  // interior vertices lie on the layout's rays from it, no partition grows beyond twice its
+  // initial length, and a process restored from a checkpoint steps on to the same bytes
+  // (the memory is read from the partition records the checkpoint holds).
+  Config c = tinyConfig();
+  c.ingot.remesh = "window";
+  c.removal.rate_memory_steps = 4;
+  c.wire.pressure_MPa = 1.0;
+  const double r0 = 0.5e-6 * c.wire.diameter_um + 1e-6 * c.ingot.initial_gap_um;
+  saw::SawingProcess p(c);
+  std::vector<double> l0;
+  for (int k = 0; k < p.profile().partitionCount(); ++k) l0.push_back(p.profile().length(k));
+  const auto dir = std::filesystem::path(KERF_BINARY_DIR) / "test-runs" / "window-memory";
+  std::filesystem::remove_all(dir);
+  int moved = 0;
+  for (int s = 0; s < 8; ++s) {
+    moved += p.runStep().moved ? 1 : 0;
+    const auto v = p.profile().vertices();
+    const Vec2 centre(p.world().wire().position.x(), 0.0);
+    // Heights set from R0 by one multiply-add: round-off of 1e-20 m, far below 1e-15 m.
+    EXPECT_NEAR(v.front().y(), -r0, 1e-15) << s;
+    EXPECT_NEAR(v.back().y(), -r0, 1e-15) << s;
+    const int first = p.profile().frontFirst(), front = p.profile().frontLast() - first + 1;
+    for (int j = 1; j < front; ++j) {
+      const double theta = std::numbers::pi * (1.0 - static_cast<double>(j) / front);
+      const Vec2 d = v[first + j] - centre;
+      // On the ray: the cross product with its direction vanishes to round-off of ~1e-4 m
+      // coordinates times 1e-16.
+      EXPECT_NEAR(d.x() * std::sin(theta) - d.y() * std::cos(theta), 0.0, 1e-18) << s << " " << j;
+    }
+    for (int k = 0; k < p.profile().partitionCount(); ++k)
+      EXPECT_LE(p.profile().length(k), 2.0 * l0[k]) << s << " " << k;
+    if (s == 4) {
+      io::RunOutput out(dir, c, -1);
+      out.writeCheckpoint(p, 0.0);
+    }
+  }
+  EXPECT_GT(moved, 2);  // the test is about a profile that moves
+  EXPECT_GT(p.steps().back().feed, 0.0);
+  saw::SawingProcess q(c);
+  ASSERT_EQ(io::loadRunCheckpoint(dir, q, false, nullptr), 5);
+  for (int s = 5; s < 8; ++s) q.runStep();
+  EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
+  const auto a = p.profile().vertices(), b = q.profile().vertices();
+  EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()));
+  EXPECT_EQ(p.steps().back().scale, q.steps().back().scale);
+  std::filesystem::remove_all(dir);
 }

@@ -123,12 +123,14 @@ TEST(RunCliSlow, ReportReproducesTheSummary) {
   // Two runs: the short one ends at max_steps; the second stops as stationary (a tolerance
   // of 100 % over a 2-step window: the first window in which a step removed material; the
   // front may lag the wire by up to 2x the feed, since a tiny run is still crossing its
-  // initial gap), so the report must also rebuild the stop rule's inputs (which steps
-  // moved, the feed, the apex distance, the wire on the ingot).
+  // initial gap, and its rates may disagree by up to 1000x), so the report must also rebuild
+  // the stop rule's inputs (which steps moved, the feed, the apex distance, the wire on the
+  // ingot, the partitions' rates).
   const std::string stationary =
       std::string("--preset tiny --set process.max_steps=12 ") +
       "--set process.window_steps=2 --set process.stationary_tolerance=1 " +
-      "--set process.max_front_lag_fraction=2 " + "--set output.vtk_every=0 --threads 1 --quiet";
+      "--set process.max_front_lag_fraction=2 --set process.max_rate_ratio=1000 " +
+      "--set output.vtk_every=0 --threads 1 --quiet";
   for (const std::string& args : {std::string(kShortRun), stationary}) {
     SCOPED_TRACE(args);
     const fs::path out = freshDir("report");
@@ -147,7 +149,8 @@ TEST(RunCliSlow, ReportReproducesTheSummary) {
     EXPECT_EQ(after["converged"], before["converged"]);
     EXPECT_EQ(after["stop_reason"], before["stop_reason"]);
     for (const char* k :
-         {"feed_rate_um_s", "time_weighted_sawing_rate_um_s", "window_wire_load_share"})
+         {"feed_rate_um_s", "time_weighted_sawing_rate_um_s", "window_wire_load_share",
+          "sine_offset_um_s", "equivalent_feed_rate_um_s"})
       EXPECT_NEAR(after[k].get<double>(), before[k].get<double>(),
                   1e-9 * (1.0 + std::abs(before[k].get<double>())))
           << k;
