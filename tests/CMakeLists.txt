@@ -94,3 +94,9 @@ add_test(NAME scripts_front_grains
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
 set_tests_properties(scripts_front_grains PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+# docs/VALIDATION.md's figures and tables from docs/data/ (numpy and matplotlib), drawn
+# into a temporary directory.
+add_test(NAME scripts_validation_figures
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_validation_figures.py)
+set_tests_properties(scripts_validation_figures PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")

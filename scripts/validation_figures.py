@@ -1,0 +1,204 @@
+#!/usr/bin/env python3
+"""The figures and tables of docs/VALIDATION.md, from the sweep tables in docs/data/.
+
+Usage: /usr/bin/python3 scripts/validation_figures.py [OUT_DIR]
+  OUT_DIR defaults to docs/images/validation. Writes one PNG per finding and
+  tables.md, the tables that docs/VALIDATION.md quotes (each between the markers
+  <!-- table NAME --> and <!-- end table -->; a test checks that the document holds
+  them exactly). Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
+
+Each data file is a `kerf sweep` sweep.csv (one row a case and seed). A value is the
+mean over the seeds with two standard errors (2 s / sqrt(n), s the sample standard
+deviation); the error bars of the figures are the same intervals.
+"""
+import csv
+import math
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+DATA = ROOT / "docs" / "data"
+WINDOW_STEPS = 30  # the stop rule's window (process.window_steps of every study here)
+
+
+def read(name, **fixed):
+    """Rows of docs/data/NAME as dicts; FIXED adds keys a study set for all its cases."""
+    with open(DATA / name, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        for k, v in fixed.items():
+            r.setdefault(k, str(v))
+    return rows
+
+
+def groups(rows, keys):
+    """Rows grouped by the values of KEYS, in the order the values first appear."""
+    out = {}
+    for r in rows:
+        out.setdefault(tuple(r[k] for k in keys), []).append(r)
+    return out
+
+
+def stats(values):
+    """Mean and two standard errors (0 for one value)."""
+    v = np.asarray(values, dtype=float)
+    if len(v) < 2:
+        return float(v.mean()), 0.0
+    return float(v.mean()), float(2 * v.std(ddof=1) / math.sqrt(len(v)))
+
+
+def fmt(mean, err):
+    """mean ± err, both to the second significant digit of err."""
+    if err <= 0 or not math.isfinite(err):
+        return f"{mean:.3g}"
+    decimals = max(0, 1 - math.floor(math.log10(err)))
+    m, e = round(mean, decimals), round(err, decimals)
+    if decimals == 0:  # round the integers to err's two digits too
+        step = 10 ** max(0, math.floor(math.log10(err)) - 1)
+        m, e = round(mean / step) * step, round(err / step) * step
+        return f"{m:,.0f} ± {e:,.0f}".replace(",", " ")
+    return f"{m:.{decimals}f} ± {e:.{decimals}f}"
+
+
+def column(rows, key, scale=1.0):
+    return [float(r[key]) * scale for r in rows]
+
+
+def table_rows(rows, keys, labels, scale=1.0):
+    """Markdown rows: the case's keys, seeds, then the measures of docs/VALIDATION.md."""
+    head = labels + ["seeds", "run removal [µm³/s]", "fitted sawing rate [µm/s]",
+                     "feed rate [µm/s]", "events / step", "largest event force [mN]",
+                     "kerf [µm]", "crack − kerf [µm]", "stationary sawing"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for case, rs in groups(rows, keys).items():
+        crack_margin = [float(r["crack_width_um"]) - float(r["kerf_width_um"]) for r in rs]
+        cells = list(case) + [
+            str(len(rs)),
+            fmt(*stats(column(rs, "run_removal_rate_um3_s", scale))),
+            fmt(*stats(column(rs, "sawing_rate_um_s"))),
+            fmt(*stats(column(rs, "feed_rate_um_s"))),
+            f"{np.mean(column(rs, 'window_events')) / WINDOW_STEPS:.1f}",
+            fmt(*stats(column(rs, "max_event_force_mN"))),
+            f"{np.mean(column(rs, 'kerf_width_um')):.1f}",
+            fmt(*stats(crack_margin)),
+            f"{sum(int(float(r['converged'])) for r in rs)} of {len(rs)}",
+        ]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def plot(path, rows, x, curves, ylabel, title, scale=1.0, key="run_removal_rate_um3_s",
+         xlabel="lapping pressure [MPa]", categorical=False):
+    """One curve per value of CURVES: mean ± 2 SE of KEY over the seeds against X."""
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    xs_all = []
+    for label, rs in groups(rows, [curves]).items():
+        pts = groups(rs, [x])
+        xs = list(pts)
+        xs_all += [k[0] for k in xs]
+        pos = list(range(len(xs))) if categorical else [float(k[0]) for k in xs]
+        m_e = [stats(column(v, key, scale)) for v in pts.values()]
+        ax.errorbar(pos, [m for m, _ in m_e], yerr=[e for _, e in m_e], marker="o",
+                    capsize=3, label=f"{curves.split('.')[-1]} = {label[0]}")
+    if categorical:
+        names = list(dict.fromkeys(xs_all))
+        ax.set_xticks(range(len(names)), names)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title + "; mean ± 2 SE", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def widths_plot(path, rows):
+    """Kerf and crack-affected width against pressure at 5 m/s, with the initial kerf."""
+    rs = [r for r in rows if r["wire.speed_m_s"] == "5"]
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for key, label in (("kerf_width_um", "kerf width"), ("crack_width_um", "crack-affected width")):
+        pts = groups(rs, ["wire.pressure_MPa"])
+        m_e = [stats(column(v, key)) for v in pts.values()]
+        ax.errorbar([float(k[0]) for k in pts], [m for m, _ in m_e], yerr=[e for _, e in m_e],
+                    marker="o", capsize=3, label=label)
+    ax.axhline(float(rs[0]["kerf_width_um"]) - float(rs[0]["kerf_widening_um"]), color="grey",
+               ls="--", label="initial kerf")
+    ax.set_xlabel("lapping pressure [MPa]")
+    ax.set_ylabel("width [µm]")
+    ax.set_title("widths against pressure, 5 m/s (quick, 3 seeds); mean ± 2 SE", fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(out):
+    out.mkdir(parents=True, exist_ok=True)
+    removal = "run removal [µm³/s]"
+    per_01 = "run removal per 0.1 mm of wire [µm³/s]"
+    tables = {}
+
+    ps = read("pressure_speed_sweep.csv")
+    tables["pressure"] = table_rows(ps, ["wire.pressure_MPa", "wire.speed_m_s"],
+                                    ["p [MPa]", "v [m/s]"])
+    plot(out / "pressure_removal.png", ps, "wire.pressure_MPa", "wire.speed_m_s", removal,
+         "removal against pressure (quick, 3 seeds)")
+    widths_plot(out / "pressure_widths.png", ps)
+
+    ws = read("wire_speed_sweep.csv")
+    tables["wire_speed"] = table_rows(ws, ["wire.speed_m_s", "wire.pressure_MPa"],
+                                      ["v [m/s]", "p [MPa]"])
+    plot(out / "wire_speed_removal.png", ws, "wire.pressure_MPa", "wire.speed_m_s", removal,
+         "removal for three wire speeds (quick, 3 seeds)")
+
+    gc = read("grain_count_sweep.csv")
+    tables["grain_count"] = table_rows(gc, ["grains.count", "wire.pressure_MPa"],
+                                       ["grains", "p [MPa]"])
+    plot(out / "grain_count_removal.png", gc, "wire.pressure_MPa", "grains.count", removal,
+         "removal for three grain counts (quick, 3 seeds)")
+
+    # Grit in the 0.2 mm cell: all seeds of the four sweeps, the removal per 0.1 mm.
+    grit = (read("grit_L02_sweep.csv") + read("grit_L02_p05_seeds4-6_sweep.csv", **{
+        "wire.pressure_MPa": 0.5}) + read("grit_L02_p05_seeds7-12_sweep.csv", **{
+            "wire.pressure_MPa": 0.5}) + read("grit_L02_p01_seeds4-9_sweep.csv", **{
+                "wire.pressure_MPa": 0.1}))
+    grit.sort(key=lambda r: (float(r["wire.pressure_MPa"]), r["grains.grit"]))
+    tables["grit_L02"] = table_rows(grit, ["grains.grit", "wire.pressure_MPa"],
+                                    ["grit", "p [MPa]"], scale=0.5)
+    plot(out / "grit_removal.png", grit, "grains.grit", "wire.pressure_MPa", per_01,
+         "removal per grit, L = 0.2 mm (quick, 5-12 seeds)", scale=0.5, xlabel="grit",
+         categorical=True)
+    g01 = read("grit_L01_sweep.csv")
+    tables["grit_L01"] = table_rows(g01, ["grains.grit", "wire.pressure_MPa"],
+                                    ["grit", "p [MPa]"])
+    f400 = read("grit_F400_L03_sweep.csv")
+    tables["grit_F400_L03"] = table_rows(f400, ["wire.pressure_MPa"], ["p [MPa]"], scale=1 / 3)
+
+    sh = read("shape_sweep.csv")
+    tables["shape"] = table_rows(sh, ["grains.shape", "wire.pressure_MPa"], ["shape", "p [MPa]"])
+    plot(out / "shape_removal.png", sh, "grains.shape", "wire.pressure_MPa", removal,
+         "removal per grain shape (quick, 3 seeds)", xlabel="shape", categorical=True)
+
+    db = read("debris_sweep.csv")
+    tables["debris"] = table_rows(db, ["grains.debris_volume_fraction", "wire.pressure_MPa"],
+                                  ["debris fraction", "p [MPa]"])
+    plot(out / "debris_removal.png", db, "wire.pressure_MPa", "grains.debris_volume_fraction",
+         removal, "removal for three debris fractions (quick, 3 seeds)")
+
+    text = []
+    for name, lines in tables.items():
+        text += [f"<!-- table {name} -->"] + lines + ["<!-- end table -->", ""]
+    (out / "tables.md").write_text("\n".join(text))
+    return tables
+
+
+if __name__ == "__main__":
+    main(pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "images" / "validation")
