@@ -1,5 +1,5 @@
 // `kerf bench --scene box`: grains poured into a box under gravity and settled, the scene
-// other DEM codes benchmark (issue 11).
+// other DEM codes benchmark.
 #include <fmt/format.h>
 
 #include <algorithm>

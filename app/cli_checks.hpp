@@ -1,5 +1,5 @@
 #pragma once
-// Range checks of command-line options with readable messages (issue 12, defect 16):
+// Range checks of command-line options with readable messages:
 // CLI11's NonNegativeNumber printed its upper bound, DBL_MAX, with all 309 digits, and
 // PositiveNumber said "--jobs: Value 0 not in range 0 to ...".
 #include <CLI/CLI.hpp>

@@ -1,5 +1,5 @@
 // `kerf bench`: the speed of the DEM engine on benchmark scenes (issues 3 and 11):
-//   channel  the wire pressed into a kerf full of F800 grains (the issue 3 scene);
+//   channel  the wire pressed into a kerf full of F800 grains (bench/README.md);
 //   sawing   the real process scene of a preset after the wire has closed the gap;
 //   box      F800 grains poured into a closed box under gravity and settled (the packing
 //            other DEM codes benchmark).

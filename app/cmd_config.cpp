@@ -1,4 +1,4 @@
-// `kerf config` prints the fully resolved config; `kerf presets` lists the presets (issue 5).
+// `kerf config` prints the fully resolved config; `kerf presets` lists the presets.
 #include <fmt/format.h>
 
 #include <memory>

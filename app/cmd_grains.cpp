@@ -1,5 +1,5 @@
 // `kerf grains`: generate a sample of abrasive grains (MODEL.md 2.1) and write their
-// table, their shapes for ParaView and a size summary against the FEPA limits (issue 2).
+// table, their shapes for ParaView and a size summary against the FEPA limits.
 #include <fmt/format.h>
 
 #include <algorithm>

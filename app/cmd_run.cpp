@@ -1,4 +1,4 @@
-// `kerf run`: one simulation from a config, with progress, outputs and restart (issue 5).
+// `kerf run`: one simulation from a config, with progress, outputs and restart.
 #include <fmt/format.h>
 #include <unistd.h>
 

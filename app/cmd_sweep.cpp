@@ -1,4 +1,4 @@
-// `kerf sweep STUDY.toml`: a parameter study (issue 6). The command line; the work is in
+// `kerf sweep STUDY.toml`: a parameter study. The command line; the work is in
 // src/kerf/study/: ranks (which cases this process runs, the barrier), the case runner
 // (each case one `kerf run` child process) and the aggregation (sweep.csv, sweep_mean.csv,
 // the figures), which rank 0 does once every rank is done.

@@ -9,7 +9,7 @@
 
 namespace kerf::app {
 
-/// Exit codes shared by every command (issue 5): kOk, kFailed, kBadInput, kInterrupted.
+/// Exit codes shared by every command: kOk, kFailed, kBadInput, kInterrupted.
 using io::ExitCode;
 using enum io::ExitCode;
 

@@ -83,7 +83,7 @@ std::string notEmptyMessage(const fs::path& dir) {
 
 /// `name` as one safe component of the default output path out/<name>-<time>: letters,
 /// digits, '-', '_' and '.' kept, anything else (a '/', "..") made '_', no leading dot, at
-/// most 100 characters (issue 12: `name = "../../x"` wrote outside out/).
+/// most 100 characters (`name = "../../x"` must not write outside out/).
 std::string safeName(const std::string& name) {
   std::string s;
   for (const char ch : name) {
@@ -222,7 +222,7 @@ struct RunSession {
   std::string from;  // what the config was built from ("": a resume's own config.toml)
   std::optional<saw::SawingProcess> built;
   int resumeStep = -1;
-  double priorWall = 0.0;  // wall time of the run's earlier sessions
+  double priorWall = 0.0;  // wall time of the run's earlier starts (a resumed run)
   Clock::time_point wall0 = Clock::now();
   double wallSoFar() const {
     return priorWall + std::chrono::duration<double>(Clock::now() - wall0).count();

@@ -1,4 +1,4 @@
-// Micro-benchmarks of the geometry kernel's hot paths (issue 2 targets, bench/README.md):
+// Micro-benchmarks of the geometry kernel's hot paths (bench/README.md):
 // overlapping F800 grain pairs, cached rejection of separated neighbours, a grain against
 // an ingot element (a 10 um x 15 um x 1 mm brick); and the whole contact kernel, intersect()
 // plus the contact law, for each normal law (MODEL.md 3).

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Grains and gap per angle ahead of the wire (docs/VALIDATION.md, tenth session).
+"""Grains and gap per angle ahead of the wire (where the wire is carried).
 
     scripts/front_grains.py [--from DEG] [--to DEG] [--bins N] RUN_DIR STEP [STEP ...]
 

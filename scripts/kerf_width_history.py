@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How a run's kerf width, feed and wire-ingot gap evolve (docs/VALIDATION.md, eighth session).
+"""How a run's kerf width, feed and wire-ingot gap evolve (whether a run's kerf still widens).
 
     scripts/kerf_width_history.py [--every N] [--window W] RUN_DIR [RUN_DIR ...]
 

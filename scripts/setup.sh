@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs what is missing (Debian 12 packages only) and builds kerf in Release.
-# Idempotent: packages already present are not reinstalled; the build is incremental.
+# Installs what is missing (Debian 12 packages only), builds kerf in Release and installs
+# the kerf executable into /usr/local/bin (on the PATH; KERF_PREFIX=DIR installs into
+# DIR/bin instead). Idempotent: packages already present are not reinstalled; the build is
+# incremental.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -13,12 +15,16 @@ missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
 if ((${#missing[@]})); then
   echo "kerf setup: installing ${missing[*]}"
-  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
 cmake --preset release >/dev/null
 cmake --build --preset release -j "$(nproc)"
+prefix="${KERF_PREFIX:-/usr/local}"
+[ -w "$prefix" ] && SUDO=""
+$SUDO cmake --install build/release --prefix "$prefix" >/dev/null
+echo "kerf setup: $("$prefix/bin/kerf" --version) is $prefix/bin/kerf"

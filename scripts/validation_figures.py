@@ -3,9 +3,9 @@
 
 Usage: /usr/bin/python3 scripts/validation_figures.py [OUT_DIR]
   OUT_DIR defaults to docs/images/validation. Writes one PNG per finding and
-  tables.md, the tables that docs/VALIDATION.md quotes (each between the markers
-  <!-- table NAME --> and <!-- end table -->; a test checks that the document holds
-  them exactly). Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
+  tables.md, the tables that docs/VALIDATION.md (and, for the studies' cost,
+  docs/USER-GUIDE.md) quote, each between the markers <!-- table NAME --> and
+  <!-- end table -->; a test checks that the documents hold them exactly. Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
 
 Each data file is a `kerf sweep` sweep.csv (one row a case and seed). A value is the
 mean over the seeds with two standard errors (2 s / sqrt(n), s the sample standard
@@ -192,6 +192,20 @@ def main(out):
                                   ["debris fraction", "p [MPa]"])
     plot(out / "debris_removal.png", db, "wire.pressure_MPa", "grains.debris_volume_fraction",
          removal, "removal for three debris fractions (quick, 3 seeds)")
+
+    # What each reduced study costs: its runs' wall_time_s (one thread a run).
+    studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),
+               ("grain_count_reduced", gc), ("grit_reduced", g01),
+               ("grit_L02_reduced (seeds 1-3)", read("grit_L02_sweep.csv")),
+               ("shape_reduced", sh), ("debris_reduced", db)]
+    cost = ["| study (`examples/`) | runs | minutes a run: median (range) | core-hours in all |",
+            "|---|---|---|---|"]
+    for name, rows in studies:
+        wall = np.asarray(column(rows, "wall_time_s")) / 60
+        cost.append(f"| `{name.split()[0]}.toml`{name[len(name.split()[0]):]} | {len(rows)} | "
+                    f"{np.median(wall):.0f} ({wall.min():.1f}-{wall.max():.0f}) | "
+                    f"{wall.sum() / 60:.1f} |")
+    tables["costs"] = cost
 
     text = []
     for name, lines in tables.items():

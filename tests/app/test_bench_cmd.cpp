@@ -1,4 +1,4 @@
-// `kerf bench` run as a user runs it (issue 11): each scene runs a few steps at a tiny size
+// `kerf bench` run as a user runs it: each scene runs a few steps at a tiny size
 // and reports grain-steps/s, contacts per grain and the split per phase in its JSON line;
 // bad options exit with 2 and name the option and what is allowed. No speed is asserted.
 #include <gtest/gtest.h>

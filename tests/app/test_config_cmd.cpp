@@ -55,7 +55,7 @@ TEST(ConfigCommand, FileAndOverridesLayerOnThePreset) {
 }
 
 TEST(ConfigCommand, AFileAloneStartsFromTheDocumentedDefaultOrItsBase) {
-  // Issue 12, defect 14: a file without --preset started from the paper's defaults while
+  // Regression: a file without --preset started from the paper's defaults while
   // `kerf run --help` says the quick preset is the default (the README's example config
   // then ran the full paper model). It starts from quick, or from the preset its `base`
   // line names; `kerf run` says in its first line which.

@@ -143,7 +143,7 @@ TEST(GrainsCommand, BadArgumentsExitWithCode2AndSayWhatIsAllowed) {
 }
 
 TEST(GrainsCommand, ACountThatCannotFitInMemoryIsRefusedUpFront) {
-  // Issue 12, defect 6: --count 10000000 (about 93 GB) ran into std::bad_alloc or the OOM
+  // Regression: --count 10000000 (about 93 GB) ran into std::bad_alloc or the OOM
   // killer. It is refused before anything is allocated, naming the option.
   const auto out = workDir() / "huge";
   const Result r = runKerf("grains --count 10000000 --out '" + out.string() + "'");
@@ -153,7 +153,7 @@ TEST(GrainsCommand, ACountThatCannotFitInMemoryIsRefusedUpFront) {
 }
 
 TEST(GrainsCommand, NeverExitsZeroWithoutItsFilesAndTakesOnlySeedsThatFit) {
-  // Issue 12, defect 13: summary.json was checked before its flush at close, so a full disk
+  // Regression: summary.json was checked before its flush at close, so a full disk
   // gave exit 0 and a 0-byte file; --seed -1 and 2^64 silently became 2^64 - 1. Here
   // summary.json is a link to /dev/full (a full disk for the old in-place write): exit 0
   // must mean that the summary reads back (it is now written whole, then renamed).

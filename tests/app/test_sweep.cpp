@@ -1,4 +1,4 @@
-// `kerf sweep` run as a user runs it (issue 6): a small study end to end, resuming,
+// `kerf sweep` run as a user runs it: a small study end to end, resuming,
 // a broken case, the same study under mpirun, and every example study file.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -382,7 +382,7 @@ TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
 }
 
 TEST(SweepResumeSlow, InterruptOfTheSweepAloneStopsTheRunningCase) {
-  // Issue 12, defect 7: `kill -INT <sweep pid>` (not a terminal's Ctrl-C, which reaches the
+  // Regression: `kill -INT <sweep pid>` (not a terminal's Ctrl-C, which reaches the
   // whole process group) did not reach the running case; the sweep waited for it to end,
   // hours for real cases. SIGINT is forwarded like SIGTERM: the case stops at its next
   // DEM check, keeps its checkpoint, and the sweep exits 130.
@@ -411,7 +411,7 @@ TEST(SweepResumeSlow, InterruptOfTheSweepAloneStopsTheRunningCase) {
 }
 
 TEST(SweepResumeSlow, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
-  // Issue 12, defect 12: a case whose summary.json was unreadable (cut by a crash or a full
+  // Regression: a case whose summary.json was unreadable (cut by a crash or a full
   // disk) was counted done, silently left out of sweep.csv, exit 0. It is not done: the
   // re-run resumes it (only its end phase is left) and sweep.csv has every case again.
   const fs::path study = workDir() / "unreadable.toml";
@@ -441,7 +441,7 @@ TEST(SweepResumeSlow, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
 }
 
 TEST(SweepResumeSlow, AnEditedStudyIsNotMixedWithTheOldResults) {
-  // Issue 12, defect 9: after editing the study's [set], a re-run skipped the cases run
+  // Regression: after editing the study's [set], a re-run skipped the cases run
   // under the old values as done (case ids do not include [set]) and overwrote
   // DIR/study.toml, so the record no longer matched the results. It is refused, naming
   // the case and the key, with everything in DIR left as it was.
@@ -559,7 +559,7 @@ TEST(SweepExamples, GritCountsFollowEquation8) {
 }
 
 TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
-  // Issue 12, defects 6 and 12: a 20^10-case grid grew memory until the OOM killer, a 256^8
+  // Regression: a 20^10-case grid grew memory until the OOM killer, a 256^8
   // one overflowed to "0 of 0 cases", exit 0. The case count is checked (without
   // overflow) when the study is read: exit 2 naming the count, nothing created.
   const std::vector<std::string> keys = {"wire.pressure_MPa",   "wire.speed_m_s",
@@ -572,7 +572,7 @@ TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
     std::string toml = "base = \"tiny\"\n[vary]\n";
     for (int k = 0; k < nKeys; ++k) {
       toml += "\"" + keys[k] + "\" = [";
-      // 0.101 ... 0.356: inside the range of every one of these keys (issue 12's bounds:
+      // 0.101 ... 0.356: inside the range of every one of these keys (the keys' bounds:
       // hardness_GPa and n from 0.1, wire.speed_m_s from 0.01)
       for (int v = 1; v <= values; ++v)
         toml += (v > 1 ? ", " : "") + fmt::format("{}", 0.1 + v / 1000.0);

@@ -1,4 +1,4 @@
-// GrainStore's one list of arrays (issue 13): reserve, add, compact, the length check and
+// GrainStore's one list of arrays: reserve, add, compact, the length check and
 // the checkpoint all walk it, so every array is in step with the others.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Config loading, printing, overrides and validation (issue 5, MODEL.md "Config").
+// Config loading, printing, overrides and validation (MODEL.md "Config").
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -378,7 +378,7 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
       {"process", "window_steps", "1", "an integer in [2, 10000000]"},
       {"process", "max_steps", "0", "an integer in [1, 10000000]"},
       {"wire", "pressure_MPa", "inf", "in [0.001, 10] MPa"},
-      // Issue 12, defect 11: physical keys had no upper bounds.
+      // Regression: physical keys had no upper bounds.
       {"removal", "alpha", "1e+300", "in [0.01, 100]"},
       {"process", "max_depth_um", "1e+300", "in [0.0001, 50] um"},
       {"wire", "diameter_um", "1e+300", "in [10, 1000] um"},
@@ -434,7 +434,7 @@ TEST(ConfigErrors, CrossKeyRules) {
 }
 
 TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {
-  // Issue 12, defect 4: a lower truncation at or above the grit's ds3 (14 um for F800,
+  // Regression: a lower truncation at or above the grit's ds3 (14 um for F800,
   // 7 um for F1200) made the size sampler spin forever; it is refused as a cross-key rule.
   const std::string f800 = parseError("[grains]\nmin_diameter_um = 14\n");
   for (const char* word : {"bad.toml", "grains.min_diameter_um = 14", "F800", "ds3 = 14 um"})
@@ -556,8 +556,8 @@ TEST(ConfigResolve, Layering) {
 
   // Nothing: the embedded default.
   expectSameConfig(resolveConfig({}), presetConfig("quick"));
-  // A file alone: on top of the embedded default, as `kerf run --help` says (issue 12,
-  // defect 14: it was the paper's full model, days instead of minutes).
+  // A file alone: on top of the embedded default, as `kerf run --help` says (not the
+  // paper's full model, which takes days instead of minutes).
   std::string from;
   const Config file = resolveConfig({"", dir / "mine.toml", {}}, &from);
   EXPECT_EQ(file.name, "mine");

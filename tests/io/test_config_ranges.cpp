@@ -1,4 +1,4 @@
-// Issue 12, defect 11: every numeric config key has a lower and an upper bound, each
+// Regression: every numeric config key has a lower and an upper bound, each
 // bound admits every preset and example study, and a value far beyond it (1e300, 2^31) is
 // refused naming the key, the value and the range.
 #include <gtest/gtest.h>

@@ -170,7 +170,7 @@ std::set<std::string> spanWords(const std::string& markdown) {
 }
 
 TEST(DocsCoverage, UserGuideDocumentsEveryColumnAndSummaryField) {
-  // The run's files are a contract (issue 14: "each column of each CSV, each summary.json
+  // The run's files are a contract ("each column of each CSV, each summary.json
   // field"): a column or field added to the code without its entry in docs/USER-GUIDE.md
   // fails here.
   const std::set<std::string> words = spanWords(repoFile("docs/USER-GUIDE.md"));

@@ -1,5 +1,5 @@
 // Paper-style figures (src/kerf/io/figures.hpp) from a synthetic run directory written
-// in exactly the format of the process code (issue 5's file list).
+// in exactly the format of the process code (docs/USER-GUIDE.md's file list).
 #include <gtest/gtest.h>
 #include <unistd.h>
 

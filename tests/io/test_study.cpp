@@ -1,4 +1,4 @@
-// Study files for `kerf sweep` (issue 6): grid order, explicit cases, seeds, errors.
+// Study files for `kerf sweep`: grid order, explicit cases, seeds, errors.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -163,7 +163,7 @@ TEST(Study, BaseFileRelativeToTheStudyFile) {
   const Study s = loadStudy(dir / "st.toml");
   EXPECT_EQ(s.name, "st");
   EXPECT_EQ(s.baseConfig.wire.pressure_MPa, 0.4);
-  // A base file is read as `kerf run FILE` reads it (issue 12, defect 14): on top of the
+  // A base file is read as `kerf run FILE` reads it: on top of the
   // embedded default, or of the preset its own `base` names.
   EXPECT_EQ(s.baseConfig.domain.length_mm, presetConfig("quick").domain.length_mm);
   std::ofstream(dir / "cfg" / "paper.toml") << "base = \"paper\"\n[wire]\npressure_MPa = 0.4\n";

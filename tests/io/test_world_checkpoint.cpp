@@ -1,4 +1,4 @@
-// The dem state through the checkpoint archive (World::serialize, issue 13): every State
+// The dem state through the checkpoint archive (World::serialize): every State
 // array of GrainStore's list, the wire, the clock, the counters and the pair histories
 // come back bit for bit; a restored state that no run could have written is refused by
 // World::checkState with the field named.

@@ -1,4 +1,4 @@
-// Contact physics of the DEM world against numbers worked out by hand (issue 3), for
+// Contact physics of the DEM world against numbers worked out by hand, for
 // each normal law (MODEL.md 3): Nassauer & Kuna (the default) and volumetric.
 #include <gtest/gtest.h>
 
@@ -65,7 +65,7 @@ TEST_P(ContactPhysics, NormalImpactRestitutionMatchesSetValue) {
   // springs: volumetric F = E* A delta / L_c, Nassauer & Kuna F = k(x) E* sqrt(A) delta with
   // x = 2 + (perimeter / A) delta <= 2 + 1.1e-4 here (k constant to 4e-5). The dashpot of
   // MODEL.md 3 then gives exactly e, up to the pull it allows at the very end of the
-  // contact and the time discretisation: "within a few per cent" (issue 3).
+  // contact and the time discretisation: "within a few per cent".
   for (double e : {0.3, 0.5, 0.8}) {
     Drop d(GetParam(), e, 0.0, cubeTimeStep(GetParam()), Vec3(0, -0.2, 0));
     const double vin = 0.2;
@@ -209,7 +209,7 @@ TEST_P(ContactPhysics, ActionEqualsReaction) {
   EXPECT_LT(total.norm(), 1e-9 * g.force[0].norm() * 10 * kUm);
 }
 
-// The finite check (fused into the drift pass, issue 11): a grain whose state turns non-finite
+// The finite check (fused into the drift pass): a grain whose state turns non-finite
 // ends the step with an error that names it, whichever entry it is and wherever it sits
 // among the grains; a finite state passes. Parallel and serial teams alike (kParallelMin).
 TEST(FiniteCheck, ANonFiniteGrainEndsTheStepNamingIt) {

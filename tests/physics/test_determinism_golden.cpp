@@ -1,7 +1,7 @@
 // Determinism at a size where every OpenMP loop of the DEM step runs in parallel (as Box2D's
 // determinism test does): 400 randomly turned SiC boxes in a walled, z-periodic channel
 // with a sheared test flow, run on 1, 2 and 4 threads. The bytes of the state are hashed
-// and compared with a golden value (since the eleventh session's leaner integrator), so a change
+// and compared with a golden value (since the leaner integrator of kerf 0.3.0), so a change
 // that moves any bit of the dynamics (or makes it depend on the thread count) fails here.
 //
 // Regenerate (only when the dynamics is meant to change, and say so in the commit): run
@@ -25,7 +25,7 @@ using namespace kerf;
 
 namespace {
 constexpr double kUm = 1e-6;
-constexpr std::uint64_t kGoldenHash = 0xa1137c153d3f5beeULL;  // the lean integrator (issue 11)
+constexpr std::uint64_t kGoldenHash = 0xa1137c153d3f5beeULL;  // the lean integrator
 
 // A uniform shear flow along the wire axis, u_z = rate * y, shared among the team like the
 // slurry's (orphaned `omp for`); it records the largest team it ran in.

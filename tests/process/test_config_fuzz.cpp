@@ -1,4 +1,4 @@
-// Issue 12, config fuzz: every numeric key x {nan, inf, -inf, -1, 0, 1, 1e300, 2^31, a
+// Config fuzz: every numeric key x {nan, inf, -inf, -1, 0, 1, 1e300, 2^31, a
 // string, an array}, on the `tiny` preset with the smallest run the config allows. Either
 // bad input (exit 2, the message naming the key) or a run that exits 0 with finite numbers
 // in summary.json; never a hang, a crash or a blow-up. The values are first resolved in

@@ -1,4 +1,4 @@
-// Issue 12, fault injection: a `tiny` run killed with SIGKILL at many moments (seeded
+// Fault injection: a `tiny` run killed with SIGKILL at many moments (seeded
 // random ones, then in its end phase and while its figures are drawn) and resumed each
 // time with `kerf run --resume --out D` ends with the files of an uninterrupted run, all
 // but the wall-time fields.
@@ -152,10 +152,10 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   ASSERT_EQ(steps, 4) << "one steps.csv event per step, besides its creation and header";
   const long perStep = (end - toCheckpoint) / steps;  // rows, VTK files, checkpoint
 
-  // One session: a fresh start while no checkpoint exists (a run killed before its first
+  // One attempt: a fresh start while no checkpoint exists (a run killed before its first
   // one starts again, as a sweep does), else a resume.
   int kills = 0;
-  const auto session = [&](long killAt, const std::string& killOn) {
+  const auto attempt = [&](long killAt, const std::string& killOn) {
     if (!fs::exists(run / "checkpoint.kerf")) {
       fs::remove_all(run);
       fs::create_directories(run);
@@ -174,8 +174,8 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
     return killed;
   };
   // 20 kills at seeded random file events: a fresh start anywhere in its set-up or first
-  // step, a resume anywhere in its first 1.5 steps (so that some sessions finish a step and
-  // the kills spread over the run), and every session at the latest when the end phase
+  // step, a resume anywhere in its first 1.5 steps (so that some attempts finish a step and
+  // the kills spread over the run), and every attempt at the latest when the end phase
   // begins (its first grains_end.csv row), which the kills below take apart.
   std::mt19937 rng(12);
   std::uniform_int_distribution<long> freshMoment(1, toCheckpoint + perStep);
@@ -183,7 +183,7 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   std::set<std::size_t> stepsKilledIn;
   for (int i = 0; i < 20; ++i) {
     const long k = fs::exists(run / "checkpoint.kerf") ? resumeMoment(rng) : freshMoment(rng);
-    EXPECT_TRUE(session(k, "grains_end.csv")) << "kill " << i << " at event " << k;
+    EXPECT_TRUE(attempt(k, "grains_end.csv")) << "kill " << i << " at event " << k;
     // How far the run had got: its steps.csv rows (the header aside).
     if (fs::exists(run / "steps.csv")) {
       const std::string csv = slurp(run / "steps.csv");
@@ -196,12 +196,12 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   // The end phase: at the first row of grains_end.csv, of forces.csv, and at the summary's
   // temporary file.
   for (const char* file : {"grains_end.csv", "forces.csv", "summary.json.tmp"})
-    EXPECT_TRUE(session(0, file)) << "no kill at " << file;
+    EXPECT_TRUE(attempt(0, file)) << "no kill at " << file;
   EXPECT_FALSE(fs::exists(mark)) << "a kill in the end phase came after the figures";
   // The figures (the stand-in kills kerf once, then draws nothing), then to the end.
-  EXPECT_TRUE(session(0, "")) << "no kill while drawing the figures";
+  EXPECT_TRUE(attempt(0, "")) << "no kill while drawing the figures";
   EXPECT_TRUE(fs::exists(mark));
-  EXPECT_FALSE(session(0, "")) << "the last session ends the run";
+  EXPECT_FALSE(attempt(0, "")) << "the last attempt ends the run";
   EXPECT_EQ(kills, 20 + 4);  // 20 random, 3 in the end phase, 1 while drawing
 
   // Every file of the uninterrupted run, and no other (no NAME.tmp.PID left behind).

@@ -1,4 +1,4 @@
-// Issue 12, defects 15 and 16: a bad --out is refused up front (exit 2, naming --out, with
+// Regression: a bad --out is refused up front (exit 2, naming --out, with
 // nothing created), and each listed message names what is wrong.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -245,7 +245,7 @@ TEST(Messages, AResumeNeedsNoConfigTomlTheCheckpointHoldsIt) {
 }
 
 TEST(Messages, ACorruptCheckpointIsBadInput) {
-  // Issue 12's exit-code rule: a checkpoint that does not load is bad input (exit 2, was 1),
+  // The exit-code rule: a checkpoint that does not load is bad input (exit 2, was 1),
   // named, with the run's files left as they are.
   const fs::path out = freshDir("i12b-corrupt");
   ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);

@@ -119,7 +119,7 @@ TEST(ProcessSlow, SameInputSameBytesAndThreadCountDoesNotMatter) {
 }
 
 TEST(Process, TheCoreLeavesTheThreadCountToTheCaller) {
-  // No process-wide side effect in the core (issue 13): building and stepping a process
+  // No process-wide side effect in the core: building and stepping a process
   // leaves OpenMP's thread count as the caller (kerf run --threads) set it.
   omp_set_num_threads(3);
   saw::SawingProcess p(tinyConfig());
@@ -184,7 +184,7 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsOrAChangingTeamIsTheSameBytesAsOnOne) {
 }
 
 TEST(ProcessSlow, DemObserverSeesIncreasingCountsAndChangesNothing) {
-  // The progress hook of `kerf run` (issue 11): inside each process step it is called
+  // The progress hook of `kerf run`: inside each process step it is called
   // every K DEM steps with the steps done so far (K, 2K, ... below the period's total),
   // starting again in the next step; it only observes, so the state after two steps is
   // the same bytes as without it.

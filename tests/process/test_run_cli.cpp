@@ -1,4 +1,4 @@
-// `kerf run` and `kerf report` end to end through the real executable (issue 5).
+// `kerf run` and `kerf report` end to end through the real executable.
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -279,7 +279,7 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
 
 TEST(RunCliSlow, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
   // profile.csv with more vertices in its last block than the config's partitions (issue
-  // 12, defect 5: the report read past a buffer and wrote nonsense): a clear error, a
+  // a regression: the report read past a buffer and wrote nonsense): a clear error, a
   // non-zero exit, and the run's summary.json left as it was.
   const fs::path out = freshDir("report-bad-profile");
   ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
@@ -294,7 +294,7 @@ TEST(RunCliSlow, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
 }
 
 namespace {
-/// The issue's short run (issue 12, "FC"): six steps, ended by max_steps.
+/// A short finished run: six steps, ended by max_steps.
 const std::string kFinishedRun =
     "--preset tiny --set process.max_steps=6 --set process.min_steps=6 "
     "--set process.window_steps=2 --set process.period_us=1 --set output.vtk_every=0 "
@@ -308,7 +308,7 @@ nlohmann::json withoutWallTime(const fs::path& summary) {
 }  // namespace
 
 TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
-  // Issue 12, defect 1: --resume of a run whose last step is checkpointed emptied
+  // Regression: --resume of a run whose last step is checkpointed emptied
   // forces.csv (the force samples were not in the checkpoint), redrew Fig. 9 from nothing
   // and reset wall_time_s. A finished run is left as it is; one killed in its end phase
   // (before summary.json) gets the same end files back.
@@ -338,7 +338,7 @@ TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
   auto before = nlohmann::json::parse(summary);
   before.erase("wall_time_s");
   EXPECT_EQ(withoutWallTime(out / "summary.json"), before);
-  // Issue 12, defect 13: wall_time_s counts every session, not only the last (which ran no
+  // Regression: wall_time_s counts the start and every resume, not only the last (which ran no
   // step here): at least the steps' own wall times, as steps.csv records them.
   double stepsWall = 0.0;
   for (double w : kerf::io::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
@@ -364,7 +364,7 @@ int holdRunLock(const fs::path& dir) {
 }  // namespace
 
 TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
-  // Issue 12, defect 2: two `kerf run` (or --resume) on one --out both went ahead and
+  // Regression: two `kerf run` (or --resume) on one --out both went ahead and
   // wrote every row twice. The directory is locked (flock); the second is refused with
   // exit 2, naming the holder's pid, and nothing in the directory changes.
   const std::string self = std::to_string(::getpid());
@@ -463,7 +463,7 @@ std::string patched(std::string file, std::size_t at, const void* bytes, std::si
 }  // namespace
 
 TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
-  // Issue 12, defect 3: a checkpoint with a valid CRC but impossible contents was trusted
+  // Regression: a checkpoint with a valid CRC but impossible contents was trusted
   // (a negative step cut every CSV and exited 0; a grain index out of range crashed).
   // Every field is checked on load; the run's files are left as they are.
   const fs::path out = freshDir("resume-impossible");
@@ -498,7 +498,7 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
     SCOPED_TRACE(c.what);
     std::ofstream(ck, std::ios::binary) << patched(good, c.at, c.bytes, c.n);
     const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
-    EXPECT_EQ(r.code, 2) << r.output();  // bad input (issue 12's exit-code rule), was 1
+    EXPECT_EQ(r.code, 2) << r.output();  // bad input (the exit-code rule), was 1
     EXPECT_NE(r.output().find("impossible state"), std::string::npos) << r.output();
     EXPECT_NE(r.output().find(c.mention), std::string::npos) << r.output();
     for (const auto& [f, text] : csv) EXPECT_EQ(kerf::io::readFile(out / f), text) << f;
@@ -522,7 +522,7 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
 }
 
 TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
-  // Issue 12, defect 8: the DEM steps per period overflowed an int ("-2147483648 DEM steps
+  // Regression: the DEM steps per period overflowed an int ("-2147483648 DEM steps
   // per process step", nothing simulated, exit 0), and a dt of inf gave 0 DEM steps. Either
   // exit 2 naming the keys, with no outputs, or a run with a finite dt and >= 1 DEM step.
   struct Case {
@@ -532,7 +532,7 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
   const std::vector<Case> refused{
       {"--set contact.dt_s=1e-16 --set process.period_us=1e4",
        {"contact.dt_s", "1e-16", "period_us"}},
-      // Beyond the key's range since defect 11 (before: refused for its DEM step count).
+      // Beyond the key's range (every numeric key is bounded).
       {"--set contact.stiffness_scale=1e300", {"contact.stiffness_scale", "1e+300", "allowed"}},
   };
   for (const Case& c : refused) {
@@ -562,7 +562,7 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
 }
 
 TEST(RunCli, SizesThatCannotFitInMemoryAreRefusedUpFront) {
-  // Issue 12, defect 6: sizes at 2^31 - 1 grew memory until std::bad_alloc or the OOM
+  // Regression: sizes at 2^31 - 1 grew memory until std::bad_alloc or the OOM
   // killer. Each is refused with exit 2 naming the key, before anything is allocated; so
   // is a combination of allowed sizes whose estimate exceeds any machine (10^7 steps x
   // 20017 partitions x 40 bytes of partition records: 8 TB).
@@ -587,7 +587,7 @@ TEST(RunCli, SizesThatCannotFitInMemoryAreRefusedUpFront) {
 }
 
 TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
-  // Issue 12, defect 10: `kerf report` overwrote a good summary.json from truncated or
+  // Regression: `kerf report` overwrote a good summary.json from truncated or
   // inconsistent CSV files (rows cut at a line boundary, header only, a `nan` cell), and
   // --resume accepted a steps.csv with rows missing before the checkpoint. The rows are
   // checked against the steps (and the summary they would replace); nothing is changed.

@@ -115,9 +115,9 @@ TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   // steps of 30 are more than max_wire_contact_fraction's three.
   Config c;
   auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
-  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // the tenth session's seed 3
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // a measured run's seed 3
   EXPECT_FALSE(stopCheck(c, steps).stationary);
-  c.process.wire_bearing_share = 0.5;  // the rule before the tenth session: passes
+  c.process.wire_bearing_share = 0.5;  // the earlier rule (0.5): passes
   EXPECT_TRUE(stopCheck(c, steps).stationary);
   c.process.wire_bearing_share = 0.1;
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;  // the grains carry 95 %
@@ -134,7 +134,7 @@ TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
   EXPECT_FALSE(lag.stationary);
   EXPECT_NE(lag.reason.find("front did not advance"), std::string::npos) << lag.reason;
   EXPECT_NE(lag.reason.find("is 0.8 of the wire's feed"), std::string::npos) << lag.reason;
-  // The eighth session's 0.5 MPa runs at step 40: the front at 0.43-0.69 of the wire's
+  // Measured 0.5 MPa runs at step 40: the front at 0.43-0.69 of the wire's
   // speed. A third of the feed is now too much; 0.15 is sawing; a front that runs away
   // from the wire (the gap opening by 0.25 of the feed) is not stationary either.
   EXPECT_FALSE(stopCheck(c, records(40, 0, 1e-6, -0.33e-6)).stationary);
@@ -147,7 +147,7 @@ TEST(StopRule, TheFrontMustAdvanceWithTheWire) {
 
 TEST(StopRule, TheFrontLagIsFittedOverTheWholeWindow) {
   // A gap that holds for most of the window and falls in its middle third: the means of
-  // the first and last quarters (the rule before the ninth session) differ by 6 um, under
+  // the first and last quarters (the earlier rule) differ by 6 um, under
   // half of the 30 um feed, but the least-squares drift is 0.29 of the feed per step
   // (over a window of 30: -sum((i - 14.5) g_i) / sum((i - 14.5)^2) with the fall of 6 um
   // over steps 10-19), beyond 0.2.
@@ -243,7 +243,7 @@ TEST(WireOnIngot, CountsAStepByTheBearingShareOrByEndingOnTheIngot) {
   s.wireGap = 0.24e-6;  // off the ingot at the step's end
   s.wireLoadShare = 0.3;
   EXPECT_TRUE(wireOnIngot(s, 0.1));   // the default: 30 % of the load through the wire
-  EXPECT_FALSE(wireOnIngot(s, 0.5));  // the rule before the tenth session let it pass
+  EXPECT_FALSE(wireOnIngot(s, 0.5));  // the earlier rule (0.5) let it pass
   s.wireLoadShare = 0.1;
   EXPECT_FALSE(wireOnIngot(s, 0.1));  // "more than" the share
   s.wireGap = 0.0;

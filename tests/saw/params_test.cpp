@@ -1,4 +1,4 @@
-// The sawing process's SI parameters, built once from the user-unit Config (issue 13):
+// The sawing process's SI parameters, built once from the user-unit Config:
 // each conversion and parsed choice, against the units the keys are documented in.
 #include "kerf/saw/params.hpp"
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """scripts/validation_figures.py draws every figure of docs/VALIDATION.md from docs/data/,
-and the document quotes every table it computes exactly (so the numbers follow the data)."""
+and the documents quote every table it computes exactly (so the numbers follow the data)."""
 import pathlib
 import re
 import subprocess
@@ -10,6 +10,7 @@ import unittest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "validation_figures.py"
 DOC = ROOT / "docs" / "VALIDATION.md"
+GUIDE = ROOT / "docs" / "USER-GUIDE.md"
 
 
 class ValidationFigures(unittest.TestCase):
@@ -29,8 +30,9 @@ class ValidationFigures(unittest.TestCase):
             tables = re.findall(r"(<!-- table (\S+) -->\n.*?<!-- end table -->)",
                                 (out / "tables.md").read_text(), re.S)
             self.assertGreater(len(tables), 5)
+            docs = doc + GUIDE.read_text()
             for block, name in tables:
-                self.assertIn(block, doc, f"table {name} differs from scripts/validation_figures.py's")
+                self.assertIn(block, docs, f"table {name} differs from scripts/validation_figures.py's")
 
 
 if __name__ == "__main__":

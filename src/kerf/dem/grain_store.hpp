@@ -1,5 +1,5 @@
 #pragma once
-// The free grains as struct-of-arrays, with the one list of their arrays (issue 13): every
+// The free grains as struct-of-arrays, with the one list of their arrays: every
 // operation on all arrays (reserve, add, compact, the length check, the checkpoint) walks
 // that list, so a new array is added in one place and cannot miss any of them.
 #include <cstddef>

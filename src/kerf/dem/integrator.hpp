@@ -32,7 +32,7 @@ inline T kickLinearComponent(T v, T force, T hm, T dragCoef, T fluidVel, T d) {
 }
 
 /// kickLinear in place, component by component, inline: the same operations (the same
-/// bits), with no vector built in memory and read back whole by the caller (issue 11).
+/// bits), with no vector built in memory and read back whole by the caller.
 inline void kickLinearInPlace(Vec3& v, const Vec3& force, double invMass, double dragCoef,
                               const Vec3& fluidVel, double h) {
   const double hm = h * invMass;
@@ -64,7 +64,7 @@ Vec3 omegaWorld(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody)
 /// 1/2 L . omega = 1/2 sum_k L_b,k^2 / I_k (locked axes contribute 0).
 double rotationalEnergy(const Quat& q, const Vec3& angMomWorld, const Vec3& inertiaBody);
 
-// The kernels the DEM step runs (issue 11: fewer rotations per grain). invI is
+// The kernels the DEM step runs (fewer rotations per grain). invI is
 // inverseInertia(inertiaBody) (the World caches it per grain).
 
 /// The arithmetic of kickAngularBody on named components, for T = double or two lanes (V2):
@@ -108,7 +108,7 @@ inline void kickAngularCore(T w, T x, T y, T z, T a0, T a1, T a2, T hc, T i0, T 
 /// R is never stored, and no vector is assembled in memory from scalars and read back whole.
 /// Built into a matrix, written one entry at a time and read back two at a time by the
 /// products, every read of a column waited for the stores before it (a store-to-load
-/// forwarding stall: half of the function's time in the paper's sawing scene, issue 11);
+/// forwarding stall: half of the function's time in the paper's sawing scene);
 /// a returned Vec3 built from three scalars did the same to its caller. The operations and
 /// their order are exactly those of Eigen's toRotationMatrix() and products (the bits are
 /// the same: KickAngularBody.GivesTheBitsOfTheEigenReference): R^T a sums (R_0k a_0 +

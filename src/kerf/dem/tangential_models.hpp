@@ -54,7 +54,7 @@ inline Vec3 springTangential(const Vec3& n, const Vec3& vt, double stiffness, do
   return ft;
 }
 
-/// A diagnostic (docs/VALIDATION.md, tenth session), not a friction law: the spring as
+/// A diagnostic (docs/MODEL.md §1), not a friction law: the spring as
 /// above, but its force capped at mu |F_n| separately along the wire axis z (projected into
 /// the tangent plane) and across it, so that sliding along the wire does not use up the
 /// hold across it. It asks whether grains leave a narrowing gap because the axially sliding

@@ -290,7 +290,7 @@ void World::forcesInRegion(bool withFluid) {
   // Guided schedules: a touching pair costs a microsecond, a skipped one nanoseconds, so the
   // pairs are shared dynamically, but every chunk taken is an atomic on a counter both
   // threads write; chunks of 32 and 8 pairs cost 9 % of the channel scene on two threads
-  // (issue 11, bench/README.md), guided chunks start at pairs/threads and shrink to these.
+  // (bench/README.md), guided chunks start at pairs/threads and shrink to these.
   std::uint64_t counts[3] = {0, 0, 0};
 #pragma omp for schedule(guided, 32) nowait
   for (std::ptrdiff_t p = 0; p < ng; ++p)
@@ -453,7 +453,7 @@ void World::finishAccumulation() {
 }
 
 std::size_t World::wireIngotContacts() {
-  // Wire against ingot elements: a plain contact (no removal, MODEL.md / issue 4), normal
+  // Wire against ingot elements: a plain contact (no removal, MODEL.md), normal
   // force and damping only: the wire's axial motion is prescribed and its lateral sliding
   // is resisted by its damping, so it is frictionless (tangential model "none", always).
   wireIngotForce_.setZero();

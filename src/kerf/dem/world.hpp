@@ -321,7 +321,7 @@ class World {
   std::vector<double> motion_;
   double wireMotion_ = 0.0;
   // inverseInertia(inertia) of each grain, for both kicks of every step: 6 divisions a grain
-  // and step fewer (issue 11). Derived from GrainStore::inertia and rebuilt at the first step
+  // and step fewer. Derived from GrainStore::inertia and rebuilt at the first step
   // of every epoch (any mutable access to the grains starts one) or when the count changes;
   // the same divisions, so the same bits.
   std::vector<Vec3> invInertia_;

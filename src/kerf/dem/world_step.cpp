@@ -238,7 +238,7 @@ void World::checkFinite(bool grains) const {
 }
 
 void World::step() {
-  // One parallel region per step (issue 11): the team does the half kick and the drift,
+  // One parallel region per step: the team does the half kick and the drift,
   // the narrow phase, the slurry and the second half kick; one thread does the serial parts
   // (wire, finite check, neighbour list, accumulation) between them. Errors inside the
   // region are carried out of it and thrown after it.

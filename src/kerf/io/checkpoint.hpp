@@ -1,5 +1,5 @@
 #pragma once
-// Binary checkpoints for `kerf run --resume` (issue 5): the simulation state is written
+// Binary checkpoints for `kerf run --resume`: the simulation state is written
 // as a typed archive and read back bit-exact, so a resumed run ends with the same bytes.
 //
 // File layout (little-endian):

@@ -1,5 +1,5 @@
 // The configuration key registry (MODEL.md "Config"): every key with its field, unit,
-// meaning and allowed values. Every numeric key has a lower and an upper bound (issue 12):
+// meaning and allowed values. Every numeric key has a lower and an upper bound:
 // the comment above each entry gives the reason; each bound admits every preset, example
 // study and documented run. Cross-key rules are in config_validate.cpp.
 #include <fmt/format.h>

@@ -1,6 +1,6 @@
 #pragma once
-// The cores other programs leave free, for `kerf run`'s default thread count (issue 11,
-// item 3: no stalls when threads outnumber cores).
+// The cores other programs leave free, for `kerf run`'s default thread count (no
+// stalls when threads outnumber cores).
 //
 // A DEM step is a handful of short parallel phases with a barrier after each. A thread that
 // has lost its core to another program holds up the whole team at every barrier, and the

@@ -19,7 +19,7 @@ void makeFigures(const std::filesystem::path& runDir) {
   const std::string python = findPython({"matplotlib", "numpy"});
   // The script goes in as `python -c SCRIPT RUN_DIR` (sys.argv = ['-c', RUN_DIR]), not as
   // a temporary file: a kill while the figures are drawn leaves nothing behind in /tmp
-  // (issue 12, defect 16).
+  //.
   const ProcessResult r =
       runProcess({python, "-c", std::string(scripts::kRunFigures), runDir.string()});
   if (r.exitCode != 0) {

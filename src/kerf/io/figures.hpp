@@ -1,5 +1,5 @@
 #pragma once
-// The paper-style figures of a run (issue 5): PNGs drawn with matplotlib (Debian's
+// The paper-style figures of a run: PNGs drawn with matplotlib (Debian's
 // python3-matplotlib, Agg backend, no display needed) from the run directory's files.
 #include <array>
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// Checking an output directory (`--out`) before anything is written (issue 12, defect 15):
+// Checking an output directory (`--out`) before anything is written:
 // a file where the directory should be, /proc, a read-only file system, no permission or
 // a name too long must be refused up front, not end a run with a raw filesystem error
 // or leave partial files behind.

@@ -1,5 +1,5 @@
 #pragma once
-// Named configurations embedded in kerf (issue 5): `paper` (the paper's baseline), `quick`
+// Named configurations embedded in kerf: `paper` (the paper's baseline), `quick`
 // (the embedded default, a reduced model) and `tiny` (tests). Each is TOML text applied on
 // top of the defaults and lists its deviations from the paper.
 #include <filesystem>

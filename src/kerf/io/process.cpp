@@ -26,7 +26,7 @@ struct TempFile {
       throw std::runtime_error(std::string("cannot create a temporary file: ") +
                                std::strerror(errno));
     // Unlinked at once, used through its descriptor: nothing stays in /tmp however this
-    // process ends (a kill -9 while a child runs left kerf-proc-* behind; issue 12).
+    // process ends (a kill -9 while a child runs would leave kerf-proc-* behind).
     ::unlink(path.c_str());
   }
   ~TempFile() {

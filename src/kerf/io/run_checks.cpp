@@ -1,5 +1,5 @@
 // The checks around a run directory: its lock, whether it is empty, the memory a run will
-// need, and the tables a resume or `kerf report` relies on (issue 12).
+// need, and the tables a resume or `kerf report` relies on.
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <sys/file.h>

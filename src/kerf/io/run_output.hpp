@@ -1,5 +1,5 @@
 #pragma once
-// The files of a run directory (issue 5): config.toml, steps.csv, partitions.csv,
+// The files of a run directory: config.toml, steps.csv, partitions.csv,
 // events.csv, profile.csv, grains_start/end.csv, forces.csv, summary.json, vtk/ series,
 // the checkpoint; and reading them back for `kerf report`.
 #include <filesystem>
@@ -56,7 +56,7 @@ class RunOutput {
   /// After each process step: rows of steps/partitions/events/profile; VTK when due.
   void writeStep(const saw::SawingProcess& process);
   /// Atomic checkpoint of the whole state after a step; `wallSeconds`: the run's wall time
-  /// so far, over all its sessions (summary.json's wall_time_s after a resume).
+  /// so far, over its start and every resume (summary.json's wall_time_s after a resume).
   void writeCheckpoint(saw::SawingProcess& process, double wallSeconds);
   /// End: summary.json, grains_end.csv, forces.csv, final VTK.
   void writeEnd(const saw::SawingProcess& process, const saw::Results& results, double wallSeconds);

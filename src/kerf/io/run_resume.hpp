@@ -1,5 +1,5 @@
 #pragma once
-// What a `kerf run --resume` checks before it restores a run (issue 12, defect 16): the
+// What a `kerf run --resume` checks before it restores a run: the
 // checkpoint is a file, its config is readable without DIR/config.toml, and a config that
 // differs from it is named key by key.
 #include <filesystem>

@@ -1,4 +1,4 @@
-// Study files for `kerf sweep` (issue 6): parsing and expansion into cases.
+// Study files for `kerf sweep`: parsing and expansion into cases.
 #include "kerf/io/study.hpp"
 
 #include <fmt/format.h>

@@ -1,5 +1,5 @@
 #pragma once
-// A sweep's results (issue 6): each case's summary.json read back, sweep.csv (one row a
+// A sweep's results: each case's summary.json read back, sweep.csv (one row a
 // case) and sweep_mean.csv (one row a parameter point: mean and sample standard deviation
 // over its seeds), and the figures drawn from them.
 #include <filesystem>

@@ -1,5 +1,5 @@
 #pragma once
-// Running the cases of a sweep (issue 6): every case (parameter point x seed) is one
+// Running the cases of a sweep: every case (parameter point x seed) is one
 // ordinary `kerf run` in DIR/cases/<id>/, run as a child process of this one, so a case's
 // run is byte-for-byte what `kerf run` gives and a crash of one case cannot take the
 // others down. At most `jobs` run at once; finished cases are skipped, interrupted ones
