@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The figures of docs/USER-GUIDE.md, from one run of the default preset (`quick`), so that
 # they can be made again after the model changes: runs `kerf run --out RUN_DIR --threads 1`
-# (about 5 minutes on one free core; resumed if interrupted, skipped if RUN_DIR already
-# holds a finished run), then copies the run's figures into docs/images/user-guide/ and
-# prints the summary the guide quotes.
+# (a few minutes on one free core; resumed if interrupted, skipped if RUN_DIR already
+# holds a finished run), then copies the run's figures into docs/images/user-guide/ and its
+# summary.json to docs/data/default_run_summary.json (the numbers README and the guide
+# quote; tests/io/test_docs_facts.cpp holds them to it), and prints that summary.
 # Usage: scripts/user_guide_figures.sh [build dir] [run dir]
 #   defaults: build/release and out/user-guide-run
 set -euo pipefail
@@ -32,7 +33,8 @@ for f in "${figures[@]}"; do
   [ -f "$run/figures/$f.png" ] || { echo "missing $run/figures/$f.png" >&2; exit 1; }
   cp "$run/figures/$f.png" "$dest/$f.png"
 done
-echo "== copied ${#figures[@]} figures into ${dest#"$root"/}"
+cp "$run/summary.json" "$root/docs/data/default_run_summary.json"
+echo "== copied ${#figures[@]} figures into ${dest#"$root"/} and summary.json into docs/data/"
 /usr/bin/python3 - "$run/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

@@ -170,5 +170,25 @@ TEST(CliDocs, ReadmeCommandTableListsEverySubcommandAndItsOptions) {
         << "README's \"## Commands\" does not mention `kerf " << o << "`";
 }
 
+// One version: `kerf --version` prints the CMake project's version, and README, the
+// changelog's newest entry and CITATION.cff give the same.
+TEST(CliDocs, ReadmeChangelogAndCitationGiveKerfsVersion) {
+  const auto r = kerf("--version");
+  ASSERT_EQ(r.code, 0) << r.output();
+  std::smatch m;
+  const std::string printed = r.out;
+  ASSERT_TRUE(std::regex_search(printed, m, std::regex(R"(kerf (\d+\.\d+\.\d+))"))) << printed;
+  const std::string version = m[1];
+  const fs::path root(KERF_SOURCE_DIR);
+  EXPECT_NE(io::readFile(root / "README.md").find("kerf " + version), std::string::npos)
+      << "README.md does not name kerf " << version;
+  const std::string changelog = io::readFile(root / "CHANGELOG.md");
+  ASSERT_TRUE(std::regex_search(changelog, m, std::regex(R"(\n## (\S+))"))) << "no version heading";
+  EXPECT_EQ(m[1], version) << "CHANGELOG.md's newest entry";
+  const std::string citation = io::readFile(root / "CITATION.cff");
+  EXPECT_NE(citation.find("\nversion: " + version + "\n"), std::string::npos)
+      << "CITATION.cff's version";
+}
+
 }  // namespace
 }  // namespace kerf::app

@@ -151,7 +151,8 @@ TEST(DocsCoverage, ModelMdNamesOnlyKeysOfTheRegistry) {
 }
 
 TEST(DocsCoverage, UserDocumentsNameOnlyKeysOfTheRegistry) {
-  for (const char* doc : {"README.md", "docs/USER-GUIDE.md", "docs/ARCHITECTURE.md"}) {
+  for (const char* doc :
+       {"README.md", "docs/USER-GUIDE.md", "docs/ARCHITECTURE.md", "docs/GLOSSARY.md"}) {
     const KeyScan s = scanKeys(repoFile(doc), registryKeys(), false);
     EXPECT_TRUE(s.unknown.empty())
         << doc << " names keys that `kerf config` does not know:" << joined(s.unknown);
