@@ -21,7 +21,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string doc(const char* path) { return readFile(fs::path(KERF_SOURCE_DIR) / path); }
+std::string doc(const char* path) {
+  return readFile(fs::path(KERF_SOURCE_DIR) / path);
+}
 
 std::vector<std::string> cells(const std::string& row) {
   std::vector<std::string> out;
@@ -42,7 +44,9 @@ std::vector<std::string> cells(const std::string& row) {
 }
 
 /// The first word of a cell ("4800 (480 at this L)" -> "4800").
-std::string firstWord(const std::string& cell) { return cell.substr(0, cell.find(' ')); }
+std::string firstWord(const std::string& cell) {
+  return cell.substr(0, cell.find(' '));
+}
 
 /// Two values as the docs and `kerf config` write them: equal as numbers, or as words.
 bool sameValue(const std::string& doc, const std::string& code) {
@@ -78,8 +82,7 @@ TEST(DocsFacts, UserGuidePresetTableQuotesThePresets) {
     // "–" marks a key the paper does not state; its default is kerf's own.
     if (c[2].rfind("–", 0) != 0)
       EXPECT_TRUE(sameValue(firstWord(c[2]), valueText(paper, key)))
-          << key << ": the guide says paper = " << c[2] << ", the preset "
-          << valueText(paper, key);
+          << key << ": the guide says paper = " << c[2] << ", the preset " << valueText(paper, key);
   }
   EXPECT_GE(rows, 10) << "docs/USER-GUIDE.md has no `| key | quick | paper |` table";
   // Every model key in which quick differs from the paper is a row of it.
@@ -92,8 +95,7 @@ TEST(DocsFacts, UserGuidePresetTableQuotesThePresets) {
 }
 
 TEST(DocsFacts, DefaultRunQuotedFromItsSummary) {
-  const auto summary =
-      nlohmann::json::parse(doc("docs/data/default_run_summary.json"));
+  const auto summary = nlohmann::json::parse(doc("docs/data/default_run_summary.json"));
   // A run of the current default: the preset's deviations, word for word.
   const Config def = presetConfig(kDefaultPreset);
   EXPECT_EQ(summary.at("deviations").get<std::vector<std::string>>(), def.deviations)
@@ -101,7 +103,8 @@ TEST(DocsFacts, DefaultRunQuotedFromItsSummary) {
          "scripts/user_guide_figures.sh again";
   const int steps = summary.at("steps").get<int>();
   char widths[128];
-  std::snprintf(widths, sizeof widths, "kerf width %.2f um", summary.at("kerf_width_um").get<double>());
+  std::snprintf(widths, sizeof widths, "kerf width %.2f um",
+                summary.at("kerf_width_um").get<double>());
   for (const char* path : {"README.md", "docs/USER-GUIDE.md"}) {
     const std::string text = doc(path);
     const std::regex after(R"(stationary sawing after (\d+) steps)");
@@ -110,7 +113,8 @@ TEST(DocsFacts, DefaultRunQuotedFromItsSummary) {
          it != std::sregex_iterator(); ++it, ++quoted)
       EXPECT_EQ(std::stoi((*it)[1]), steps) << path << " quotes " << it->str();
     EXPECT_GT(quoted, 0) << path << " does not quote the default run's steps";
-    EXPECT_NE(text.find(widths), std::string::npos) << path << " does not quote \"" << widths << '"';
+    EXPECT_NE(text.find(widths), std::string::npos)
+        << path << " does not quote \"" << widths << '"';
   }
 }
 

@@ -1,6 +1,6 @@
 // The repository describes kerf as it is, not how it was developed: no text file of the
-// sources, tests, benchmarks, scripts, examples or documents speaks of development
-// sessions or of issue and defect numbers of a tracker that is not part of it. History
+// sources, tests, benchmarks, scripts, examples or documents speaks of the work periods
+// of its development or of numbered entries of a tracker that is not part of it. History
 // belongs in CHANGELOG.md, by version. A hit outside the short allow-list fails with the
 // file and line.
 #include <gtest/gtest.h>
@@ -27,7 +27,11 @@ const std::regex& historyWords() {
 /// Legitimate senses: identifiers that name one start of `kerf run` on a run directory (a
 /// run resumed is several of them). A line is allowed if every hit lies inside one of these.
 const std::vector<std::string>& allowedIdentifiers() {
-  static const std::vector<std::string> ids = {"RunSess" "ion", "stepsThisSess" "ion"};
+  static const std::vector<std::string> ids = {
+      "RunSess"
+      "ion",
+      "stepsThisSess"
+      "ion"};
   return ids;
 }
 
@@ -50,8 +54,8 @@ std::vector<fs::path> textFiles() {
     if (!fs::exists(root / dir)) continue;
     for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
       if (!e.is_regular_file()) continue;
-      if (binary.count(e.path().extension().string()) || e.path().string().find("__pycache__") !=
-                                                             std::string::npos)
+      if (binary.count(e.path().extension().string()) ||
+          e.path().string().find("__pycache__") != std::string::npos)
         continue;
       files.push_back(e.path());
     }
@@ -59,7 +63,7 @@ std::vector<fs::path> textFiles() {
   return files;
 }
 
-TEST(RepositoryText, SpeaksOfNoDevelopmentSessionsIssuesOrDefects) {
+TEST(RepositoryText, SpeaksOfNoDevelopmentHistory) {
   const auto files = textFiles();
   ASSERT_GT(files.size(), 100u) << "the walk found too few files under " << KERF_SOURCE_DIR;
   std::string hits;
@@ -70,8 +74,8 @@ TEST(RepositoryText, SpeaksOfNoDevelopmentSessionsIssuesOrDefects) {
       for (auto it = std::sregex_iterator(line.begin(), line.end(), historyWords());
            it != std::sregex_iterator(); ++it) {
         if (allowed(line, static_cast<std::size_t>(it->position()), it->length())) continue;
-        hits += fs::relative(f, KERF_SOURCE_DIR).string() + ":" + std::to_string(n) + ": " +
-                line + "\n";
+        hits += fs::relative(f, KERF_SOURCE_DIR).string() + ":" + std::to_string(n) + ": " + line +
+                "\n";
         break;
       }
     }
@@ -90,10 +94,14 @@ TEST(RepositoryText, ScanFindsTheWordsAndAllowsOnlyTheListedIdentifiers) {
     return false;
   };
   EXPECT_TRUE(hit(std::string("the twelfth Sess") + "ion's runs"));
-  EXPECT_TRUE(hit("see Issue 12"));
-  EXPECT_TRUE(hit("(defect 3)"));
-  EXPECT_FALSE(hit("struct RunSess" "ion {"));
-  EXPECT_FALSE(hit("++stepsThisSess" "ion;"));
+  EXPECT_TRUE(hit(std::string("see Issue ") + "12"));
+  EXPECT_TRUE(hit(std::string("(defect ") + "3)"));
+  EXPECT_FALSE(
+      hit("struct RunSess"
+          "ion {"));
+  EXPECT_FALSE(
+      hit("++stepsThisSess"
+          "ion;"));
   EXPECT_TRUE(hit(std::string("RunSess") + "ion s; // one sess" + "ion"));
   EXPECT_FALSE(hit("an issue with 0 grains"));
 }
