@@ -36,7 +36,7 @@ deviations = [
   "grains.replenish = true (paper: no inflow): grains that leave are put back into the gap, standing in for the slurry the wire drags in; one process step stands for 0.1-10 s of sawing, in which the real kerf's slurry is renewed many times",
   "contact.stiffness_scale = 0.04 (paper: 1): softer contacts allow a 5x longer DEM time step; at a given force the overlap volume is larger and impact forces smaller",
   "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
-  "contact.dt_safety = 0.2 (kerf default: 0.1): twice the time step; measured converged (events, removal and feed within 0.3 % of 0.1 over 12 steps from one saved state, docs/VALIDATION.md)",
+  "contact.dt_safety = 0.2 (kerf default: 0.1): twice the time step; measured converged (events within 1 % and removal within 3 % of 0.1 over 24 steps from three saved states, docs/VALIDATION.md)",
   "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, how far the numbers carry)",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
