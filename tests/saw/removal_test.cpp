@@ -15,9 +15,9 @@ struct Row {
   double force_mN, cL_um, h_um, v0_um3, lc_um;
   double cLTol, hTol, v0Tol, lcTol;  // half a unit of the table's last printed digit
 };
-// The 10 mN c_L entry of MODEL.md reads 0.28, but beta* F^n = 13.76 * 0.01^0.85 = 0.2745 um
-// rounds to 0.27; the table's own V0 = 0.058 um^3 = pi/2 c_L^2 h needs c_L = 0.274 (0.28
-// would give 0.061). The test uses 0.27; MODEL.md's entry is a rounding slip (reported).
+// The 10 mN c_L entry: beta* F^n = 13.76 * 0.01^0.85 = 0.2745 um rounds to 0.27; the
+// table's own V0 = 0.058 um^3 = pi/2 c_L^2 h needs c_L = 0.274 (0.28 would give 0.061).
+// The test uses 0.27, as the table does.
 const Row kTable[] = {
     {1, 0.039, 0.156, 3.7e-4, 0.33, 0.0005, 0.0005, 0.05e-4, 0.005},
     {3, 0.099, 0.270, 4.1e-3, 0.69, 0.0005, 0.0005, 0.05e-3, 0.005},
