@@ -2,10 +2,10 @@
 """The figures and tables of docs/VALIDATION.md, from the sweep tables in docs/data/.
 
 Usage: /usr/bin/python3 scripts/validation_figures.py [OUT_DIR]
-  OUT_DIR defaults to docs/images/validation. Writes one PNG per finding and
-  tables.md, the tables that docs/VALIDATION.md (and, for the studies' cost,
-  docs/USER-GUIDE.md) quote, each between the markers <!-- table NAME --> and
-  <!-- end table -->; a test checks that the documents hold them exactly. Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
+  OUT_DIR defaults to docs/images/validation. Writes one PNG per finding there, and the
+  tables that docs/VALIDATION.md (and, for the studies' cost, docs/USER-GUIDE.md) quote,
+  each between the markers <!-- table NAME --> and <!-- end table -->: to OUT_DIR/tables.md
+  when OUT_DIR is given, else to stdout. A test checks that the documents hold them exactly. Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
 
 Each data file is a `kerf sweep` sweep.csv (one row a case and seed). A value is the
 mean over the seeds with two standard errors (2 s / sqrt(n), s the sample standard
@@ -210,9 +210,12 @@ def main(out):
     text = []
     for name, lines in tables.items():
         text += [f"<!-- table {name} -->"] + lines + ["<!-- end table -->", ""]
-    (out / "tables.md").write_text("\n".join(text))
-    return tables
+    return "\n".join(text)
 
 
 if __name__ == "__main__":
-    main(pathlib.Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "docs" / "images" / "validation")
+    if len(sys.argv) > 1:
+        out_dir = pathlib.Path(sys.argv[1])
+        (out_dir / "tables.md").write_text(main(out_dir))
+    else:
+        print(main(ROOT / "docs" / "images" / "validation"))
