@@ -151,7 +151,8 @@ TEST(DocsCoverage, ModelMdNamesOnlyKeysOfTheRegistry) {
 }
 
 TEST(DocsCoverage, UserDocumentsNameOnlyKeysOfTheRegistry) {
-  for (const char* doc : {"README.md", "docs/USER-GUIDE.md", "docs/ARCHITECTURE.md"}) {
+  for (const char* doc :
+       {"README.md", "docs/USER-GUIDE.md", "docs/ARCHITECTURE.md", "docs/GLOSSARY.md"}) {
     const KeyScan s = scanKeys(repoFile(doc), registryKeys(), false);
     EXPECT_TRUE(s.unknown.empty())
         << doc << " names keys that `kerf config` does not know:" << joined(s.unknown);
@@ -170,7 +171,7 @@ std::set<std::string> spanWords(const std::string& markdown) {
 }
 
 TEST(DocsCoverage, UserGuideDocumentsEveryColumnAndSummaryField) {
-  // The run's files are a contract (issue 14: "each column of each CSV, each summary.json
+  // The run's files are a contract ("each column of each CSV, each summary.json
   // field"): a column or field added to the code without its entry in docs/USER-GUIDE.md
   // fails here.
   const std::set<std::string> words = spanWords(repoFile("docs/USER-GUIDE.md"));
