@@ -10,3 +10,6 @@ file(GLOB _app CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(REMOVE_ITEM _app ${CMAKE_CURRENT_SOURCE_DIR}/run_common.cpp)
 add_executable(kerf ${_app})
 target_link_libraries(kerf PRIVATE kerf_run kerf_study kerf_io kerf_saw kerf_analysis kerf_slurry kerf_dem kerf_geom CLI11::CLI11 fmt::fmt kerf_warnings)
+# One version, the project's (CMakeLists.txt): `kerf --version` and the Python module's
+# kerf.__version__.
+target_compile_definitions(kerf PRIVATE KERF_VERSION="${PROJECT_VERSION}")

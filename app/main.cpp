@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
       "Stokes slurry, indentation-fracture removal)",
       "kerf"};
   root.require_subcommand(1);
-  root.set_version_flag("--version", "kerf 0.1.0");
+  root.set_version_flag("--version", "kerf " KERF_VERSION);  // CMake's project version
   int code = kOk;
   auto& reg = registry();
   std::stable_sort(reg.begin(), reg.end(),

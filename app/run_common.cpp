@@ -46,6 +46,30 @@ extern "C" void onSignal(int) {
   gInterrupted.store(true);
 }
 
+/// SIGINT and SIGTERM set gInterrupted while it lives; the handlers before it come back
+/// after (a Python session runs more than one run in its process).
+class InterruptHandlers {
+ public:
+  InterruptHandlers() {
+    gInterrupted.store(false);
+    struct sigaction action {};
+    action.sa_handler = onSignal;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, &previousInt_);
+    sigaction(SIGTERM, &action, &previousTerm_);
+  }
+  ~InterruptHandlers() {
+    sigaction(SIGINT, &previousInt_, nullptr);
+    sigaction(SIGTERM, &previousTerm_, nullptr);
+  }
+  InterruptHandlers(const InterruptHandlers&) = delete;
+  InterruptHandlers& operator=(const InterruptHandlers&) = delete;
+
+ private:
+  struct sigaction previousInt_ {};
+  struct sigaction previousTerm_ {};
+};
+
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
   std::tm tm{};
@@ -360,6 +384,7 @@ int runSteps(const RunOptions& o, RunSession& s, io::RunOutput& output, bool tty
       const saw::StepRecord& r = process.runStep();
       output.writeStep(process);
       output.writeCheckpoint(process, s.wallSoFar());
+      if (o.onStep) o.onStep(process, r);
       stepWallSum += r.wallSeconds;
       ++stepsThisSession;
       if (o.quiet) continue;
@@ -427,9 +452,10 @@ int setTeamSize([[maybe_unused]] int threads) {
   return teamSize();
 }
 
-int runSimulation(const RunOptions& o) {
+int runSimulation(const RunOptions& o, fs::path* outDir) {
   RunSession s;
   resolveRun(o, s);
+  if (outDir != nullptr) *outDir = s.outDir;
   s.wall0 = Clock::now();
   // Built before anything is written: a set-up that cannot run is bad input, no outputs.
   // --threads N, or the most that --max-threads allows (the team then follows the free cores).
@@ -459,8 +485,7 @@ int runSimulation(const RunOptions& o) {
     output.writeStart(process);
     output.writeCheckpoint(process, s.wallSoFar());
   }
-  std::signal(SIGINT, onSignal);
-  std::signal(SIGTERM, onSignal);
+  const InterruptHandlers handlers;
   process.setCancelFlag(&gInterrupted);
   const bool tty = isatty(STDERR_FILENO) != 0;
   printStart(o, s);

@@ -1,6 +1,7 @@
 #pragma once
 // Config resolution shared by the commands: preset (default 'quick') -> file -> --set.
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -22,6 +23,9 @@ struct RunOptions {
   bool branch = false;  // with resume: --set may change model keys (loadRunCheckpoint)
   bool quiet = false;
   bool figures = true;
+  /// Called after each process step is written and checkpointed (the Python module's
+  /// progress); what it throws ends the run there, its checkpoint kept.
+  std::function<void(const saw::SawingProcess&, const saw::StepRecord&)> onStep;
 };
 
 /// The OpenMP team a parallel region will get now (the app's choice, process-wide: the core
@@ -33,8 +37,10 @@ int setTeamSize(int threads);
 
 /// One `kerf run`: resolve the config, simulate until stationary (or max_steps), write
 /// every output. Returns the exit code (0 done, 1 failed, 130 interrupted); throws
-/// BadInput for bad input. Ctrl-C / SIGTERM stop it after saving a checkpoint.
-int runSimulation(const RunOptions& options);
+/// BadInput for bad input. Ctrl-C / SIGTERM stop it after saving a checkpoint; the signal
+/// handlers it installs are removed when it returns. `outDir`, when given, receives the run
+/// directory once it is known.
+int runSimulation(const RunOptions& options, std::filesystem::path* outDir = nullptr);
 
 /// The validated config of `kerf run [CONFIG] [--preset P] [--set K=V]...` (io::resolveConfig:
 /// the file on top of its `base` preset, --preset, or the embedded default 'quick'); `from`
