@@ -13,6 +13,13 @@ option(KERF_BUILD_TESTS "Build the test suite" ON)
 option(KERF_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(KERF_WITH_MPI "Distribute sweep cases over MPI ranks" ON)
 option(KERF_SANITIZE "Build with ASan+UBSan" OFF)
+# The Python module is loaded by a Python that has no sanitizer runtime: not in sanitizer builds.
+if(KERF_SANITIZE)
+  set(_kerf_python_default OFF)
+else()
+  set(_kerf_python_default ON)
+endif()
+option(KERF_WITH_PYTHON "Build the Python module kerf (pybind11; python/)" ${_kerf_python_default})
 
 # Dependencies: all from Debian packages, nothing downloaded (see README).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -25,6 +32,13 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)  # crc32 of the checkpoint payload
 if(KERF_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
+endif()
+if(KERF_WITH_PYTHON)
+  # Debian's interpreter, whose dist-packages hold numpy, pandas and matplotlib (the python3
+  # first on PATH may be another one).
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python the module is built for")
+  find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
+  find_package(pybind11 CONFIG REQUIRED)
 endif()
 
 add_library(kerf_warnings INTERFACE)
@@ -64,6 +78,9 @@ if(KERF_WITH_MPI AND MPI_CXX_FOUND)
 endif()
 
 add_subdirectory(app)
+if(KERF_WITH_PYTHON)
+  add_subdirectory(python)
+endif()
 if(KERF_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -94,3 +94,21 @@ add_test(NAME scripts_front_grains
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
 set_tests_properties(scripts_front_grains PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+
+# The Python module (python/): pytest, one ctest test a file of tests/python/, with the
+# build's package on PYTHONPATH and the same build's kerf executable (the tests compare the
+# module with the command line). Those that run simulations are labelled slow.
+if(KERF_WITH_PYTHON)
+  file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_t ${_pytests})
+    get_filename_component(_n ${_t} NAME_WE)
+    add_test(NAME python.${_n}
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${_t}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${_n} PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT} ENVIRONMENT
+      "OMP_WAIT_POLICY=passive;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KERF_CLI=$<TARGET_FILE:kerf>;PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+    if(NOT _n STREQUAL "test_config")
+      set_tests_properties(python.${_n} PROPERTIES LABELS slow)
+    endif()
+  endforeach()
+endif()
