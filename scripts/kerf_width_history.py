@@ -7,17 +7,13 @@ For each run directory, one Markdown row every N steps (default 20) from its ste
 the kerf width, the wire's feed, the wire-ingot gap, the wire's share of the load, and,
 over the W steps before (default 30, the stop rule's window), the widening per step, the
 feed per step and their ratio, the quantity `process.max_kerf_widening_per_feed` bounds.
-Only the standard library, so it runs wherever kerf's outputs are.
+Reads the run with the Python module kerf (installed by scripts/setup.sh).
 """
 import argparse
-import csv
 import pathlib
 import sys
 
-
-def rows(run: pathlib.Path):
-    with open(run / "steps.csv", newline="") as f:
-        return list(csv.DictReader(f))
+import kerf
 
 
 def main() -> int:
@@ -34,15 +30,14 @@ def main() -> int:
     print("|---|---|---|---|---|---|---|---|---|")
     for run in a.runs:
         try:
-            r = rows(run)
+            steps = kerf.Run.open(run).steps
         except OSError as e:
             print(f"kerf_width_history: {run}: {e}", file=sys.stderr)
             return 2
-        width = [float(x["kerf_width_um"]) for x in r]
-        feed = [float(x["feed_um"]) for x in r]
-        for i, x in enumerate(r):
-            step = int(x["step"])
-            if step % a.every != 0 and i != len(r) - 1:
+        width, feed = list(steps["kerf_width_um"]), list(steps["feed_um"])
+        load = steps["wire_load_share"] if "wire_load_share" in steps else [0.0] * len(steps)
+        for i, step in enumerate(steps["step"]):
+            if step % a.every != 0 and i != len(steps) - 1:
                 continue
             lo = max(0, i - a.window + 1)
             span = width[lo:i + 1]
@@ -51,7 +46,7 @@ def main() -> int:
             n = i - lo + 1
             ratio = f"{widen / fed:.3f}" if fed > 0 else "-"
             print(f"| {run.name} | {step} | {width[i]:.2f} | {feed[i]:.2f} | "
-                  f"{float(x['wire_gap_um']):.2f} | {float(x.get('wire_load_share', 0) or 0):.2f} | "
+                  f"{steps['wire_gap_um'][i]:.2f} | {load[i]:.2f} | "
                   f"{widen / n:.3f} | {fed / n:.3f} | {ratio} |")
     return 0
 

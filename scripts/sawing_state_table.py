@@ -12,10 +12,8 @@ the kerf width and the crack-affected margin (crack minus kerf width), the windo
 per step and its event forces (median, 90th percentile, largest; the seeds pooled). A case is what the
 sweep varied (its directory name without the seed), so the same table serves every study
 (examples/*_reduced.toml), not only the pressure and speed grid.
-Only the standard library: runs wherever kerf's outputs are.
+Reads the runs with the Python module kerf (installed by scripts/setup.sh).
 """
-import csv
-import json
 import math
 import os
 import re
@@ -23,36 +21,34 @@ import statistics
 import sys
 from collections import defaultdict
 
+import numpy as np
 
-def profile_lengths(path):
+import kerf
+
+
+def profile_lengths(profile):
     """Partition lengths [um] of the first and the last block of profile.csv."""
-    blocks = defaultdict(list)
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            blocks[int(r["step"])].append((float(r["x_um"]), float(r["y_um"])))
-    first, last = blocks[min(blocks)], blocks[max(blocks)]
+    def lengths(step):
+        block = profile[profile["step"] == step]
+        return list(np.hypot(np.diff(block["x_um"]), np.diff(block["y_um"])))
 
-    def lengths(v):
-        return [math.dist(v[i], v[i + 1]) for i in range(len(v) - 1)]
-
-    return lengths(first), lengths(last)
+    return lengths(profile["step"].min()), lengths(profile["step"].max())
 
 
-def window_forces(path, steps, window):
+def window_forces(events, steps, window):
     """The largest forces [mN] of the events of the evaluated window (the last `window` steps)."""
-    with open(path) as f:
-        return [float(r["max_force_mN"]) for r in csv.DictReader(f) if int(r["step"]) > steps - window]
+    return list(events.loc[events["step"] > steps - window, "max_force_mN"])
 
 
 def main(sweep):
     cases = os.path.join(sweep, "cases")
     rows = []
     for name in sorted(os.listdir(cases)):
-        d = os.path.join(cases, name)
-        if not os.path.isfile(os.path.join(d, "summary.json")):
+        run = kerf.Run(os.path.join(cases, name))
+        if not (run.dir / "summary.json").is_file():
             continue
-        j = json.load(open(os.path.join(d, "summary.json")))
-        l0, l1 = profile_lengths(os.path.join(d, "profile.csv"))
+        j = run.summary
+        l0, l1 = profile_lengths(run.profile)
         stretch = max(b / a for a, b in zip(l0, l1))
         lap = j["lapping_force_N"] * 1e3
         label = re.sub(r"^c\d+-", "", name.rsplit("-s", 1)[0])
@@ -81,7 +77,7 @@ def main(sweep):
                 "margin": j["crack_width_um"] - j["kerf_width_um"],
                 "events": j["window_events"],
                 "events_per_step": j["window_events"] / j["window_steps"],
-                "forces": window_forces(os.path.join(d, "events.csv"), j["steps"], j["window_steps"]),
+                "forces": window_forces(run.events, j["steps"], j["window_steps"]),
                 "wall": j["wall_time_s"],
             }
         )
