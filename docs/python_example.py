@@ -20,7 +20,7 @@ out = sys.argv[1] if len(sys.argv) > 1 else "out/python_example"
 print("kerf", kerf.__version__)
 
 # %% [markdown]
-# The study: the preset `tiny`, 6 process steps (the last 3 evaluated), the lapping
+# The study: the preset `tiny`, 4 process steps (the last 2 evaluated), the lapping
 # pressure at 0.1 and 0.3 MPa, one seed. A dict has the keys of a study file
 # (docs/USER-GUIDE.md, section 6); a file's path does as well.
 
@@ -29,7 +29,7 @@ study = kerf.sweep(
     {
         "base": "tiny",
         "seeds": [1],
-        "set": {"process.max_steps": 6, "process.window_steps": 3},
+        "set": {"process.max_steps": 4, "process.window_steps": 2},
         "vary": {"wire.pressure_MPa": [0.1, 0.3]},
     },
     out=out,
@@ -57,6 +57,6 @@ print(run.steps[["step", "kerf_width_um", "feed_um"]].to_string(index=False))
 
 # %%
 ax = study.plot("sawing_rate_um_s")
-ax.set_title("tiny, 6 steps")
+ax.set_title("tiny, 4 steps")
 ax.figure.savefig(f"{out}/python_example_rate.png", dpi=120, bbox_inches="tight")
 print(f"{out}/python_example_rate.png")

@@ -3,7 +3,9 @@
 # tree it is assembled in <build>/python/kerf/ (PYTHONPATH=<build>/python); `cmake
 # --install` (component python, scripts/setup.sh) puts it into Debian's python3.
 set(KERF_PY_DIR ${PROJECT_BINARY_DIR}/python/kerf)
-pybind11_add_module(kerf_python MODULE core.cpp)
+# NO_EXTRAS: no link-time optimisation (the core is linked as the executable links it) and
+# no stripping.
+pybind11_add_module(kerf_python MODULE NO_EXTRAS core.cpp)
 set_target_properties(kerf_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${KERF_PY_DIR})
 target_link_libraries(kerf_python PRIVATE kerf_run kerf_warnings)
 target_compile_definitions(kerf_python PRIVATE KERF_VERSION="${PROJECT_VERSION}")

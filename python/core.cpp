@@ -45,6 +45,15 @@ py::tuple resolvedConfig(const std::string& file, const std::string& preset,
   return py::make_tuple(io::toToml(config), keys, from);
 }
 
+/// Puts the OpenMP team size back when it goes out of scope.
+struct TeamRestore {
+  int size = app::teamSize();
+  TeamRestore() = default;
+  TeamRestore(const TeamRestore&) = delete;
+  TeamRestore& operator=(const TeamRestore&) = delete;
+  ~TeamRestore() { app::setTeamSize(size); }
+};
+
 /// One `kerf run` (or `kerf run --resume`): returns (exit code, run directory). `progress`
 /// (or None) is called after each step with the step's record, holding the GIL.
 py::tuple runOnce(const std::string& file, const std::string& preset,
@@ -79,6 +88,9 @@ py::tuple runOnce(const std::string& file, const std::string& preset,
   int code = 0;
   {
     const py::gil_scoped_release nogil;
+    // The run sets the process's OpenMP team (--threads, the free cores); the next run in
+    // this process starts from the team before it, as a new `kerf run` process would.
+    const TeamRestore team;
     code = app::runSimulation(o, &dir);
   }
   return py::make_tuple(code, dir.string());

@@ -67,7 +67,7 @@ kerf_test_dir(app LIBS kerf_io NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSl
               USERS "SweepSlow.*")
 
 # The sources in the repository's style (.clang-format): clang-format --dry-run -Werror over
-# src, app, tests and bench (tests/check_format.cmake).
+# src, app, python, tests and bench (tests/check_format.cmake).
 find_program(KERF_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(KERF_CLANG_FORMAT)
   add_test(NAME Format.SourcesFollowTheRepositoryClangFormat

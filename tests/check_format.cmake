@@ -1,9 +1,10 @@
 # cmake -DCLANG_FORMAT=... -DSOURCE_DIR=... -P check_format.cmake
-# Fails, naming the files, when a C++ file under src, app, tests or bench differs from what
-# clang-format makes of it with the repository's .clang-format (`clang-format --dry-run
-# -Werror`). Fix with `clang-format -i FILE`.
+# Fails, naming the files, when a C++ file under src, app, python, tests or bench differs
+# from what clang-format makes of it with the repository's .clang-format (`clang-format
+# --dry-run -Werror`). Fix with `clang-format -i FILE`.
 file(GLOB_RECURSE _files RELATIVE ${SOURCE_DIR}
      ${SOURCE_DIR}/src/*.cpp ${SOURCE_DIR}/src/*.hpp ${SOURCE_DIR}/app/*.cpp ${SOURCE_DIR}/app/*.hpp
+     ${SOURCE_DIR}/python/*.cpp
      ${SOURCE_DIR}/tests/*.cpp ${SOURCE_DIR}/tests/*.hpp ${SOURCE_DIR}/bench/*.cpp
      ${SOURCE_DIR}/bench/*.hpp)
 list(SORT _files)

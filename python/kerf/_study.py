@@ -34,22 +34,22 @@ def study_toml(study):
     return "".join(top) + "".join(t + "\n" for t in tables + cases)
 
 
-def _kerf_sweep(study_file, out, jobs, threads, quiet):
+def _kerf_sweep(study_file, out, jobs, threads, progress):
     args = [executable(), "sweep", os.fspath(study_file), "--jobs", str(jobs)]
     if out is not None:
         args += ["--out", os.fspath(out)]
     if threads:
         args += ["--threads", str(threads)]
-    if quiet:
+    if not progress:
         args.append("--quiet")
-    # Its lines go on to this process's stderr; the last ones make the exception's message.
+    # Its lines go on to this process's stdout; the last ones make the exception's message.
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines = []
     try:
         for line in proc.stdout:
             lines.append(line)
-            if not quiet or line.startswith("kerf"):  # failures are shown even when quiet
-                sys.stderr.write(line)
+            if progress or line.startswith("kerf"):  # failures are shown in any case
+                sys.stdout.write(line)
         code = proc.wait()
     except KeyboardInterrupt:  # the cases keep their checkpoints, as under the CLI
         proc.send_signal(signal.SIGINT)
@@ -66,12 +66,14 @@ def _kerf_sweep(study_file, out, jobs, threads, quiet):
     return match.group(1) if match else None
 
 
-def sweep(study, out=None, jobs=1, threads=None, quiet=True):
+def sweep(study, out=None, jobs=1, threads=None, progress=True):
     """`kerf sweep STUDY --out DIR --jobs N`: runs (or resumes) a study; returns the Study.
 
     study: a study file, or a dict of one (its `base`, a preset or a config file, relative
-    to the current directory). Each case is a `kerf run` of this build, so a case's files are
-    the CLI's. A bad study raises ValueError with the CLI's message; nothing is written.
+    to the current directory); threads: OpenMP threads per case (--threads); progress: kerf
+    sweep's lines (a line a finished case) on stdout, or only its failures. Each case is a
+    `kerf run` of this build, so a case's files are the CLI's. A bad study file raises
+    ValueError with the CLI's message; nothing is written.
     """
     if isinstance(study, dict):
         study = dict(study)
@@ -81,9 +83,9 @@ def sweep(study, out=None, jobs=1, threads=None, quiet=True):
         with tempfile.TemporaryDirectory() as tmp:
             file = Path(tmp) / f"{study.get('name', 'study')}.toml"
             file.write_text(study_toml(study))
-            written = _kerf_sweep(file, out, jobs, threads, quiet)
+            written = _kerf_sweep(file, out, jobs, threads, progress)
     else:
-        written = _kerf_sweep(study, out, jobs, threads, quiet)
+        written = _kerf_sweep(study, out, jobs, threads, progress)
     return Study.open(out if out is not None else written)
 
 

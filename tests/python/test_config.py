@@ -87,3 +87,15 @@ def test_grains_are_kerf_grains(tmp_path):
     np.testing.assert_allclose(far, g.table["circumradius_um"], rtol=1e-12)  # the same vertices; a norm rounds to an ulp or two
     with pytest.raises(ValueError, match="grains.grit.*F800"):
         kerf.grains(grit="F8000")
+
+
+def test_bad_study_raises_the_cli_message(tmp_path):
+    study = tmp_path / "bad_study.toml"
+    study.write_text('base = "tiny"\n[vary]\n"wire.presure_MPa" = [0.1, 0.3]\n')
+    with pytest.raises(ValueError) as e:
+        kerf.sweep(study, out=tmp_path / "py")
+    assert str(e.value) == cli_error("sweep", study, "--out", tmp_path / "cli")
+    assert "wire.pressure_MPa" in str(e.value)
+    assert not (tmp_path / "py").exists() and not (tmp_path / "cli").exists()
+    with pytest.raises(FileNotFoundError, match="not a sweep directory"):
+        kerf.Study.open(tmp_path / "py")

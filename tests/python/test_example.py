@@ -16,7 +16,7 @@ def test_the_worked_example_runs(tmp_path):
     assert figure.is_file() and figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     study = kerf.Study.open(out)
     assert sorted(study.table["wire.pressure_MPa"]) == [0.1, 0.3]
-    assert list(study.table["steps"]) == [6, 6]
+    assert list(study.table["steps"]) == [4, 4]
     assert study.keys == ["wire.pressure_MPa"]
     # It printed the study's table.
     columns = ["wire.pressure_MPa", "sawing_rate_um_s", "kerf_width_um", "crack_width_um",
