@@ -5,6 +5,8 @@ import signal
 import subprocess
 import sys
 import textwrap
+import threading
+import time
 
 from conftest import assert_same_run, short
 
@@ -48,11 +50,28 @@ def test_sigint_leaves_a_checkpoint_that_resume_finishes(tmp_path):
     assert_same_run(run, whole)
 
 
-def test_sigint_after_a_run_is_python_s_again(tmp_path):
-    """The run's handlers are removed when it returns: Ctrl-C then raises
-    KeyboardInterrupt in Python as before."""
-    kerf.run(kerf.config(preset="tiny", **short(2)), out=tmp_path / "r",
-             threads=1, progress=False, figures=False)
+def test_a_run_releases_the_gil_and_gives_ctrl_c_back(tmp_path):
+    """While the core runs, other Python threads run (the GIL is released); once the run
+    returns, its signal handlers are gone: Ctrl-C raises KeyboardInterrupt as before."""
+    done, count = threading.Event(), [0]
+
+    def spin():
+        while not done.is_set():
+            count[0] += 1
+            time.sleep(0)
+
+    spinner = threading.Thread(target=spin)
+    spinner.start()
+    before = count[0]
+    kerf.run(kerf.config(preset="tiny", **short(2)), out=tmp_path / "r", threads=1,
+             progress=False, figures=False)
+    during = count[0] - before
+    done.set()
+    spinner.join()
+    # Holding the GIL through the run, the thread could not have counted between the two
+    # reads above but for a switch or two; a run of two steps lasts far more than the 100
+    # iterations asked here (each a sleep(0): microseconds; about 6500 on an idle core).
+    assert during > 100
     try:
         os.kill(os.getpid(), signal.SIGINT)
         signal.pthread_sigmask(signal.SIG_BLOCK, [])  # a point where Python runs handlers
