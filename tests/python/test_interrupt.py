@@ -70,7 +70,7 @@ def test_a_run_releases_the_gil_and_gives_ctrl_c_back(tmp_path):
     spinner.join()
     # Holding the GIL through the run, the thread could not have counted between the two
     # reads above but for a switch or two; a run of two steps lasts far more than the 100
-    # iterations asked here (each a sleep(0): microseconds; about 6500 on an idle core).
+    # iterations asked here (each a sleep(0): microseconds; 6500 in one measured run).
     assert during > 100
     try:
         os.kill(os.getpid(), signal.SIGINT)
