@@ -13,14 +13,14 @@ step (the sum of the events' V0 before the scale s), the wire-ingot closure's vo
 step, the wire's load share, and the feed per step. Then, per label, the mean over all
 bases given with the same label (several seeds), with two standard errors over the pooled
 steps, and the ratio of each to the first label.
-Only the standard library.
+Reads the runs with the Python module kerf (installed by scripts/setup.sh).
 """
-import csv
-import json
 import os
 import statistics
 import sys
 from collections import defaultdict
+
+import kerf
 
 
 def quantile(xs, q):
@@ -31,30 +31,28 @@ def quantile(xs, q):
 
 
 def branch_stats(run, from_step):
-    with open(os.path.join(run, "steps.csv")) as f:
-        steps = [r for r in csv.DictReader(f) if int(r["step"]) > from_step]
-    with open(os.path.join(run, "events.csv")) as f:
-        forces = [float(r["max_force_mN"]) for r in csv.DictReader(f) if int(r["step"]) > from_step]
-    with open(os.path.join(run, "summary.json")) as f:
-        summary = json.load(f)
+    r = kerf.Run.open(run)
+    steps, events = r.steps, r.events
+    steps = steps[steps["step"] > from_step]
+    forces = list(events.loc[events["step"] > from_step, "max_force_mN"])
     n = len(steps)
     if n == 0:
         raise SystemExit(f"{run}: no step after {from_step}")
+    feed = list(steps["feed_um"])
     return {
         "steps": n,
-        "dt_ps": float(summary["time_step_s"]) * 1e12,
-        "events_per_step": sum(int(r["events"]) for r in steps) / n,
+        "dt_ps": float(r.summary["time_step_s"]) * 1e12,
+        "events_per_step": steps["events"].sum() / n,
         "f_median": quantile(forces, 0.5),
         "f_p90": quantile(forces, 0.9),
         "f_max": max(forces) if forces else float("nan"),
-        "grain_v0_per_step": sum(float(r["removed_volume_um3"]) for r in steps) / n,
-        "wire_v_per_step": sum(float(r["wire_removed_volume_um3"]) for r in steps) / n,
-        "wire_share": statistics.mean(float(r["wire_load_share"]) for r in steps),
-        "feed_per_step": (float(steps[-1]["feed_um"]) - float(steps[0]["feed_um"])) / (n - 1)
-        if n > 1 else float("nan"),
+        "grain_v0_per_step": steps["removed_volume_um3"].sum() / n,
+        "wire_v_per_step": steps["wire_removed_volume_um3"].sum() / n,
+        "wire_share": statistics.mean(steps["wire_load_share"]),
+        "feed_per_step": (feed[-1] - feed[0]) / (n - 1) if n > 1 else float("nan"),
         "forces": forces,
-        "events_list": [int(r["events"]) for r in steps],
-        "v0_list": [float(r["removed_volume_um3"]) for r in steps],
+        "events_list": [int(e) for e in steps["events"]],
+        "v0_list": list(steps["removed_volume_um3"]),
     }
 
 
