@@ -1,12 +1,15 @@
 """kerf.run, kerf.Run: one simulation, run through `kerf run`'s driver, and its files."""
 import json
 import os
+import threading
 from pathlib import Path
 
 from . import _core
 from ._config import Config
 
-TABLES = ("steps", "partitions", "events", "profile")
+# One run at a time in a process: a run sets process-wide state (the OpenMP team, the
+# SIGINT/SIGTERM handlers); a second thread's run waits for the first.
+_ONE_RUN = threading.Lock()
 
 
 def _progress_args(progress):
@@ -23,8 +26,10 @@ def _drive(config, out, threads, progress, figures, resume):
     elif config is not None:
         file = os.fspath(config)  # a TOML file, as `kerf run FILE`
     quiet, callback = _progress_args(progress)
-    code, directory = _core.run(file, preset, sets, os.fspath(out) if out is not None else "",
-                                int(threads or 0), resume, quiet, figures, callback)
+    with _ONE_RUN:
+        code, directory = _core.run(file, preset, sets,
+                                    os.fspath(out) if out is not None else "", int(threads or 0),
+                                    resume, quiet, figures, callback)
     result = Run(directory)
     if code == _core.exit_interrupted:
         error = KeyboardInterrupt(
