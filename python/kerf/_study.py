@@ -62,31 +62,32 @@ def _kerf_sweep(study_file, out, jobs, threads, progress):
         raise KeyboardInterrupt(message)
     if code != 0:
         raise RuntimeError(message)
-    match = re.search(r"cases done; (.*)/sweep\.csv", message)
-    return match.group(1) if match else None
 
 
 def sweep(study, out=None, jobs=1, threads=None, progress=True):
     """`kerf sweep STUDY --out DIR --jobs N`: runs (or resumes) a study; returns the Study.
 
     study: a study file, or a dict of one (its `base`, a preset or a config file, relative
-    to the current directory); threads: OpenMP threads per case (--threads); progress: kerf
+    to the current directory; "name", if given, names the study as a file's stem does);
+    out: the sweep directory (default out/<study name>, as the CLI's); threads: OpenMP threads per case (--threads); progress: kerf
     sweep's lines (a line a finished case) on stdout, or only its failures. Each case is a
     `kerf run` of this build, so a case's files are the CLI's. A bad study file raises
     ValueError with the CLI's message; nothing is written.
     """
     if isinstance(study, dict):
         study = dict(study)
+        name = study.pop("name", "study")  # the file's stem names a study
         base = study.get("base")
         if isinstance(base, str) and base.endswith(".toml"):
             study["base"] = os.path.abspath(base)
         with tempfile.TemporaryDirectory() as tmp:
-            file = Path(tmp) / f"{study.get('name', 'study')}.toml"
+            file = Path(tmp) / f"{name}.toml"
             file.write_text(study_toml(study))
-            written = _kerf_sweep(file, out, jobs, threads, progress)
+            _kerf_sweep(file, out, jobs, threads, progress)
     else:
-        written = _kerf_sweep(study, out, jobs, threads, progress)
-    return Study.open(out if out is not None else written)
+        name = Path(study).stem
+        _kerf_sweep(study, out, jobs, threads, progress)
+    return Study.open(out if out is not None else Path("out") / name)  # kerf sweep's default
 
 
 _UNITS = [("_um3_s", "um^3/s"), ("_um_s", "um/s"), ("_m_s", "m/s"), ("_um3", "um^3"),
