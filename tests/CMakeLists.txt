@@ -67,7 +67,7 @@ kerf_test_dir(app LIBS kerf_io NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSl
               USERS "SweepSlow.*")
 
 # The sources in the repository's style (.clang-format): clang-format --dry-run -Werror over
-# src, app, tests and bench (tests/check_format.cmake).
+# src, app, python, tests and bench (tests/check_format.cmake).
 find_program(KERF_CLANG_FORMAT NAMES clang-format clang-format-14)
 if(KERF_CLANG_FORMAT)
   add_test(NAME Format.SourcesFollowTheRepositoryClangFormat
@@ -85,11 +85,14 @@ add_test(NAME python_scripts_compile COMMAND /usr/bin/python3 -m py_compile ${_p
 set_tests_properties(python_scripts_compile PROPERTIES
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
 
-# The analysis scripts of scripts/ (standard library only) that have a test of their own.
-add_test(NAME scripts_kerf_width_history
-         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_kerf_width_history.py)
-set_tests_properties(scripts_kerf_width_history PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
-                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+# The analysis scripts of scripts/ that have a test of their own (kerf_width_history.py
+# reads the run with the Python module: the build's, on PYTHONPATH).
+if(KERF_WITH_PYTHON)
+  add_test(NAME scripts_kerf_width_history
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_kerf_width_history.py)
+  set_tests_properties(scripts_kerf_width_history PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                       ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+endif()
 add_test(NAME scripts_front_grains
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
 set_tests_properties(scripts_front_grains PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
@@ -100,3 +103,21 @@ add_test(NAME scripts_validation_figures
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_validation_figures.py)
 set_tests_properties(scripts_validation_figures PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;MPLCONFIGDIR=${PROJECT_BINARY_DIR}/mplconfig")
+
+# The Python module (python/): pytest, one ctest test a file of tests/python/, with the
+# build's package on PYTHONPATH and the same build's kerf executable (the tests compare the
+# module with the command line). Those that run simulations are labelled slow.
+if(KERF_WITH_PYTHON)
+  file(GLOB _pytests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(_t ${_pytests})
+    get_filename_component(_n ${_t} NAME_WE)
+    add_test(NAME python.${_n}
+             COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${_t}
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(python.${_n} PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT} ENVIRONMENT
+      "OMP_WAIT_POLICY=passive;PYTHONPATH=${PROJECT_BINARY_DIR}/python;KERF_CLI=$<TARGET_FILE:kerf>;PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
+    if(NOT _n STREQUAL "test_config")
+      set_tests_properties(python.${_n} PROPERTIES LABELS slow)
+    endif()
+  endforeach()
+endif()
