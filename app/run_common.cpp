@@ -47,7 +47,7 @@ extern "C" void onSignal(int) {
 }
 
 /// SIGINT and SIGTERM set gInterrupted while it lives; the handlers before it come back
-/// after (a Python session runs more than one run in its process).
+/// after (a Python program may run more than one run in its process).
 class InterruptHandlers {
  public:
   InterruptHandlers() {
