@@ -193,6 +193,49 @@ def main(out):
     plot(out / "debris_removal.png", db, "wire.pressure_MPa", "grains.debris_volume_fraction",
          removal, "removal for three debris fractions (quick, 3 seeds)")
 
+    # The stop rule's sixth condition on these runs: the sine's maximum and v_eq (the
+    # grains' window removal over the mean kerf width times L) against the feed rate.
+    grit_files = [("grit_L01_sweep.csv", 0.1), ("grit_L02_sweep.csv", 0.2),
+                  ("grit_L02_p05_seeds4-6_sweep.csv", 0.2),
+                  ("grit_L02_p05_seeds7-12_sweep.csv", 0.2),
+                  ("grit_L02_p01_seeds4-9_sweep.csv", 0.2), ("grit_F400_L03_sweep.csv", 0.3)]
+    rate_sets = [("`pressure_speed_sweep.csv`", [(ps, 0.1)]),
+                 ("`wire_speed_sweep.csv`", [(ws, 0.1)]),
+                 ("`grain_count_sweep.csv`", [(gc, 0.1)]),
+                 ("`debris_sweep.csv`", [(db, 0.1)]),
+                 ("`shape_sweep.csv`", [(sh, 0.1)]),
+                 ("the grit studies (six files)", [(read(f), L) for f, L in grit_files])]
+    rates = ["| data | runs | conditions 1–5 met | sine max / feed rate | v_eq / feed rate | "
+             "all three within 1.25 |", "|---|---|---|---|---|---|"]
+    for name, sets in rate_sets:
+        sine, veq, runs, met = [], [], 0, 0
+        meds_s, meds_v = [], []
+        for rows, length_mm in sets:
+            feed = np.asarray(column(rows, "feed_rate_um_s"))
+            s_r = np.asarray(column(rows, "sawing_rate_um_s")) / feed
+            v_r = (np.asarray(column(rows, "window_removal_rate_um3_s")) /
+                   (np.asarray(column(rows, "mean_kerf_width_um")) * length_mm * 1000) / feed)
+            sine += list(s_r)
+            veq += list(v_r)
+            meds_s.append(np.median(s_r))
+            meds_v.append(np.median(v_r))
+            runs += len(rows)
+            met += sum(int(float(r["converged"])) for r in rows)
+        sine, veq = np.asarray(sine), np.asarray(veq)
+        agree = int(np.sum((sine >= 0.8) & (sine <= 1.25) & (veq >= 0.8) & (veq <= 1.25)))
+
+        def g(x):  # two significant digits, without an exponent
+            return f"{x:.0f}" if x >= 100 else f"{x:.2g}"
+
+        def span(v, meds):
+            m = (f"median {g(meds[0])}" if len(meds) == 1 else
+                 f"medians {g(min(meds))}–{g(max(meds))}")
+            return f"{g(v.min())}–{g(v.max())} ({m})"
+
+        rates.append(f"| {name} | {runs} | {met} | {span(sine, meds_s)} | "
+                     f"{span(veq, meds_v)} | {agree} |")
+    tables["rates"] = rates
+
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),
                ("grain_count_reduced", gc), ("grit_reduced", g01),
