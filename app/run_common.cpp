@@ -427,11 +427,12 @@ void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
   std::fprintf(
       stderr,
       "kerf run: %s after %d steps (%s): sawing rate %.4g um/s (rate/wire speed %.4g), feed "
-      "rate %.4g um/s, kerf width %.2f um (initial %.2f um), crack-affected width %.2f um; "
-      "results in %s\n",
+      "rate %.4g um/s, volume-equivalent feed rate %.4g um/s, kerf width %.2f um (initial "
+      "%.2f um), crack-affected width %.2f um; results in %s\n",
       results.converged ? "stationary sawing" : "not stationary", results.steps,
       results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
-      results.feedRate * 1e6, results.kerfWidth * 1e6, results.initialKerfWidth * 1e6,
+      results.feedRate * 1e6, results.equivalentFeedRate * 1e6, results.kerfWidth * 1e6,
+      results.initialKerfWidth * 1e6,
       results.crackWidth * 1e6, s.outDir.string().c_str());
 }
 

@@ -236,6 +236,22 @@ def main(out):
                      f"{span(veq, meds_v)} | {agree} |")
     tables["rates"] = rates
 
+    # Preston's coefficient k_p = v / (p v_w) from the volume-equivalent feed rate v_eq, which
+    # needs neither the fit nor the time scale s of the steps.
+    preston = ["| p [MPa] | v_w [m/s] | seeds | v_eq [µm/s] | v_eq / v_w | k_p [Pa⁻¹] |",
+               "|---|---|---|---|---|---|"]
+    both = ps + [r for r in ws if r["wire.speed_m_s"] not in ("5", "5.0")]
+    both.sort(key=lambda r: (float(r["wire.speed_m_s"]), float(r["wire.pressure_MPa"])))
+    for (p_mpa, v_w), rs in groups(both, ["wire.pressure_MPa", "wire.speed_m_s"]).items():
+        veq = [float(r["window_removal_rate_um3_s"]) / (float(r["mean_kerf_width_um"]) * 100.0)
+               for r in rs]
+        m, e = stats(veq)
+        kp = [v * 1e-6 / (float(p_mpa) * 1e6 * float(v_w)) for v in veq]
+        km, ke = stats(kp)
+        preston.append(f"| {p_mpa} | {v_w} | {len(rs)} | {fmt(m, e)} | "
+                       f"{m * 1e-6 / float(v_w):.2g} | {km:.2g} ± {ke:.1g} |")
+    tables["preston"] = preston
+
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),
                ("grain_count_reduced", gc), ("grit_reduced", g01),
