@@ -107,7 +107,8 @@ TEST(DocsFacts, DefaultRunQuotedFromItsSummary) {
                 summary.at("kerf_width_um").get<double>());
   for (const char* path : {"README.md", "docs/USER-GUIDE.md"}) {
     const std::string text = doc(path);
-    const std::regex after(R"(stationary sawing after (\d+) steps)");
+    // kerf run's last line: "stationary sawing after N steps" or "not stationary after N".
+    const std::regex after(R"((?:stationary sawing|not stationary) after (\d+) steps)");
     int quoted = 0;
     for (auto it = std::sregex_iterator(text.begin(), text.end(), after);
          it != std::sregex_iterator(); ++it, ++quoted)
