@@ -18,7 +18,12 @@ inline CLI::Validator integerIn(long long lo, long long hi) {
         long long v = 0;
         const char* end = text.data() + text.size();
         const auto [ptr, ec] = std::from_chars(text.data(), end, v);
-        if (text.empty() || ec != std::errc{} || ptr != end || v < lo || v > hi)
+        // "abc", " 0", "0x1", "1e0": no integer at all, which is not a range problem.
+        if (text.empty() || (ec != std::errc{} && ec != std::errc::result_out_of_range) ||
+            ptr != end)
+          return "'" + text +
+                 "' is not an integer (decimal digits, an optional '-'); allowed: " + allowed;
+        if (ec != std::errc{} || v < lo || v > hi)
           return text + " is out of range; allowed: " + allowed;
         return {};
       },

@@ -23,6 +23,7 @@
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
+#include "kerf/io/run_output.hpp"
 #include "kerf/saw/process.hpp"
 #include "run_common.hpp"
 
@@ -422,9 +423,34 @@ int threadCurve(const BenchOptions& o, const Config& c) {
   return kOk;
 }
 
+// The scene's memory, estimated as a run's (io::checkRunMemory), before the set-up: exit 2
+// naming --grains (or the preset's keys for the sawing scene) rather than std::bad_alloc
+// after minutes of set-up.
+void checkBenchMemory(const BenchOptions& o, const Config& c) {
+  const bool byGrains = o.scene != "sawing";
+  try {
+    io::checkRunMemory(byGrains ? channelConfig(o, c) : c, "kerf bench --scene " + o.scene);
+  } catch (const io::ConfigError& e) {
+    if (!byGrains) throw BadInput(e.what());
+    throw BadInput(fmt::format(
+        "--grains {}: the {} scene needs about {:.3g} GB of memory for its grains, more than the "
+        "{:.3g} GB this machine allows (physical memory, cgroup and ulimit); lower --grains",
+        o.grains, o.scene, o.grains * io::kBytesPerGrain / 1e9, io::memoryBudgetBytes() / 1e9));
+  }
+}
+
 int benchCommand(const BenchOptions& o) {
   checkBenchOptions(o);
   const Config c = resolveConfig("", o.preset, o.sets);
+  checkBenchMemory(o, c);
+  // The set-up grows faster than the grain count (placing them, the warm-up): say so first.
+  std::fprintf(stderr,
+               "kerf bench: setting up the %s scene (%s) and its warm-up; then %d timed "
+               "steps x %d round%s\n",
+               o.scene.c_str(),
+               o.scene == "sawing" ? ("preset " + c.name).c_str()
+                                   : fmt::format("{} grains", o.grains).c_str(),
+               o.steps, o.repeat, o.repeat == 1 ? "" : "s");
   if (!o.threadCurve.empty()) return threadCurve(o, c);
   const int threads = setTeamSize(o.threads);
   const PreparedScene prepared = prepareScene(o, c);
@@ -495,7 +521,7 @@ void setupBench(CLI::App& root, int* code) {
              "--approach-boost", o->approachBoost,
              "sawing: the lapping pressure is this many times the preset's while the wire closes "
              "the gap (untimed)")
-          ->check(CLI::Range(1.0, 1e4));
+          ->check(numberIn(1.0, 1e4, false));  // NaN too is refused (CLI::Range let it by)
   sub->add_flag("--json", o->json, "one machine-readable JSON line");
   sub->callback([o, code, grains, pressure, gravity, boost] {
     o->boostGiven = boost->count() > 0;

@@ -19,6 +19,7 @@
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/io/vtk.hpp"
+#include "run_common.hpp"
 
 namespace kerf::app {
 namespace {
@@ -78,8 +79,10 @@ const geom::GritSpec& checkedGrit(const std::string& name) {
 void checkCount(int count) {
   if (count <= 0 || count > kMaxCount)
     throw BadInput(fmt::format("--count {}: must be an integer from 1 to {}", count, kMaxCount));
-  // Grains, their table and their VTK polygons in memory (about io::kBytesPerGrain each).
-  if (const double need = count * io::kBytesPerGrain, have = io::memoryBudgetBytes(); need > have)
+  // Grains, their table and their VTK polygons in memory, on top of what kerf holds already.
+  if (const double need = count * io::kBytesPerSampledGrain,
+      have = io::memoryBudgetBytes() - io::memoryInUseBytes();
+      need > have)
     throw BadInput(fmt::format(
         "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
         count, need / 1e9, have / 1e9));
@@ -177,10 +180,44 @@ void writeSummary(const GrainsOptions& o, const geom::GritSpec& grit, std::uint6
       grit.ds94_min_um, grit.ds50_um, grit.ds3_max_um, arSum / o.count, dir.string());
 }
 
+/// `kerf grains` writes into an empty directory or over its own earlier output only (never
+/// over a run's summary.json): the directory's entries are checked under its lock.
+void checkGrainsDirectory(const std::filesystem::path& dir) {
+  static const std::vector<std::string> kOwn{io::kLockFile, "grains.csv", "grains.vtp",
+                                             "summary.json"};
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    bool own = std::find(kOwn.begin(), kOwn.end(), name) != kOwn.end();
+    if (own && name == "summary.json") {
+      try {  // a grains summary (a file of a few kB) has the FEPA limits; a run's has none
+        own = !e.is_symlink() &&
+              nlohmann::json::parse(io::readFile(e.path(), 1 << 20)).contains("fepa_limits_um");
+      } catch (const std::exception&) {
+        own = false;
+      }
+    }
+    if (!own)
+      throw BadInput(fmt::format(
+          "--out '{}' holds {}, which `kerf grains` did not write: it writes only into an empty "
+          "directory or over its own output (grains.csv, grains.vtp, summary.json); nothing was "
+          "written",
+          dir.string(), name));
+  }
+}
+
 int grainsCommand(const GrainsOptions& o) {
   const geom::GritSpec& grit = checkOptions(o);
   const auto mode = geom::parseShapeMode(o.shape);
   const std::uint64_t seed = parseSeed(o.seed);
+  const std::filesystem::path dir(o.out);
+  // An existing directory is taken (its lock) and checked before the grains are drawn.
+  std::unique_ptr<io::RunDirectoryLock> lock;
+  std::error_code ec;
+  if (std::filesystem::is_directory(dir, ec)) {
+    lock = lockRunDirectory(dir);
+    checkGrainsDirectory(dir);
+  }
   const geom::GritDistribution sizes(grit);
   const geom::ShapeParams params;
   geom::Rng rng(seed);
@@ -188,12 +225,14 @@ int grainsCommand(const GrainsOptions& o) {
   grains.reserve(static_cast<std::size_t>(o.count));
   for (int i = 0; i < o.count; ++i) grains.push_back(geom::drawGrain(*mode, sizes, params, rng));
 
-  const std::filesystem::path dir(o.out);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec)
-    throw BadInput(
-        fmt::format("--out '{}': cannot create the directory: {}", dir.string(), ec.message()));
+  if (!lock) {
+    std::filesystem::create_directories(dir, ec);
+    if (ec)
+      throw BadInput(
+          fmt::format("--out '{}': cannot create the directory: {}", dir.string(), ec.message()));
+    lock = lockRunDirectory(dir);
+    checkGrainsDirectory(dir);
+  }
   writeTable(grains, dir / "grains.csv");
   writeShapes(grains, dir / "grains.vtp");
   writeSummary(o, grit, seed, sizes, grains, dir);

@@ -1,4 +1,6 @@
 // `kerf report DIR`: recompute the post-processing and the figures from a run's files.
+#include <fmt/format.h>
+
 #include <cstdio>
 #include <filesystem>
 
@@ -12,10 +14,16 @@ namespace {
 int reportCommand(const std::string& dir) {
   if (!std::filesystem::is_directory(dir))
     throw BadInput("report: '" + dir + "' is not a run directory");
+  // Locked before anything in it is read: not while a run writes into it (nor two reports).
+  const auto lock = lockRunDirectory(dir, "report");
   if (!std::filesystem::exists(std::filesystem::path(dir) / "steps.csv"))
     throw BadInput("report: '" + dir + "' has no steps.csv (not a kerf run directory)");
-  // Not while a run writes into it (nor two reports at once).
-  const auto lock = lockRunDirectory(dir, "report");
+  // Only a finished run: a report of a run cut short would be taken for its result.
+  if (io::finishedSteps(dir) < 0)
+    throw BadInput(fmt::format(
+        "report: '{}' holds no finished run (no {}: its end phase has not run); finish it with "
+        "`kerf run --resume --out {}`; nothing was written",
+        dir, io::kFinishedFile, dir));
   const io::ReportedRun r = io::reportRun(dir);
   io::writeFileAtomic(std::filesystem::path(dir) / "summary.json", r.summary.dump(2) + "\n");
   io::makeFigures(dir);

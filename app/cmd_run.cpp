@@ -35,7 +35,8 @@ void setupRun(CLI::App& root, int* code) {
   sub->add_option("--preset", opts->preset, "start from a preset (see `kerf presets`)");
   sub->add_option("--set", opts->sets,
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)");
-  sub->add_option("--out", opts->out, "output directory (default out/<config name>-<time>)");
+  CLI::Option* out =
+      sub->add_option("--out", opts->out, "output directory (default out/<config name>-<time>)");
   sub->add_option("--threads", opts->threads,
                   "OpenMP threads, fixed (default: up to the cores this run may use, fewer "
                   "while other programs keep some of them busy)")
@@ -51,7 +52,10 @@ void setupRun(CLI::App& root, int* code) {
                 "ingot.update or the wire's speed, pressure, damping or ingot_removal (--set), "
                 "e.g. a stiffness check from one saved state; copy DIR first");
   sub->add_flag("--quiet", opts->quiet, "no progress output");
-  sub->callback([opts, code] { *code = runSimulation(*opts); });
+  sub->callback([opts, code, out] {
+    opts->outGiven = out->count() > 0;
+    *code = runSimulation(*opts);
+  });
 }
 }  // namespace
 KERF_REGISTER_COMMAND(20, setupRun);

@@ -16,6 +16,8 @@
 #include "cli_checks.hpp"
 #include "command.hpp"
 #include "kerf/io/config.hpp"
+#include "kerf/io/output_dir.hpp"
+#include "kerf/io/run_output.hpp"
 #include "kerf/io/study.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/study/aggregate.hpp"
@@ -30,6 +32,7 @@ namespace {
 struct SweepOptions {
   std::string study;
   std::string out;  // "" -> out/<study name>
+  bool outGiven = false;
   int jobs = 1;
   int caseIndex = -1;  // --case K
   int threads = 0;     // 0: the usable cores / (jobs x ranks on this node)
@@ -46,6 +49,18 @@ struct Prepared {
   std::chrono::milliseconds rankTimeout{};
 };
 
+// The sweep directory's own lock (DIR/kerf.lock), held while this process reads or writes
+// the sweep's files (study.toml, sweep.csv, sweep_mean.csv, figures/): other sweeps on the
+// same directory (ranks, batch-array tasks, a resubmitted job) wait for it; each case is
+// taken by its own lock (study::runCases).
+std::unique_ptr<io::RunDirectoryLock> sweepLock(const fs::path& dir) {
+  try {
+    return io::openRunDirectory(dir, true);
+  } catch (const std::runtime_error& e) {
+    throw BadInput(fmt::format("--out '{}': {}", dir.string(), e.what()));
+  }
+}
+
 Prepared prepare(const SweepOptions& o) {
   Prepared p;
   try {
@@ -59,8 +74,28 @@ Prepared prepare(const SweepOptions& o) {
     throw BadInput(fmt::format("--case {}: the study has {} cases (0 to {})", o.caseIndex,
                                p.cases.size(), p.cases.size() - 1));
   if (o.jobs < 1) throw BadInput(fmt::format("--jobs {}: must be at least 1", o.jobs));
+  if (o.outGiven && o.out.empty())
+    throw BadInput("--out '': the directory name is empty; nothing was written");
+  for (const auto& r : o.reuse) {
+    std::error_code ec;
+    if (!fs::is_directory(fs::path(r) / "cases", ec))
+      throw BadInput(fmt::format(
+          "--reuse '{}': not a sweep directory (it has no cases/ folder of finished runs)", r));
+  }
   p.dir = o.out.empty() ? fs::path("out") / p.study.name : fs::path(o.out);
-  fs::create_directories(p.dir);
+  // Checked before anything is written, as `kerf run` checks its --out.
+  for (const fs::path& d : {p.dir, p.dir / "cases"}) {
+    std::error_code ec;
+    if (fs::is_directory(d, ec)) continue;
+    if (const std::string problem = io::outputDirectoryProblem(d); !problem.empty())
+      throw BadInput(fmt::format("--out '{}': {}; nothing was written", d.string(), problem));
+  }
+  std::error_code ec;
+  fs::create_directories(p.dir / "cases", ec);
+  if (ec)
+    throw BadInput(
+        fmt::format("--out '{}': cannot create the directory: {}", p.dir.string(), ec.message()));
+  const auto lock = sweepLock(p.dir);
   if (std::string why = study::foreignResults(p.cases, p.dir); !why.empty()) throw BadInput(why);
   return p;
 }
@@ -101,6 +136,7 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
 
 // Rank 0, once every rank is done: sweep.csv, sweep_mean.csv, the figures; what is missing.
 int finishSweep(const SweepOptions& o, const Prepared& p) {
+  const auto lock = sweepLock(p.dir);
   int code = kOk;
   const int done = study::aggregate(p.study, p.cases, p.dir);
   std::vector<int> missing;
@@ -130,7 +166,10 @@ int finishSweep(const SweepOptions& o, const Prepared& p) {
 
 int runRanks(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks) {
   // The study as run, for the record (and to re-aggregate without the original file).
-  if (ranks.rank == 0) io::writeFileAtomic(p.dir / "study.toml", io::readFile(o.study));
+  if (ranks.rank == 0) {
+    const auto lock = sweepLock(p.dir);
+    io::writeFileAtomic(p.dir / "study.toml", io::readFile(o.study, io::kMaxConfigBytes));
+  }
   int code = kOk;
   if (!o.aggregateOnly) {
     code = runMine(o, p, ranks);
@@ -167,8 +206,8 @@ void setupSweep(CLI::App& root, int* code) {
       "sweep",
       "Run a parameter study (a study file: base, [vary], [[case]], seeds, [plot]); resumable");
   sub->add_option("study", opts->study, "study TOML file")->required()->check(CLI::ExistingFile);
-  sub->add_option("--out", opts->out,
-                  "sweep directory (default out/<study name>); re-running it resumes");
+  CLI::Option* out = sub->add_option(
+      "--out", opts->out, "sweep directory (default out/<study name>); re-running it resumes");
   sub->add_option("--jobs", opts->jobs, "cases run at once on this machine (default 1)")
       ->check(integerIn(1, kMaxThreads));
   sub->add_option("--case", opts->caseIndex,
@@ -190,7 +229,10 @@ void setupSweep(CLI::App& root, int* code) {
   sub->add_flag("--aggregate", opts->aggregateOnly,
                 "only rewrite sweep.csv, sweep_mean.csv and figures");
   sub->add_flag("--quiet", opts->quiet, "no progress output (failures are still reported)");
-  sub->callback([opts, code] { *code = runSweep(*opts, nullptr, nullptr); });
+  sub->callback([opts, code, out] {
+    opts->outGiven = out->count() > 0;
+    *code = runSweep(*opts, nullptr, nullptr);
+  });
 }
 
 }  // namespace

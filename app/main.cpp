@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
                  "kerf: failed: out of memory (std::bad_alloc). The memory of a run grows with "
                  "grains.count (and grains.debris_volume_fraction), ingot.flank_partitions, "
                  "ingot.front_partitions, ingot.elements_along_wire, process.max_steps, "
-                 "output.force_samples and wire.sides (`kerf grains`: --count); lower them or "
+                 "output.force_samples and wire.sides (`kerf grains`: --count; `kerf bench`: "
+                 "--grains); lower them or "
                  "free memory\n");
     return kFailed;
   } catch (const std::exception& e) {

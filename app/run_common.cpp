@@ -1,6 +1,7 @@
 #include "run_common.hpp"
 
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -63,14 +65,19 @@ std::string formatDuration(double s) {
   return fmt::format("{}s", t);
 }
 
-/// True when `dir`'s summary.json is the end of a run of `steps` steps (written last by
-/// the end phase, atomically): the run is complete and a --resume has nothing to redo.
+/// True when `dir` holds the finished end of a run of `steps` steps: its marker (written
+/// last by the end phase) and the end phase's files. Then a --resume has nothing to redo;
+/// otherwise (no marker, or a file of the end phase deleted since) the end phase is redone.
 bool endPhaseDone(const fs::path& dir, int steps) {
-  try {
+  std::error_code ec;
+  if (io::finishedSteps(dir) != steps) return false;
+  for (const char* f : {"grains_end.csv", "forces.csv"})
+    if (!fs::is_regular_file(dir / f, ec)) return false;
+  try {  // the summary too, whole (a full disk may have cut it since)
     const auto j = nlohmann::json::parse(io::readFile(dir / "summary.json"));
-    return j.at("steps").get<int>() == steps && j.at("stop_reason").get<std::string>() != "running";
+    return j.is_object() && j.value("steps", -1) == steps;
   } catch (const std::exception&) {
-    return false;  // missing, cut or not this run's: the end phase is redone
+    return false;
   }
 }
 
@@ -98,6 +105,8 @@ std::string safeName(const std::string& name) {
 /// The output directory of a fresh run, checked before anything is written: an existing
 /// directory must be empty, and it (or where it is to be created) must take files.
 fs::path freshOutputDir(const RunOptions& o, const Config& config) {
+  if (o.outGiven && o.out.empty())
+    throw BadInput("--out '': the directory name is empty; nothing was written");
   const fs::path dir = o.out.empty() ? fs::path("out") / (safeName(config.name) + "-" + timestamp())
                                      : fs::path(o.out);
   std::error_code ec;
@@ -117,9 +126,30 @@ fs::path freshOutputDir(const RunOptions& o, const Config& config) {
 /// The config of `kerf run --resume --out DIR`: the one named again (CONFIG, --preset), else
 /// DIR/config.toml, else the checkpoint's own (config.toml deleted), each with --set. A plain
 /// resume must match the checkpoint; the keys that differ are named.
-Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from) {
+Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from, bool* restart) {
   const fs::path file = dir / io::kCheckpointFile;
   std::error_code ec;
+  if (!fs::exists(file, ec) && io::startedWithoutCheckpoint(dir)) {
+    // Stopped before its first checkpoint: nothing of it can be kept, and a run is a
+    // function of its config, so it starts again from step 0 under the same config.
+    if (o.branch)
+      throw BadInput(fmt::format(
+          "--resume --branch: '{}' stopped before its first checkpoint; there is no saved state "
+          "to branch from",
+          dir.string()));
+    *restart = true;
+    if (!o.config.empty() || !o.preset.empty())
+      return resolveConfig(o.config, o.preset, o.sets, from);
+    if (fs::is_regular_file(dir / "config.toml", ec)) {
+      *from = "its config.toml (it stopped before its first checkpoint: started again)";
+      return resolveConfig((dir / "config.toml").string(), "", o.sets);
+    }
+    throw BadInput(fmt::format(
+        "--resume: '{}' holds a run that stopped before its first checkpoint and before it wrote "
+        "config.toml; name its config again (kerf run CONFIG --resume --out DIR) to start it "
+        "again",
+        dir.string()));
+  }
   if (!fs::exists(file, ec))
     throw BadInput(
         fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, dir.string()));
@@ -203,7 +233,7 @@ int restoreCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
 std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
                                                        std::string_view option) {
   try {
-    return std::make_unique<io::RunDirectoryLock>(dir);
+    return io::openRunDirectory(dir);
   } catch (const io::RunDirectoryBusy& e) {
     throw BadInput(fmt::format("{}: {}", option, e.what()));
   } catch (const std::runtime_error& e) {
@@ -221,6 +251,8 @@ struct RunSession {
   Config config;
   std::string from;  // what the config was built from ("": a resume's own config.toml)
   std::optional<saw::SawingProcess> built;
+  std::unique_ptr<io::RunDirectoryLock> lock;  // held from the first look into outDir
+  bool restart = false;  // a --resume of a run that stopped before its first checkpoint
   int resumeStep = -1;
   double priorWall = 0.0;  // wall time of the run's earlier sessions
   Clock::time_point wall0 = Clock::now();
@@ -236,7 +268,12 @@ void resolveRun(const RunOptions& o, RunSession& s) {
   if (o.resume) {
     if (o.out.empty()) throw BadInput("--resume needs --out DIR: the run directory to continue");
     s.outDir = o.out;
-    s.config = resumeConfig(o, s.outDir, &s.from);
+    std::error_code ec;
+    if (!fs::is_directory(s.outDir, ec))
+      throw BadInput(fmt::format("--resume: '{}' is not a run directory", s.outDir.string()));
+    // Locked before anything in it is read: nobody else writes it while it is resumed.
+    s.lock = lockRunDirectory(s.outDir);
+    s.config = resumeConfig(o, s.outDir, &s.from, &s.restart);
   } else {
     s.config = resolveConfig(o.config, o.preset, o.sets, &s.from);
     s.outDir = freshOutputDir(o, s.config);
@@ -275,14 +312,15 @@ bool leaveFinishedRun(const RunOptions& o, RunSession& s) {
 void printStart(const RunOptions& o, const RunSession& s) {
   if (o.quiet) return;
   const auto& setup = s.built->setup();
-  std::fprintf(stderr,
-               "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction "
-               "%.2f %%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
-               s.config.name.c_str(), s.outDir.string().c_str(),
-               (s.from.empty() ? std::string("its config.toml") : "from " + s.from).c_str(),
-               setup.sicGrains, setup.debrisGrains, 100.0 * setup.initialVolumeFraction,
-               setup.timeStep, setup.demStepsPerPeriod, s.config.process.max_steps,
-               o.resume ? fmt::format(" (resumed at step {})", s.resumeStep).c_str() : "");
+  std::fprintf(
+      stderr,
+      "kerf run: %s -> %s (%s)\n  %d SiC + %d debris grains, initial volume fraction "
+      "%.2f %%, dt = %.3g s, %d DEM steps per process step, up to %d process steps%s\n",
+      s.config.name.c_str(), s.outDir.string().c_str(),
+      (s.from.empty() ? std::string("its config.toml") : "from " + s.from).c_str(), setup.sicGrains,
+      setup.debrisGrains, 100.0 * setup.initialVolumeFraction, setup.timeStep,
+      setup.demStepsPerPeriod, s.config.process.max_steps,
+      o.resume && !s.restart ? fmt::format(" (resumed at step {})", s.resumeStep).c_str() : "");
 }
 
 /// The thread count: fixed (--threads N), or up to the cores this run may use, following
@@ -398,6 +436,8 @@ void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
   }
+  // Last: only now does the directory hold a finished result (a sweep counts it done).
+  io::writeFinished(s.outDir, s.built->stepsDone());
   if (o.quiet) return;
   std::fprintf(
       stderr,
@@ -428,6 +468,10 @@ int setTeamSize([[maybe_unused]] int threads) {
 }
 
 int runSimulation(const RunOptions& o) {
+  // A sweep's case: it stops (SIGTERM, keeping its checkpoint) when the sweep dies, rather
+  // than go on as an orphan that a re-run of the sweep would find in its way.
+  const char* sweepPid = std::getenv(io::kSweepPidVariable);
+  if (sweepPid != nullptr) ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   RunSession s;
   resolveRun(o, s);
   s.wall0 = Clock::now();
@@ -442,25 +486,33 @@ int runSimulation(const RunOptions& o) {
     if (ec)
       throw BadInput(fmt::format("--out '{}': cannot create the directory: {}", s.outDir.string(),
                                  ec.message()));
+    s.lock = lockRunDirectory(s.outDir);
+    // Another run may have started (and ended) in it since the check above.
+    if (!io::runDirectoryEmpty(s.outDir)) throw BadInput(notEmptyMessage(s.outDir));
   }
-  const auto lock = lockRunDirectory(s.outDir);
-  // Another run may have started (and ended) in it since the check above.
-  if (!o.resume && !io::runDirectoryEmpty(s.outDir)) throw BadInput(notEmptyMessage(s.outDir));
-  // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
-  if (o.resume) io::removeStaleTempFiles(s.outDir);
-  if (o.resume) s.resumeStep = restoreCheckpoint(s.outDir, process, o.branch, &s.priorWall);
-  if (leaveFinishedRun(o, s)) return kOk;
+  const bool fresh = !o.resume || s.restart;
+  if (s.restart) io::clearRunDirectory(s.outDir);
+  if (!fresh) {
+    // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
+    io::removeStaleTempFiles(s.outDir);
+    s.resumeStep = restoreCheckpoint(s.outDir, process, o.branch, &s.priorWall);
+    if (leaveFinishedRun(o, s)) return kOk;
+    // It goes on writing: not finished until its end phase has run again.
+    io::removeFinished(s.outDir);
+  }
   io::RunOutput output(s.outDir, s.config, s.resumeStep);
   // A branch runs under its own config from here on: record it for --resume and report;
   // a resume whose config.toml was deleted restores it (from the checkpoint's config).
-  if (o.branch || (o.resume && !fs::exists(s.outDir / "config.toml")))
+  if (o.branch || (!fresh && !fs::exists(s.outDir / "config.toml")))
     io::writeFileAtomic(s.outDir / "config.toml", io::toToml(s.config));
-  if (!o.resume) {
+  if (fresh) {
     output.writeStart(process);
     output.writeCheckpoint(process, s.wallSoFar());
   }
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // The sweep that started this case ended before the signal could be asked for.
+  if (sweepPid != nullptr && std::to_string(::getppid()) != sweepPid) gInterrupted.store(true);
   process.setCancelFlag(&gInterrupted);
   const bool tty = isatty(STDERR_FILENO) != 0;
   printStart(o, s);

@@ -16,6 +16,7 @@ struct RunOptions {
   std::string preset;             // preset name ("" none)
   std::vector<std::string> sets;  // "key=value" overrides
   std::string out;                // output directory ("" default out/<name>-<time>)
+  bool outGiven = false;          // --out on the command line (an empty one is refused)
   int threads = 0;                // fixed OpenMP threads; 0: follow the free cores
   int maxThreads = 0;             // following the free cores, at most this many; 0: all usable
   bool resume = false;

@@ -163,6 +163,9 @@ TEST(BenchCommand, BadOptionsExitWithTwoAndSayWhatIsAllowed) {
       {"--scene box --pressure 1", "--pressure applies to --scene channel only"},
       {"--scene channel --gravity 10", "--gravity applies to --scene box only"},
       {"--scene box --set contact.bogus=1", "contact.bogus"},
+      // NaN passed the range check and ended as a "blow-up" (exit 1).
+      {"--scene sawing --preset tiny --approach-boost nan",
+       "--approach-boost: nan is out of range"},
   };
   for (const Case& c : cases) {
     const Result r = runKerf("bench " + c.args + " --steps 1 --warmup 0 --threads 1");
@@ -170,4 +173,22 @@ TEST(BenchCommand, BadOptionsExitWithTwoAndSayWhatIsAllowed) {
     EXPECT_NE(r.err.find(c.mustContain), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_TRUE(r.out.empty()) << c.args;
   }
+}
+
+TEST(BenchCommand, TooManyGrainsForTheMemoryAreRefusedUpFrontNamingGrains) {
+  // --grains had no memory check: under a 250 MB address-space cap 60000 grains set up for
+  // seconds, then failed with std::bad_alloc naming `kerf run`'s keys. Refused at once,
+  // naming --grains; a scene that fits says what it sets up before it starts.
+  const Result big = ::kerf::testing::runKerfCli(
+      "bench --scene channel --grains 60000 --steps 1 --warmup 0 --threads 1", "ulimit -v 250000;");
+  EXPECT_EQ(big.code, 2) << big.err;
+  EXPECT_NE(big.err.find("--grains 60000:"), std::string::npos) << big.err;
+  EXPECT_NE(big.err.find("lower --grains"), std::string::npos) << big.err;
+  EXPECT_TRUE(big.out.empty()) << big.out;
+  const Result small =
+      runKerf("bench --scene channel --grains 20 --steps 1 --warmup 0 --threads 1");
+  EXPECT_EQ(small.code, 0) << small.err;
+  EXPECT_NE(small.err.find("kerf bench: setting up the channel scene (20 grains)"),
+            std::string::npos)
+      << small.err;
 }

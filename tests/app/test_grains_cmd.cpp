@@ -152,6 +152,24 @@ TEST(GrainsCommand, ACountThatCannotFitInMemoryIsRefusedUpFront) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+TEST(GrainsCommand, UnderAMemoryCapWhatIsAdmittedRunsToItsEnd) {
+  // The estimate under-counted: under `ulimit -v 4000000` --count 390000 was admitted and
+  // failed after 68 s with std::bad_alloc, leaving part of its output. Under a 200 MB cap,
+  // 19000 grains (admitted at 10 kB a grain) are refused at once; 2000 run to their end.
+  const auto out = workDir() / "capped";
+  std::filesystem::remove_all(out);
+  const Result big = ::kerf::testing::runKerfCli(
+      "grains --count 19000 --out '" + out.string() + "'", "ulimit -v 200000;");
+  EXPECT_EQ(big.code, 2) << big.err;
+  EXPECT_NE(big.err.find("--count 19000: needs about"), std::string::npos) << big.err;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  const Result fits = ::kerf::testing::runKerfCli(
+      "grains --count 2000 --out '" + out.string() + "'", "ulimit -v 200000;");
+  ASSERT_EQ(fits.code, 0) << fits.err;
+  EXPECT_EQ(nlohmann::json::parse(slurp(out / "summary.json"))["count"], 2000);
+  EXPECT_EQ(readCsv(out / "grains.csv").size(), 2001u);  // the header and a row a grain
+}
+
 TEST(GrainsCommand, NeverExitsZeroWithoutItsFilesAndTakesOnlySeedsThatFit) {
   // Issue 12, defect 13: summary.json was checked before its flush at close, so a full disk
   // gave exit 0 and a 0-byte file; --seed -1 and 2^64 silently became 2^64 - 1. Here
@@ -165,6 +183,9 @@ TEST(GrainsCommand, NeverExitsZeroWithoutItsFilesAndTakesOnlySeedsThatFit) {
   if (r.code == 0) {
     const auto j = nlohmann::json::parse(slurp(out / "summary.json"));
     EXPECT_EQ(j["count"], 20);
+  } else if (r.code == 2) {  // refused up front: a summary.json that is not its own output
+    EXPECT_NE(r.err.find("did not write"), std::string::npos) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(out / "grains.csv"));
   } else {
     EXPECT_EQ(r.code, 1) << r.err;
   }

@@ -1,8 +1,10 @@
 // `kerf sweep` run as a user runs it (issue 6): a small study end to end, resuming,
 // a broken case, the same study under mpirun, and every example study file.
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -592,4 +594,193 @@ TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
 }
 
 }  // namespace
+
+// The sweep's own run-directory rules: a case is taken by its lock, a case is done only
+// by its marker, and several sweeps on one --out share the cases.
+namespace {
+
+/// A study of `cases` cases (pressures), one seed, `steps` steps of the tiny preset each.
+fs::path smallStudy(const std::string& name, int cases, int steps) {
+  std::string pressures;
+  for (int k = 0; k < cases; ++k) pressures += fmt::format("{}{}", k ? ", " : "", 0.1 + 0.1 * k);
+  const fs::path study = workDir() / (name + ".toml");
+  std::ofstream(study) << fmt::format(
+      "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = {0}\n"
+      "\"process.min_steps\" = {0}\n\"process.window_steps\" = 2\n\"process.period_us\" = 0.5\n"
+      "{1}",
+      steps, cases > 1 ? "[vary]\n\"wire.pressure_MPa\" = [" + pressures + "]\n" : "");
+  return study;
+}
+
+/// Polls `file` until it holds `text` (a guard of up to 30 minutes for a sanitizer build on
+/// a loaded machine, not a timing); true when it did.
+bool waitForText(const fs::path& file, const std::string& text) {
+  for (int i = 0; i < 90000; ++i) {
+    std::error_code ec;
+    if (fs::exists(file, ec) && readFile(file).find(text) != std::string::npos) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+/// sweep.csv's columns but the wall times, as text.
+std::map<std::string, std::vector<std::string>> sweepTable(const fs::path& dir) {
+  const CsvReader t(dir / "sweep.csv");
+  std::map<std::string, std::vector<std::string>> out;
+  for (const auto& c : t.columns())
+    if (c != "wall_time_s") out[c] = t.strings(c);
+  return out;
+}
+
+}  // namespace
+
+TEST(SweepLocksSlow, ACaseAnotherProcessHoldsIsWaitedForNeverCleared) {
+  // A case without a checkpoint was removed with everything in it, although another
+  // process held its kerf.lock. The sweep waits for it, and only then starts it again.
+  const fs::path study = smallStudy("held", 1, 2), dir = workDir() / "held";
+  fs::remove_all(dir);
+  const fs::path cdir = dir / "cases" / "c000-s1";
+  fs::create_directories(cdir);
+  std::ofstream(cdir / "partitions.csv") << "being written\n";
+  const int fd = ::open((cdir / "kerf.lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const fs::path log = workDir() / "held.log";
+  fs::remove(log);
+  const pid_t pid =
+      ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, log);
+  EXPECT_TRUE(waitForText(log, "waiting for it")) << readFile(log);
+  EXPECT_EQ(readFile(cdir / "partitions.csv"), "being written\n");
+  ::close(fd);  // the other process ends: the case is the sweep's now
+  EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
+  EXPECT_EQ(CsvReader(cdir / "steps.csv").rowCount(), 2u);
+  EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
+}
+
+TEST(SweepLocksSlow, TwoSweepsOnOneOutRunEveryCaseOnceAndAgree) {
+  // A resubmitted batch job: two sweeps started on one --out at once. Each case runs once
+  // (one sweep runs it, the other waits for it or takes the next), and sweep.csv is a
+  // single sweep's.
+  const fs::path study = smallStudy("twice", 3, 2);
+  const fs::path ref = workDir() / "twice-ref", dir = workDir() / "twice";
+  fs::remove_all(ref);
+  fs::remove_all(dir);
+  ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + ref.string() + "' --quiet").code, 0);
+  const fs::path logA = workDir() / "twice-a.log", logB = workDir() / "twice-b.log";
+  fs::remove(logA);
+  fs::remove(logB);
+  const pid_t a =
+      ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, logA);
+  const pid_t b =
+      ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, logB);
+  EXPECT_EQ(waitProcess(a), 0) << readFile(logA);
+  EXPECT_EQ(waitProcess(b), 0) << readFile(logB);
+  const std::string both = readFile(logA) + readFile(logB);
+  // "case k/n ID done: ..." from the sweep that ran it; "done by another process" (or, for a
+  // sweep that started after the case had ended, "already done") from the other.
+  for (const char* id : {"c000-wire.pressure_MPa=0.1-s1", "c001-wire.pressure_MPa=0.2-s1",
+                         "c002-wire.pressure_MPa=0.3-s1"}) {
+    SCOPED_TRACE(id);
+    std::size_t ran = 0;
+    for (std::size_t at = both.find(std::string(id) + " done: "); at != std::string::npos;
+         at = both.find(std::string(id) + " done: ", at + 1))
+      ++ran;
+    EXPECT_EQ(ran, 1u) << both;
+    EXPECT_TRUE(fs::exists(dir / "cases" / id / "kerf.done"));
+  }
+  EXPECT_EQ(both.find("FAILED"), std::string::npos) << both;
+  EXPECT_EQ(sweepTable(dir), sweepTable(ref));
+}
+
+TEST(SweepLocksSlow, AKilledSweepsCaseStopsAndTheNextSweepResumesIt) {
+  // SIGKILL of a sweep left its running case going on as an orphan; the next sweep found
+  // it in its way (FAILED) and deleted its log. The case stops with its sweep (keeping its
+  // checkpoint), and the next sweep resumes it, its log kept.
+  const fs::path study = smallStudy("orphan", 1, 8), dir = workDir() / "orphan";
+  fs::remove_all(dir);
+  const pid_t pid = ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()});
+  const fs::path steps = dir / "cases" / "c000-s1" / "steps.csv";
+  bool reached = false;
+  for (int i = 0; i < 90000 && !reached; ++i) {  // a guard of 30 minutes, not a timing
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    try {
+      reached = fs::exists(steps) && CsvReader(steps).rowCount() >= 1;
+    } catch (const std::exception&) {  // a line half written: look again
+    }
+  }
+  ASSERT_TRUE(reached);
+  ::kill(pid, SIGKILL);
+  EXPECT_EQ(waitProcess(pid), 128 + 9);
+  const Result again = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
+  EXPECT_EQ(again.code, 0) << again.out << again.err;
+  EXPECT_EQ(again.err.find("FAILED"), std::string::npos) << again.err;
+  EXPECT_EQ(CsvReader(steps).rowCount(), 8u);
+  EXPECT_NE(slurp(steps.parent_path() / "run.log").find("interrupted"), std::string::npos)
+      << "the orphan's log was not kept";
+}
+
+TEST(SweepLocksSlow, ACaseIsDoneOnlyByItsMarkerWhateverItsSummarySays) {
+  // A summary.json in an unfinished case (a `kerf report` of it, before reports refused
+  // unfinished runs) made the sweep count it done: "1 of 2 cases already done" and a
+  // result of part of the run in sweep.csv. Only kerf.done counts.
+  const fs::path study = smallStudy("marker", 1, 3), dir = workDir() / "marker";
+  fs::remove_all(dir);
+  const Result killed = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'",
+                             "KERF_FAULT_KILL_ON=grains_end.csv");
+  EXPECT_NE(killed.code, 0);
+  const fs::path cdir = dir / "cases" / "c000-s1";
+  ASSERT_TRUE(fs::exists(cdir / "checkpoint.kerf"));
+  ASSERT_FALSE(fs::exists(cdir / "kerf.done"));
+  std::ofstream(cdir / "summary.json") << "{\"steps\": 2, \"sawing_rate_um_s\": 0.0136}\n";
+  const Result again = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
+  EXPECT_EQ(again.code, 0) << again.out << again.err;
+  EXPECT_EQ(again.out.find("already done"), std::string::npos) << again.out;
+  const CsvReader all(dir / "sweep.csv");
+  ASSERT_EQ(all.rowCount(), 1u);
+  EXPECT_EQ(all.number(0, "steps"), 3.0);
+  EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
+}
+
+TEST(SweepOptions, OutReuseAndCaseAreCheckedBeforeAnythingRuns) {
+  const fs::path study = smallStudy("options", 2, 2);
+  const fs::path base = workDir() / "options";
+  fs::remove_all(base);
+  fs::create_directories(base);
+  std::ofstream(base / "file") << "x\n";
+  fs::create_directories(base / "cases-file");
+  std::ofstream(base / "cases-file" / "cases") << "x\n";
+  fs::create_directories(base / "plain-dir");
+  struct Case {
+    std::string args, message;
+  };
+  const std::string s = "sweep '" + study.string() + "' ";
+  const Case cases[] = {
+      // A file, or a directory whose cases/ is a file: a raw "filesystem error", exit 1.
+      {s + "--out '" + (base / "file").string() + "'", "it exists and is not a directory"},
+      {s + "--out '" + (base / "cases-file").string() + "'", "not a directory"},
+      // An empty --out silently became out/<study name>.
+      {s + "--out ''", "--out '': the directory name is empty"},
+      // --reuse of a directory that is no sweep was silently ignored.
+      {s + "--out '" + (base / "ok").string() + "' --reuse '" + (base / "plain-dir").string() + "'",
+       "not a sweep directory"},
+      // Not integers, called "out of range".
+      {s + "--case abc --out '" + (base / "case").string() + "'",
+       "--case: 'abc' is not an integer"},
+      {s + "--case ' 0' --out '" + (base / "case").string() + "'",
+       "--case: ' 0' is not an integer"},
+      {s + "--case 0x1 --out '" + (base / "case").string() + "'",
+       "--case: '0x1' is not an integer"},
+      {s + "--case 1e0 --out '" + (base / "case").string() + "'",
+       "--case: '1e0' is not an integer"},
+  };
+  for (const Case& c : cases) {
+    const Result r = kerf(c.args + " --quiet");
+    EXPECT_EQ(r.code, 2) << c.args << "\n" << r.out << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("filesystem error"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(base / "ok" / "cases"));
+  EXPECT_FALSE(fs::exists(base / "case"));
+}
+
 }  // namespace kerf::io

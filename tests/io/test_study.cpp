@@ -232,6 +232,24 @@ TEST(StudyErrors, EveryClassNamesTheFileKeyAndValue) {
   }
 }
 
+TEST(StudyErrors, IdenticalCaseTablesAreRefusedAsRepeatedValuesAre) {
+  // Two identical [[case]] tables ran the same simulation twice and gave two rows of one
+  // point in sweep_mean.csv; the order of the keys in a table does not make it another case.
+  const std::string msg = studyError(
+      "[[case]]\n\"wire.speed_m_s\" = 5\n\"wire.pressure_MPa\" = 0.2\n"
+      "[[case]]\n\"wire.speed_m_s\" = 6\n"
+      "[[case]]\n\"wire.pressure_MPa\" = 0.2\n\"wire.speed_m_s\" = 5\n");
+  EXPECT_NE(msg.find("[[case]] 3 is the same as [[case]] 1 (wire.pressure_MPa=0.2, "
+                     "wire.speed_m_s=5); each case must differ"),
+            std::string::npos)
+      << msg;
+  EXPECT_NE(msg.find("/studies/s.toml"), std::string::npos) << msg;
+  // Different values are different cases.
+  EXPECT_EQ(
+      parse("[[case]]\n\"wire.speed_m_s\" = 5\n[[case]]\n\"wire.speed_m_s\" = 6\n").cases.size(),
+      2u);
+}
+
 TEST(StudyErrors, InvalidCombinationNamesTheCase) {
   // Each value is fine alone; release 5 mN above the critical 3 mN is not.
   const std::string msg =

@@ -223,3 +223,101 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
     }
   }
 }
+
+TEST(FaultInjectionSlow, AKillAtEveryFileEventOfTheEndPhaseResumesToTheSameFiles) {
+  // The end phase (grains_end.csv, forces.csv, the last step's VTK files and the .pvd
+  // series, summary.json, the figures, kerf.done) killed at each of its file events in
+  // turn, not a sample: each time `kerf run --resume` ends with the uninterrupted run's
+  // files. Three steps with output.vtk_every = 2: the last step's VTK files are the end
+  // phase's own (a run that stops between two VTK steps), written after its checkpoint.
+  const fs::path base = freshDir("i39-end-phase");
+  const fs::path ref = base / "ref", start = base / "start", run = base / "run";
+  const fs::path python = base / "python", log = base / "kerf.log";
+  const fs::path refTrace = base / "ref-trace", trace = base / "trace";
+  fs::create_directories(base);
+  std::ofstream(python) << "#!/bin/sh\nexit 0\n";  // passes the import check, draws nothing
+  fs::permissions(python, fs::perms::owner_all);
+  std::vector<std::string> args{"run",
+                                "--preset",
+                                "tiny",
+                                "--set",
+                                "process.max_steps=3",
+                                "--set",
+                                "process.min_steps=3",
+                                "--set",
+                                "process.window_steps=2",
+                                "--set",
+                                "process.period_us=0.5",
+                                "--set",
+                                "output.vtk_every=2",
+                                "--threads",
+                                "1",
+                                "--quiet",
+                                "--out"};
+  const auto fresh = [&](const fs::path& out) {
+    std::vector<std::string> a = args;
+    a.push_back(out.string());
+    return a;
+  };
+  const auto readTrace = [](const fs::path& file) {
+    std::vector<std::string> events;
+    std::istringstream in(slurp(file));
+    for (std::string line; std::getline(in, line);) events.push_back(line);
+    return events;
+  };
+  const auto endStart = [](const std::vector<std::string>& events) {
+    return std::find_if(events.begin(), events.end(),
+                        [](const std::string& e) { return e.rfind("grains_end.csv", 0) == 0; }) -
+           events.begin();
+  };
+  ASSERT_EQ(exitCode(runKerf(fresh(ref), python, log, {{"KERF_FAULT_TRACE", refTrace.string()}})),
+            0)
+      << slurp(log);
+  // The state the end phase starts from: the last checkpoint written, nothing of the end.
+  ASSERT_TRUE(killedBySigkill(
+      runKerf(fresh(start), python, log, {{"KERF_FAULT_KILL_ON", "grains_end.csv"}})));
+  const std::vector<std::string> resume{"run", "--resume", "--quiet", "--out", run.string()};
+  fs::copy(start, run, fs::copy_options::recursive);
+  ASSERT_EQ(exitCode(runKerf(resume, python, log, {{"KERF_FAULT_TRACE", trace.string()}})), 0)
+      << slurp(log);
+  const std::vector<std::string> events = readTrace(trace), refEvents = readTrace(refTrace);
+  const long first = endStart(events);
+  const long kills = static_cast<long>(events.size()) - first;
+  // The resumed end phase is the uninterrupted run's: the same files in the same order
+  // (each atomic file's temporary, then its rename), the step-3 VTK files among them.
+  ASSERT_EQ(kills, static_cast<long>(refEvents.size()) - endStart(refEvents));
+  const auto named = [&](const std::string& name) {
+    return std::count(events.begin() + first, events.end(), name);
+  };
+  for (const char* f :
+       {"grains_end.csv", "forces.csv", "grains_00003.vtp", "wire_00003.vtp", "ingot_00003.vtp",
+        "grains.pvd", "wire.pvd", "ingot.pvd", "summary.json", "kerf.done"})
+    EXPECT_EQ(named(f), 1) << f << " is not written once, atomically, in the end phase";
+  EXPECT_EQ(kills, 20);
+
+  for (long k = first + 1; k <= static_cast<long>(events.size()); ++k) {
+    SCOPED_TRACE("killed at end-phase event " + std::to_string(k - first) + " of " +
+                 std::to_string(kills) + ": " + events[k - 1]);
+    fs::remove_all(run);
+    fs::copy(start, run, fs::copy_options::recursive);
+    ASSERT_TRUE(
+        killedBySigkill(runKerf(resume, python, log, {{"KERF_FAULT_KILL_AT", std::to_string(k)}})));
+    // Finished only once its marker is there, and that is the end phase's last event.
+    EXPECT_EQ(fs::exists(run / "kerf.done"), k == static_cast<long>(events.size()));
+    ASSERT_EQ(exitCode(runKerf(resume, python, log, {})), 0) << slurp(log);
+    ASSERT_EQ(filesBelow(run), filesBelow(ref));
+    for (const std::string& f : filesBelow(ref)) {
+      SCOPED_TRACE(f);
+      if (f == "summary.json") {
+        EXPECT_EQ(withoutWallTime(nlohmann::json::parse(slurp(run / f))).dump(1),
+                  withoutWallTime(nlohmann::json::parse(slurp(ref / f))).dump(1));
+      } else if (f == "steps.csv") {
+        EXPECT_EQ(withoutWallColumn(slurp(run / f)), withoutWallColumn(slurp(ref / f)));
+      } else if (f == "checkpoint.kerf") {
+        EXPECT_EQ(fs::file_size(run / f), fs::file_size(ref / f));  // wall times inside
+      } else {
+        EXPECT_TRUE(slurp(run / f) == slurp(ref / f)) << "differs";
+      }
+    }
+  }
+}

@@ -129,7 +129,9 @@ TEST(Messages, CommandLineRangesAreReadable) {
       (fs::path(KERF_SOURCE_DIR) / "examples" / "debris_reduced.toml").string();
   const std::vector<std::pair<std::string, std::string>> cases{
       {"run --threads -1", "--threads: -1 is out of range; allowed: an integer from 0 to 4096"},
-      {"run --threads 1.5", "--threads: 1.5 is out of range; allowed: an integer from 0"},
+      {"run --threads 1.5",
+       "--threads: '1.5' is not an integer (decimal digits, an optional "
+       "'-'); allowed: an integer from 0"},
       {"sweep " + sh(study) + " --jobs 0", "--jobs: 0 is out of range; allowed: an integer from 1"},
       {"sweep " + sh(study) + " --case -2", "--case: -2 is out of range"},
       {"bench --pressure 0", "--pressure: 0 is out of range; allowed: a number > 0"},

@@ -4,10 +4,13 @@
 #include "kerf/io/config.hpp"
 
 #include <fmt/format.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -232,14 +235,26 @@ Config parseConfig(std::string_view toml, std::string_view source) {
 
 toml::table readToml(const std::filesystem::path& file) {
   const std::string name = file.string();
-  std::error_code ec;
-  if (!std::filesystem::exists(file, ec))
-    throw ConfigError(fmt::format("{}: file not found", name));
-  if (std::filesystem::is_directory(file, ec))
+  struct stat st {};
+  if (::stat(file.c_str(), &st) != 0) {
+    const int err = errno;
+    struct stat link {};
+    if (err == ELOOP)
+      throw ConfigError(fmt::format("{}: a loop of symbolic links (it names no file)", name));
+    if (err == ENOENT && ::lstat(file.c_str(), &link) == 0)
+      throw ConfigError(fmt::format("{}: a symbolic link to a file that does not exist", name));
+    if (err == ENOENT || err == ENOTDIR) throw ConfigError(fmt::format("{}: file not found", name));
+    throw ConfigError(fmt::format("{}: cannot read the file: {}", name, std::strerror(err)));
+  }
+  if (S_ISDIR(st.st_mode))
     throw ConfigError(fmt::format("{}: is a directory, not a TOML file", name));
   std::string text;
   try {
-    text = readFile(file);
+    text = readFile(file, kMaxConfigBytes);
+  } catch (const FileTooLarge&) {
+    throw ConfigError(fmt::format(
+        "{}: more than {} MB; a config or study file is a few kB (is it the right file?)", name,
+        kMaxConfigBytes >> 20));
   } catch (const std::runtime_error&) {
     throw ConfigError(fmt::format("{}: cannot read the file", name));
   }

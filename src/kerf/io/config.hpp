@@ -45,6 +45,9 @@ Config loadConfig(const std::filesystem::path& file);
 /// Reads and parses a TOML file; ConfigError (naming the file) when it is missing,
 /// unreadable or not valid TOML.
 toml::table readToml(const std::filesystem::path& file);
+/// The most bytes a config or study file may hold (a study of thousands of [[case]]
+/// tables is a few MB); a larger one is refused before it fills the memory.
+inline constexpr std::size_t kMaxConfigBytes = 16u << 20;
 /// Applies a TOML file onto `config` (as applyToml) and sets `name` to the file's stem
 /// unless the file sets `name`. No cross-key checks.
 void applyFile(Config& config, const std::filesystem::path& file);

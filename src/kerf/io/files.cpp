@@ -1,12 +1,13 @@
 #include "kerf/io/files.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include "kerf/io/fault.hpp"
@@ -61,13 +62,20 @@ void writeFileAtomic(const std::filesystem::path& path, std::string_view bytes) 
   faultPoint(path);
 }
 
-std::string readFile(const std::filesystem::path& path) {
+std::string readFile(const std::filesystem::path& path, std::size_t maxBytes) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(systemError("cannot open", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
+  std::string out;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const auto n = static_cast<std::size_t>(in.gcount());
+    if (n > maxBytes - std::min(maxBytes, out.size()))
+      throw FileTooLarge(fmt::format("'{}' holds more than {} bytes", path.string(), maxBytes));
+    out.append(buf, n);
+  }
   if (in.bad()) throw std::runtime_error(systemError("cannot read", path));
-  return std::move(ss).str();
+  return out;
 }
 
 }  // namespace kerf::io

@@ -72,6 +72,11 @@ std::string outputDirectoryProblem(const fs::path& dir) {
     // ENAMETOOLONG: a name to be created is too long; said below, with its length.
     if (err != ENOENT && err != ENOTDIR && err != ENAMETOOLONG)
       return fmt::format("cannot look at '{}': {}", base.string(), std::strerror(err));
+    // A dangling symbolic link: creating the directory there would fail with "File exists".
+    std::error_code lec;
+    if (err == ENOENT && fs::is_symlink(fs::symlink_status(base, lec)))
+      return fmt::format("'{}' is a symbolic link to '{}', which does not exist", base.string(),
+                         fs::read_symlink(base, lec).string());
     if (!base.has_relative_path()) return fmt::format("'{}' does not exist", base.string());
     missing.push_back(base.filename().string());
     base = base.parent_path();

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
+#include <string_view>
 
 extern char** environ;
 
@@ -73,14 +74,35 @@ pid_t startProcess(const std::vector<std::string>& argv, const ChildOutput& outp
     if (output.errFd >= 0)
       posix_spawn_file_actions_adddup2(&actions.a, output.errFd, STDERR_FILENO);
   }
+  // dup2 onto the same number would keep close-on-exec: a copy under another number first.
+  int passCopy = -1;
+  if (output.passFd >= 0) {
+    passCopy = output.passFd == kPassedFd ? ::fcntl(output.passFd, F_DUPFD_CLOEXEC, kPassedFd + 1)
+                                          : output.passFd;
+    if (passCopy < 0)
+      throw std::runtime_error(std::string("cannot pass a descriptor: ") + std::strerror(errno));
+    posix_spawn_file_actions_adddup2(&actions.a, passCopy, kPassedFd);
+  }
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
+  std::vector<char*> envp;
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view have(*e);
+    bool replaced = false;  // by an entry of output.env of the same name
+    for (const auto& mine : output.env)
+      replaced =
+          replaced || have.substr(0, have.find('=') + 1) == mine.substr(0, mine.find('=') + 1);
+    if (!replaced) envp.push_back(*e);
+  }
+  for (const auto& e : output.env) envp.push_back(const_cast<char*>(e.c_str()));
+  envp.push_back(nullptr);
   pid_t pid = 0;
   const int rc =
       program.empty()
-          ? posix_spawnp(&pid, args[0], &actions.a, nullptr, args.data(), environ)
-          : posix_spawn(&pid, program.c_str(), &actions.a, nullptr, args.data(), environ);
+          ? posix_spawnp(&pid, args[0], &actions.a, nullptr, args.data(), envp.data())
+          : posix_spawn(&pid, program.c_str(), &actions.a, nullptr, args.data(), envp.data());
+  if (passCopy >= 0 && passCopy != output.passFd) ::close(passCopy);
   if (rc != 0) {
     const std::string what = program.empty() ? argv[0] : program.string();
     throw std::runtime_error("cannot run '" + what + "': " + std::strerror(rc));

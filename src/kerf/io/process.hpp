@@ -15,7 +15,14 @@ struct ChildOutput {
   std::filesystem::path log;  // non-empty: both appended to this file (created if missing)
   int outFd = -1;             // else these descriptors where >= 0, else inherited
   int errFd = -1;
+  /// >= 0: a descriptor handed on to the child as descriptor kPassedFd (the others it does
+  /// not get: kerf opens its files close-on-exec), e.g. a run directory's lock.
+  int passFd = -1;
+  /// "NAME=VALUE" entries added to the child's environment.
+  std::vector<std::string> env;
 };
+/// The number the child sees ChildOutput::passFd as.
+inline constexpr int kPassedFd = 3;
 
 /// Starts `argv` (argv[0] a path, or a name looked up on PATH) without waiting; `program`,
 /// when given, is the file executed instead of argv[0] (argv[0] is still what the child

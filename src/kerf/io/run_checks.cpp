@@ -4,49 +4,103 @@
 #include <fmt/format.h>
 #include <sys/file.h>
 #include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
+#include <set>
 #include <stdexcept>
+#include <vector>
 
 #include "kerf/io/config.hpp"
+#include "kerf/io/files.hpp"
 #include "kerf/io/run_output.hpp"
 
 namespace kerf::io {
 namespace fs = std::filesystem;
 
-RunDirectoryLock::RunDirectoryLock(const fs::path& dir) {
+namespace {
+
+/// The pid written in a lock file, or "unknown".
+std::string holderPid(int fd) {
+  char buf[32] = {};
+  const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
+  std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
+  while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
+  return pid.empty() ? std::string("unknown") : pid;
+}
+
+/// The descriptor a parent handed on for `file` (kLockFdVariable), already holding its
+/// lock, or -1: only a descriptor on this very file is taken (anything else is ignored).
+int inheritedLock(const fs::path& file) {
+  const char* env = std::getenv(kLockFdVariable);
+  if (env == nullptr) return -1;
+  const int fd = std::atoi(env);
+  struct stat held {
+  }, here{};
+  if (fd < 3 || ::fstat(fd, &held) != 0 || ::lstat(file.c_str(), &here) != 0 ||
+      held.st_dev != here.st_dev || held.st_ino != here.st_ino || !S_ISREG(here.st_mode))
+    return -1;
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) return -1;  // the same open file: held already
+  ::unsetenv(kLockFdVariable);                         // once: not for this process's children
+  ::fcntl(fd, F_SETFD, FD_CLOEXEC);
+  return fd;
+}
+
+}  // namespace
+
+std::unique_ptr<RunDirectoryLock> openRunDirectory(const fs::path& dir, bool wait) {
   const fs::path file = dir / kLockFile;
-  // O_CLOEXEC: the figure script and other children must not inherit (and keep) the lock.
-  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0)
-    throw std::runtime_error(
-        fmt::format("cannot create the lock file {}: {}", file.string(), std::strerror(errno)));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    const int err = errno;
-    char buf[32] = {};
-    const ssize_t n = ::pread(fd_, buf, sizeof buf - 1, 0);
-    ::close(fd_);
-    fd_ = -1;
-    if (err != EWOULDBLOCK)
+  int fd = inheritedLock(file);
+  if (fd < 0) {
+    // O_NOFOLLOW: a symlink named kerf.lock is refused (following it would truncate
+    // whatever it points to); O_NONBLOCK: a FIFO there cannot hang the open. O_CLOEXEC: the
+    // figure script and other children must not inherit (and keep) the lock.
+    fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW | O_NONBLOCK, 0644);
+    if (fd < 0) {
+      const int err = errno;
+      if (err == ELOOP)
+        throw std::runtime_error(
+            fmt::format("{} is a symbolic link; kerf does not follow it (it would overwrite what "
+                        "it points to): remove it",
+                        file.string()));
       throw std::runtime_error(
-          fmt::format("cannot lock {}: {}", file.string(), std::strerror(err)));
-    std::string pid = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string();
-    while (!pid.empty() && (pid.back() == '\n' || pid.back() == ' ')) pid.pop_back();
-    throw RunDirectoryBusy(
-        fmt::format("'{}' is in use by another kerf process (pid {}, holding {}): two runs in one "
-                    "directory would write every row twice; wait for it to end, or stop it first",
-                    dir.string(), pid.empty() ? std::string("unknown") : pid, file.string()));
+          fmt::format("cannot create the lock file {}: {}", file.string(), std::strerror(err)));
+    }
+    struct stat st {};
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw std::runtime_error(
+          fmt::format("{} is not a regular file (a directory, a FIFO?): remove it", file.string()));
+    }
+    int rc = 0;
+    while ((rc = ::flock(fd, wait ? LOCK_EX : LOCK_EX | LOCK_NB)) != 0 && errno == EINTR) {
+    }
+    if (rc != 0) {
+      const int err = errno;
+      const std::string pid = holderPid(fd);
+      ::close(fd);
+      if (err != EWOULDBLOCK)
+        throw std::runtime_error(
+            fmt::format("cannot lock {}: {}", file.string(), std::strerror(err)));
+      throw RunDirectoryBusy(fmt::format(
+          "'{}' is in use by another kerf process (pid {}, holding {}): two runs in one "
+          "directory would write every row twice; wait for it to end, or stop it first",
+          dir.string(), pid, file.string()));
+    }
   }
   const std::string pid = fmt::format("{}\n", ::getpid());
-  if (::ftruncate(fd_, 0) != 0 ||
-      ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+  if (::ftruncate(fd, 0) != 0 ||
+      ::pwrite(fd, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
     // The lock holds without the pid; a refused process then says "pid unknown".
   }
+  return std::make_unique<RunDirectoryLock>(fd, dir);
 }
 
 RunDirectoryLock::~RunDirectoryLock() {
@@ -58,6 +112,94 @@ bool runDirectoryEmpty(const fs::path& dir) {
   for (const auto& e : fs::directory_iterator(dir, ec))
     if (e.path().filename() != kLockFile) return false;
   return true;
+}
+
+namespace {
+std::string finishedText(int steps) {
+  return fmt::format("finished after step {}\n", steps);
+}
+/// NAME.tmp.PID (writeFileAtomic's temporary file).
+bool isTempName(const std::string& name) {
+  const auto at = name.rfind(".tmp.");
+  if (at == std::string::npos || at == 0 || at + 5 == name.size()) return false;
+  for (std::size_t i = at + 5; i < name.size(); ++i)
+    if (std::isdigit(static_cast<unsigned char>(name[i])) == 0) return false;
+  return true;
+}
+void syncDirectory(const fs::path& dir) {
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd >= 0) {
+    ::fsync(dfd);
+    ::close(dfd);
+  }
+}
+}  // namespace
+
+int finishedSteps(const fs::path& dir) {
+  const fs::path file = dir / kFinishedFile;
+  struct stat st {};
+  if (::lstat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode) || st.st_size > 64) return -1;
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::runtime_error&) {
+    return -1;
+  }
+  int steps = -1;
+  if (std::sscanf(text.c_str(), "finished after step %d", &steps) != 1 || steps < 0 ||
+      text != finishedText(steps))
+    return -1;
+  return steps;
+}
+
+void writeFinished(const fs::path& dir, int steps) {
+  writeFileAtomic(dir / kFinishedFile, finishedText(steps));
+}
+
+void removeFinished(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::remove(dir / kFinishedFile, ec)) syncDirectory(dir);
+  if (ec)
+    throw std::runtime_error(
+        fmt::format("cannot remove {}: {}", (dir / kFinishedFile).string(), ec.message()));
+}
+
+bool startedWithoutCheckpoint(const fs::path& dir) {
+  static const std::set<std::string> kTop{kLockFile,          "config.toml", "steps.csv",
+                                          "partitions.csv",   "events.csv",  "profile.csv",
+                                          "grains_start.csv", "vtk",         "figures"};
+  static const std::set<std::string> kVtk{"grains_00000.vtp", "wire_00000.vtp", "ingot_00000.vtp",
+                                          "grains.pvd",       "wire.pvd",       "ingot.pvd"};
+  std::error_code ec;
+  struct stat st {};
+  if (::lstat((dir / kCheckpointFile).c_str(), &st) == 0) return false;
+  bool any = false;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!kTop.count(name) && !isTempName(name)) return false;
+    if (name == "vtk" || name == "figures") {
+      if (!e.is_directory(ec) || e.is_symlink(ec)) return false;
+      for (const auto& v : fs::directory_iterator(e.path(), ec)) {
+        const std::string vn = v.path().filename().string();
+        if (name == "figures" || (!kVtk.count(vn) && !isTempName(vn))) return false;
+      }
+    }
+    any = any || name != kLockFile;
+  }
+  return !ec && any;
+}
+
+void clearRunDirectory(const fs::path& dir) {
+  std::error_code ec;
+  std::vector<fs::path> entries;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().filename() != kLockFile) entries.push_back(e.path());
+  if (ec) throw std::runtime_error(fmt::format("cannot list {}: {}", dir.string(), ec.message()));
+  for (const auto& p : entries) {
+    fs::remove_all(p, ec);
+    if (ec) throw std::runtime_error(fmt::format("cannot remove {}: {}", p.string(), ec.message()));
+  }
+  syncDirectory(dir);
 }
 
 double memoryBudgetBytes() {
@@ -74,6 +216,15 @@ double memoryBudgetBytes() {
   if (::getrlimit(RLIMIT_AS, &rl) == 0 && rl.rlim_cur != RLIM_INFINITY)
     budget = std::min(budget, static_cast<double>(rl.rlim_cur));
   return budget;
+}
+
+double memoryInUseBytes() {
+  unsigned long pages = 0;
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  if (f == nullptr) return 0.0;
+  const int got = std::fscanf(f, "%lu", &pages);
+  std::fclose(f);
+  return got == 1 ? static_cast<double>(pages) * static_cast<double>(::sysconf(_SC_PAGESIZE)) : 0.0;
 }
 
 void checkRunMemory(const Config& c, std::string_view source) {

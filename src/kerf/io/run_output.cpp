@@ -95,9 +95,17 @@ RunOutput::RunOutput(fs::path dir, const Config& config, int resumeStep)
   events_ = open("events.csv", eventsColumns());
   profile_ = open("profile.csv", profileColumns());
   if (resumeStep >= 0) {
-    // Re-list the VTK files written up to the checkpoint.
+    // Re-list the VTK files written up to the checkpoint: a step's three files, each whole
+    // (atomic). The checkpoint's own step counts only where a step writes VTK (written
+    // before that checkpoint); else its files, if any, are the end phase's, which the end
+    // phase writes again (a kill may have cut it between them or before the .pvd files).
+    const int every = config_.output.vtk_every;
     for (int s = 0; s <= resumeStep; ++s) {
-      if (!fs::exists(dir_ / "vtk" / stepFile("grains", s))) continue;
+      bool all = true;
+      for (const char* what : {"grains", "wire", "ingot"})
+        all = all && fs::is_regular_file(dir_ / "vtk" / stepFile(what, s));
+      const bool written = s == 0 || (every > 0 && s % every == 0);
+      if (!all || (s == resumeStep && !written)) continue;
       const double t = s * config_.process.period_us * 1e-6;
       vtkGrains_.emplace_back(t, stepFile("grains", s));
       vtkWire_.emplace_back(t, stepFile("wire", s));
@@ -107,8 +115,9 @@ RunOutput::RunOutput(fs::path dir, const Config& config, int resumeStep)
   }
 }
 
+// Whole or not at all (atomic): a kill leaves no cut table for a resume to take as written.
 static void writeGrainsCsv(const fs::path& file, const dem::World& world) {
-  CsvWriter w(file, grainsColumns());
+  CsvWriter w = CsvWriter::inMemory(grainsColumns(), file);
   const dem::GrainStore& g = world.grains();
   for (std::size_t i = 0; i < g.size(); ++i) {
     const Vec3 axis = g.rot[i] * Vec3::UnitX();
@@ -117,6 +126,7 @@ static void writeGrainsCsv(const fs::path& file, const dem::World& world) {
                 2.0 * g.lc[i] * kToUm, shape, dem::kMaterials[g.material[i]].name, axis.x(),
                 axis.y(), axis.z()});
   }
+  writeFileAtomic(file, w.text());
 }
 
 void RunOutput::writeStart(const saw::SawingProcess& process) {
@@ -313,9 +323,10 @@ void RunOutput::writeEnd(const saw::SawingProcess& process, const saw::Results& 
                          double wallSeconds) {
   writeGrainsCsv(dir_ / "grains_end.csv", process.world());
   {
-    CsvWriter f(dir_ / "forces.csv", forcesColumns());
+    CsvWriter f = CsvWriter::inMemory(forcesColumns(), dir_ / "forces.csv");
     for (const saw::ForceSample& s : process.lastForceSamples())
       f.writeRow({s.time, s.grain, s.partition + 1, s.force * kToMN});
+    writeFileAtomic(dir_ / "forces.csv", f.text());
   }
   if (lastVtkStep_ != process.stepsDone()) {
     writeVtk(process, process.stepsDone());

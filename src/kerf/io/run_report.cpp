@@ -20,6 +20,17 @@ void checkReportable(const fs::path& dir, const Config& config) {
   const std::size_t rows = wholeLines(dir / "steps.csv").rowCount();
   if (rows == 0)
     throw CsvError((dir / "steps.csv").string() + ": no steps (header only); nothing to report");
+  // The other tables going on past steps.csv's last step: steps.csv is the one cut.
+  for (const char* other : {"partitions.csv", "profile.csv"}) {
+    const CsvReader t = wholeLines(dir / other);
+    if (t.rowCount() == 0 || !t.hasColumn("step")) continue;
+    const double last = t.number(t.rowCount() - 1, "step");
+    if (last > static_cast<double>(rows))
+      throw CsvError(fmt::format(
+          "{}: {} steps, but {} goes on to step {}: steps.csv is cut; summary.json is left as "
+          "it is",
+          (dir / "steps.csv").string(), rows, other, last));
+  }
   checkRunTables(dir, config, static_cast<int>(rows), false);
   if (!fs::exists(dir / "summary.json")) return;
   int had = 0;
@@ -129,10 +140,15 @@ saw::IngotProfile finalProfile(const fs::path& dir, const Config& config, const 
   return profile;
 }
 
-// The SiC grains' long axes and shape classes at the end (grains_end.csv).
+// The SiC grains' long axes and shape classes at the end (grains_end.csv, which a finished
+// run has: without it the orientation statistics would read as zero grains).
 void readGrainAxes(const fs::path& dir, std::vector<Vec3>& axes,
                    std::vector<std::uint8_t>& classes) {
-  if (!fs::exists(dir / "grains_end.csv")) return;
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / "grains_end.csv", ec))
+    throw CsvError(fmt::format(
+        "{}: missing; the orientation statistics come from it; summary.json is left as it is",
+        (dir / "grains_end.csv").string()));
   const CsvReader g(dir / "grains_end.csv");
   for (std::size_t i = 0; i < g.rowCount(); ++i) {
     if (g.text(i, "material") != "SiC") continue;
@@ -147,20 +163,34 @@ void readGrainAxes(const fs::path& dir, std::vector<Vec3>& axes,
 nlohmann::json reportedSummary(const fs::path& dir, const ReportedRun& run,
                                const std::vector<saw::StepRecord>& rec) {
   const fs::path file = dir / "summary.json";
-  const nlohmann::json old =
-      fs::exists(file) ? nlohmann::json::parse(readFile(file)) : nlohmann::json();
+  nlohmann::json old;
   double wall = 0.0;
   Vec3 wireEnd = Vec3::Zero();
-  if (!old.is_null()) {
-    wall = old.value("wall_time_s", 0.0);
-    if (old.contains("wire_centre_end_um"))
-      wireEnd = Vec3(old["wire_centre_end_um"][0].get<double>() / kToUm,
-                     old["wire_centre_end_um"][1].get<double>() / kToUm, 0.0);
+  std::error_code ec;
+  if (fs::exists(file, ec)) {
+    const auto bad = [&](const std::string& what) {
+      return std::runtime_error(fmt::format(
+          "{}: {}; it is not the run's summary (remove it, and `kerf report` writes a new one "
+          "without the run's wall time and set-up facts)",
+          file.string(), what));
+    };
+    if (!fs::is_regular_file(file, ec)) throw bad("not a file");
+    try {
+      old = nlohmann::json::parse(readFile(file));
+      if (!old.is_object()) throw bad("not a JSON object");
+      wall = old.value("wall_time_s", 0.0);
+      if (old.contains("wire_centre_end_um"))
+        wireEnd = Vec3(old.at("wire_centre_end_um").at(0).get<double>() / kToUm,
+                       old.at("wire_centre_end_um").at(1).get<double>() / kToUm, 0.0);
+    } catch (const nlohmann::json::exception& e) {
+      throw bad(e.what());
+    }
   }
   nlohmann::json summary = summaryJson(run.config, run.results, rec, wall, nullptr, wireEnd);
   if (!old.is_null()) {
-    for (const char* k : {"sic_grains", "debris_grains", "initial_volume_fraction", "time_step_s",
-                          "dem_steps_per_period", "lapping_force_N", "placement"})
+    for (const char* k :
+         {"sic_grains", "debris_grains", "initial_volume_fraction", "inflow_volume_fraction",
+          "time_step_s", "dem_steps_per_period", "lapping_force_N", "placement"})
       if (old.contains(k)) summary[k] = old[k];
   }
   return summary;

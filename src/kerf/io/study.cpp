@@ -276,6 +276,7 @@ void readCases(Study& study, const toml::table& root, const std::filesystem::pat
     if (!arr || !arr->is_array_of_tables())
       throw ConfigError(
           fmt::format("{}: 'case' must be an array of tables ([[case]] sections)", at(file, *c)));
+    std::vector<std::vector<std::string>> seen;  // each [[case]]'s settings, sorted
     for (const auto& e : *arr) {
       std::vector<StudySetting> settings;
       for (const auto& leaf : flattenToml(*e.as_table())) {
@@ -288,6 +289,19 @@ void readCases(Study& study, const toml::table& root, const std::filesystem::pat
         applyValue(scratch, leaf.key, *leaf.value, file);
         settings.push_back({leaf.key, toStudyValue(file, leaf.key, *leaf.value)});
       }
+      // As a repeated [vary] value or seed: the same case twice would run twice and give two
+      // rows of one point in sweep_mean.csv.
+      std::vector<std::string> text;
+      for (const auto& st : settings) text.push_back(st.key + "=" + studyValueText(st.value));
+      std::sort(text.begin(), text.end());
+      if (const auto same = std::find(seen.begin(), seen.end(), text); same != seen.end()) {
+        std::string list;
+        for (const auto& t : text) list += (list.empty() ? "" : ", ") + t;
+        throw ConfigError(fmt::format(
+            "{}: [[case]] {} is the same as [[case]] {} ({}); each case must differ", at(file, e),
+            seen.size() + 1, same - seen.begin() + 1, list.empty() ? "no settings" : list));
+      }
+      seen.push_back(std::move(text));
       study.cases.push_back(std::move(settings));
     }
   }

@@ -9,6 +9,7 @@
 
 #include "kerf/analysis/stationarity.hpp"
 #include "kerf/io/python.hpp"
+#include "kerf/io/run_output.hpp"
 #include "kerf/io/table.hpp"
 #include "kerf/study/python_scripts.hpp"  // generated from src/kerf/study/python/*.py
 
@@ -59,7 +60,9 @@ Summary readSummary(const fs::path& runDir) {
 }
 
 bool caseDone(const fs::path& dir, const SweepCase& c) {
-  return c.error.empty() && readSummary(caseDir(dir, c.study)).ok;
+  if (!c.error.empty()) return false;
+  const fs::path run = caseDir(dir, c.study);
+  return io::finishedSteps(run) >= 0 && readSummary(run).ok;
 }
 
 std::string lastLines(const std::string& text, int n) {
@@ -107,8 +110,8 @@ Tables startTables(const io::Study& study, const std::vector<std::string>& field
 }
 
 // One row of sweep_mean.csv: the point's values and, per result, the mean and the sample
-// standard deviation (n - 1) over its seeds: the spread a further seed would show; none
-// (NaN) for one seed.
+// standard deviation (n - 1) over its seeds: the spread a further seed would show; an
+// empty field for one seed (there is no spread to give).
 void meanRow(io::CsvWriter& mean, const io::StudyCase& first, const std::vector<Summary>& got,
              const std::vector<std::string>& fields) {
   mean.add(first.point).add(pointId(first.id));
@@ -118,7 +121,11 @@ void meanRow(io::CsvWriter& mean, const io::StudyCase& first, const std::vector<
   for (const auto& f : fields) {
     for (std::size_t i = 0; i < got.size(); ++i) x[i] = got[i].values.at(f);
     const analysis::SampleStats s = analysis::sampleStats(x);
-    mean.add(s.mean).add(got.size() > 1 ? s.stddev : std::nan(""));
+    mean.add(s.mean);
+    if (got.size() > 1)
+      mean.add(s.stddev);
+    else
+      mean.add("");
   }
   mean.endRow();
 }
@@ -136,7 +143,7 @@ int aggregate(const io::Study& study, const std::vector<SweepCase>& cases, const
     std::vector<Summary> got;
     for (std::size_t i = k; i < end; ++i) {
       const auto& c = cases[i].study;
-      Summary s = cases[i].error.empty() ? readSummary(caseDir(dir, c)) : Summary{};
+      Summary s = caseDone(dir, cases[i]) ? readSummary(caseDir(dir, c)) : Summary{};
       if (!s.ok) continue;
       ++done;
       t.all.add(c.index).add(c.id).add(c.seed);

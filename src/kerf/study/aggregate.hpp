@@ -36,9 +36,9 @@ struct Summary {
 };
 Summary readSummary(const std::filesystem::path& runDir);
 
-/// A case is done when its summary.json reads back: one that is cut or unreadable is run
-/// again (resumed from its checkpoint, which redoes only the end phase), never counted
-/// done and then left out of sweep.csv.
+/// A case is done when its run is finished (its marker, io::kFinishedFile, which the end
+/// phase writes last) and its summary.json reads back: any other is run again (resumed
+/// from its checkpoint, which redoes only what is missing), never counted done.
 bool caseDone(const std::filesystem::path& dir, const SweepCase& c);
 
 /// Writes DIR/sweep.csv and DIR/sweep_mean.csv from the finished cases; returns how many

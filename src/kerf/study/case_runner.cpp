@@ -9,6 +9,8 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <memory>
+#include <set>
 #include <thread>
 
 #include "kerf/io/config.hpp"
@@ -61,14 +63,15 @@ class Progress {
     std::fputs((text + "\n").c_str(), stdout);
     std::fflush(stdout);
   }
-  void finished(const SweepCase& c, const Summary& s, double seconds) {
+  /// `by`: "" when this process ran it, else who did (the time is then not shown).
+  void finished(const SweepCase& c, const Summary& s, double seconds, const std::string& by) {
     ++done_;
-    line(
-        fmt::format("case {}/{} {} done: rate {:.4g} um/s, rate/speed {:.4g}, kerf {:.4g} um, "
-                    "crack {:.4g} um ({:.0f} s)",
-                    done_, total_, c.study.id, s.values.at("sawing_rate_um_s"),
-                    s.values.at("rate_per_wire_speed"), s.values.at("kerf_width_um"),
-                    s.values.at("crack_width_um"), seconds));
+    line(fmt::format(
+        "case {}/{} {} done{}: rate {:.4g} um/s, rate/speed {:.4g}, kerf {:.4g} um, crack {:.4g} "
+        "um{}",
+        done_, total_, c.study.id, by.empty() ? "" : " " + by, s.values.at("sawing_rate_um_s"),
+        s.values.at("rate_per_wire_speed"), s.values.at("kerf_width_um"),
+        s.values.at("crack_width_um"), by.empty() ? fmt::format(" ({:.0f} s)", seconds) : ""));
   }
   void failed(const SweepCase& c, int code, const std::string& tail) {
     ++done_;
@@ -111,6 +114,18 @@ fs::path caseToml(const fs::path& dir, const SweepCase& c) {
   return dir / "cases" / (c.study.id + ".toml");
 }
 
+/// Takes a case's run directory (io::openRunDirectory), creating it; nullptr when another
+/// process holds it (`holder` then says which).
+std::unique_ptr<io::RunDirectoryLock> claimCase(const fs::path& cdir, std::string* holder) {
+  fs::create_directories(cdir);
+  try {
+    return io::openRunDirectory(cdir);
+  } catch (const io::RunDirectoryBusy& e) {
+    *holder = e.what();
+    return nullptr;
+  }
+}
+
 class Runner {
  public:
   Runner(const fs::path& dir, const CaseRunOptions& o, Progress& progress)
@@ -122,33 +137,54 @@ class Runner {
     pid_t pid = -1;
     const SweepCase* c = nullptr;
     Clock::time_point start;
+    std::shared_ptr<io::RunDirectoryLock> lock;  // held (with the child) until finish()
   };
-  void start(const SweepCase& c);
+  enum class Claim { Started, Ended, Busy };
+  Claim start(const SweepCase& c);
   void finish(const Running& r, int code);
 
   const fs::path& dir_;
   const CaseRunOptions& o_;
   Progress& progress_;
   std::vector<Running> running_;
+  std::set<const SweepCase*> waitingShown_;
 };
 
-// A case with a checkpoint was interrupted: it resumes. Any other starts from nothing.
-void Runner::start(const SweepCase& c) {
+// The case's directory is taken first (its lock, which the `kerf run` child then holds on):
+// a case that another process runs is left alone and waited for. Under the lock: a case
+// finished meanwhile is done; one with a checkpoint resumes; any other starts from nothing.
+Runner::Claim Runner::start(const SweepCase& c) {
   const fs::path cdir = caseDir(dir_, c.study);
   const fs::path log = caseLog(dir_, c);
-  fs::remove(log);
+  std::string holder;
+  std::shared_ptr<io::RunDirectoryLock> lock;
+  try {
+    lock = claimCase(cdir, &holder);
+  } catch (const std::exception& e) {
+    progress_.failed(c, io::kFailed, e.what());
+    return Claim::Ended;
+  }
+  if (!lock) {
+    if (waitingShown_.insert(&c).second)
+      progress_.line(fmt::format("case {}: {}; waiting for it", c.study.id, holder));
+    return Claim::Busy;
+  }
   if (!c.error.empty()) {
-    fs::create_directories(cdir);
     const std::string msg = "kerf sweep: this case cannot be built: " + c.error + "\n";
     std::ofstream(cdir / "run.log", std::ios::app) << msg;
     progress_.failed(c, io::kBadInput, lastLines(msg, 5));
-    return;
+    return Claim::Ended;
   }
+  if (caseDone(dir_, c)) {
+    progress_.finished(c, readSummary(cdir), 0.0, "by another process");
+    return Claim::Ended;
+  }
+  // A log left by a session that was cut off (a sweep killed) is kept: the new one appends.
   std::vector<std::string> args{"kerf", "run"};
   if (fs::exists(cdir / io::kCheckpointFile)) {
     args.insert(args.end(), {"--resume", "--out", cdir.string()});
   } else {
-    fs::remove_all(cdir);
+    io::clearRunDirectory(cdir);  // nothing to keep before the first checkpoint
     const fs::path toml = caseToml(dir_, c);
     io::writeFileAtomic(toml, io::toToml(c.study.config));
     args.insert(args.end(), {toml.string(), "--out", cdir.string()});
@@ -157,7 +193,11 @@ void Runner::start(const SweepCase& c) {
                            std::to_string(o_.threads), "--quiet"});
   io::ChildOutput out;
   out.log = log;
-  running_.push_back({io::startProcess(args, out, o_.exe), &c, Clock::now()});
+  out.passFd = lock->fd();
+  out.env = {fmt::format("{}={}", io::kLockFdVariable, io::kPassedFd),
+             fmt::format("{}={}", io::kSweepPidVariable, ::getpid())};
+  running_.push_back({io::startProcess(args, out, o_.exe), &c, Clock::now(), lock});
+  return Claim::Started;
 }
 
 void Runner::finish(const Running& r, int code) {
@@ -172,7 +212,7 @@ void Runner::finish(const Running& r, int code) {
   if (const fs::path toml = caseToml(dir_, c); fs::exists(toml))
     fs::rename(toml, cdir / "case.toml");
   if (code == 0) {
-    progress_.finished(c, readSummary(cdir), seconds);
+    progress_.finished(c, readSummary(cdir), seconds, "");
   } else if (code == io::kInterrupted) {
     progress_.line(fmt::format("case {} interrupted; its checkpoint is kept, a re-run resumes it",
                                c.study.id));
@@ -184,13 +224,15 @@ void Runner::finish(const Running& r, int code) {
 CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
   const SignalScope signals;
   const auto t0 = Clock::now();
-  std::size_t next = 0;
+  std::vector<const SweepCase*> pending(todo.begin(), todo.end());
   bool forwarded = false;
   fs::create_directories(dir_ / "cases");
-  // After Ctrl-C / SIGTERM nothing new starts: wait for the running cases, then stop.
-  while ((gSignal == 0 && next < todo.size()) || !running_.empty()) {
-    while (gSignal == 0 && next < todo.size() && static_cast<int>(running_.size()) < o_.jobs)
-      start(*todo[next++]);
+  // After Ctrl-C / SIGTERM nothing new starts: wait for the running cases, then stop. A case
+  // another process holds stays pending (and is tried again) until that process lets go.
+  while ((gSignal == 0 && !pending.empty()) || !running_.empty()) {
+    for (auto it = pending.begin();
+         gSignal == 0 && it != pending.end() && static_cast<int>(running_.size()) < o_.jobs;)
+      it = start(**it) == Claim::Busy ? it + 1 : pending.erase(it);
     // Forwarded, SIGINT too: Ctrl-C in a terminal reaches the children by itself, but a
     // `kill -INT` of the sweep alone does not (a second SIGINT does a child no harm).
     if (gSignal != 0 && !forwarded) {
@@ -228,7 +270,7 @@ std::vector<FinishedRun> finishedRuns(const std::vector<fs::path>& sweeps) {
       if (e.is_directory()) dirs.push_back(e.path());
     std::sort(dirs.begin(), dirs.end());  // the first match wins, whatever the file system's order
     for (const auto& d : dirs) {
-      if (!readSummary(d).ok) continue;  // not finished (or not a run)
+      if (io::finishedSteps(d) < 0 || !readSummary(d).ok) continue;  // not finished (or no run)
       try {
         out.push_back(
             {d, io::parseConfig(io::readFile(d / "config.toml"), (d / "config.toml").string())});
@@ -253,17 +295,28 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
       return sameRun(r.config, c->study.config);
     });
     if (it == runs.end()) continue;
-    // Into a temporary name first: an interrupted copy must not look like a finished case.
-    const fs::path tmp = cdir.string() + ".reusing";
-    fs::remove_all(tmp);
-    fs::create_directories(tmp.parent_path());
-    fs::copy(it->dir, tmp, fs::copy_options::recursive);
-    fs::remove(tmp / io::kLockFile);
-    std::ofstream(tmp / "run.log", std::ios::app) << fmt::format(
+    // Both directories locked: the case's (not done, no checkpoint, checked again under its
+    // lock) and the source's (nobody writes it while it is copied). A busy one is not reused.
+    std::string holder;
+    const auto here = claimCase(cdir, &holder);
+    if (!here || caseDone(dir, *c) || fs::exists(cdir / io::kCheckpointFile)) continue;
+    std::unique_ptr<io::RunDirectoryLock> source;
+    try {
+      source = io::openRunDirectory(it->dir);
+    } catch (const std::exception&) {
+      continue;
+    }
+    // The marker last: a copy cut short is no finished case (its checkpoint resumes it).
+    io::clearRunDirectory(cdir);
+    for (const auto& e : fs::directory_iterator(it->dir)) {
+      const std::string name = e.path().filename().string();
+      if (name != io::kLockFile && name != io::kFinishedFile)
+        fs::copy(e.path(), cdir / name, fs::copy_options::recursive);
+    }
+    std::ofstream(cdir / "run.log", std::ios::app) << fmt::format(
         "kerf sweep: reused the finished run {} (every key the same but name and deviations)\n",
         fs::absolute(it->dir).string());
-    fs::remove_all(cdir);
-    fs::rename(tmp, cdir);
+    fs::copy_file(it->dir / io::kFinishedFile, cdir / io::kFinishedFile);
     ++reused;
   }
   return reused;
@@ -301,6 +354,10 @@ std::string foreignResults(const std::vector<SweepCase>& cases, const fs::path& 
   for (const auto& c : cases) {
     const fs::path ran = caseDir(dir, c.study) / "config.toml";
     if (!c.error.empty() || !fs::exists(ran)) continue;
+    // Read under the case's lock; one another process runs now is that process's to check.
+    std::string holder;
+    const auto lock = claimCase(caseDir(dir, c.study), &holder);
+    if (!lock) continue;
     std::vector<std::string> diff;
     try {
       // The name is a label, not the run: a case reused from another sweep keeps its own.
