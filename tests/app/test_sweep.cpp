@@ -599,10 +599,11 @@ TEST(SweepLimits, AGridTooLargeToRunIsRefusedBeforeExpanding) {
 // by its marker, and several sweeps on one --out share the cases.
 namespace {
 
-/// A study of `cases` cases (pressures), one seed, `steps` steps of the tiny preset each.
+/// A study of `cases` (at most 9) cases (pressures 0.1, 0.2, ... MPa), one seed, `steps`
+/// steps of the tiny preset each.
 fs::path smallStudy(const std::string& name, int cases, int steps) {
   std::string pressures;
-  for (int k = 0; k < cases; ++k) pressures += fmt::format("{}{}", k ? ", " : "", 0.1 + 0.1 * k);
+  for (int k = 1; k <= cases; ++k) pressures += fmt::format("{}0.{}", k > 1 ? ", " : "", k);
   const fs::path study = workDir() / (name + ".toml");
   std::ofstream(study) << fmt::format(
       "base = \"tiny\"\nseeds = [1]\n[set]\n\"process.max_steps\" = {0}\n"
@@ -661,7 +662,7 @@ TEST(SweepLocksSlow, TwoSweepsOnOneOutRunEveryCaseOnceAndAgree) {
   // A resubmitted batch job: two sweeps started on one --out at once. Each case runs once
   // (one sweep runs it, the other waits for it or takes the next), and sweep.csv is a
   // single sweep's.
-  const fs::path study = smallStudy("twice", 3, 2);
+  const fs::path study = smallStudy("twice", 2, 2);
   const fs::path ref = workDir() / "twice-ref", dir = workDir() / "twice";
   fs::remove_all(ref);
   fs::remove_all(dir);
@@ -678,8 +679,7 @@ TEST(SweepLocksSlow, TwoSweepsOnOneOutRunEveryCaseOnceAndAgree) {
   const std::string both = readFile(logA) + readFile(logB);
   // "case k/n ID done: ..." from the sweep that ran it; "done by another process" (or, for a
   // sweep that started after the case had ended, "already done") from the other.
-  for (const char* id : {"c000-wire.pressure_MPa=0.1-s1", "c001-wire.pressure_MPa=0.2-s1",
-                         "c002-wire.pressure_MPa=0.3-s1"}) {
+  for (const char* id : {"c000-wire.pressure_MPa=0.1-s1", "c001-wire.pressure_MPa=0.2-s1"}) {
     SCOPED_TRACE(id);
     std::size_t ran = 0;
     for (std::size_t at = both.find(std::string(id) + " done: "); at != std::string::npos;

@@ -101,7 +101,7 @@ TEST(RunDirectory, EmptyOrDanglingOutAndASymlinkLoopConfigAreNamed) {
   // `--out ''` silently became the default out/<name>-<time>.
   const CommandResult empty =
       runShell("cd " + sh(dir.string()) + " && " + noFigures() + " '" + KERF_EXE + "' run " + kRun +
-               " --set process.max_steps=1 --out ''");
+               " --out ''");
   EXPECT_EQ(empty.exitCode, 2) << empty.output;
   EXPECT_NE(empty.output.find("--out '': the directory name is empty"), std::string::npos)
       << empty.output;
@@ -123,8 +123,8 @@ TEST(RunDirectory, EmptyOrDanglingOutAndASymlinkLoopConfigAreNamed) {
 TEST(RunDirectory, AnEndlessConfigOrStudyFileIsRefusedBeforeItFillsTheMemory) {
   // `kerf config /dev/zero` read until the memory ran out. Under a 1 GB address-space cap
   // (far above kerf's few MB, far below an endless read) it is refused with exit 2.
-  for (const std::string& cmd : {"config /dev/zero", "run /dev/zero --out /nonexistent/x",
-                                 "sweep /dev/zero --out /nonexistent/x"}) {
+  for (const std::string cmd : {"config /dev/zero", "run /dev/zero --out /nonexistent/x",
+                                "sweep /dev/zero --out /nonexistent/x"}) {
     const CommandResult r =
         runShell("ulimit -v 1000000; " + noFigures() + " '" + KERF_EXE + "' " + cmd);
     EXPECT_EQ(r.exitCode, 2) << cmd << "\n" << r.output;

@@ -183,7 +183,8 @@ nlohmann::json reportedSummary(const fs::path& dir, const ReportedRun& run,
         wireEnd = Vec3(old.at("wire_centre_end_um").at(0).get<double>() / kToUm,
                        old.at("wire_centre_end_um").at(1).get<double>() / kToUm, 0.0);
     } catch (const nlohmann::json::exception& e) {
-      throw bad(e.what());
+      const std::string what = e.what();  // "[json.exception.type_error.302] type must be ..."
+      throw bad(what.substr(what.find("] ") == std::string::npos ? 0 : what.find("] ") + 2));
     }
   }
   nlohmann::json summary = summaryJson(run.config, run.results, rec, wall, nullptr, wireEnd);
