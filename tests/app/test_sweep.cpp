@@ -216,9 +216,11 @@ TEST_F(SweepSlow, ReRunSkipsFinishedCases) {
   ASSERT_EQ(first_.code, 0) << first_.err;
   const std::string before = slurp(dir_ / "sweep.csv");
   // Every case's files as they are: a re-run must not touch them (nothing is simulated).
+  // Their locks aside: a process that looks into a case takes its lock and writes its pid.
   std::map<fs::path, fs::file_time_type> stamps;
+  const auto isLock = [](const fs::path& p) { return p.filename() == "kerf.lock"; };
   for (const auto& e : fs::recursive_directory_iterator(dir_ / "cases"))
-    if (e.is_regular_file()) stamps[e.path()] = e.last_write_time();
+    if (e.is_regular_file() && !isLock(e.path())) stamps[e.path()] = e.last_write_time();
   const Result again =
       kerf("sweep '" + study_.string() + "' --out '" + dir_.string() + "' --jobs 2");
   ASSERT_EQ(again.code, 0) << again.err;
@@ -227,7 +229,7 @@ TEST_F(SweepSlow, ReRunSkipsFinishedCases) {
   EXPECT_EQ(slurp(dir_ / "sweep.csv"), before);
   std::size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(dir_ / "cases"))
-    if (e.is_regular_file()) {
+    if (e.is_regular_file() && !isLock(e.path())) {
       ++files;
       ASSERT_TRUE(stamps.count(e.path())) << "new file " << e.path();
       EXPECT_EQ(e.last_write_time(), stamps[e.path()]) << e.path();

@@ -99,9 +99,8 @@ TEST(RunDirectory, EmptyOrDanglingOutAndASymlinkLoopConfigAreNamed) {
   const fs::path dir = freshDir("rundir-names");
   fs::create_directories(dir);
   // `--out ''` silently became the default out/<name>-<time>.
-  const CommandResult empty =
-      runShell("cd " + sh(dir.string()) + " && " + noFigures() + " '" + KERF_EXE + "' run " + kRun +
-               " --out ''");
+  const CommandResult empty = runShell("cd " + sh(dir.string()) + " && " + noFigures() + " '" +
+                                       KERF_EXE + "' run " + kRun + " --out ''");
   EXPECT_EQ(empty.exitCode, 2) << empty.output;
   EXPECT_NE(empty.output.find("--out '': the directory name is empty"), std::string::npos)
       << empty.output;
