@@ -615,12 +615,18 @@ fs::path smallStudy(const std::string& name, int cases, int steps) {
   return study;
 }
 
-/// Polls `file` until it holds `text` (a guard of up to 30 minutes for a sanitizer build on
-/// a loaded machine, not a timing); true when it did.
-bool waitForText(const fs::path& file, const std::string& text) {
+/// Polls `file` until it holds `text` while the child `pid` runs (a guard of up to 30
+/// minutes for a sanitizer build on a loaded machine, not a timing); true when it did. A
+/// child that ends first has its exit code in `*ended`.
+bool waitForText(const fs::path& file, const std::string& text, pid_t pid, int* ended) {
   for (int i = 0; i < 90000; ++i) {
     std::error_code ec;
     if (fs::exists(file, ec) && readFile(file).find(text) != std::string::npos) return true;
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) {
+      *ended = exitCodeOf(status);
+      return false;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
   return false;
@@ -652,10 +658,15 @@ TEST(SweepLocksSlow, ACaseAnotherProcessHoldsIsWaitedForNeverCleared) {
   fs::remove(log);
   const pid_t pid =
       ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, log);
-  EXPECT_TRUE(waitForText(log, "waiting for it")) << readFile(log);
-  EXPECT_EQ(readFile(cdir / "partitions.csv"), "being written\n");
+  int ended = -1;
+  const bool waited = waitForText(log, "waiting for it", pid, &ended);
+  EXPECT_TRUE(waited) << "the sweep ended (exit " << ended << ") without waiting:\n"
+                      << readFile(log);
+  EXPECT_TRUE(fs::exists(cdir / "partitions.csv") &&
+              readFile(cdir / "partitions.csv") == "being written\n")
+      << "the held case's file was removed or changed";
   ::close(fd);  // the other process ends: the case is the sweep's now
-  EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
+  if (waited) EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
   EXPECT_EQ(CsvReader(cdir / "steps.csv").rowCount(), 2u);
   EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
 }
