@@ -230,7 +230,7 @@ TEST(FaultInjectionSlow, AKillAtEveryFileEventOfTheEndPhaseResumesToTheSameFiles
   // turn, not a sample: each time `kerf run --resume` ends with the uninterrupted run's
   // files. Three steps with output.vtk_every = 2: the last step's VTK files are the end
   // phase's own (a run that stops between two VTK steps), written after its checkpoint.
-  const fs::path base = freshDir("i39-end-phase");
+  const fs::path base = freshDir("end-phase-kills");
   const fs::path ref = base / "ref", start = base / "start", run = base / "run";
   const fs::path python = base / "python", log = base / "kerf.log";
   const fs::path refTrace = base / "ref-trace", trace = base / "trace";

@@ -179,7 +179,7 @@ Runner::Claim Runner::start(const SweepCase& c) {
     progress_.finished(c, readSummary(cdir), 0.0, "by another process");
     return Claim::Ended;
   }
-  // A log left by a session that was cut off (a sweep killed) is kept: the new one appends.
+  // A log left by a sweep that was killed is kept: the new run appends to it.
   std::vector<std::string> args{"kerf", "run"};
   if (fs::exists(cdir / io::kCheckpointFile)) {
     args.insert(args.end(), {"--resume", "--out", cdir.string()});
