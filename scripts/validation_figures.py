@@ -140,6 +140,32 @@ def widths_plot(path, rows):
     plt.close(fig)
 
 
+def window_runs_plot(path):
+    """Kerf width against step of the two runs with the profile's window (steps.csv rows of
+    docs/data/window_runs_steps.csv, one run per side_gap_ratio)."""
+    rows = read("window_runs_steps.csv")
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    for ratio, rs in groups(rows, ["side_gap_ratio"]).items():
+        ax.plot(column(rs, "step"), column(rs, "kerf_width_um"),
+                label=f"ingot.side_gap_ratio = {ratio[0]}")
+    ax.set_xlabel("process step")
+    ax.set_ylabel("kerf width [µm]")
+    ax.set_title("quick, window + 30-step rate memory, 0.1 MPa, seed 1")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    summary = ["| ingot.side_gap_ratio | steps | initial kerf [µm] | kerf at the end [µm] | "
+               "range over the last 30 steps [µm] | feed a step [µm] |", "|---|---|---|---|---|---|"]
+    for ratio, rs in groups(rows, ["side_gap_ratio"]).items():
+        w = column(rs, "kerf_width_um")
+        feed = column(rs, "feed_um")
+        summary.append(f"| {ratio[0]} | {len(rs)} | {w[0]:.1f} | {w[-1]:.1f} | "
+                       f"{min(w[-30:]):.1f}–{max(w[-30:]):.1f} | "
+                       f"{(feed[-1] - feed[0]) / (len(rs) - 1):.2f} |")
+    return summary
+
+
 def main(out):
     out.mkdir(parents=True, exist_ok=True)
     removal = "run removal [µm³/s]"
@@ -251,6 +277,8 @@ def main(out):
         preston.append(f"| {p_mpa} | {v_w} | {len(rs)} | {fmt(m, e)} | "
                        f"{m * 1e-6 / float(v_w):.2g} | {km:.2g} ± {ke:.1g} |")
     tables["preston"] = preston
+
+    tables["window_runs"] = window_runs_plot(out / "window_kerf_width.png")
 
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),

@@ -445,8 +445,8 @@ TEST(ProcessSlow, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
 
 TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume) {
   // ingot.remesh = "window" with a rate memory of 4 steps, under a load that makes the wire
-  // advance: after every step the flanks end R0 below the wire's centre and the front's
-  // interior vertices lie on the layout's rays from it, no partition grows beyond twice its
+  // advance: after every step the flanks end about R0 below the wire's centre and the
+  // front's vertices lie on the layout's rays from it, no partition grows beyond twice its
   // initial length, and a process restored from a checkpoint steps on to the same bytes
   // (the memory is read from the partition records the checkpoint holds).
   Config c = tinyConfig();
@@ -464,10 +464,16 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
     moved += p.runStep().moved ? 1 : 0;
     const auto v = p.profile().vertices();
     const Vec2 centre(p.world().wire().position.x(), 0.0);
-    // Heights set from R0 by one multiply-add: round-off of 1e-20 m, far below 1e-15 m.
-    EXPECT_NEAR(v.front().y(), -r0, 1e-15) << s;
-    EXPECT_NEAR(v.back().y(), -r0, 1e-15) << s;
+    // The flanks end between R0 and R0 + one spacing (R0 / flank partitions) behind the
+    // centre (heights set from R0 by one multiply-add: round-off far below 1e-15 m).
+    const double spacing = r0 / c.ingot.flank_partitions;
+    for (const Vec2& end : {v.front(), v.back()}) {
+      EXPECT_LE(end.y(), -r0 + 1e-15) << s;
+      EXPECT_GE(end.y(), -r0 - spacing - 1e-15) << s;
+    }
     const int first = p.profile().frontFirst(), front = p.profile().frontLast() - first + 1;
+    EXPECT_EQ(v[first].y(), 0.0) << s;  // the junctions level with the centre
+    EXPECT_EQ(v[first + front].y(), 0.0) << s;
     for (int j = 1; j < front; ++j) {
       const double theta = std::numbers::pi * (1.0 - static_cast<double>(j) / front);
       const Vec2 d = v[first + j] - centre;

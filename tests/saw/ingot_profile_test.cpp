@@ -489,85 +489,94 @@ TEST(IngotProfileWindow, TheInitialKerfIsItsOwnWindow) {
   }
 }
 
-TEST(IngotProfileWindow, AFrontThatTranslatesWithTheWireComesBackToTheSameWindow) {
-  // The stationary state in the wire's frame: the front is cut f ahead (the semicircle moved
-  // by +f in y, the flanks extended up to it), then the frame re-centred by -f. The window
-  // drops the extra f of flank behind and gives back the initial kerf.
-  const double f = 7e-6;
-  const IngotProfile start = defaultKerf();
-  std::vector<Vec2> v(start.vertices().begin(), start.vertices().end());
-  const double bottom = kCentre.y() - kR0;
-  for (int i = 0; i <= 41; ++i) {
-    if (i >= 8 && i <= 33) {
-      v[i].y() += f;  // the front, and the junctions with it
-    } else {
-      const double t = (v[i].y() - bottom) / kR0;  // flanks: stretched up to the junction
-      v[i].y() = bottom + t * (kR0 + f);
-    }
-    v[i].y() -= f;  // re-centred on the wire
+// One step of a front cut `step` ahead of the wire with radius r about the new centre: every
+// vertex inside that circle moves out to it (a material surface only recedes), then the frame
+// shifts by -step (re-centred on the wire) and the profile is remeshed about the centre.
+void cutAheadAndRemesh(IngotProfile& p, double r, double step) {
+  std::vector<Vec2> v(p.vertices().begin(), p.vertices().end());
+  const Vec2 ahead = kCentre + Vec2(0.0, step);
+  for (Vec2& q : v) {
+    const Vec2 d = q - ahead;
+    if (d.norm() < r) q = ahead + r * d.normalized();
+    q.y() -= step;
   }
-  IngotProfile p = start;
   p.setVertices(v);
   p.remeshWindow(kCentre, kR0);
-  for (int i = 0; i <= 41; ++i) {
-    // The flanks' linear interpolation and the chords of the front: a few ulps of 1e-4 m.
-    EXPECT_NEAR(p.vertices()[i].x(), start.vertices()[i].x(), 1e4 * kPosTol) << i;
-    EXPECT_NEAR(p.vertices()[i].y(), start.vertices()[i].y(), 1e4 * kPosTol) << i;
-  }
-  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 1e4 * kPosTol);
 }
 
-TEST(IngotProfileWindow, AWiderKerfFurtherBehindThanTheFlankLengthLeavesTheWindow) {
-  // A kerf whose old, wider part (R0 + 5 um) lies more than R0 behind the wire's centre:
-  // after the remesh the width is that of the slot around the wire, 2 R0, not the old one.
-  const IngotProfile start = defaultKerf();
-  std::vector<Vec2> v(start.vertices().begin(), start.vertices().end());
-  const double bottom = kCentre.y() - kR0;
-  // On each side the lowest vertex 20 um below the window and 5 um further out, the next
-  // one just below the window on the slot's wall: the shoulder lies wholly behind it.
-  for (int i : {0, 41}) {
-    v[i].y() = bottom - 20e-6;
-    v[i].x() += (v[i].x() < kCentre.x() ? -5e-6 : 5e-6);
+TEST(IngotProfileWindow, AFrontThatTranslatesWithTheWireKeepsItsShapeAndTheFlanksTheirs) {
+  // The stationary state in the wire's frame: the front is cut with the same circle 1.3 um
+  // ahead, step after step. The front comes back to the circle R0 about the centre (polar
+  // interpolation keeps it exactly), the junctions at -/+ R0 level with the centre, the
+  // flank vertices move back with the material and stay on x = -/+ R0 (no resampling
+  // blurs them), a new one joining below the junction whenever the feed has opened a
+  // spacing, R0 / 8, the lowest leaving. No partition grows beyond twice its length.
+  IngotProfile p = defaultKerf();
+  std::vector<double> l0(41);
+  for (int k = 0; k < 41; ++k) l0[k] = p.length(k);
+  const double step = 1.3e-6, spacing = kR0 / 8;
+  // The junction, shifted by -step, lies sqrt(R0^2 + step^2) - R0 = 8.6 nm outside the circle,
+  // and the polar interpolation towards the first front vertex keeps about nine tenths of
+  // that each step: it settles about 80 nm outside, and the flank vertices inserted below it
+  // and the rays next to it take that much. 0.2 um leaves room for it.
+  const double tol = 0.2e-6;
+  for (int s = 0; s < 40; ++s) {
+    cutAheadAndRemesh(p, kR0, step);
+    const auto v = p.vertices();
+    for (int i = 8; i <= 33; ++i) EXPECT_NEAR((v[i] - kCentre).norm(), kR0, tol) << s << " " << i;
+    EXPECT_NEAR(v[8].y(), kCentre.y(), 1e4 * kPosTol);
+    EXPECT_NEAR(v[33].y(), kCentre.y(), 1e4 * kPosTol);
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_NEAR(v[i].x(), kCentre.x() - kR0, tol) << s << " " << i;
+      EXPECT_NEAR(v[41 - i].x(), kCentre.x() + kR0, tol) << s << " " << i;
+    }
+    // The window: the top flank vertex within one spacing of the junction, the bottom one
+    // between R0 and R0 + one spacing behind the centre.
+    EXPECT_LE(kCentre.y() - v[7].y(), spacing * (1 + 1e-9)) << s;
+    EXPECT_GE(v[0].y(), kCentre.y() - kR0 - spacing * (1 + 1e-9)) << s;
+    EXPECT_LE(v[0].y(), kCentre.y() - kR0 + 1e4 * kPosTol) << s;
+    for (int k = 0; k < 41; ++k) EXPECT_LE(p.length(k), 2.0 * l0[k] * (1 + 1e-9)) << s << " " << k;
+    EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 2 * tol) << s;
   }
-  for (int i : {1, 40}) v[i].y() = bottom - 1e-6;
-  IngotProfile p = start;
+}
+
+TEST(IngotProfileWindow, AWiderKerfFurtherBehindThanTheWindowLeavesTheProfile) {
+  // A kerf whose two lowest flank vertices on each side stand 5 um further out (an old,
+  // wider cut): the wire feeds 1.3 um a step with a front that keeps the circle R0. Once the
+  // wire is R0 + a spacing past them they have left, and the width is the slot's, 2 R0.
+  IngotProfile p = defaultKerf();
+  std::vector<Vec2> v(p.vertices().begin(), p.vertices().end());
+  for (int i : {0, 1, 40, 41}) v[i].x() += (v[i].x() < kCentre.x() ? -5e-6 : 5e-6);
   p.setVertices(v);
   EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0 + 10e-6, kPosTol);
-  p.remeshWindow(kCentre, kR0);
-  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 1e4 * kPosTol);
-  EXPECT_NEAR(p.vertices()[0].y(), bottom, kPosTol);  // the window's bottom
-  EXPECT_NEAR(p.vertices()[41].y(), bottom, kPosTol);
+  for (int s = 0; s < 10; ++s) cutAheadAndRemesh(p, kR0, 1.3e-6);
+  // Still in the window (13 um of feed drops the lowest vertex, the next one stays).
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0 + 10e-6, kPosTol);
+  for (int s = 10; s < 100; ++s) cutAheadAndRemesh(p, kR0, 1.3e-6);  // 130 um of feed
+  // The junction's 80 nm outside the circle (previous test), on each side.
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 0.4e-6);
 }
 
 TEST(IngotProfileWindow, ANarrowerSlotCutAheadNarrowsTheKerfOnceTheWireIsPastTheOldOne) {
   // The wire advances by steps of 4 um into material it cuts with a front of radius
   // R1 < R0 about its centre: after each step the front is the circle R1 about the new
-  // centre, the rest of the old profile stays. Once the wire is more than R0 past the old
-  // kerf, the window holds only the new slot: width 2 R1. No partition grows beyond twice
-  // its length in the layout.
+  // centre, the rest of the old profile stays. Once the wire is more than R0 and a spacing
+  // past the old kerf, the profile holds only the new slot: width 2 R1. No partition grows
+  // beyond twice its length in the layout.
   const double r1 = kR0 - 12e-6, step = 4e-6;
   IngotProfile p = defaultKerf();
   std::vector<double> l0(41);
   for (int k = 0; k < 41; ++k) l0[k] = p.length(k);
   for (int s = 0; s < 60; ++s) {
-    // The cut: every vertex inside the circle r1 about the centre `step` ahead moves out to
-    // it (a material surface only recedes), then the frame shifts by -step.
-    std::vector<Vec2> v(p.vertices().begin(), p.vertices().end());
-    const Vec2 ahead = kCentre + Vec2(0.0, step);
-    for (Vec2& q : v) {
-      const Vec2 d = q - ahead;
-      if (d.norm() < r1) q = ahead + r1 * d.normalized();
-      q.y() -= step;
-    }
-    p.setVertices(v);
-    p.remeshWindow(kCentre, kR0);
+    cutAheadAndRemesh(p, r1, step);
     for (int k = 0; k < 41; ++k) EXPECT_LE(p.length(k), 2.0 * l0[k]) << s << " " << k;
   }
-  // The flanks hold the trace of the new front's widest points, r1 from the centre line,
-  // sampled through the chord from the junction to the first front vertex: that chord lies
-  // inside the circle by up to r1 (1 - cos(pi / 25)) = 0.68 um, hence 0.7 um a side.
-  EXPECT_LE(p.kerfWidth(), 2.0 * r1 + kPosTol * 1e4);
-  EXPECT_GE(p.kerfWidth(), 2.0 * r1 - 1.4e-6);
+  // The flanks hold the junction's trace, r1 from the centre line: the junction lies on the
+  // circle (the polar interpolation between the shifted junction and the first front vertex,
+  // both on circles of radius r1, is exact to second order in the 4 um shift: r1 (4 um /
+  // r1)^2 / 2 ~ 0.1 um), hence 0.2 um a side.
+  EXPECT_LE(p.kerfWidth(), 2.0 * r1 + 1e4 * kPosTol);
+  EXPECT_GE(p.kerfWidth(), 2.0 * r1 - 0.4e-6);
 }
 
 }  // namespace

@@ -238,23 +238,48 @@ void IngotProfile::remeshWindow(const Vec2& centre, double flankLength) {
     throw std::invalid_argument("IngotProfile::remeshWindow: needs two flanks and a front");
   oldVertices_.assign(vertices_.begin(), vertices_.end());
   const std::span<const Vec2> old(oldVertices_);
-  const double cx = centre.x(), cy = centre.y();
-  auto level = [&](int i, int count) {  // height of flank vertex i (0 = bottom) of count
-    return cy - flankLength * (1.0 - static_cast<double>(i) / count);
-  };
-  for (int i = 0; i <= left; ++i)  // left flank bottom -> top, then the left junction
-    vertices_[static_cast<std::size_t>(i)] =
-        Vec2(flankCrossing(old, level(i, left), cx, true, old.front().x()), level(i, left));
-  for (int j = 1; j < front; ++j) {
+  const double cy = centre.y();
+  // The front, both junctions included: on the rays at the layout's angles.
+  for (int j = 0; j <= front; ++j) {
     const double theta = std::numbers::pi * (1.0 - static_cast<double>(j) / front);
-    const Vec2 u(std::cos(theta), std::sin(theta));
+    // The junctions exactly level with the centre (sin(pi) is 1.2e-16, not 0).
+    const Vec2 u = j == 0       ? Vec2(-1.0, 0.0)
+                   : j == front ? Vec2(1.0, 0.0)
+                                : Vec2(std::cos(theta), std::sin(theta));
     const std::size_t i = static_cast<std::size_t>(frontFirst_ + j);
     const double r = frontCrossing(old, centre, theta, (old[i] - centre).norm());
     vertices_[i] = centre + r * u;
   }
-  for (int i = right; i >= 0; --i)  // the right junction, then the right flank top -> bottom
-    vertices_[static_cast<std::size_t>(n - i)] =
-        Vec2(flankCrossing(old, level(i, right), cx, false, old.back().x()), level(i, right));
+  // The flanks keep their vertices where the material put them (a resampled flank would
+  // diffuse its shape: linear interpolation of a wall shifted by a fraction of its spacing
+  // each step smooths a 5 um bump to 1.4 um in 100 steps). When the feed has opened more
+  // than one spacing between the top flank vertex and the junction, a vertex is inserted one
+  // spacing below the junction, on the old polyline, and the lowest one drops out; a wire
+  // that moved back pushes the top one out and a vertex is added below the bottom.
+  auto flank = [&](int count, bool isLeft) {
+    const double spacing = flankLength / count;
+    // Flank vertex k (0 = bottom) of this side, and the junction above the top one.
+    auto at = [&](int k) -> Vec2& {
+      return vertices_[static_cast<std::size_t>(isLeft ? k : n - k)];
+    };
+    const double fallbackX = isLeft ? old.front().x() : old.back().x();
+    for (int guard = 0; guard <= count; ++guard) {
+      const double gap = cy - at(count - 1).y();
+      if (gap > spacing * (1.0 + 1e-9)) {  // insert at the top, drop the bottom
+        for (int k = 0; k + 1 < count; ++k) at(k) = at(k + 1);
+        const double y = cy - spacing;
+        const double below = count > 1 ? at(count - 2).x() : fallbackX;
+        at(count - 1) = Vec2(flankCrossing(old, y, centre.x(), isLeft, below), y);
+      } else if (gap < 0.05 * spacing) {  // the wire moved back: push the top one out
+        for (int k = count - 1; k > 0; --k) at(k) = at(k - 1);
+        at(0) = Vec2(count > 1 ? at(1).x() : fallbackX, at(1).y() - spacing);
+      } else {
+        break;
+      }
+    }
+  };
+  flank(left, true);
+  flank(right, false);
 }
 
 IngotProfile IngotProfile::offsetCopy(std::span<const double> du) const {

@@ -87,17 +87,16 @@ class IngotProfile {
   /// polyline never folds and every partition keeps a normal. Allocation-free after the
   /// first call.
   void offset(std::span<const double> du);
-  /// The profile's window (ingot.remesh = "window", docs/MODEL.md 5): resamples the
-  /// polyline on a mesh attached to `centre`, the wire's centre, with the partition counts
-  /// of construction. The front's vertices lie on the rays from `centre` at the layout's
-  /// angles pi (1 - j / F), each at the nearest crossing of the old polyline, its radius
-  /// interpolated linearly in the angle between the old vertices on either side (so a
-  /// circle about `centre` is kept exactly); the two junctions and the flank vertices lie
-  /// at the heights centre.y - flankLength (1 - i / n_flank), each at the old polyline's
-  /// crossing nearest to `centre` on its side (a straight flank is kept exactly). Material
-  /// further than flankLength behind `centre` drops out of the profile; where the old
-  /// polyline does not reach that far down, its lowest vertex on that side is extended
-  /// straight down.
+  /// The profile's window (ingot.remesh = "window", docs/MODEL.md 5): keeps the profile on
+  /// a mesh attached to `centre`, the wire's centre, with the partition counts of
+  /// construction. The front's vertices, both junctions included, lie on the rays from
+  /// `centre` at the layout's angles pi (1 - j / F), each at the nearest crossing of the old
+  /// polyline, its radius interpolated linearly in the angle between the old vertices on
+  /// either side (so a circle about `centre` is kept exactly). The flank vertices stay where
+  /// the material put them; once the feed has opened more than one spacing (flankLength /
+  /// n_flank) between the top one and the junction, a vertex is inserted one spacing below
+  /// the junction, on the old polyline, and the lowest drops out, so material between
+  /// flankLength and flankLength + one spacing behind `centre` leaves the profile.
   void remeshWindow(const Vec2& centre, double flankLength);
   IngotProfile offsetCopy(std::span<const double> du) const;
   void translate(const Vec2& d);
