@@ -668,7 +668,9 @@ TEST(SweepLocksSlow, ACaseAnotherProcessHoldsIsWaitedForNeverCleared) {
               readFile(cdir / "partitions.csv") == "being written\n")
       << "the held case's file was removed or changed";
   ::close(fd);  // the other process ends: the case is the sweep's now
-  if (waited) EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
+  if (waited) {
+    EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
+  }
   EXPECT_EQ(CsvReader(cdir / "steps.csv").rowCount(), 2u);
   EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
 }

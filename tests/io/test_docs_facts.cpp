@@ -80,9 +80,10 @@ TEST(DocsFacts, UserGuidePresetTableQuotesThePresets) {
     EXPECT_TRUE(sameValue(firstWord(c[1]), valueText(quick, key)))
         << key << ": the guide says quick = " << c[1] << ", the preset " << valueText(quick, key);
     // "–" marks a key the paper does not state; its default is kerf's own.
-    if (c[2].rfind("–", 0) != 0)
+    if (c[2].rfind("–", 0) != 0) {
       EXPECT_TRUE(sameValue(firstWord(c[2]), valueText(paper, key)))
           << key << ": the guide says paper = " << c[2] << ", the preset " << valueText(paper, key);
+    }
   }
   EXPECT_GE(rows, 10) << "docs/USER-GUIDE.md has no `| key | quick | paper |` table";
   // Every model key in which quick differs from the paper is a row of it.

@@ -449,10 +449,15 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
   // front's vertices lie on the layout's rays from it, no partition grows beyond twice its
   // initial length, and a process restored from a checkpoint steps on to the same bytes
   // (the memory is read from the partition records the checkpoint holds).
-  Config c = tinyConfig();
+  // The set-up of PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse: a sparse zone, a
+  // narrow gap and a high load, the first events at step 5.
+  Config c = io::presetConfig("tiny");
+  c.grains.count = 60;
+  c.ingot.initial_gap_um = 8.0;
+  c.wire.pressure_MPa = 1.0;
+  c.process.period_us = 1.0;
   c.ingot.remesh = "window";
   c.removal.rate_memory_steps = 4;
-  c.wire.pressure_MPa = 1.0;
   const double r0 = 0.5e-6 * c.wire.diameter_um + 1e-6 * c.ingot.initial_gap_um;
   saw::SawingProcess p(c);
   std::vector<double> l0;
@@ -460,7 +465,7 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
   const auto dir = std::filesystem::path(KERF_BINARY_DIR) / "test-runs" / "window-memory";
   std::filesystem::remove_all(dir);
   int moved = 0;
-  for (int s = 0; s < 8; ++s) {
+  for (int s = 0; s < 12; ++s) {
     moved += p.runStep().moved ? 1 : 0;
     const auto v = p.profile().vertices();
     const Vec2 centre(p.world().wire().position.x(), 0.0);
@@ -483,7 +488,7 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
     }
     for (int k = 0; k < p.profile().partitionCount(); ++k)
       EXPECT_LE(p.profile().length(k), 2.0 * l0[k]) << s << " " << k;
-    if (s == 4) {
+    if (s == 8) {
       io::RunOutput out(dir, c, -1);
       out.writeCheckpoint(p, 0.0);
     }
@@ -491,8 +496,8 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
   EXPECT_GT(moved, 2);  // the test is about a profile that moves
   EXPECT_GT(p.steps().back().feed, 0.0);
   saw::SawingProcess q(c);
-  ASSERT_EQ(io::loadRunCheckpoint(dir, q, false, nullptr), 5);
-  for (int s = 5; s < 8; ++s) q.runStep();
+  ASSERT_EQ(io::loadRunCheckpoint(dir, q, false, nullptr), 9);
+  for (int s = 9; s < 12; ++s) q.runStep();
   EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
   const auto a = p.profile().vertices(), b = q.profile().vertices();
   EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()));

@@ -509,8 +509,9 @@ TEST(IngotProfileWindow, AFrontThatTranslatesWithTheWireKeepsItsShapeAndTheFlank
   // ahead, step after step. The front comes back to the circle R0 about the centre (polar
   // interpolation keeps it exactly), the junctions at -/+ R0 level with the centre, the
   // flank vertices move back with the material and stay on x = -/+ R0 (no resampling
-  // blurs them), a new one joining below the junction whenever the feed has opened a
-  // spacing, R0 / 8, the lowest leaving. No partition grows beyond twice its length.
+  // blurs them), a new one joining at the middle of the top flank partition whenever that
+  // has stretched beyond kWindowSplit spacings (R0 / 8), the lowest leaving. No partition
+  // grows beyond twice its length.
   IngotProfile p = defaultKerf();
   std::vector<double> l0(41);
   for (int k = 0; k < 41; ++k) l0[k] = p.length(k);
@@ -530,11 +531,11 @@ TEST(IngotProfileWindow, AFrontThatTranslatesWithTheWireKeepsItsShapeAndTheFlank
       EXPECT_NEAR(v[i].x(), kCentre.x() - kR0, tol) << s << " " << i;
       EXPECT_NEAR(v[41 - i].x(), kCentre.x() + kR0, tol) << s << " " << i;
     }
-    // The window: the top flank vertex within one spacing of the junction, the bottom one
-    // between R0 and R0 + one spacing behind the centre.
-    EXPECT_LE(kCentre.y() - v[7].y(), spacing * (1 + 1e-9)) << s;
-    EXPECT_GE(v[0].y(), kCentre.y() - kR0 - spacing * (1 + 1e-9)) << s;
-    EXPECT_LE(v[0].y(), kCentre.y() - kR0 + 1e4 * kPosTol) << s;
+    // The window: the top flank vertex within kWindowSplit spacings of the junction, the
+    // bottom one within a spacing of R0 behind the centre (seven partitions of 0.95-1 spacing
+    // below a top one of 0.95-1.9).
+    EXPECT_LE(kCentre.y() - v[7].y(), IngotProfile::kWindowSplit * spacing) << s;
+    EXPECT_NEAR(v[0].y(), kCentre.y() - kR0, spacing) << s;
     for (int k = 0; k < 41; ++k) EXPECT_LE(p.length(k), 2.0 * l0[k] * (1 + 1e-9)) << s << " " << k;
     EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 2 * tol) << s;
   }
@@ -550,9 +551,12 @@ TEST(IngotProfileWindow, AWiderKerfFurtherBehindThanTheWindowLeavesTheProfile) {
   p.setVertices(v);
   EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0 + 10e-6, kPosTol);
   for (int s = 0; s < 10; ++s) cutAheadAndRemesh(p, kR0, 1.3e-6);
-  // Still in the window (13 um of feed drops the lowest vertex, the next one stays).
+  // Still in the window (13 um of feed splits no flank partition yet).
   EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0 + 10e-6, kPosTol);
   for (int s = 10; s < 100; ++s) cutAheadAndRemesh(p, kR0, 1.3e-6);  // 130 um of feed
+  // Every flank partition is about one spacing long (the top one up to kWindowSplit).
+  for (int k : {0, 1, 2, 3, 4, 5, 6, 34, 35, 36, 37, 38, 39, 40})
+    EXPECT_NEAR(p.length(k), kR0 / 8, 0.1 * kR0 / 8) << k;
   // The junction's 80 nm outside the circle (previous test), on each side.
   EXPECT_NEAR(p.kerfWidth(), 2.0 * kR0, 0.4e-6);
 }
@@ -571,12 +575,10 @@ TEST(IngotProfileWindow, ANarrowerSlotCutAheadNarrowsTheKerfOnceTheWireIsPastThe
     cutAheadAndRemesh(p, r1, step);
     for (int k = 0; k < 41; ++k) EXPECT_LE(p.length(k), 2.0 * l0[k]) << s << " " << k;
   }
-  // The flanks hold the junction's trace, r1 from the centre line: the junction lies on the
-  // circle (the polar interpolation between the shifted junction and the first front vertex,
-  // both on circles of radius r1, is exact to second order in the 4 um shift: r1 (4 um /
-  // r1)^2 / 2 ~ 0.1 um), hence 0.2 um a side.
-  EXPECT_LE(p.kerfWidth(), 2.0 * r1 + 1e4 * kPosTol);
-  EXPECT_GE(p.kerfWidth(), 2.0 * r1 - 0.4e-6);
+  // The flanks hold the junction's trace, r1 from the centre line, give or take the
+  // junction's offset from a translating front, (pi / 25) x 4 um / 2 = 0.25 um a side
+  // (docs/MODEL.md 2, "The profile's window"), hence 0.6 um on the width.
+  EXPECT_NEAR(p.kerfWidth(), 2.0 * r1, 0.6e-6);
 }
 
 }  // namespace

@@ -252,10 +252,10 @@ void IngotProfile::remeshWindow(const Vec2& centre, double flankLength) {
   }
   // The flanks keep their vertices where the material put them (a resampled flank would
   // diffuse its shape: linear interpolation of a wall shifted by a fraction of its spacing
-  // each step smooths a 5 um bump to 1.4 um in 100 steps). When the feed has opened more
-  // than one spacing between the top flank vertex and the junction, a vertex is inserted one
-  // spacing below the junction, on the old polyline, and the lowest one drops out; a wire
-  // that moved back pushes the top one out and a vertex is added below the bottom.
+  // each step smooths a 5 um bump to 1.4 um in 100 steps). When the feed has stretched the
+  // top flank partition (top vertex to junction) beyond kWindowSplit spacings, a vertex is
+  // inserted at its middle, on the old polyline, and the lowest one drops out; a wire that
+  // moved back pushes the top one out and a vertex is added below the bottom.
   auto flank = [&](int count, bool isLeft) {
     const double spacing = flankLength / count;
     // Flank vertex k (0 = bottom) of this side, and the junction above the top one.
@@ -265,9 +265,9 @@ void IngotProfile::remeshWindow(const Vec2& centre, double flankLength) {
     const double fallbackX = isLeft ? old.front().x() : old.back().x();
     for (int guard = 0; guard <= count; ++guard) {
       const double gap = cy - at(count - 1).y();
-      if (gap > spacing * (1.0 + 1e-9)) {  // insert at the top, drop the bottom
+      if (gap > kWindowSplit * spacing) {  // insert at the top, drop the bottom
         for (int k = 0; k + 1 < count; ++k) at(k) = at(k + 1);
-        const double y = cy - spacing;
+        const double y = cy - 0.5 * gap;
         const double below = count > 1 ? at(count - 2).x() : fallbackX;
         at(count - 1) = Vec2(flankCrossing(old, y, centre.x(), isLeft, below), y);
       } else if (gap < 0.05 * spacing) {  // the wire moved back: push the top one out

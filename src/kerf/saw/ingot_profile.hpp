@@ -93,10 +93,11 @@ class IngotProfile {
   /// `centre` at the layout's angles pi (1 - j / F), each at the nearest crossing of the old
   /// polyline, its radius interpolated linearly in the angle between the old vertices on
   /// either side (so a circle about `centre` is kept exactly). The flank vertices stay where
-  /// the material put them; once the feed has opened more than one spacing (flankLength /
-  /// n_flank) between the top one and the junction, a vertex is inserted one spacing below
-  /// the junction, on the old polyline, and the lowest drops out, so material between
-  /// flankLength and flankLength + one spacing behind `centre` leaves the profile.
+  /// the material put them; once the feed has stretched the top flank partition (top vertex
+  /// to junction) beyond kWindowSplit times the spacing flankLength / n_flank, a vertex is
+  /// inserted at its middle, on the old polyline, and the lowest drops out: the flanks keep
+  /// partitions of about one spacing (the top one up to kWindowSplit), and material about
+  /// flankLength behind `centre` (within a spacing) leaves the profile.
   void remeshWindow(const Vec2& centre, double flankLength);
   IngotProfile offsetCopy(std::span<const double> du) const;
   void translate(const Vec2& d);
@@ -110,6 +111,10 @@ class IngotProfile {
   static constexpr double kMiterLimit = 2.0;
   /// Shortest a partition may become, as a fraction of its length at construction.
   static constexpr double kMinLengthFraction = 0.05;
+  /// remeshWindow splits the top flank partition beyond this many spacings: below 2, so no
+  /// flank partition grows to twice its layout length while the feed of a step stays under
+  /// a tenth of a spacing.
+  static constexpr double kWindowSplit = 1.9;
 
  private:
   std::vector<Vec2> vertices_;
