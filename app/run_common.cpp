@@ -472,8 +472,7 @@ void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
       results.converged ? "stationary sawing" : "not stationary", results.steps,
       results.stopDetail.c_str(), results.sawingRate * 1e6, results.ratePerWireSpeed,
       results.feedRate * 1e6, results.equivalentFeedRate * 1e6, results.kerfWidth * 1e6,
-      results.initialKerfWidth * 1e6,
-      results.crackWidth * 1e6, s.outDir.string().c_str());
+      results.initialKerfWidth * 1e6, results.crackWidth * 1e6, s.outDir.string().c_str());
 }
 
 }  // namespace
