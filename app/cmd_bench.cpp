@@ -302,6 +302,7 @@ struct Measured {
   std::vector<double> roundRates;
   double stepsPerSecond = 0.0, grains = 0.0, perGrain = 0.0, coordination = 0.0;
   double skipShare = 0.0;
+  double longShare = 0.0;  // grain-steps inside a long step (integrator.long_step_ratio)
   double split[4] = {0.0, 0.0, 0.0, 0.0};  // neighbour, narrow, forces, integrate [s]
   std::string hash;
 };
@@ -333,7 +334,13 @@ Measured measure(const Scene& scene, const BenchOptions& o, int threads) {
                     ? static_cast<double>(t.after.separationSkips - t.before.separationSkips) /
                           static_cast<double>(tests)
                     : 0.0;
-  m.hash = stateHash(scene.world->grains());
+  // Of the timed grain-steps, the share taken inside a long step (docs/MODEL.md 9).
+  const auto stepped = t.after.steps - t.before.steps;
+  m.longShare = stepped > 0
+                    ? static_cast<double>(t.after.longGrainSteps - t.before.longGrainSteps) /
+                          (m.grains * static_cast<double>(stepped))
+                    : 0.0;
+  m.hash = stateHash(scene.world->currentGrains());
   return m;
 }
 
@@ -356,6 +363,7 @@ nlohmann::json measuredJson(const Measured& m) {
             {"cpu", t.cpu}}},
           {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
           {"separation_skip_share", m.skipShare},
+          {"long_step_share", m.longShare},
           {"state_hash", m.hash}};
 }
 
@@ -364,11 +372,13 @@ std::string measuredLine(const Measured& m) {
   return fmt::format(
       "{} threads, {:.0f} contacts/step ({:.3f} per grain, coordination {:.2f}), {:.1f} steps/s, "
       "{:.3g} grain-steps/s | neighbour {:.1f} %, narrow {:.1f} %, forces {:.1f} %, integration "
-      "{:.1f} % ({} rebuilds, {:.0f} % of separation tests skipped) | state {}",
+      "{:.1f} % ({} rebuilds, {:.0f} % of separation tests skipped, {:.0f} % of grain-steps on the "
+      "long step) | state {}",
       m.threads, t.contactsPerStep, m.perGrain, m.coordination, m.stepsPerSecond,
       m.stepsPerSecond * m.grains, 100 * m.split[0] / t.wall, 100 * m.split[1] / t.wall,
       100 * m.split[2] / t.wall, 100 * m.split[3] / t.wall,
-      t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare, m.hash);
+      t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare,
+      100.0 * m.longShare, m.hash);
 }
 
 // --thread-curve: the scene prepared once (on the most threads asked for), its state kept,

@@ -43,6 +43,9 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
   }
   EXPECT_GT(s.at("total").get<double>(), 0.0);
   EXPECT_LE(phases, s.at("total").get<double>());
+  // A share of the timed grain-steps (integrator.long_step_ratio; 0 when it is 1).
+  EXPECT_GE(j.at("long_step_share").get<double>(), 0.0);
+  EXPECT_LE(j.at("long_step_share").get<double>(), 1.0);
   return j;
 }
 
@@ -170,4 +173,25 @@ TEST(BenchCommand, BadOptionsExitWithTwoAndSayWhatIsAllowed) {
     EXPECT_NE(r.err.find(c.mustContain), std::string::npos) << c.args << "\n" << r.err;
     EXPECT_TRUE(r.out.empty()) << c.args;
   }
+}
+
+// With long steps (integrator.long_step_ratio = 50: the warm-up's 300 steps end a block, so
+// the timed steps lie in one) the channel's grains out of reach take them: the share is
+// reported, above zero, and the state is still the same on one and two threads. Without them
+// the share is zero.
+TEST(BenchCommandSlow, LongStepShareIsReportedAndTheStateStaysThreadIndependent) {
+  auto run = [](int threads, int ratio) {
+    const Result r = runKerf(
+        "bench --scene channel --grains 120 --steps 20 --repeat 1 --warmup "
+        "300 --threads " +
+        std::to_string(threads) +
+        " --json --set integrator.long_step_ratio=" + std::to_string(ratio));
+    return checkedJson(r, "channel", 20);
+  };
+  const nlohmann::json one = run(1, 50), two = run(2, 50), off = run(1, 1);
+  EXPECT_GT(one.at("long_step_share").get<double>(), 0.0);
+  EXPECT_EQ(one.at("long_step_share"), two.at("long_step_share"));
+  EXPECT_EQ(one.at("state_hash"), two.at("state_hash"));
+  EXPECT_EQ(off.at("long_step_share").get<double>(), 0.0);
+  EXPECT_NE(off.at("state_hash"), one.at("state_hash"));
 }

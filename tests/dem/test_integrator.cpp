@@ -594,3 +594,68 @@ TEST(VerletStep, FullStepWithLargeDragStepSpinsUpToTheFluidRotation) {
 }
 
 }  // namespace
+
+namespace {
+// A grain's start of a long step: 1e-13 kg, drag time 85 ns, in a flow of 2 m/s along z
+// turning at 1e5 rad/s about x.
+FlightStart flightOf(const Vec3& inertia) {
+  FlightStart s;
+  s.pos = Vec3(1e-6, 2e-6, 3e-6);
+  s.vel = Vec3(0.3, -0.2, 1.1);
+  s.rot = Quat(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  s.invI = inverseInertia(inertia);
+  s.angMom = s.rot * inertia.cwiseProduct(Vec3(3e5, -2e5, 1e5));
+  s.invMass = 1e13;
+  s.drag = 1.18e-6;
+  s.dragRot = 1e-20;
+  s.fluidVel = Vec3(0.0, 0.0, 2.0);
+  s.fluidRot = Vec3(1e5, 0.0, 0.0);
+  s.force = Vec3(0.0, -1e-8, 0.0);
+  return s;
+}
+}  // namespace
+
+// Translation: the exact solution of m dv/dt = F + c (u_f - v), v = w + (v0 - w) e^(-g t)
+// with w = u_f + F / c, and its integral. Rotation of a body with equal moments: L relaxes
+// to I Omega_f as I Omega_f + (L0 - I Omega_f) e^(-c_r t / I) in the world frame (no
+// gyroscopic term), which the splitting's two drag halves give exactly.
+TEST(FreeFlight, IsTheExactSolutionOfLinearDragInAHeldFlow) {
+  const Vec3 inertia = Vec3::Constant(2e-24);
+  const FlightStart s = flightOf(inertia);
+  for (double tau : {1e-9, 3e-8, 4e-7}) {
+    SCOPED_TRACE(tau);
+    const FlightState f = freeFlight(s, tau);
+    const double g = s.drag * s.invMass, d = -std::expm1(-g * tau);
+    const Vec3 w = s.fluidVel + s.force * s.invMass / g;
+    const Vec3 v = w + (s.vel - w) * (1.0 - d);
+    const Vec3 x = s.pos + tau * w + (s.vel - w) * (d / g);
+    // Round-off of a few operations on each component (1e-15 relative is ~5 ulp).
+    EXPECT_LT((f.vel - v).norm(), 1e-14 * v.norm());
+    EXPECT_LT((f.pos - x).norm(), 1e-14 * x.norm());
+    const Vec3 target = inertia.x() * s.fluidRot;
+    const Vec3 l = target + (s.angMom - target) * std::exp(-s.dragRot * tau * s.invI.x());
+    EXPECT_LT((f.angMom - l).norm(), 1e-12 * l.norm());
+    EXPECT_NEAR(f.rot.norm(), 1.0, 1e-15);
+  }
+}
+
+// freeFlightBound holds every vertex's displacement at every time of the flight, for an
+// asymmetric body spinning fast (sub-rotations well beyond the small-angle branch).
+TEST(FreeFlight, ItsBoundHoldsEveryVertexAtEveryTime) {
+  const Vec3 inertia(1e-24, 2e-24, 3.5e-24);
+  const FlightStart s = flightOf(inertia);
+  const double radius = 3e-6, h = 2e-7;
+  const double bound = freeFlightBound(s, radius, h);
+  const Vec3 corners[4] = {
+      {radius, 0, 0}, {0, radius, 0}, {0, 0, radius}, Vec3(1, -1, 1) * (radius / std::sqrt(3.0))};
+  double worst = 0.0;
+  for (int k = 1; k <= 200; ++k) {
+    const FlightState f = freeFlight(s, h * k / 200.0);
+    for (const Vec3& c : corners)
+      worst = std::max(worst, (f.pos + f.rot * c - (s.pos + s.rot * c)).norm());
+  }
+  EXPECT_GT(worst, 0.0);
+  EXPECT_LE(worst, bound);
+  // It is not a vacuous bound either: the translation alone is most of it here.
+  EXPECT_LT(bound, 2.0 * radius + h * 10.0);
+}

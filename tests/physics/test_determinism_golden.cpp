@@ -63,19 +63,25 @@ struct SceneRun {
   std::size_t grains = 0, pairs = 0, contacts = 0;
   std::uint64_t separationTests = 0, separationSkips = 0;
   double wireVelocityY = 0.0;
+  std::uint64_t longGrainSteps = 0, recalls = 0;
 };
 
 // `movingWire` adds a free wire prism that starts 0.1 um above the top boxes at 20 m/s
 // downwards (no damping, no load: only contacts slow it), so the wire's motion bound is
 // exercised too; the golden scene has a fixed wire and no wire piece.
+// `longStepRatio` > 1: the multi-rate integrator (the flow then evaluated by range, which it
+// needs) on a looser packing: the same boxes on every other site of a lattice twice as long
+// along z (period 100 um), so that most of them start apart.
 SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = false,
-                  bool fluidByRange = false) {
+                  bool fluidByRange = false, int longStepRatio = 1) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
-  const double L = 50 * kUm;
+  const bool loose = longStepRatio > 1;
+  const double L = (loose ? 100 : 50) * kUm;
   // Softened contacts (E* x 0.01) for a time step at which the boxes meet within the run.
   dem::WorldParams p = kerf::testing::params(L, 5e-10, 0.5, 0.3, 0.5e-6);
   p.pairs = dem::PairTable(0.01, 0.3, 0.5);
+  p.longStepRatio = longStepRatio;
   dem::World w(p);
   kerf::testing::addBrick(w, Vec3(-30 * kUm, -10 * kUm, 0.0), Vec3(30 * kUm, 0.0, L));
   kerf::testing::addBrick(w, Vec3(-30 * kUm, 0.0, 0.0), Vec3(-20 * kUm, 30 * kUm, L), true, 1);
@@ -83,7 +89,8 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
   geom::Rng rng(13);
   for (int ix = 0; ix < 8; ++ix)
     for (int iy = 0; iy < 5; ++iy)
-      for (int iz = 0; iz < 10; ++iz) {
+      for (int iz = 0; iz < (loose ? 20 : 10); ++iz) {
+        if (loose && (ix + iy + iz) % 2 != 0) continue;
         const Vec3 half(rng.uniform(1.6, 2.1) * kUm, rng.uniform(1.6, 2.1) * kUm,
                         rng.uniform(1.6, 2.1) * kUm);
         const Vec3 pos((-17.5 + 5.0 * ix) * kUm, (2.6 + 4.8 * iy) * kUm, (2.5 + 5.0 * iz) * kUm);
@@ -112,11 +119,12 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
     ws.velocity = Vec3(0.0, -20.0, 5.0);
   }
   ShearFlow flow;
-  flow.byRange = fluidByRange;
+  flow.byRange = fluidByRange || longStepRatio > 1;
   w.setFluid(&flow);
   w.setSeparationSkipping(skipSeparations);
   w.prepare();
   for (int s = 0; s < 150; ++s) w.step();
+  w.landLongSteps();  // the grains on a long step at their state now (none when m is 1)
   SceneRun r;
   r.grains = g.size();
   r.pairs = w.grainPairs().size() + w.largePairs().size();
@@ -125,6 +133,8 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
   r.separationTests = w.stats().separationTests;
   r.separationSkips = w.stats().separationSkips;
   r.wireVelocityY = w.wire().velocity.y();
+  r.longGrainSteps = w.stats().longGrainSteps;
+  r.recalls = w.stats().longStepRecalls;
   dem::StateHash h;
   h.add(std::span<const Vec3>(g.pos));
   h.add(std::span<const Vec3>(g.vel));
@@ -198,4 +208,26 @@ TEST(DeterminismGolden, SkippingProvedSeparationsChangesNoBitWithAMovingWire) {
   // The wire reached the boxes: with no load and no damping only contacts change its speed
   // (-0.025 m/s by the end here; 1 mm/s is far above round-off and far below that).
   EXPECT_GT(skipped.wireVelocityY, -20.0 + 1e-3);
+}
+
+// The multi-rate integrator (integrator.long_step_ratio, blocks of 25 steps) with the moving
+// wire: the boxes that touch nothing within a block take one long step, the others the
+// contact step; the wire, 500 nm a block, recalls those beside it. The state is the same on 1,
+// 2 and 4 threads.
+TEST(DeterminismGolden, LongStepsGiveTheSameBytesOnOneTwoAndFourThreads) {
+  constexpr std::uint64_t kGoldenLongStepHash = 0x3cf48eb477f3ac2cULL;
+  for (int t : {1, 2, 4}) {
+    SCOPED_TRACE(t);
+    const SceneRun r = runScene(t, true, true, true, 25);
+    EXPECT_EQ(r.largestTeam, t);
+    // Some grains flew and some were called back: both paths ran.
+    EXPECT_GT(r.longGrainSteps, 1000u);
+    EXPECT_GT(r.recalls, 0u);
+    char hex[32];
+    std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(r.hash));
+    EXPECT_EQ(r.hash, kGoldenLongStepHash) << "state hash " << hex << " on " << t << " threads";
+    std::printf("%d threads: %llu long grain-steps of %zu x 150, %llu recalls, hash %s\n", t,
+                static_cast<unsigned long long>(r.longGrainSteps), r.grains,
+                static_cast<unsigned long long>(r.recalls), hex);
+  }
 }

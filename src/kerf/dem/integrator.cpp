@@ -1,5 +1,8 @@
 #include "kerf/dem/integrator.hpp"
 
+#include <algorithm>
+#include <limits>
+
 namespace kerf::dem {
 
 Vec3 kickLinear(const Vec3& v, const Vec3& force, double invMass, double dragCoef,
@@ -107,6 +110,82 @@ void driftBodies(Quat* const q[N], Vec3* const l[N], const Vec3* const invI[N], 
   for (int b = 0; b < N; ++b) *q[b] = normalised(p[b]);
 }
 }  // namespace
+
+namespace {
+// The exact relaxation of the body components of L under the drag c_r (Omega_b - omega) over
+// t, each axis on its own (the gyroscopic coupling is the drift's): a locked axis (invI 0)
+// has omega 0, so its component grows by c_r Omega_b t.
+Vec3 relaxBody(const Vec3& lBody, const Vec3& omegaBody, const Vec3& invI, double dragRot,
+               double t) {
+  Vec3 out;
+  for (int k = 0; k < 3; ++k) {
+    if (invI[k] == 0.0) {
+      out[k] = lBody[k] + dragRot * omegaBody[k] * t;
+    } else {
+      const double target = omegaBody[k] / invI[k];
+      out[k] = lBody[k] + (target - lBody[k]) * -std::expm1(-dragRot * t * invI[k]);
+    }
+  }
+  return out;
+}
+}  // namespace
+
+FlightState freeFlight(const FlightStart& s, double tau) {
+  FlightState out;
+  const double gamma = s.drag * s.invMass;
+  const Vec3 accel = s.force * s.invMass;
+  if (s.invMass == 0.0) {  // a body held fixed keeps its velocity (as kickLinear)
+    out.vel = s.vel;
+    out.pos = s.pos + tau * s.vel;
+  } else if (gamma > 0.0) {
+    const Vec3 w = s.fluidVel + accel / gamma;       // the terminal velocity
+    const double decay = -std::expm1(-gamma * tau);  // 1 - e^(-gamma tau), exact for small
+    out.vel = w + (s.vel - w) * (1.0 - decay);
+    out.pos = s.pos + tau * w + (s.vel - w) * (decay / gamma);
+  } else {
+    out.vel = s.vel + tau * accel;
+    out.pos = s.pos + tau * s.vel + (0.5 * tau * tau) * accel;
+  }
+  const double half = 0.5 * tau;
+  out.rot = s.rot;
+  Vec3 lBody = relaxBody(s.rot.conjugate() * s.angMom, s.rot.conjugate() * s.fluidRot, s.invI,
+                         s.dragRot, half);
+  driftBody(out.rot, lBody, s.invI, tau);
+  lBody = relaxBody(lBody, out.rot.conjugate() * s.fluidRot, s.invI, s.dragRot, half);
+  out.angMom = out.rot * lBody;
+  out.omega = out.rot * lBody.cwiseProduct(s.invI);
+  return out;
+}
+
+double freeFlightBound(const FlightStart& s, double radius, double h) {
+  const double gamma = s.drag * s.invMass;
+  const Vec3 accel = s.force * s.invMass;
+  double path = 0.0;
+  if (s.invMass == 0.0) {
+    path = h * s.vel.norm();
+  } else if (gamma > 0.0) {
+    const Vec3 w = s.fluidVel + accel / gamma;
+    path = h * w.norm() + (s.vel - w).norm() * (-std::expm1(-gamma * h) / gamma);
+  } else {
+    path = h * s.vel.norm() + 0.5 * h * h * accel.norm();
+  }
+  // Rotation: the drag halves keep each unlocked body component of L between its start and
+  // I_k Omega_b,k, so |L_b| stays below sqrt(|L|^2 + sum_k (|Omega| I_k)^2) (the drift's
+  // sub-rotations keep |L_b|); each of the five sub-rotations turns by at most its share of h
+  // times |L_b| / I_k, so theta <= h |L_b| sum_k 1/I_k. A locked axis (whose L may grow)
+  // takes the chord bound 2 radius.
+  double turn = 2.0 * radius;
+  const Vec3& iI = s.invI;
+  if (iI.x() > 0.0 && iI.y() > 0.0 && iI.z() > 0.0) {
+    const double om = s.fluidRot.norm();
+    const double l2 =
+        s.angMom.squaredNorm() +
+        om * om * (1.0 / (iI.x() * iI.x()) + 1.0 / (iI.y() * iI.y()) + 1.0 / (iI.z() * iI.z()));
+    turn = std::min(turn, radius * h * std::sqrt(l2) * (iI.x() + iI.y() + iI.z()));
+  }
+  const double bound = path + turn;
+  return std::isfinite(bound) ? bound : std::numeric_limits<double>::infinity();
+}
 
 void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h) {
   Quat* const qs[1] = {&q};

@@ -230,6 +230,33 @@ void driftBody(Quat& q, Vec3& lBody, const Vec3& invI, double h);
 /// their sub-steps alternate, and either way the dependency chains overlap in the processor.
 void driftBodyQuad(Quat* const q[4], Vec3* const l[4], const Vec3* const invI[4], double h);
 
+/// The state of a grain that touches nothing, after tau of the long step (multi-rate
+/// integration, docs/MODEL.md 9): only the Stokes drag in a flow held at its value at the
+/// start (u_f, Omega_f) and a constant external force act. Translation is the exact solution
+/// of m dv/dt = F + c (u_f - v): v = w + (v0 - w) e^(-gamma tau), w = u_f + F / c, gamma =
+/// c / m. Rotation is the Strang splitting of the exact per-axis drag relaxation over tau/2,
+/// L_b,k -> I_k Omega_b,k + (L_b,k - I_k Omega_b,k) e^(-c_r tau / (2 I_k)), the free drift of
+/// driftBody over tau, and the drag's second half at the drifted orientation.
+struct FlightStart {
+  Vec3 pos, vel, angMom;  // at the start (angMom in the world frame)
+  Quat rot;
+  Vec3 invI;                      // inverseInertia of the body axes
+  double invMass, drag, dragRot;  // 1/m, c, c_r
+  Vec3 fluidVel, fluidRot;        // u_f and Omega_f at the start position (world)
+  Vec3 force;                     // constant external force (no contact force: none touches)
+};
+struct FlightState {
+  Vec3 pos, vel, angMom, omega;  // z of pos not wrapped
+  Quat rot;
+};
+FlightState freeFlight(const FlightStart& s, double tau);
+/// A bound on how far any point of the body, within `radius` of its centre, moves from its
+/// start during freeFlight over any tau in [0, h]: the translation's path length (the
+/// largest over tau of the exact solution's bound |w| tau + |v0 - w| (1 - e^(-gamma tau)) /
+/// gamma) plus min(2 radius, radius theta), theta a bound on the summed angles of the drift's
+/// sub-rotations. Infinite where the state is not finite.
+double freeFlightBound(const FlightStart& s, double radius, double h);
+
 /// 1/2 m |v|^2.
 double translationalEnergy(double mass, const Vec3& v);
 

@@ -172,6 +172,12 @@ int World::evaluatePair(std::size_t p) {
   std::uint8_t& touch = kLarge ? largeTouch_[p] : grainTouch_[p];
   touch = 0;  // the result is meaningful only where the flag is set
   const std::uint32_t a = ps.a;
+  // A grain on a long step touches nothing in its block (proved when it started, World::
+  // startBlock): its pairs are not evaluated.
+  if (flightCount_ > 0 && (inFlight_[a] != 0 || (!kLarge && inFlight_[ps.b] != 0))) {
+    if (updateHistory_) ps.spring.setZero();
+    return 0;
+  }
   // The summed motion bounds of the two bodies (see separationStands). Most pairs are
   // apart: settle those before reading the second body.
   double motion = motion_[a];

@@ -13,6 +13,7 @@
 
 #include "kerf/dem/contact_law.hpp"
 #include "kerf/dem/grain_store.hpp"
+#include "kerf/dem/integrator.hpp"
 #include "kerf/dem/materials.hpp"
 #include "kerf/dem/neighbour_list.hpp"
 #include "kerf/geom/convex_polyhedron.hpp"
@@ -129,6 +130,9 @@ struct WorldParams {
   NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 3)
   DampingModel damping = DampingModel::Viscous;   // contact.damping
   TangentialModel tangential = TangentialModel::Spring;  // contact.tangential
+  // integrator.long_step_ratio m: grains that provably touch nothing over m steps take one
+  // long step of m dt under drag (docs/MODEL.md 9); 1 = every grain takes every step.
+  int longStepRatio = 1;
   PairTable pairs;
 };
 
@@ -140,6 +144,8 @@ struct WorldStats {
   double maxOverlapFraction = 0.0;    // largest V / V_grain in the last evaluation
   std::uint64_t separationTests = 0;  // pairs tested for separation, all evaluations
   std::uint64_t separationSkips = 0;  // of those, skipped: a proved separation still stood
+  std::uint64_t longGrainSteps = 0;   // grain-steps taken inside a long step (not checkpointed)
+  std::uint64_t longStepRecalls = 0;  // grains taken off a long step before its end
   double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0, secondsIntegrate = 0.0;
 };
 
@@ -173,7 +179,10 @@ class World {
     return pieces_;
   }
   const std::vector<Piece>& pieces() const { return pieces_; }
-  void setFluid(FluidField* fluid) { fluid_ = fluid; }
+  void setFluid(FluidField* fluid) {
+    landLongSteps();
+    fluid_ = fluid;
+  }
 
   const WorldParams& params() const { return params_; }
   void setTimeStep(double dt) { params_.dt = dt; }
@@ -217,6 +226,18 @@ class World {
     forgetSeparations();
   }
 
+  /// Brings every grain that is on a long step (WorldParams::longStepRatio) to its state at
+  /// the current time, and the fluid to its new position; they take the contact step from
+  /// there. Any mutable view (grains(), wire(), pieces()), prepare() and serialize() call it
+  /// first, so outside the step the grains' arrays always hold the current state. The const
+  /// views read a grain on a long step at the start of that step.
+  void landLongSteps();
+  /// A copy of the grains with those on a long step at their state now (what
+  /// landLongSteps() would leave), for a const reader such as a state hash.
+  GrainStore currentGrains() const;
+  /// Grains on a long step now (0 when longStepRatio is 1).
+  std::size_t grainsOnLongStep() const { return flightCount_; }
+
   /// Kinetic energy of the grains (translation + rotation) [J].
   double kineticEnergy() const;
 
@@ -236,8 +257,12 @@ class World {
 
  private:
   void rebuildNeighbours();
-  // Every pair's proved separation is forgotten (its next evaluation tests again).
-  void forgetSeparations() { ++separationEpoch_; }
+  // Every pair's proved separation is forgotten (its next evaluation tests again), and the
+  // grains on a long step land.
+  void forgetSeparations() {
+    if (flightCount_ > 0) landLongSteps();
+    ++separationEpoch_;
+  }
   // A separation proved earlier in this epoch stands while the two bodies' vertices together
   // cannot have moved by its gap (`motion`: their summed bounds now): then the test would
   // prove it again, by the same plane or sphere and without changing the cache, so skipping
@@ -277,6 +302,38 @@ class World {
   /// own check (kickGrains, nonFiniteGrain_) saw one, so normally it reads just the wire.
   void checkFinite(bool grains) const;
   std::size_t wireIngotContacts();
+  // Multi-rate integration (WorldParams::longStepRatio; docs/MODEL.md 9).
+  // The allowance A: how far an active grain (or the wire) may move during a block before
+  // the grains on a long step beside it are recalled; the long step's own bound D is at
+  // most A. A quarter of the skin keeps a grain on a long step from forcing rebuilds.
+  double longStepAllowance() const { return 0.25 * params_.skin; }
+  bool multiRate() const {
+    return params_.longStepRatio > 1 && (fluid_ == nullptr || fluid_->evaluatesByRange());
+  }
+  FlightStart flightStart(std::size_t i) const;
+  // A lower bound on the distance between the bodies of grain pair p (kLarge: grain-piece)
+  // now, from bounding spheres (nearest image), the wire's bounding cylinder or an ingot
+  // element's face planes.
+  template <bool kLarge>
+  double gapBound(std::size_t p) const;
+  // Whether grain i may stay on (or start) a long step: every pair of it is apart by more
+  // than D_i plus the other body's allowance left (A minus what it moved in this block).
+  // fresh: at the block's start, when no body has moved in it yet.
+  bool flightSafe(std::size_t i, bool fresh) const;
+  // Grain i's state after tau of its long step; off the long step (serial or per grain).
+  void landGrain(std::size_t i, double tau);
+  // landGrain's state into g (grains_ or a copy); whether z wrapped.
+  bool landInto(GrainStore& g, std::size_t i, double tau) const;
+  // The fluid at grain i's position (one grain of the range form, or none).
+  void fluidAt(std::size_t i);
+  // After the closing kick of a step that ends a block: land the grains on the long step
+  // and choose those that take the next (orphaned worksharing, every thread).
+  void startBlock();
+  // In the serial section after the drift: recall the grains on a long step whose neighbour
+  // moved beyond its allowance, or that a rebuilt list no longer proves apart; each lands at
+  // the previous step's end and takes this step's kick and drift.
+  void recallLongSteps(bool rebuilt);
+  void kickDriftOne(std::size_t i, double h);
   template <bool kLarge>
   int evaluatePair(std::size_t p);  // 0: no separation test, 1: tested, 2: test skipped
 
@@ -335,12 +392,25 @@ class World {
   // The largest squared displacement of a grain since the neighbour list's build, taken in
   // the drift pass (NeighbourList::displacementSq) for the step's rebuild test.
   double maxDisplacementSq_ = 0.0;
+  // Multi-rate state: per grain, on a long step (1), its bound D over the block, the squared
+  // bound on its displacement since the neighbour list's build, its motion bound at the
+  // block's start (the allowance's origin) and whether it has used its allowance (1 new, 2
+  // its neighbours handled); the wire's motion at the block's start; the block's first step.
+  std::vector<std::uint8_t> inFlight_, exceeded_;
+  std::vector<double> flightBound_, flightDispSq_, blockMotion_;
+  double blockWireMotion_ = 0.0;
+  std::uint64_t blockStartStep_ = 0;
+  std::size_t flightCount_ = 0;
+  char newlyExceeded_ = 0;  // set (atomic write) by the drift pass
+  double landTau_ = 0.0;    // startBlock's landing time, shared by the team
+  bool landing_ = false;
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;
 };
 
 template <class Ar>
 void World::serialize(Ar& ar) {
+  landLongSteps();
   GrainStore::forEachArray(grains_, [&ar](const char*, auto& v, GrainArray kind) {
     if (kind == GrainArray::State) ar(v);
   });

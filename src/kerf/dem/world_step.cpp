@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <string>
 
@@ -81,8 +82,10 @@ void World::kickGrains(double h, double drift) {
     // thread one run of consecutive grains, taken two at a time (a grain left over alone).
     std::ptrdiff_t pending = -1;
     Vec3 lBody[2];
+    const bool flights = flightCount_ > 0;  // grains on a long step are not kicked
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      if (flights && inFlight_[static_cast<std::size_t>(ii)]) continue;
       if (pending >= 0 && ii == pending + 1) {
         const auto i = static_cast<std::size_t>(pending), j = static_cast<std::size_t>(ii);
         kickTwo(i, j, invInertia_[i], invInertia_[j], lBody[0], lBody[1], &grains_.omega[i],
@@ -142,6 +145,18 @@ void World::kickGrains(double h, double drift) {
     if (track) maxDispSq = std::max(maxDispSq, neighbours_.displacementSq(i, grains_.pos[i]));
   };
   const bool fluidByRange = fluid_ != nullptr && fluid_->evaluatesByRange();
+  // Multi-rate: a grain on a long step is neither kicked nor drifted; its displacement since
+  // the list's build is bounded by flightDispSq_. The others' motion in this block is watched
+  // against the allowance (World::recallLongSteps).
+  const bool flights = flightCount_ > 0;
+  const double allowance = longStepAllowance();
+  bool exceeded = false;
+  auto watch = [&](std::size_t i) {
+    if (exceeded_[i] == 0 && motion_[i] - blockMotion_[i] > allowance) {
+      exceeded_[i] = 1;
+      exceeded = true;
+    }
+  };
   // Four grains an iteration: their turns run interleaved (driftBodyQuad), each with its own
   // operations, so the bytes are those of one grain at a time.
   const std::ptrdiff_t nQuads = (n + 3) / 4;
@@ -149,6 +164,24 @@ void World::kickGrains(double h, double drift) {
   for (std::ptrdiff_t m = 0; m < nQuads; ++m) {
     const auto i = static_cast<std::size_t>(4 * m);
     const std::size_t left = grains_.size() - i;
+    if (flights) {
+      // One grain at a time (the same bits as the paths below), each active one with its
+      // fluid; those on a long step only bound their displacement.
+      for (std::size_t g = i; g < i + std::min<std::size_t>(left, 4); ++g) {
+        if (inFlight_[g]) {
+          if (track) maxDispSq = std::max(maxDispSq, flightDispSq_[g]);
+          continue;
+        }
+        Drifting a;
+        kickMove(g, a);
+        driftBody(grains_.rot[g], a.lBody, a.invI, drift);
+        grains_.omega[g] = omegaFromBody(grains_.rot[g], a.lBody, a.invI);
+        finish(g, a);
+        watch(g);
+        if (fluidByRange) fluid_->evaluateRange(grains_, wire_, g, g + 1);
+      }
+      continue;
+    }
     if (left >= 4) {
       Drifting d[4];
       for (std::size_t b = 0; b < 4; b += 2) {
@@ -184,6 +217,10 @@ void World::kickGrains(double h, double drift) {
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
     nonFiniteGrain_ = 1;
+  }
+  if (exceeded) {
+#pragma omp atomic write
+    newlyExceeded_ = 1;
   }
   if (track) {
 #pragma omp critical(kerf_drift_displacement)
@@ -264,7 +301,11 @@ void World::step() {
   if (fluid_ != nullptr) fluid_->prepareStep(wire_);
   std::exception_ptr error;
   nonFiniteGrain_ = 0;
+  newlyExceeded_ = 0;
   maxDisplacementSq_ = 0.0;
+  // Multi-rate: a step whose end is a multiple of m steps ends a block (startBlock).
+  const bool endsBlock =
+      multiRate() && (stats_.steps + 1) % static_cast<std::uint64_t>(params_.longStepRatio) == 0;
 #pragma omp parallel if (work > kParallelMin)
   {
     kickGrains(0.5 * h, h);
@@ -272,12 +313,19 @@ void World::step() {
     {
       try {
         checkFinite(nonFiniteGrain_ != 0);
+        // Grains on a long step beside a body that used its allowance come back first (they
+        // join the rebuild test below with their drifted positions).
+        if (flightCount_ > 0) recallLongSteps(false);
         stats_.secondsIntegrate += secondsSince(t0);
         const double wireMoved = (wire_.position - wireAtBuild_).norm();
         const bool rebuild = neighbours_.canTrack(grains_.size())
                                  ? neighbours_.needsRebuildFrom(maxDisplacementSq_, wireMoved)
                                  : neighbours_.needsRebuild(grains_.pos, wireMoved);
-        if (rebuild) rebuildNeighbours();
+        if (rebuild) {
+          rebuildNeighbours();
+          if (flightCount_ > 0) recallLongSteps(true);  // the new pairs, proved anew
+        }
+        stats_.longGrainSteps += flightCount_;
         time_ += h;
         ++stats_.steps;
       } catch (...) {
@@ -306,9 +354,281 @@ void World::step() {
         stats_.secondsForces += forces;
         stats_.secondsIntegrate += secondsSince(phaseStart_) - forces;
       }
+      if (endsBlock) {
+        // The block's end: every grain's step is done (and the guard's error, if any, known).
+#pragma omp barrier
+        if (!error) startBlock();
+      }
     }
   }
   if (error) std::rethrow_exception(error);
+}
+
+// Multi-rate integration (docs/MODEL.md 9). The steps are grouped in blocks of m
+// (WorldParams::longStepRatio), ending where the step count is a multiple of m. At a block's
+// start a grain takes the long step when every body it could reach is provably out of
+// reach for the whole block: with D its flight's bound (freeFlightBound over H = m dt, at
+// most the allowance A) and every listed pair apart by more than D plus the other body's
+// allowance (A for a grain, A for the wire, 0 for the fixed ingot). Bodies outside the
+// neighbour list stay beyond the skin while no grain moves skin/2 (the rebuild test sees a
+// grain on a long step at its start displaced by D). An active grain or the wire that moves
+// more than A within the block recalls the grains on a long step beside it; a rebuilt list
+// has its new pairs proved again. A recalled grain lands at the previous step's end, where
+// it provably touched nothing, and takes the step's kick and drift like the others.
+FlightStart World::flightStart(std::size_t i) const {
+  const Vec3 ext = grains_.externalForce.empty() ? Vec3::Zero() : grains_.externalForce[i];
+  return {grains_.pos[i],      grains_.vel[i],      grains_.angMom[i],           grains_.rot[i],
+          invInertia_[i],      grains_.invMass[i],  grains_.dragLin[i],          grains_.dragRot[i],
+          grains_.fluidVel[i], grains_.fluidRot[i], Vec3(grains_.force[i] + ext)};
+}
+
+template <bool kLarge>
+double World::gapBound(std::size_t p) const {
+  const PairState& ps = kLarge ? largePairs_[p] : grainPairs_[p];
+  const std::uint32_t a = ps.a;
+  const Vec3& c = grains_.pos[a];
+  const double L = params_.periodLength;
+  double bound = -std::numeric_limits<double>::infinity();
+  Pose poseB;
+  const geom::ConvexPolyhedron* shapeB = nullptr;
+  bool sameImage = true;  // the pair's image of b is the nearest one
+  if constexpr (kLarge) {
+    const Piece& pc = pieces_[ps.b];
+    poseB = piecePose(ps.b);
+    poseB.position.z() += ps.shift * L;
+    shapeB = &shapes_[pc.shape];
+    if (pc.kind == PieceKind::Wire) {  // inside the cylinder of the wire's circumradius
+      bound = std::hypot(c.x() - poseB.position.x(), c.y() - poseB.position.y()) - wireRadius_ -
+              grains_.radius[a];
+    } else {
+      // A convex body lies inside each of its face planes: the largest signed distance of
+      // the grain's centre to them bounds the distance from below.
+      const Vec3 local = poseB.rotation.conjugate() * (c - poseB.position);
+      double d = -std::numeric_limits<double>::infinity();
+      for (const geom::Face& f : shapeB->faces()) d = std::max(d, f.plane.signedDistance(local));
+      bound = d - grains_.radius[a];
+    }
+  } else {
+    const Vec3& o = grains_.pos[ps.b];
+    const double dz = minimumImage(o.z() - c.z(), L);  // the nearest image: the least gap
+    bound =
+        std::sqrt((o.x() - c.x()) * (o.x() - c.x()) + (o.y() - c.y()) * (o.y() - c.y()) + dz * dz) -
+        grains_.radius[a] - grains_.radius[ps.b];
+    poseB = {o, grains_.rot[ps.b]};
+    poseB.position.z() += ps.shift * L;
+    shapeB = &shapes_[grains_.shape[ps.b]];
+    sameImage = std::abs((poseB.position.z() - c.z()) - dz) < 0.25 * L;
+  }
+  // The pair's cached separating axis n (the narrow phase's; the same whether proved
+  // separations are skipped or tested again): the bodies' extents along n at their poses now
+  // bound the distance from below wherever they do not overlap along it.
+  if (ps.cache.valid && sameImage) {
+    const Vec3& n = ps.cache.axisWorld;
+    const geom::ConvexPolyhedron& shapeA = shapes_[grains_.shape[a]];
+    const Vec3 nA = grains_.rot[a].conjugate() * n, nB = poseB.rotation.conjugate() * n;
+    const double aMax = n.dot(c) + shapeA.maxProjection(nA),
+                 aMin = n.dot(c) + shapeA.minProjection(nA);
+    const double bMax = n.dot(poseB.position) + shapeB->maxProjection(nB),
+                 bMin = n.dot(poseB.position) + shapeB->minProjection(nB);
+    bound = std::max({bound, bMin - aMax, aMin - bMax});
+  }
+  return bound;
+}
+
+bool World::flightSafe(std::size_t i, bool fresh) const {
+  const double allowance = longStepAllowance();
+  // D, with a picometre for the round-off of the bounds' own arithmetic.
+  const double bound = flightBound_[i] + 1e-12;
+  const std::size_t np = grainPairs_.size();
+  // What the other body may still move in this block: A at the block's start and for a
+  // grain on a long step (its own D is at most A), A less what it moved for an active one,
+  // nothing once it used its allowance (its motion is then unbounded: unsafe).
+  auto left = [&](double moved, bool used) { return used ? -1.0 : allowance - moved; };
+  for (std::uint32_t k = incidenceStart_[i]; k < incidenceStart_[i + 1]; ++k) {
+    const std::size_t p = static_cast<std::size_t>(incidence_[k] >> 1);
+    if (p < np) {
+      const PairState& ps = grainPairs_[p];
+      const std::size_t j = ps.a == i ? ps.b : ps.a;
+      const double rest =
+          fresh || inFlight_[j] ? allowance : left(motion_[j] - blockMotion_[j], exceeded_[j] != 0);
+      if (rest < 0.0 || !(gapBound<false>(p) > bound + rest)) return false;
+    } else {
+      const PairState& ps = largePairs_[p - np];
+      double rest = 0.0;  // an ingot element does not move within a step
+      if (pieces_[ps.b].kind == PieceKind::Wire) {
+        const double moved = wireMotion_ - blockWireMotion_;
+        rest = fresh ? allowance : left(moved, moved > allowance);
+      }
+      if (rest < 0.0 || !(gapBound<true>(p - np) > bound + rest)) return false;
+    }
+  }
+  return true;
+}
+
+bool World::landInto(GrainStore& g, std::size_t i, double tau) const {
+  const FlightState f = freeFlight(flightStart(i), tau);
+  g.pos[i] = f.pos;
+  g.pos[i].z() = wrapPeriodic(f.pos.z(), params_.periodLength);
+  g.vel[i] = f.vel;
+  g.rot[i] = f.rot;
+  g.angMom[i] = f.angMom;
+  g.omega[i] = f.omega;
+  return g.pos[i].z() != f.pos.z();
+}
+
+void World::landGrain(std::size_t i, double tau) {
+  // The motion bound holds D already; a periodic wrap changes the pairs' image (as in the
+  // drift).
+  if (landInto(grains_, i, tau)) motion_[i] += 2.0 * params_.periodLength;
+  inFlight_[i] = 0;
+}
+
+GrainStore World::currentGrains() const {
+  GrainStore g = grains_;
+  const double tau = static_cast<double>(stats_.steps - blockStartStep_) * params_.dt;
+  for (std::size_t i = 0; flightCount_ > 0 && i < inFlight_.size(); ++i)
+    if (inFlight_[i]) landInto(g, i, tau);
+  return g;
+}
+
+void World::fluidAt(std::size_t i) {
+  if (fluid_ != nullptr) fluid_->evaluateRange(grains_, wire_, i, i + 1);
+}
+
+void World::landLongSteps() {
+  if (flightCount_ == 0) return;
+  const double tau = static_cast<double>(stats_.steps - blockStartStep_) * params_.dt;
+  for (std::size_t i = 0; i < inFlight_.size(); ++i) {
+    if (!inFlight_[i]) continue;
+    landGrain(i, tau);
+    fluidAt(i);
+  }
+  flightCount_ = 0;
+}
+
+void World::kickDriftOne(std::size_t i, double h) {
+  // The step's first half kick and drift of one grain (kickGrains' single-grain path).
+  const Vec3 invI = invInertia_[i];
+  const Vec3 f = grains_.externalForce.empty() ? grains_.force[i]
+                                               : Vec3(grains_.force[i] + grains_.externalForce[i]);
+  Vec3 lBody;
+  kickLinearInPlace(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i], grains_.fluidVel[i],
+                    0.5 * h);
+  kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i], grains_.dragRot[i],
+                  grains_.fluidRot[i], 0.5 * h, grains_.angMom[i], lBody, nullptr);
+  const Vec3 dx = h * grains_.vel[i];
+  const double L = params_.periodLength;
+  grains_.pos[i] += dx;
+  const double z = grains_.pos[i].z();
+  grains_.pos[i].z() = wrapPeriodic(z, L);
+  const Quat q0 = grains_.rot[i];
+  driftBody(grains_.rot[i], lBody, invI, h);
+  grains_.omega[i] = omegaFromBody(grains_.rot[i], lBody, invI);
+  const double dq = std::min((grains_.rot[i].coeffs() - q0.coeffs()).lpNorm<1>(),
+                             (grains_.rot[i].coeffs() + q0.coeffs()).lpNorm<1>());
+  motion_[i] +=
+      dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq + (grains_.pos[i].z() != z ? 2.0 * L : 0.0);
+  if (neighbours_.canTrack(grains_.size()))
+    maxDisplacementSq_ =
+        std::max(maxDisplacementSq_, neighbours_.displacementSq(i, grains_.pos[i]));
+}
+
+void World::recallLongSteps(bool rebuilt) {
+  // One thread. tau: the previous step's end (the step count is not yet advanced).
+  const double h = params_.dt;
+  const double tau = static_cast<double>(stats_.steps - blockStartStep_) * h;
+  const std::size_t n = grains_.size();
+  auto recall = [&](std::size_t i) {
+    landGrain(i, tau);
+    fluidAt(i);  // the flow at the landed position, for the kick
+    kickDriftOne(i, h);
+    fluidAt(i);  // and at the drifted one, for the closing kick
+    --flightCount_;
+    ++stats_.longStepRecalls;
+  };
+  if (rebuilt) {
+    // The list was built at the positions of the grains on a long step: their displacement
+    // since is D at most. Every pair of theirs is proved again.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!inFlight_[i]) continue;
+      flightDispSq_[i] = flightBound_[i] * flightBound_[i];
+      if (!flightSafe(i, false)) recall(i);
+    }
+    return;
+  }
+  const double allowance = longStepAllowance();
+  if (wireMotion_ - blockWireMotion_ > allowance) {
+    for (std::size_t p = 0; p < largePairs_.size(); ++p) {
+      const PairState& ps = largePairs_[p];
+      if (inFlight_[ps.a] && pieces_[ps.b].kind == PieceKind::Wire) recall(ps.a);
+    }
+  }
+  if (newlyExceeded_ == 0) return;
+  const std::size_t np = grainPairs_.size();
+  for (std::size_t j = 0; j < n; ++j) {
+    if (exceeded_[j] != 1) continue;
+    exceeded_[j] = 2;
+    for (std::uint32_t k = incidenceStart_[j]; k < incidenceStart_[j + 1]; ++k) {
+      const std::size_t p = static_cast<std::size_t>(incidence_[k] >> 1);
+      if (p >= np) continue;
+      const std::size_t i = grainPairs_[p].a == j ? grainPairs_[p].b : grainPairs_[p].a;
+      if (inFlight_[i]) recall(i);
+    }
+  }
+}
+
+void World::startBlock() {
+  // Every thread of the step's region, after its last barrier.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
+#pragma omp single
+  {
+    const auto un = static_cast<std::size_t>(n);
+    landTau_ = static_cast<double>(stats_.steps - blockStartStep_) * params_.dt;
+    landing_ = flightCount_ > 0 && inFlight_.size() == un;
+    inFlight_.resize(un, 0);
+    exceeded_.resize(un, 0);
+    flightBound_.resize(un, 0.0);
+    flightDispSq_.resize(un, 0.0);
+    blockMotion_.resize(un, 0.0);
+    blockStartStep_ = stats_.steps;
+    blockWireMotion_ = wireMotion_;
+    flightCount_ = 0;
+  }
+  // The grains on the long step land at its end, with the flow at their new position; each
+  // grain's allowance starts from its motion bound now.
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    if (landing_ && inFlight_[i]) {
+      landGrain(i, landTau_);
+      fluidAt(i);
+    }
+    inFlight_[i] = 0;
+    exceeded_[i] = 0;
+    blockMotion_[i] = motion_[i];
+  }
+  // The next block's long steps: each grain reads the others' positions and writes only
+  // its own entries.
+  const double H = static_cast<double>(params_.longStepRatio) * params_.dt;
+  const double allowance = longStepAllowance();
+  const bool track = neighbours_.canTrack(grains_.size());
+  std::size_t count = 0;
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    const double bound = freeFlightBound(flightStart(i), grains_.radius[i], H);
+    if (!(bound <= allowance)) continue;
+    flightBound_[i] = bound;
+    if (!flightSafe(i, true)) continue;
+    inFlight_[i] = 1;
+    motion_[i] += bound;
+    const double moved = track ? std::sqrt(neighbours_.displacementSq(i, grains_.pos[i])) : 0.0;
+    flightDispSq_[i] = (moved + bound) * (moved + bound);
+    ++count;
+  }
+#pragma omp atomic
+  flightCount_ += count;
+  // The region's end is the barrier that closes this pass.
 }
 
 double World::kineticEnergy() const {

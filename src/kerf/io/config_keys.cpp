@@ -242,6 +242,13 @@ const std::vector<KeySpec>& registry() {
        "a diagnostic)",
        anyNumber(), tangentialChoices},
 
+      // 1 (off) to 10^4: a long step's displacement must stay below a quarter of the skin,
+      // which at the paper's 30 ps step and 5 m/s allows about 1600 steps
+      {KERF_KEY(integrator, long_step_ratio), "",
+       "m: grains that provably touch nothing over m DEM steps take one long step of m dt "
+       "under the Stokes drag (docs/MODEL.md 9); 1 = off",
+       closed(1, 1e4)},
+
       // the paper's 3 mN / 30000 (tiny: 0.15) to x 300
       {KERF_KEY(removal, critical_force_mN), "mN", "normal force that starts a removal event",
        closed(1e-4, 1000)},

@@ -105,6 +105,12 @@ struct ContactConfig {
   std::string tangential = "spring";
 };
 
+struct IntegratorConfig {
+  /// m: grains that provably touch nothing over m DEM steps take one long step of m dt under
+  /// the Stokes drag (docs/MODEL.md 9); 1 = every grain takes every step.
+  int long_step_ratio = 1;
+};
+
 struct RemovalConfig {
   double critical_force_mN = 3.0;
   double release_force_mN = 1.0;
@@ -165,6 +171,7 @@ struct Config {
   IngotConfig ingot;
   SlurryConfig slurry;
   ContactConfig contact;
+  IntegratorConfig integrator;
   RemovalConfig removal;
   ProcessConfig process;
   OutputConfig output;

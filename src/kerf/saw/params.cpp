@@ -15,6 +15,7 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   wireRadius = 0.5 * c.wire.diameter_um * kUm;
   world.periodLength = periodLength;
   world.skin = c.contact.skin_um * kUm;
+  world.longStepRatio = c.integrator.long_step_ratio;
   world.overlapAbortFraction = c.contact.overlap_abort_fraction;
   world.pairs =
       dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
