@@ -305,8 +305,11 @@ class World {
   // Multi-rate integration (WorldParams::longStepRatio; docs/MODEL.md 9).
   // The allowance A: how far an active grain (or the wire) may move during a block before
   // the grains on a long step beside it are recalled; the long step's own bound D is at
-  // most A. A quarter of the skin keeps a grain on a long step from forcing rebuilds.
-  double longStepAllowance() const { return 0.25 * params_.skin; }
+  // most A. A tenth of the skin: a grain on a long step then never forces a rebuild, and in
+  // the sawing scene at full stiffness (bench/README.md) it lets 0.45 of the grain-steps
+  // take the long step against 0.35 at a quarter (more pairs within reach) or at 0.04 (more
+  // grains whose own displacement exceeds it).
+  double longStepAllowance() const { return 0.1 * params_.skin; }
   bool multiRate() const {
     return params_.longStepRatio > 1 && (fluid_ == nullptr || fluid_->evaluatesByRange());
   }
@@ -403,6 +406,10 @@ class World {
   std::size_t flightCount_ = 0;
   char newlyExceeded_ = 0;  // set (atomic write) by the drift pass
   double landTau_ = 0.0;    // startBlock's landing time, shared by the team
+  // The grains not on a long step (index order, recalled ones appended), and the largest
+  // flightDispSq_ of those on one: what the drift pass visits and the bound it takes.
+  std::vector<std::uint32_t> active_;
+  double flightMaxDispSq_ = 0.0;
   bool landing_ = false;
   std::chrono::steady_clock::time_point phaseStart_;  // timing of the phases (one thread)
   WorldStats stats_;

@@ -159,60 +159,75 @@ void World::kickGrains(double h, double drift) {
   };
   // Four grains an iteration: their turns run interleaved (driftBodyQuad), each with its own
   // operations, so the bytes are those of one grain at a time.
-  const std::ptrdiff_t nQuads = (n + 3) / 4;
+  auto quad = [&](const std::size_t(&g)[4]) {
+    Drifting d[4];
+    for (std::size_t b = 0; b < 4; b += 2) {
+      d[b].invI = invInertia_[g[b]];
+      d[b + 1].invI = invInertia_[g[b + 1]];
+      kickTwo(g[b], g[b + 1], d[b].invI, d[b + 1].invI, d[b].lBody, d[b + 1].lBody, nullptr,
+              nullptr);
+    }
+    for (std::size_t b = 0; b < 4; ++b) move(g[b], d[b]);
+    Quat* const qs[4] = {&grains_.rot[g[0]], &grains_.rot[g[1]], &grains_.rot[g[2]],
+                         &grains_.rot[g[3]]};
+    Vec3* const ls[4] = {&d[0].lBody, &d[1].lBody, &d[2].lBody, &d[3].lBody};
+    const Vec3* const is[4] = {&d[0].invI, &d[1].invI, &d[2].invI, &d[3].invI};
+    driftBodyQuad(qs, ls, is, drift);
+    // omega at the drifted orientation, where the forces are evaluated next.
+    for (std::size_t b = 0; b < 4; b += 2)
+      omegaFromBodyPair(grains_.rot[g[b]], d[b].lBody, d[b].invI, grains_.rot[g[b + 1]],
+                        d[b + 1].lBody, d[b + 1].invI, grains_.omega[g[b]],
+                        grains_.omega[g[b + 1]]);
+    for (std::size_t b = 0; b < 4; ++b) finish(g[b], d[b]);
+  };
+  auto single = [&](std::size_t g) {
+    Drifting a;
+    kickMove(g, a);
+    driftBody(grains_.rot[g], a.lBody, a.invI, drift);
+    grains_.omega[g] = omegaFromBody(grains_.rot[g], a.lBody, a.invI);
+    finish(g, a);
+  };
+  if (flights) {
+    // Only the active grains (active_, in index order but for the recalled ones at its end),
+    // four at a time as below; the fluid for each run of consecutive indices. The grains on
+    // a long step bound their displacement by flightMaxDispSq_ (World::startBlock).
+    if (track) maxDispSq = flightMaxDispSq_;
+    const std::ptrdiff_t na = static_cast<std::ptrdiff_t>(active_.size());
 #pragma omp for schedule(static) nowait
-  for (std::ptrdiff_t m = 0; m < nQuads; ++m) {
-    const auto i = static_cast<std::size_t>(4 * m);
-    const std::size_t left = grains_.size() - i;
-    if (flights) {
-      // One grain at a time (the same bits as the paths below), each active one with its
-      // fluid; those on a long step only bound their displacement.
-      for (std::size_t g = i; g < i + std::min<std::size_t>(left, 4); ++g) {
-        if (inFlight_[g]) {
-          if (track) maxDispSq = std::max(maxDispSq, flightDispSq_[g]);
-          continue;
-        }
-        Drifting a;
-        kickMove(g, a);
-        driftBody(grains_.rot[g], a.lBody, a.invI, drift);
-        grains_.omega[g] = omegaFromBody(grains_.rot[g], a.lBody, a.invI);
-        finish(g, a);
-        watch(g);
-        if (fluidByRange) fluid_->evaluateRange(grains_, wire_, g, g + 1);
+    for (std::ptrdiff_t m = 0; m < (na + 3) / 4; ++m) {
+      const auto k = static_cast<std::size_t>(4 * m);
+      const std::size_t left = std::min<std::size_t>(active_.size() - k, 4);
+      std::size_t g[4];
+      for (std::size_t b = 0; b < left; ++b) g[b] = active_[k + b];
+      if (left == 4) {
+        quad(g);
+      } else {
+        for (std::size_t b = 0; b < left; ++b) single(g[b]);
       }
-      continue;
-    }
-    if (left >= 4) {
-      Drifting d[4];
-      for (std::size_t b = 0; b < 4; b += 2) {
-        d[b].invI = invInertia_[i + b];
-        d[b + 1].invI = invInertia_[i + b + 1];
-        kickTwo(i + b, i + b + 1, d[b].invI, d[b + 1].invI, d[b].lBody, d[b + 1].lBody, nullptr,
-                nullptr);
-      }
-      for (std::size_t b = 0; b < 4; ++b) move(i + b, d[b]);
-      Quat* const qs[4] = {&grains_.rot[i], &grains_.rot[i + 1], &grains_.rot[i + 2],
-                           &grains_.rot[i + 3]};
-      Vec3* const ls[4] = {&d[0].lBody, &d[1].lBody, &d[2].lBody, &d[3].lBody};
-      const Vec3* const is[4] = {&d[0].invI, &d[1].invI, &d[2].invI, &d[3].invI};
-      driftBodyQuad(qs, ls, is, drift);
-      // omega at the drifted orientation, where the forces are evaluated next.
-      for (std::size_t b = 0; b < 4; b += 2)
-        omegaFromBodyPair(grains_.rot[i + b], d[b].lBody, d[b].invI, grains_.rot[i + b + 1],
-                          d[b + 1].lBody, d[b + 1].invI, grains_.omega[i + b],
-                          grains_.omega[i + b + 1]);
-      for (std::size_t b = 0; b < 4; ++b) finish(i + b, d[b]);
-    } else {
-      for (std::size_t b = 0; b < left; ++b) {
-        Drifting a;
-        kickMove(i + b, a);
-        driftBody(grains_.rot[i + b], a.lBody, a.invI, drift);
-        grains_.omega[i + b] = omegaFromBody(grains_.rot[i + b], a.lBody, a.invI);
-        finish(i + b, a);
+      for (std::size_t b = 0; b < left; ++b) watch(g[b]);
+      for (std::size_t b = 0; fluidByRange && b < left;) {
+        std::size_t e = b + 1;
+        while (e < left && g[e] == g[e - 1] + 1) ++e;
+        fluid_->evaluateRange(grains_, wire_, g[b], g[e - 1] + 1);
+        b = e;
       }
     }
-    // The fluid at these grains' drifted positions, by the thread that drifted them.
-    if (fluidByRange) fluid_->evaluateRange(grains_, wire_, i, i + std::min<std::size_t>(left, 4));
+  } else {
+    const std::ptrdiff_t nQuads = (n + 3) / 4;
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t m = 0; m < nQuads; ++m) {
+      const auto i = static_cast<std::size_t>(4 * m);
+      const std::size_t left = grains_.size() - i;
+      if (left >= 4) {
+        const std::size_t g[4] = {i, i + 1, i + 2, i + 3};
+        quad(g);
+      } else {
+        for (std::size_t b = 0; b < left; ++b) single(i + b);
+      }
+      // The fluid at these grains' drifted positions, by the thread that drifted them.
+      if (fluidByRange)
+        fluid_->evaluateRange(grains_, wire_, i, i + std::min<std::size_t>(left, 4));
+    }
   }
   if (!std::isfinite(finiteSum)) {
 #pragma omp atomic write
@@ -545,14 +560,19 @@ void World::recallLongSteps(bool rebuilt) {
     fluidAt(i);  // and at the drifted one, for the closing kick
     --flightCount_;
     ++stats_.longStepRecalls;
+    active_.push_back(static_cast<std::uint32_t>(i));
   };
   if (rebuilt) {
     // The list was built at the positions of the grains on a long step: their displacement
     // since is D at most. Every pair of theirs is proved again.
+    flightMaxDispSq_ = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (!inFlight_[i]) continue;
       flightDispSq_[i] = flightBound_[i] * flightBound_[i];
-      if (!flightSafe(i, false)) recall(i);
+      if (!flightSafe(i, false))
+        recall(i);
+      else
+        flightMaxDispSq_ = std::max(flightMaxDispSq_, flightDispSq_[i]);
     }
     return;
   }
@@ -628,6 +648,20 @@ void World::startBlock() {
   }
 #pragma omp atomic
   flightCount_ += count;
+#pragma omp barrier
+  // The active grains in index order, and the largest displacement bound of those on a long
+  // step, for the drift pass.
+#pragma omp single nowait
+  {
+    active_.clear();
+    flightMaxDispSq_ = 0.0;
+    for (std::size_t i = 0; i < inFlight_.size(); ++i) {
+      if (inFlight_[i])
+        flightMaxDispSq_ = std::max(flightMaxDispSq_, flightDispSq_[i]);
+      else
+        active_.push_back(static_cast<std::uint32_t>(i));
+    }
+  }
   // The region's end is the barrier that closes this pass.
 }
 
