@@ -210,15 +210,15 @@ TEST(DeterminismGolden, SkippingProvedSeparationsChangesNoBitWithAMovingWire) {
   EXPECT_GT(skipped.wireVelocityY, -20.0 + 1e-3);
 }
 
-// The multi-rate integrator (integrator.long_step_ratio, blocks of 25 steps) with the moving
+// The multi-rate integrator (integrator.long_step_ratio, blocks of 10 steps) with the moving
 // wire: the boxes that touch nothing within a block take one long step, the others the
-// contact step; the wire, 500 nm a block, recalls those beside it. The state is the same on 1,
+// contact step; the wire, 100 nm a block, recalls those beside it. The state is the same on 1,
 // 2 and 4 threads.
 TEST(DeterminismGolden, LongStepsGiveTheSameBytesOnOneTwoAndFourThreads) {
-  constexpr std::uint64_t kGoldenLongStepHash = 0x3cf48eb477f3ac2cULL;
+  constexpr std::uint64_t kGoldenLongStepHash = 0xb057d81184a375caULL;
   for (int t : {1, 2, 4}) {
     SCOPED_TRACE(t);
-    const SceneRun r = runScene(t, true, true, true, 25);
+    const SceneRun r = runScene(t, true, true, true, 10);
     EXPECT_EQ(r.largestTeam, t);
     // Some grains flew and some were called back: both paths ran.
     EXPECT_GT(r.longGrainSteps, 1000u);

@@ -86,7 +86,9 @@ void World::kickGrains(double h, double drift) {
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
       if (flights && inFlight_[static_cast<std::size_t>(ii)]) continue;
-      if (pending >= 0 && ii == pending + 1) {
+      // With grains on a long step skipped, the next active grain of this thread's run pairs
+      // with the pending one wherever it lies.
+      if (pending >= 0 && (flights || ii == pending + 1)) {
         const auto i = static_cast<std::size_t>(pending), j = static_cast<std::size_t>(ii);
         kickTwo(i, j, invInertia_[i], invInertia_[j], lBody[0], lBody[1], &grains_.omega[i],
                 &grains_.omega[j]);
@@ -492,9 +494,18 @@ bool World::landInto(GrainStore& g, std::size_t i, double tau) const {
 }
 
 void World::landGrain(std::size_t i, double tau) {
-  // The motion bound holds D already; a periodic wrap changes the pairs' image (as in the
-  // drift).
-  if (landInto(grains_, i, tau)) motion_[i] += 2.0 * params_.periodLength;
+  // The motion bound grows by the move from the start, as a drift's (|dx|_1 + 2 r |dq|_1,
+  // and 2 L for a periodic wrap, which changes the pairs' image): nothing reads it during
+  // the flight (the grain's pairs are not evaluated and no allowance is watched for it).
+  const Vec3 x0 = grains_.pos[i];
+  const Quat q0 = grains_.rot[i];
+  const bool wrapped = landInto(grains_, i, tau);
+  Vec3 dx = grains_.pos[i] - x0;
+  dx.z() = minimumImage(dx.z(), params_.periodLength);
+  const double dq = std::min((grains_.rot[i].coeffs() - q0.coeffs()).lpNorm<1>(),
+                             (grains_.rot[i].coeffs() + q0.coeffs()).lpNorm<1>());
+  motion_[i] +=
+      dx.lpNorm<1>() + 2.0 * grains_.radius[i] * dq + (wrapped ? 2.0 * params_.periodLength : 0.0);
   inFlight_[i] = 0;
 }
 
@@ -641,7 +652,6 @@ void World::startBlock() {
     flightBound_[i] = bound;
     if (!flightSafe(i, true)) continue;
     inFlight_[i] = 1;
-    motion_[i] += bound;
     const double moved = track ? std::sqrt(neighbours_.displacementSq(i, grains_.pos[i])) : 0.0;
     flightDispSq_[i] = (moved + bound) * (moved + bound);
     ++count;

@@ -242,8 +242,8 @@ const std::vector<KeySpec>& registry() {
        "a diagnostic)",
        anyNumber(), tangentialChoices},
 
-      // 1 (off) to 10^4: a long step's displacement must stay below a quarter of the skin,
-      // which at the paper's 30 ps step and 5 m/s allows about 1600 steps
+      // 1 (off) to 10^4: a long step's displacement must stay below a tenth of the skin (0.1
+      // um), which at the paper's 30 ps step allows about 700 steps at 5 m/s, 10^4 at 0.3 m/s
       {KERF_KEY(integrator, long_step_ratio), "",
        "m: grains that provably touch nothing over m DEM steps take one long step of m dt "
        "under the Stokes drag (docs/MODEL.md 9); 1 = off",
