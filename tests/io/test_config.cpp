@@ -246,9 +246,9 @@ TEST(Presets, QuickAndReducedKeepThePapersDimensionlessGroups) {
 TEST(ConfigToml, KeysMatchTheConfigSections) {
   EXPECT_EQ(configSections(),
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
-                                      "removal", "process", "output"}));
+                                      "integrator", "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 7 + 2 + 11 + 11 + 10 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 7 + 2 + 11 + 1 + 11 + 10 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
