@@ -46,7 +46,7 @@ inline std::filesystem::path freshDir(const std::string& name) {
 /// nothing, so each run costs its simulation only (matplotlib takes seconds a run).
 inline const std::string& noFigures() {
   static const std::string env = [] {
-    const std::filesystem::path dir = freshDir("i12b-python-" + std::to_string(::getpid()));
+    const std::filesystem::path dir = freshDir("cli-python-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "python") << "#!/bin/sh\nexit 0\n";
     std::filesystem::permissions(dir / "python", std::filesystem::perms::owner_all);

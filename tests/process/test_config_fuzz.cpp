@@ -79,7 +79,7 @@ TEST(ConfigFuzzSlow, EveryNumericKeyIsRefusedNamingItOrRunsToFiniteResults) {
       } catch (const io::ConfigError& e) {
         error = e.what();
       }
-      const fs::path out = freshDir("i12b-fuzz");
+      const fs::path out = freshDir("cli-fuzz");
       if (!error.empty()) {
         ++refused;
         EXPECT_NE(error.find(k.key), std::string::npos) << error;

@@ -113,10 +113,30 @@ nlohmann::json withoutWallTime(nlohmann::json j) {
   return j;
 }
 
+// The files below `run` are those below `ref` and hold the same bytes, but for the wall
+// times: summary.json and steps.csv without them, and the checkpoint, which holds each
+// step's wall time and the run's, by its size (the state in it is what every other file is
+// written from, and a resume of it goes on to those same files).
+void expectTheSameFiles(const fs::path& run, const fs::path& ref) {
+  ASSERT_EQ(filesBelow(run), filesBelow(ref));
+  for (const std::string& f : filesBelow(ref)) {
+    SCOPED_TRACE(f);
+    if (f == "summary.json") {
+      EXPECT_EQ(withoutWallTime(nlohmann::json::parse(slurp(run / f))).dump(1),
+                withoutWallTime(nlohmann::json::parse(slurp(ref / f))).dump(1));
+    } else if (f == "steps.csv") {
+      EXPECT_EQ(withoutWallColumn(slurp(run / f)), withoutWallColumn(slurp(ref / f)));
+    } else if (f == "checkpoint.kerf") {
+      EXPECT_EQ(fs::file_size(run / f), fs::file_size(ref / f));
+    } else {
+      EXPECT_TRUE(slurp(run / f) == slurp(ref / f)) << "differs";
+    }
+  }
+}
 }  // namespace
 
 TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
-  const fs::path base = freshDir("i12b-faults");
+  const fs::path base = freshDir("kill-and-resume");
   const fs::path ref = base / "ref", run = base / "run", mark = base / "figure-kill-done";
   const fs::path python = base / "python", log = base / "kerf.log", trace = base / "trace";
   fs::create_directories(ref);
@@ -205,23 +225,7 @@ TEST(FaultInjectionSlow, KilledAndResumedRunEqualsUninterrupted) {
   EXPECT_EQ(kills, 20 + 4);  // 20 random, 3 in the end phase, 1 while drawing
 
   // Every file of the uninterrupted run, and no other (no NAME.tmp.PID left behind).
-  ASSERT_EQ(filesBelow(run), filesBelow(ref));
-  for (const std::string& f : filesBelow(ref)) {
-    SCOPED_TRACE(f);
-    if (f == "summary.json") {
-      EXPECT_EQ(withoutWallTime(nlohmann::json::parse(slurp(run / f))).dump(1),
-                withoutWallTime(nlohmann::json::parse(slurp(ref / f))).dump(1));
-    } else if (f == "steps.csv") {
-      EXPECT_EQ(withoutWallColumn(slurp(run / f)), withoutWallColumn(slurp(ref / f)));
-    } else if (f == "checkpoint.kerf") {
-      // It holds each step's wall time (the step records behind steps.csv's wall_s) and the
-      // run's, as compare.sh skips it; the state in it is what every other file is
-      // written from, and a resume of it goes on to those same files (above). Same layout:
-      EXPECT_EQ(fs::file_size(run / f), fs::file_size(ref / f));
-    } else {
-      EXPECT_TRUE(slurp(run / f) == slurp(ref / f)) << "differs";
-    }
-  }
+  expectTheSameFiles(run, ref);
 }
 
 TEST(FaultInjectionSlow, AKillAtEveryFileEventOfTheEndPhaseResumesToTheSameFiles) {
@@ -305,19 +309,6 @@ TEST(FaultInjectionSlow, AKillAtEveryFileEventOfTheEndPhaseResumesToTheSameFiles
     // Finished only once its marker is there, and that is the end phase's last event.
     EXPECT_EQ(fs::exists(run / "kerf.done"), k == static_cast<long>(events.size()));
     ASSERT_EQ(exitCode(runKerf(resume, python, log, {})), 0) << slurp(log);
-    ASSERT_EQ(filesBelow(run), filesBelow(ref));
-    for (const std::string& f : filesBelow(ref)) {
-      SCOPED_TRACE(f);
-      if (f == "summary.json") {
-        EXPECT_EQ(withoutWallTime(nlohmann::json::parse(slurp(run / f))).dump(1),
-                  withoutWallTime(nlohmann::json::parse(slurp(ref / f))).dump(1));
-      } else if (f == "steps.csv") {
-        EXPECT_EQ(withoutWallColumn(slurp(run / f)), withoutWallColumn(slurp(ref / f)));
-      } else if (f == "checkpoint.kerf") {
-        EXPECT_EQ(fs::file_size(run / f), fs::file_size(ref / f));  // wall times inside
-      } else {
-        EXPECT_TRUE(slurp(run / f) == slurp(ref / f)) << "differs";
-      }
-    }
+    expectTheSameFiles(run, ref);
   }
 }

@@ -53,7 +53,7 @@ CommandResult kerfRun(const std::string& args) {
 }  // namespace
 
 TEST(OutDirectory, AFileProcAndTooLongNamesAreRefusedUpFront) {
-  const fs::path base = freshDir("i12b-out");
+  const fs::path base = freshDir("cli-out");
   fs::create_directories(base);
   // An empty file where the directory should be: left as it was.
   const fs::path file = base / "empty-file";
@@ -85,7 +85,7 @@ TEST(OutDirectory, AFileProcAndTooLongNamesAreRefusedUpFront) {
 }
 
 TEST(OutDirectory, NoPermissionIsRefusedUpFront) {
-  const fs::path base = freshDir("i12b-out-perm");
+  const fs::path base = freshDir("cli-out-perm");
   fs::create_directories(base);
   ::chmod(base.c_str(), 0555);
   // root may write anywhere: then the run is made by the unprivileged user nobody.
@@ -104,7 +104,7 @@ TEST(OutDirectory, NoPermissionIsRefusedUpFront) {
 
 TEST(OutDirectory, AReadOnlyFileSystemIsRefusedUpFront) {
   // A read-only tmpfs in a private mount namespace (needs root; it vanishes with the shell).
-  const fs::path base = freshDir("i12b-out-ro");
+  const fs::path base = freshDir("cli-out-ro");
   fs::create_directories(base);
   if (::geteuid() != 0 || std::system("unshare -m true 2>/dev/null") != 0)
     GTEST_SKIP() << "no private mount namespace (needs root): read-only case not run";
@@ -146,7 +146,7 @@ TEST(Messages, CommandLineRangesAreReadable) {
 
 TEST(Messages, AHugeWireDiameterIsBadInput) {
   // It was simulated and reported as a blow-up (exit 1).
-  const fs::path out = freshDir("i12b-wire");
+  const fs::path out = freshDir("cli-wire");
   const CommandResult r =
       kerfRun("run " + kRun + " --set wire.diameter_um=1e300 --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
@@ -158,7 +158,7 @@ TEST(Messages, AHugeWireDiameterIsBadInput) {
 
 TEST(Messages, ADirectoryNamedCheckpointIsNotACheckpoint) {
   // It said "... starts with ''" (exit 1).
-  const fs::path out = freshDir("i12b-ckdir");
+  const fs::path out = freshDir("cli-ckdir");
   fs::create_directories(out / "checkpoint.kerf");
   const CommandResult r = kerfRun("run --resume --quiet --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
@@ -168,7 +168,7 @@ TEST(Messages, ADirectoryNamedCheckpointIsNotACheckpoint) {
 
 TEST(Messages, GrainsTakesTheGritsTheConfigTakes) {
   // `kerf grains --grit f800` was accepted while grains.grit = "f800" is refused.
-  const fs::path out = freshDir("i12b-grit");
+  const fs::path out = freshDir("cli-grit");
   const CommandResult r = kerfRun("grains --grit f800 --count 3 --out " + sh(out.string()));
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("--grit 'f800': unknown grit (did you mean 'F800'?)"), std::string::npos)
@@ -179,7 +179,7 @@ TEST(Messages, GrainsTakesTheGritsTheConfigTakes) {
 
 TEST(Messages, TheNameKeyStaysInsideOut) {
   // name = "../../x" wrote the default output directory out/../../x-<time>.
-  const fs::path cwd = freshDir("i12b-name") / "a" / "b";
+  const fs::path cwd = freshDir("cli-name") / "a" / "b";
   fs::create_directories(cwd);
   const CommandResult r = shell("cd " + sh(cwd.string()) + " && " + noFigures() + KERF_EXE +
                                 " run " + kRun + " --set name=../../x");
@@ -197,7 +197,7 @@ TEST(Messages, AKillWhileTheFiguresAreDrawnLeavesNothingInTmp) {
   // The figure script was written to $TMPDIR/kerf-figures-*.py and the child's output to
   // kerf-proc-*; a kill while the figures were drawn left them there. A stand-in Python
   // (KERF_PYTHON) passes the import check, then kills kerf while it "draws".
-  const fs::path dir = freshDir("i12b-figtmp");
+  const fs::path dir = freshDir("cli-figtmp");
   const fs::path run = dir / "run", tmp = dir / "tmp", python = dir / "python";
   fs::create_directories(tmp);
   ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(run.string())).exitCode, 0);
@@ -213,7 +213,7 @@ TEST(Messages, AKillWhileTheFiguresAreDrawnLeavesNothingInTmp) {
 }
 
 TEST(Messages, AResumeWithAnotherConfigNamesTheKeys) {
-  const fs::path out = freshDir("i12b-mismatch");
+  const fs::path out = freshDir("cli-mismatch");
   ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   const std::string steps = slurp(out / "steps.csv");
   const CommandResult r = kerfRun("run --resume --quiet --out " + sh(out.string()) +
@@ -229,7 +229,7 @@ TEST(Messages, AResumeNeedsNoConfigTomlTheCheckpointHoldsIt) {
   // A deleted DIR/config.toml made resume impossible. Here the run is cut as if killed in
   // its end phase: the resume redoes it from the checkpoint's config, to the same summary,
   // and writes config.toml again.
-  const fs::path out = freshDir("i12b-noconfig");
+  const fs::path out = freshDir("cli-noconfig");
   ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   const std::string config = slurp(out / "config.toml");
   auto before = nlohmann::json::parse(slurp(out / "summary.json"));
@@ -249,7 +249,7 @@ TEST(Messages, AResumeNeedsNoConfigTomlTheCheckpointHoldsIt) {
 TEST(Messages, ACorruptCheckpointIsBadInput) {
   // The exit-code rule: a checkpoint that does not load is bad input (exit 2, was 1),
   // named, with the run's files left as they are.
-  const fs::path out = freshDir("i12b-corrupt");
+  const fs::path out = freshDir("cli-corrupt");
   ASSERT_EQ(kerfRun("run " + kRun + " --out " + sh(out.string())).exitCode, 0);
   fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
   std::string bytes = slurp(out / "checkpoint.kerf");

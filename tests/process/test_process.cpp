@@ -29,6 +29,17 @@ Config tinyConfig() {
   return c;
 }
 
+// A sparse zone and a narrow gap under a high load: the grains' first events at step 5,
+// the wire carrying load from step 15 (measured).
+Config sparseLoadedTiny() {
+  Config c = io::presetConfig("tiny");
+  c.grains.count = 60;
+  c.ingot.initial_gap_um = 8.0;
+  c.wire.pressure_MPa = 1.0;
+  c.process.period_us = 1.0;
+  return c;
+}
+
 template <class T>
 bool sameBytes(const std::vector<T>& a, const std::vector<T>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
@@ -408,12 +419,7 @@ TEST(ProcessSlow, PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse) {
   // few steps. With wire.ingot_removal = "preston" its contact then removes, per unit of
   // normal impulse, the run's grain removal per unit of grain impulse (docs/MODEL.md 2);
   // with "none" it removes nothing. Both runs are identical until the first contact.
-  Config c = io::presetConfig("tiny");
-  // Measured: the grains' first events at step 5, the wire carries load from step 15.
-  c.grains.count = 60;
-  c.ingot.initial_gap_um = 8.0;
-  c.wire.pressure_MPa = 1.0;
-  c.process.period_us = 1.0;
+  Config c = sparseLoadedTiny();
   c.wire.ingot_removal = "preston";
   Config none = c;
   none.wire.ingot_removal = "none";
@@ -449,13 +455,7 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
   // front's vertices lie on the layout's rays from it, no partition grows beyond twice its
   // initial length, and a process restored from a checkpoint steps on to the same bytes
   // (the memory is read from the partition records the checkpoint holds).
-  // The set-up of PrestonWireContactRemovesWhatTheGrainsRemovePerImpulse: a sparse zone, a
-  // narrow gap and a high load, the first events at step 5.
-  Config c = io::presetConfig("tiny");
-  c.grains.count = 60;
-  c.ingot.initial_gap_um = 8.0;
-  c.wire.pressure_MPa = 1.0;
-  c.process.period_us = 1.0;
+  Config c = sparseLoadedTiny();
   c.ingot.remesh = "window";
   c.removal.rate_memory_steps = 4;
   const double r0 = 0.5e-6 * c.wire.diameter_um + 1e-6 * c.ingot.initial_gap_um;
