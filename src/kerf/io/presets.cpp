@@ -30,7 +30,7 @@ deviations = []
 )toml"},
 
 PresetSource{"quick",
-"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, du*/dT), slurry renewal, soft contacts, dt_safety 0.2; minutes on 2 cores",
+"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, du*/dT), slurry renewal, soft contacts, dt_safety 0.2, a 30-step rate memory, the profile's window; minutes on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
@@ -45,6 +45,8 @@ deviations = [
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
   "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
   "wire.ingot_removal = preston (paper: none, the wire-ingot contact is not in its removal): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs, standing in for the fines between wire and ingot",
+  "removal.rate_memory_steps = 30 (paper: 1): each partition's rate averaged over 30 steps before the profile update; a period of this preset samples under one event per front partition, and without it the window's sine maximum and feed rate disagree 2-9 times (docs/VALIDATION.md, rates that agree)",
+  "ingot.remesh = window (paper: material, as its vertices move): the profile resampled each step on a mesh attached to the wire, so material about R0 behind the wire leaves it and the widths are those of the slot being cut",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
   "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
   "process.max_steps = 100 (kerf default: 400): bounds the run time; summary.json's stop_reason says whether the run became stationary",
@@ -68,10 +70,14 @@ overlap_abort_fraction = 0.9
 dt_safety = 0.2
 wire_friction = 1.0
 
+[ingot]
+remesh = "window"
+
 [removal]
 critical_force_mN = 0.3
 release_force_mN = 0.1
 footprint_diameters = 3
+rate_memory_steps = 30
 
 [process]
 period_us = 5.0
@@ -98,6 +104,8 @@ deviations = [
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
   "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front",
   "wire.ingot_removal = preston (paper: none): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs",
+  "removal.rate_memory_steps = 30 (paper: 1): each partition's rate averaged over 30 steps before the profile update; a period of this preset samples under one event per front partition, and without it the window's sine maximum and feed rate disagree 2-9 times (docs/VALIDATION.md, rates that agree)",
+  "ingot.remesh = window (paper: material, as its vertices move): the profile resampled each step on a mesh attached to the wire, so material about R0 behind the wire leaves it and the widths are those of the slot being cut",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
   "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
   "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
@@ -119,10 +127,14 @@ stiffness_scale = 0.04
 overlap_abort_fraction = 0.9
 wire_friction = 1.0
 
+[ingot]
+remesh = "window"
+
 [removal]
 critical_force_mN = 0.3
 release_force_mN = 0.1
 footprint_diameters = 3
+rate_memory_steps = 30
 
 [process]
 period_us = 5.0
