@@ -155,7 +155,7 @@ def window_runs_plot(path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    summary = ["| ingot.side_gap_ratio | steps | initial kerf [µm] | kerf at the end [µm] | "
+    summary = ["| ingot.side_gap_ratio | steps | kerf after step 1 [µm] | kerf at the end [µm] | "
                "range over the last 30 steps [µm] | feed a step [µm] |", "|---|---|---|---|---|---|"]
     for ratio, rs in groups(rows, ["side_gap_ratio"]).items():
         w = column(rs, "kerf_width_um")
