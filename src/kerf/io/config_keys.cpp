@@ -200,8 +200,8 @@ const std::vector<KeySpec>& registry() {
        anyNumber(), updateChoices},
       {KERF_KEY(ingot, remesh), "",
        "where the profile's vertices sit between steps: material (they move with it; the whole "
-       "cut stays in the profile) or window (resampled each step on a mesh attached to the "
-       "wire; material more than the flank length behind the wire's centre leaves)",
+       "cut stays in the profile) or window (kept on a mesh attached to the wire: the front on "
+       "the layout's rays; material about R0 behind the wire's centre leaves)",
        anyNumber(), remeshChoices},
 
       // air (1.8e-5 Pa s) to 1000x the paper's 0.1 (a paste)
