@@ -6,6 +6,7 @@ from pathlib import Path
 
 from . import _core
 from ._config import Config
+from ._dirs import existing_directory
 
 # One run at a time in a process: a run sets process-wide state (the OpenMP team, the
 # SIGINT/SIGTERM handlers); a second thread's run waits for the first.
@@ -66,12 +67,8 @@ class Run:
     @classmethod
     def open(cls, directory):
         """An existing run directory (kerf run's --out); FileNotFoundError if it is none."""
-        d = Path(directory)
-        if not d.is_dir():
-            raise FileNotFoundError(f"'{directory}' is not a run directory")
-        if not (d / "steps.csv").is_file():
-            raise FileNotFoundError(f"'{directory}' has no steps.csv (not a kerf run directory)")
-        return cls(d)
+        return cls(existing_directory(directory, "steps.csv", "run",
+                                      "has no steps.csv (not a kerf run directory)"))
 
     def __repr__(self):
         return f"<kerf.Run {str(self.dir)!r}>"

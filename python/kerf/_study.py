@@ -8,6 +8,7 @@ import tempfile
 import tomllib
 from pathlib import Path
 
+from ._dirs import existing_directory
 from ._config import toml_value
 from ._run import Run
 
@@ -113,13 +114,9 @@ class Study:
     @classmethod
     def open(cls, directory):
         """An existing sweep directory; FileNotFoundError if it has no sweep.csv."""
-        d = Path(directory)
-        if not d.is_dir():
-            raise FileNotFoundError(f"'{directory}' is not a sweep directory")
-        if not (d / "sweep.csv").is_file():
-            raise FileNotFoundError(
-                f"'{directory}' has no sweep.csv (not a kerf sweep directory, or no case done)")
-        return cls(d)
+        return cls(existing_directory(
+            directory, "sweep.csv", "sweep",
+            "has no sweep.csv (not a kerf sweep directory, or no case done)"))
 
     def __repr__(self):
         return f"<kerf.Study {str(self.dir)!r}>"
