@@ -27,6 +27,7 @@
 #include "kerf/io/figures.hpp"
 #include "kerf/io/output_dir.hpp"
 #include "kerf/io/presets.hpp"
+#include "kerf/io/process.hpp"
 #include "kerf/io/run_output.hpp"
 #include "kerf/io/run_resume.hpp"
 
@@ -47,30 +48,6 @@ std::atomic<bool> gInterrupted{false};
 extern "C" void onSignal(int) {
   gInterrupted.store(true);
 }
-
-/// SIGINT and SIGTERM set gInterrupted while it lives; the handlers before it come back
-/// after (a Python program may run more than one run in its process).
-class InterruptHandlers {
- public:
-  InterruptHandlers() {
-    gInterrupted.store(false);
-    struct sigaction action {};
-    action.sa_handler = onSignal;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, &previousInt_);
-    sigaction(SIGTERM, &action, &previousTerm_);
-  }
-  ~InterruptHandlers() {
-    sigaction(SIGINT, &previousInt_, nullptr);
-    sigaction(SIGTERM, &previousTerm_, nullptr);
-  }
-  InterruptHandlers(const InterruptHandlers&) = delete;
-  InterruptHandlers& operator=(const InterruptHandlers&) = delete;
-
- private:
-  struct sigaction previousInt_ {};
-  struct sigaction previousTerm_ {};
-};
 
 std::string timestamp() {
   const std::time_t t = std::time(nullptr);
@@ -535,7 +512,8 @@ int runSimulation(const RunOptions& o, fs::path* outDir) {
     output.writeStart(process);
     output.writeCheckpoint(process, s.wallSoFar());
   }
-  const InterruptHandlers handlers;
+  gInterrupted.store(false);  // SIGINT and SIGTERM set it while the scope lives
+  const io::SignalScope handlers(onSignal);
   // The sweep that started this case ended before the signal could be asked for.
   if (sweepPid != nullptr && std::to_string(::getppid()) != sweepPid) gInterrupted.store(true);
   process.setCancelFlag(&gInterrupted);

@@ -14,6 +14,19 @@ extern char** environ;
 
 namespace kerf::io {
 
+SignalScope::SignalScope(void (*handler)(int)) {
+  struct sigaction action {};
+  action.sa_handler = handler;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, &previousInt_);
+  sigaction(SIGTERM, &action, &previousTerm_);
+}
+
+SignalScope::~SignalScope() {
+  sigaction(SIGINT, &previousInt_, nullptr);
+  sigaction(SIGTERM, &previousTerm_, nullptr);
+}
+
 namespace {
 
 // A temporary file that is removed when it goes out of scope.

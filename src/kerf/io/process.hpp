@@ -2,6 +2,7 @@
 // Child processes, the one place kerf starts them: the Python figure scripts (runProcess),
 // the cases of a sweep (startProcess + reapFinished) and the tests' `kerf` runs. No shell
 // is involved: arguments reach the child exactly as given.
+#include <signal.h>
 #include <sys/types.h>
 
 #include <filesystem>
@@ -9,6 +10,21 @@
 #include <vector>
 
 namespace kerf::io {
+
+/// Installs `handler` for SIGINT and SIGTERM while it lives and puts the handlers that were
+/// there before back when it ends (a program may run more than one run or sweep in its
+/// process: the Python module does). The caller resets its own flag before.
+class SignalScope {
+ public:
+  explicit SignalScope(void (*handler)(int));
+  ~SignalScope();
+  SignalScope(const SignalScope&) = delete;
+  SignalScope& operator=(const SignalScope&) = delete;
+
+ private:
+  struct sigaction previousInt_ {};
+  struct sigaction previousTerm_ {};
+};
 
 /// Where a child's stdout and stderr go.
 struct ChildOutput {

@@ -30,29 +30,6 @@ void onSignal(int sig) {  // C++ linkage: app/run_common.cpp has its own extern 
   gSignal = sig;
 }
 
-// SIGINT and SIGTERM set gSignal while this lives; the previous handlers come back after.
-class SignalScope {
- public:
-  SignalScope() {
-    gSignal = 0;
-    struct sigaction sa {};
-    sa.sa_handler = onSignal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, &oldInt_);
-    sigaction(SIGTERM, &sa, &oldTerm_);
-  }
-  ~SignalScope() {
-    sigaction(SIGINT, &oldInt_, nullptr);
-    sigaction(SIGTERM, &oldTerm_, nullptr);
-  }
-  SignalScope(const SignalScope&) = delete;
-  SignalScope& operator=(const SignalScope&) = delete;
-
- private:
-  struct sigaction oldInt_ {
-  }, oldTerm_{};
-};
-
 class Progress {
  public:
   Progress(int total, bool quiet, bool live)
@@ -222,7 +199,8 @@ void Runner::finish(const Running& r, int code) {
 }
 
 CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
-  const SignalScope signals;
+  gSignal = 0;  // SIGINT and SIGTERM set it while the scope lives
+  const io::SignalScope signals(onSignal);
   const auto t0 = Clock::now();
   std::vector<const SweepCase*> pending(todo.begin(), todo.end());
   bool forwarded = false;
