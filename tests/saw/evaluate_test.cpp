@@ -254,6 +254,26 @@ TEST(StopRule, TheWindowsRatesMustAgree) {
   EXPECT_FALSE(stopCheck(c, s3, {}).stationary);
 }
 
+TEST(StopRule, WithTheWindowTheInitialKerfMustHaveLeftBeforeTheStopWindow) {
+  // R0 = 70 + 22 = 92 um and 8 flank partitions: the window length is 92 x 9/8 = 103.5 um.
+  // 1 um of feed a step: the feed before the stop window's first step is (n - 30) um.
+  Config c;
+  c.ingot.remesh = "window";
+  auto steps = records(133, 0, 1e-6, 0.0);  // 103 um before the window: 0.5 um short
+  const StopCheck shortFed = stop(c, steps);
+  EXPECT_FALSE(shortFed.stationary);
+  EXPECT_NE(shortFed.reason.find("fed 103.0 um"), std::string::npos) << shortFed.reason;
+  EXPECT_NE(shortFed.reason.find("= 103.5 um"), std::string::npos) << shortFed.reason;
+  EXPECT_TRUE(stop(c, records(134, 0, 1e-6, 0.0)).stationary);  // 104 um
+  // Off by the key, and no condition with the material profile (the initial kerf never
+  // leaves it, so the rule could never be met).
+  c.process.require_window_fed = false;
+  EXPECT_TRUE(stop(c, steps).stationary);
+  c.process.require_window_fed = true;
+  c.ingot.remesh = "material";
+  EXPECT_TRUE(stop(c, steps).stationary);
+}
+
 TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
   Config c;
   const StopCheck s = stop(c, records(20, 0, 1e-6, 0.0));

@@ -339,6 +339,10 @@ const std::vector<KeySpec>& registry() {
        "stationary sawing: the fitted sine's maximum and the volume-equivalent feed rate "
        "must each lie within this factor of the window's feed rate, either way",
        closed(1, 1000)},
+      {KERF_KEY(process, require_window_fed), "",
+       "stationary sawing with ingot.remesh = \"window\": the wire has fed the window length "
+       "R0 + R0 / flank_partitions before the window's first step (the initial kerf has left "
+       "the profile)"},
 
       // process.max_steps' bound
       {KERF_KEY(output, vtk_every), "",

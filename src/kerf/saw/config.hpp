@@ -173,6 +173,11 @@ struct ProcessConfig {
   /// factor of the feed rate, either way. In a stationary state all three are the speed at
   /// which the front advances.
   double max_rate_ratio = 1.25;
+  /// ... and, with ingot.remesh = "window", the window's widths must be of material the run
+  /// cut: at the window's first step the wire has fed at least the profile's window length
+  /// R0 + R0 / flank_partitions (R0 = d_w/2 + initial_gap_um), so every flank vertex of the
+  /// initial kerf has left the profile (choice, MODEL.md 6). No effect with "material".
+  bool require_window_fed = true;
 };
 
 struct OutputConfig {

@@ -148,6 +148,26 @@ std::string ratesDisagree(const Config& config, const std::vector<StepRecord>& s
                 sine, veq, f);
   return text;
 }
+
+// With ingot.remesh = "window" (process.require_window_fed), the window's widths must be of
+// material the run cut: the initial kerf's flank vertices leave the profile once the wire
+// has fed R0 and a spacing R0 / flank_partitions past them (MODEL.md 2, "The profile's
+// window"), so the wire's feed before the window's first step must be at least that.
+std::string initialKerfInWindow(const Config& config, const std::vector<StepRecord>& steps,
+                                std::size_t first) {
+  if (config.ingot.remesh != "window" || !config.process.require_window_fed) return "";
+  const double r0 = 0.5e-6 * config.wire.diameter_um + 1e-6 * config.ingot.initial_gap_um;
+  const double length = r0 * (1.0 + 1.0 / config.ingot.flank_partitions);
+  const double fed = first > 0 ? steps[first - 1].feed : 0.0;
+  if (fed >= length) return "";
+  char text[320];
+  std::snprintf(text, sizeof text,
+                "the initial kerf is still in the profile's window: the wire had fed %.1f um "
+                "before the window's first step, less than the window length R0 + R0 / "
+                "flank_partitions = %.1f um (process.require_window_fed)",
+                fed * 1e6, length * 1e6);
+  return text;
+}
 }  // namespace
 
 StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
@@ -195,6 +215,8 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
   if (!out.reason.empty()) return out;
   out.reason = ratesDisagree(config, steps, partitions);
   if (!out.reason.empty()) return out;
+  out.reason = initialKerfInWindow(config, steps, first);
+  if (!out.reason.empty()) return out;
   out.stationary = true;
   out.reason = "stationary_sawing";
   return out;
@@ -215,6 +237,8 @@ void setStopReason(Results& r, const Config& config, const std::vector<StepRecor
     r.stopDetail =
         "kerf width stationary over the window, the profile moving, the wire off the "
         "ingot, the front advancing with it and the window's rates agreeing";
+    if (config.ingot.remesh == "window" && config.process.require_window_fed)
+      r.stopDetail += ", on material the run cut (the initial kerf out of the profile's window)";
   } else if (r.steps >= config.process.max_steps) {
     r.stopReason = "max_steps";
     r.stopDetail = "process.max_steps reached; not stationary sawing: " + stop.reason;
