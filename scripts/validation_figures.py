@@ -140,30 +140,69 @@ def widths_plot(path, rows):
     plt.close(fig)
 
 
-def window_runs_plot(path):
-    """Kerf width against step of the two runs with the profile's window (steps.csv rows of
-    docs/data/window_runs_steps.csv, one run per side_gap_ratio)."""
-    rows = read("window_runs_steps.csv")
-    fig, ax = plt.subplots(figsize=(5.5, 4))
-    for ratio, rs in groups(rows, ["side_gap_ratio"]).items():
-        ax.plot(column(rs, "step"), column(rs, "kerf_width_um"),
-                label=f"ingot.side_gap_ratio = {ratio[0]}")
+def width_starts_plot(path):
+    """Kerf width against step of the runs from two initial widths (steps.csv rows of
+    docs/data/width_starts_steps.csv, one run per side_gap_ratio and seed), and the table of
+    where they stop (docs/data/width_starts_summary.csv, their summary.json fields)."""
+    rows = read("width_starts_steps.csv")
+    ends = read("width_starts_summary.csv")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    colours = {}
+    for (ratio, seed), rs in groups(rows, ["side_gap_ratio", "seed"]).items():
+        label = None if ratio in colours else f"ingot.side_gap_ratio = {ratio}"
+        c = colours.setdefault(ratio, f"C{len(colours)}")
+        ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
+        last = int(rs[-1]["step"])
+        ax.axvspan(last - WINDOW_STEPS, last, color=c, alpha=0.04)
     ax.set_xlabel("process step")
     ax.set_ylabel("kerf width [µm]")
-    ax.set_title("quick, window + 30-step rate memory, 0.1 MPa, seed 1")
+    ax.set_title("quick, 0.1 MPa, 5 m/s, 3 seeds from each start\n"
+                 "(shaded: each run's last 30 steps, its stop window)", fontsize=9)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    summary = ["| ingot.side_gap_ratio | steps | kerf after step 1 [µm] | kerf at the end [µm] | "
-               "range over the last 30 steps [µm] | feed a step [µm] |", "|---|---|---|---|---|---|"]
-    for ratio, rs in groups(rows, ["side_gap_ratio"]).items():
-        w = column(rs, "kerf_width_um")
-        feed = column(rs, "feed_um")
-        summary.append(f"| {ratio[0]} | {len(rs)} | {w[0]:.1f} | {w[-1]:.1f} | "
-                       f"{min(w[-30:]):.1f}–{max(w[-30:]):.1f} | "
-                       f"{(feed[-1] - feed[0]) / (len(rs) - 1):.2f} |")
-    return summary
+    table = ["| ingot.side_gap_ratio | seeds | stationary | steps | feed at the stop [µm] | "
+             "kerf after step 1 [µm] | kerf width [µm] | crack-affected width [µm] | "
+             "sine max / feed rate | v_eq / feed rate |", "|---|---|---|---|---|---|---|---|---|---|"]
+    firsts = {k: float(v[0]["kerf_width_um"])
+              for k, v in groups(rows, ["side_gap_ratio", "seed"]).items()}
+    widths = {}
+    for (ratio,), rs in groups(ends, ["ingot.side_gap_ratio"]).items():
+        stationary = sum(r["stop_reason"] == "stationary_sawing" for r in rs)
+        kerf = column(rs, "kerf_width_um")
+        widths[ratio] = kerf
+        steps = [int(r["steps"]) for r in rs]
+        first = [firsts[(ratio, r["grains.seed"])] for r in rs]
+        sine = [float(r["sawing_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in rs]
+        veq = [float(r["equivalent_feed_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in rs]
+        table.append(f"| {ratio} | {len(rs)} | {stationary} | {min(steps)}–{max(steps)} | "
+                     f"{fmt(*stats(column(rs, 'feed_um')))} | {fmt(*stats(first))} | "
+                     f"{fmt(*stats(kerf))} | {fmt(*stats(column(rs, 'crack_width_um')))} | "
+                     f"{min(sine):.2f}–{max(sine):.2f} | {min(veq):.2f}–{max(veq):.2f} |")
+    (a, wa), (b, wb) = list(widths.items())[:2]
+    (ma, ea), (mb, eb) = stats(wa), stats(wb)
+    table.append("")
+    table.append(f"Difference of the stationary kerf widths, side_gap_ratio {a} − {b}: "
+                 f"{fmt(ma - mb, math.hypot(ea, eb))} µm.")
+    return table
+
+
+def default_rates(rows):
+    """The default's rates at 0.1 MPa and 5 m/s from the runs that start from its own kerf
+    (side_gap_ratio 1.0 of docs/data/width_starts_summary.csv): rate / wire speed for the
+    sine's maximum and v_eq, and Preston's k_p = v_eq / (p v_w)."""
+    rs = [r for r in rows if r["ingot.side_gap_ratio"] == "1.0"]
+    p_pa, v_w = 0.1e6, 5.0
+    out = ["| measure | mean ± 2 SE (seeds) | the estimate (docs/MODEL.md §11) |", "|---|---|---|"]
+    for label, key in (("sawing rate (sine maximum) / wire speed", "sawing_rate_um_s"),
+                       ("feed rate / wire speed", "feed_rate_um_s"),
+                       ("v_eq / wire speed", "equivalent_feed_rate_um_s")):
+        m, e = stats([float(r[key]) * 1e-6 / v_w for r in rs])
+        out.append(f"| {label} | {m:.2g} ± {e:.1g} ({len(rs)}) | 1.7×10⁻⁷ |")
+    m, e = stats([float(r["equivalent_feed_rate_um_s"]) * 1e-6 / (p_pa * v_w) for r in rs])
+    out.append(f"| k_p = v_eq / (p v_w) [Pa⁻¹] | {m:.2g} ± {e:.1g} ({len(rs)}) | 1.7×10⁻¹² |")
+    return out
 
 
 def main(out):
@@ -278,7 +317,8 @@ def main(out):
                        f"{m * 1e-6 / float(v_w):.2g} | {km:.2g} ± {ke:.1g} |")
     tables["preston"] = preston
 
-    tables["window_runs"] = window_runs_plot(out / "window_kerf_width.png")
+    tables["width_starts"] = width_starts_plot(out / "width_starts_kerf_width.png")
+    tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
 
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),

@@ -224,9 +224,12 @@ TEST(Presets, QuickAndReducedKeepThePapersDimensionlessGroups) {
     EXPECT_TRUE(near(lapOverCrit(red), lapOverCrit(paper)));
     EXPECT_TRUE(near(red.removal.release_force_mN / red.removal.critical_force_mN,
                      paper.removal.release_force_mN / paper.removal.critical_force_mN));
-    // The front's largest move per unit DEM time, du*/dT.
-    EXPECT_TRUE(near(red.process.max_depth_um / red.process.period_us,
-                     paper.process.max_depth_um / paper.process.period_us));
+    // Not du*/dT: the group the paper's du* sets is the front's advance per unit DEM time,
+    // about du* per period where 25 events sample each partition (paper) and 0.45 du* with
+    // the reduced presets' noisier rates, so du* = 1 um in 5 us gives about the paper's
+    // 2 um in 25 us (docs/VALIDATION.md, "Widths as results"). It is measured, not a ratio
+    // of the configs. The period itself is shorter:
+    EXPECT_LT(red.process.period_us, paper.process.period_us);
     // Gap over grain size and the fines: the same gap, the grit's whole distribution.
     EXPECT_EQ(red.ingot.initial_gap_um, paper.ingot.initial_gap_um);
     EXPECT_EQ(red.grains.grit, paper.grains.grit);

@@ -30,7 +30,7 @@ deviations = []
 )toml"},
 
 PresetSource{"quick",
-"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, du*/dT), slurry renewal, soft contacts, dt_safety 0.2, a 30-step rate memory, the profile's window; minutes on 2 cores",
+"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, the front's advance per DEM time), slurry renewal, soft contacts, dt_safety 0.2, a 30-step rate memory, the profile's window; minutes on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
@@ -47,9 +47,9 @@ deviations = [
   "wire.ingot_removal = preston (paper: none, the wire-ingot contact is not in its removal): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs, standing in for the fines between wire and ingot",
   "removal.rate_memory_steps = 30 (paper: 1): each partition's rate averaged over 30 steps before the profile update; a period of this preset samples under one event per front partition, and without it the window's sine maximum and feed rate disagree 2-9 times (docs/VALIDATION.md, rates that agree)",
   "ingot.remesh = window (paper: material, as its vertices move): the profile resampled each step on a mesh attached to the wire, so material about R0 behind the wire leaves it and the widths are those of the slot being cut",
+  "ingot.side_gap_ratio = 0.4 (paper: 1, the gap all round): the kerf starts 26 um narrower than the semicircle, below the width it saws, so the width rises to its stationary value as in the paper's Fig. 6; from the full gap the wire of one of three seeds at 0.1 MPa landed on the front before the initial kerf had left the window (docs/VALIDATION.md, widths as results)",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
-  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
-  "process.max_steps = 100 (kerf default: 400): bounds the run time; summary.json's stop_reason says whether the run became stationary",
+  "process.max_depth_um = 1 (paper: 2): with the 5x shorter period the front advances about 0.45 um a step, per DEM time (0.09 m/s) about the paper's 2 um per 25 us",
   "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
 ]
 
@@ -72,6 +72,7 @@ wire_friction = 1.0
 
 [ingot]
 remesh = "window"
+side_gap_ratio = 0.4
 
 [removal]
 critical_force_mN = 0.3
@@ -81,8 +82,7 @@ rate_memory_steps = 30
 
 [process]
 period_us = 5.0
-max_depth_um = 0.4
-max_steps = 100
+max_depth_um = 1.0
 min_steps = 40
 
 [output]
@@ -90,7 +90,7 @@ vtk_every = 20   # output only, not a model deviation
 )toml"},
 
 PresetSource{"reduced",
-"quick at the reference time step (dt_safety 0.1) and up to 400 steps: the check of quick's time step, and longer runs; hours on 2 cores",
+"quick at the reference time step (dt_safety 0.1): the check of quick's time step; hours on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
@@ -106,8 +106,9 @@ deviations = [
   "wire.ingot_removal = preston (paper: none): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs",
   "removal.rate_memory_steps = 30 (paper: 1): each partition's rate averaged over 30 steps before the profile update; a period of this preset samples under one event per front partition, and without it the window's sine maximum and feed rate disagree 2-9 times (docs/VALIDATION.md, rates that agree)",
   "ingot.remesh = window (paper: material, as its vertices move): the profile resampled each step on a mesh attached to the wire, so material about R0 behind the wire leaves it and the widths are those of the slot being cut",
+  "ingot.side_gap_ratio = 0.4 (paper: 1, the gap all round): the kerf starts 26 um narrower than the semicircle, below the width it saws, so the width rises to its stationary value as in the paper's Fig. 6; from the full gap the wire of one of three seeds at 0.1 MPa landed on the front before the initial kerf had left the window (docs/VALIDATION.md, widths as results)",
   "process.period_us = 5 (paper: 25): 5x less DEM time per process step",
-  "process.max_depth_um = 0.4 (paper: 2): with the 5x shorter period, du*/dT = 0.08 m/s as in the paper",
+  "process.max_depth_um = 1 (paper: 2): with the 5x shorter period the front advances about 0.45 um a step, per DEM time (0.09 m/s) about the paper's 2 um per 25 us",
   "process.min_steps = 40 (kerf default: 0): the stop rule is not tested while the wire crosses the initial gap",
 ]
 
@@ -129,6 +130,7 @@ wire_friction = 1.0
 
 [ingot]
 remesh = "window"
+side_gap_ratio = 0.4
 
 [removal]
 critical_force_mN = 0.3
@@ -138,7 +140,7 @@ rate_memory_steps = 30
 
 [process]
 period_us = 5.0
-max_depth_um = 0.4
+max_depth_um = 1.0
 min_steps = 40
 
 [output]
