@@ -59,17 +59,20 @@ endif()
 include(cmake/KerfModule.cmake)
 include(cmake/EmbedText.cmake)
 # Dependencies point one way (docs/ARCHITECTURE.md):
-#   geom <- dem <- slurry <- saw <- io <- study <- app;  analysis <- saw.
+#   geom <- dem <- slurry <- saw <- config <- output <- study <- app;  analysis <- saw;
+#   platform (files, child processes, cores) <- config.
 kerf_module(geom DEPS Eigen3::Eigen)
 kerf_module(dem DEPS kerf_geom OpenMP::OpenMP_CXX)
 kerf_module(slurry DEPS kerf_dem)
 kerf_module(analysis DEPS Eigen3::Eigen)
 kerf_module(saw DEPS kerf_dem kerf_slurry kerf_analysis)
-kerf_module(io DEPS kerf_saw fmt::fmt nlohmann_json::nlohmann_json PkgConfig::TOMLPP ZLIB::ZLIB)
-kerf_embed_text(kerf_io HEADER kerf/io/python_scripts.hpp NAMESPACE kerf::io::scripts
-                FILES src/kerf/io/python/run_figures.py)
-# study: `kerf sweep`'s ranks, case runner and aggregation, above io.
-kerf_module(study DEPS kerf_io)
+kerf_module(platform DEPS fmt::fmt)
+kerf_module(config DEPS kerf_saw kerf_platform fmt::fmt PkgConfig::TOMLPP)
+kerf_module(output DEPS kerf_config kerf_platform fmt::fmt nlohmann_json::nlohmann_json ZLIB::ZLIB)
+kerf_embed_text(kerf_output HEADER kerf/output/python_scripts.hpp NAMESPACE kerf::output::scripts
+                FILES src/kerf/output/python/run_figures.py)
+# study: `kerf sweep`'s ranks, case runner and aggregation, above output.
+kerf_module(study DEPS kerf_output)
 kerf_embed_text(kerf_study HEADER kerf/study/python_scripts.hpp NAMESPACE kerf::study::scripts
                 FILES src/kerf/study/python/sweep_figures.py)
 if(KERF_WITH_MPI AND MPI_CXX_FOUND)

@@ -19,11 +19,11 @@
 #include "bench_scenes.hpp"
 #include "cli_checks.hpp"
 #include "command.hpp"
+#include "kerf/config/presets.hpp"
 #include "kerf/dem/state_hash.hpp"
 #include "kerf/geom/grains.hpp"
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/run_files.hpp"
 #include "kerf/saw/process.hpp"
 #include "run_common.hpp"
 
@@ -109,16 +109,16 @@ double wireGap(const saw::SawingProcess& p) {
 // error), as a checkpoint is saved and resumed.
 template <class T>
 std::vector<std::byte> stateOf(T& x) {  // saving only reads x
-  io::ArchiveWriter w;
-  io::ArchiveSaver saver{w};
+  output::ArchiveWriter w;
+  output::ArchiveSaver saver{w};
   x.serialize(saver);
   return w.bytes();
 }
 
 template <class T>
 void loadState(T& x, const std::vector<std::byte>& bytes, const char* source) {
-  io::ArchiveReader r(bytes, source);
-  io::ArchiveLoader loader{r};
+  output::ArchiveReader r(bytes, source);
+  output::ArchiveLoader loader{r};
   x.serialize(loader);
   r.expectEnd();
 }
@@ -170,9 +170,9 @@ void checkBenchOptions(const BenchOptions& o) {
   static const std::vector<std::string> kScenes = {"channel", "sawing", "box"};
   if (std::find(kScenes.begin(), kScenes.end(), o.scene) == kScenes.end())
     throw BadInput("--scene '" + o.scene + "': unknown scene; allowed: channel, sawing, box");
-  if (!o.preset.empty() && !io::isPreset(o.preset)) {
+  if (!o.preset.empty() && !config::isPreset(o.preset)) {
     std::string names;
-    for (const auto& p : io::presets()) names += (names.empty() ? "" : ", ") + p.name;
+    for (const auto& p : config::presets()) names += (names.empty() ? "" : ", ") + p.name;
     throw BadInput("--preset '" + o.preset + "': unknown preset; allowed: " + names);
   }
   if (o.scene == "sawing" && o.grainsGiven)
@@ -433,19 +433,20 @@ int threadCurve(const BenchOptions& o, const Config& c) {
   return kOk;
 }
 
-// The scene's memory, estimated as a run's (io::checkRunMemory), before the set-up: exit 2
+// The scene's memory, estimated as a run's (output::checkRunMemory), before the set-up: exit 2
 // naming --grains (or the preset's keys for the sawing scene) rather than std::bad_alloc
 // after minutes of set-up.
 void checkBenchMemory(const BenchOptions& o, const Config& c) {
   const bool byGrains = o.scene != "sawing";
   try {
-    io::checkRunMemory(byGrains ? channelConfig(o, c) : c, "kerf bench --scene " + o.scene);
-  } catch (const io::ConfigError& e) {
+    output::checkRunMemory(byGrains ? channelConfig(o, c) : c, "kerf bench --scene " + o.scene);
+  } catch (const config::ConfigError& e) {
     if (!byGrains) throw BadInput(e.what());
     throw BadInput(fmt::format(
         "--grains {}: the {} scene needs about {:.3g} GB of memory for its grains, more than the "
         "{:.3g} GB this machine allows (physical memory, cgroup and ulimit); lower --grains",
-        o.grains, o.scene, o.grains * io::kBytesPerGrain / 1e9, io::memoryBudgetBytes() / 1e9));
+        o.grains, o.scene, o.grains * output::kBytesPerGrain / 1e9,
+        output::memoryBudgetBytes() / 1e9));
   }
 }
 

@@ -6,14 +6,14 @@
 #include <vector>
 
 #include "command.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/presets.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
 
 namespace kerf::app {
 namespace {
 
 void setupConfig(CLI::App& root, int* code) {
-  auto request = std::make_shared<io::ConfigRequest>();
+  auto request = std::make_shared<config::ConfigRequest>();
   auto file = std::make_shared<std::string>();
   CLI::App* cmd = root.add_subcommand(
       "config",
@@ -22,11 +22,11 @@ void setupConfig(CLI::App& root, int* code) {
   cmd->add_option("--preset", request->preset,
                   fmt::format("start from this preset (see `kerf presets`); default: {} when no "
                               "CONFIG is given",
-                              io::kDefaultPreset));
+                              config::kDefaultPreset));
   cmd->add_option("config", *file,
                   fmt::format("a config file (TOML), applied on top of its base preset (a "
                               "`base = \"NAME\"` line in it, or --preset, default {})",
-                              io::kDefaultPreset))
+                              config::kDefaultPreset))
       ->type_name("CONFIG.toml");
   cmd->add_option("--set", request->overrides,
                   "override one key, e.g. --set wire.pressure_MPa=0.3 (repeatable)")
@@ -36,9 +36,9 @@ void setupConfig(CLI::App& root, int* code) {
   cmd->callback([request, file, code] {
     try {
       request->file = *file;
-      fmt::print("{}", io::toToml(io::resolveConfig(*request)));
+      fmt::print("{}", config::toToml(config::resolveConfig(*request)));
       *code = kOk;
-    } catch (const io::ConfigError& e) {
+    } catch (const config::ConfigError& e) {
       throw BadInput(e.what());
     }
   });
@@ -48,10 +48,10 @@ void setupPresets(CLI::App& root, int* code) {
   CLI::App* cmd = root.add_subcommand("presets", "List the built-in presets, one line each");
   cmd->callback([code] {
     std::size_t width = 0;
-    for (const auto& p : io::presets()) width = std::max(width, p.name.size());
-    for (const auto& p : io::presets())
+    for (const auto& p : config::presets()) width = std::max(width, p.name.size());
+    for (const auto& p : config::presets())
       fmt::print("{:<{}}  {}{}\n", p.name, width, p.description,
-                 p.name == io::kDefaultPreset ? " (default)" : "");
+                 p.name == config::kDefaultPreset ? " (default)" : "");
     *code = kOk;
   });
 }

@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "command.hpp"
+#include "kerf/config/config_toml.hpp"
 #include "kerf/geom/grains.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/output_dir.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/table.hpp"
-#include "kerf/io/vtk.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/output/table.hpp"
+#include "kerf/output/vtk.hpp"
+#include "kerf/platform/output_dir.hpp"
 #include "run_common.hpp"
 
 namespace kerf::app {
@@ -32,7 +32,7 @@ struct GrainsOptions {
   std::string out = "kerf-grains";
 };
 
-// As grains.seed (io/config_keys.cpp): exact as a double and as a TOML integer.
+// As grains.seed (config/keys.cpp): exact as a double and as a TOML integer.
 constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 53;
 
 std::uint64_t parseSeed(const std::string& text) {
@@ -44,7 +44,7 @@ std::uint64_t parseSeed(const std::string& text) {
   return v;
 }
 
-// As grains.count's upper bound (io/config_keys.cpp): 10^7 grains needed about 93 GB.
+// As grains.count's upper bound (config/keys.cpp): 10^7 grains needed about 93 GB.
 constexpr int kMaxCount = 1'000'000;
 
 std::string allowedGrits() {
@@ -64,10 +64,10 @@ double quantile(const std::vector<double>& sorted, double q) {
 /// The grit of --grit, spelt exactly as grains.grit must be (the config refuses "f800":
 /// `kerf grains` said yes to what a run then refused).
 const geom::GritSpec& checkedGrit(const std::string& name) {
-  const auto& names = io::allowedGrits();
+  const auto& names = config::allowedGrits();
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     std::string hint;
-    if (const std::string near = io::closestName(name, names); !near.empty())
+    if (const std::string near = config::closestName(name, names); !near.empty())
       hint = fmt::format(" (did you mean '{}'?)", near);
     throw BadInput(
         fmt::format("--grit '{}': unknown grit{}; allowed: {}", name, hint, allowedGrits()));
@@ -75,13 +75,13 @@ const geom::GritSpec& checkedGrit(const std::string& name) {
   return *geom::findGrit(name);
 }
 
-/// Count and memory of --count (as grains.count, io::checkRunMemory).
+/// Count and memory of --count (as grains.count, output::checkRunMemory).
 void checkCount(int count) {
   if (count <= 0 || count > kMaxCount)
     throw BadInput(fmt::format("--count {}: must be an integer from 1 to {}", count, kMaxCount));
   // Grains, their table and their VTK polygons in memory, on top of what kerf holds already.
-  if (const double need = count * io::kBytesPerSampledGrain,
-      have = io::memoryBudgetBytes() - io::memoryInUseBytes();
+  if (const double need = count * output::kBytesPerSampledGrain,
+      have = output::memoryBudgetBytes() - output::memoryInUseBytes();
       need > have)
     throw BadInput(fmt::format(
         "--count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
@@ -91,13 +91,13 @@ void checkCount(int count) {
 // The options checked before anything is drawn (exit 2 with the option, value and range).
 const geom::GritSpec& checkOptions(const GrainsOptions& o) {
   const geom::GritSpec& grit = checkedGrit(o.grit);
-  const auto& shapes = io::allowedShapes();
+  const auto& shapes = config::allowedShapes();
   if (!geom::parseShapeMode(o.shape) ||
       std::find(shapes.begin(), shapes.end(), o.shape) == shapes.end())
     throw BadInput(fmt::format(
         "--shape '{}': unknown shape; allowed: normal, prolate, oblate, mixture", o.shape));
   checkCount(o.count);
-  if (const std::string problem = io::outputDirectoryProblem(o.out); !problem.empty())
+  if (const std::string problem = platform::outputDirectoryProblem(o.out); !problem.empty())
     throw BadInput(fmt::format("--out '{}': {}; nothing was written", o.out, problem));
   return grit;
 }
@@ -106,10 +106,10 @@ constexpr double kUm = 1e6;
 
 // grains.csv: one row a grain, lengths in um, 6 significant digits (a table for people).
 void writeTable(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
-  auto csv = io::CsvWriter::inMemory({"id", "shape", "d_eq_um", "volume_um3", "circumradius_um",
-                                      "faces", "vertices", "aspect_ratio"},
-                                     file);
-  auto six = [](double v) { return io::CsvValue::rounded(v, 6); };
+  auto csv = output::CsvWriter::inMemory({"id", "shape", "d_eq_um", "volume_um3", "circumradius_um",
+                                          "faces", "vertices", "aspect_ratio"},
+                                         file);
+  auto six = [](double v) { return output::CsvValue::rounded(v, 6); };
   for (std::size_t i = 0; i < grains.size(); ++i) {
     const auto& g = grains[i];
     csv.writeRow({i, geom::shapeClassName(g.shapeClass), six(g.dEq * kUm),
@@ -117,14 +117,14 @@ void writeTable(const std::vector<geom::Grain>& grains, const std::filesystem::p
                   g.shape.faces().size(), g.shape.vertices().size(),
                   six(geom::aspectRatio(g.shape))});
   }
-  io::writeFileAtomic(file, csv.text());  // checked to the last byte
+  platform::writeFileAtomic(file, csv.text());  // checked to the last byte
 }
 
 // grains.vtp: the shapes on a cubic grid, principal axes along x, y, z, in um.
 void writeShapes(const std::vector<geom::Grain>& grains, const std::filesystem::path& file) {
   double rMax = 0.0;
   for (const auto& g : grains) rMax = std::max(rMax, g.shape.circumradius());
-  io::PolyDataBuilder vtp;
+  output::PolyDataBuilder vtp;
   const int count = static_cast<int>(grains.size());
   const int side = static_cast<int>(std::ceil(std::cbrt(static_cast<double>(count)) - 1e-9));
   const double spacing = 2.2 * rMax;
@@ -172,7 +172,7 @@ void writeSummary(const GrainsOptions& o, const geom::GritSpec& grit, std::uint6
   j["mean_aspect_ratio"] = arSum / o.count;
   j["shape_counts"] = {
       {"normal", classCount[0]}, {"prolate", classCount[1]}, {"oblate", classCount[2]}};
-  io::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
+  platform::writeFileAtomic(dir / "summary.json", j.dump(2) + "\n");
   fmt::print(
       "kerf grains: {} {} grains ({}), seed {}: d_eq ds94/ds50/ds3 = {:.2f}/{:.2f}/{:.2f} um "
       "(FEPA {:g}/{:g}/{:g}), mean aspect ratio {:.2f} -> {}\n",
@@ -183,7 +183,7 @@ void writeSummary(const GrainsOptions& o, const geom::GritSpec& grit, std::uint6
 /// `kerf grains` writes into an empty directory or over its own earlier output only (never
 /// over a run's summary.json): the directory's entries are checked under its lock.
 void checkGrainsDirectory(const std::filesystem::path& dir) {
-  static const std::vector<std::string> kOwn{io::kLockFile, "grains.csv", "grains.vtp",
+  static const std::vector<std::string> kOwn{output::kLockFile, "grains.csv", "grains.vtp",
                                              "summary.json"};
   std::error_code ec;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
@@ -191,8 +191,9 @@ void checkGrainsDirectory(const std::filesystem::path& dir) {
     bool own = std::find(kOwn.begin(), kOwn.end(), name) != kOwn.end();
     if (own && name == "summary.json") {
       try {  // a grains summary (a file of a few kB) has the FEPA limits; a run's has none
-        own = !e.is_symlink() &&
-              nlohmann::json::parse(io::readFile(e.path(), 1 << 20)).contains("fepa_limits_um");
+        own =
+            !e.is_symlink() &&
+            nlohmann::json::parse(platform::readFile(e.path(), 1 << 20)).contains("fepa_limits_um");
       } catch (const std::exception&) {
         own = false;
       }
@@ -212,7 +213,7 @@ int grainsCommand(const GrainsOptions& o) {
   const std::uint64_t seed = parseSeed(o.seed);
   const std::filesystem::path dir(o.out);
   // An existing directory is taken (its lock) and checked before the grains are drawn.
-  std::unique_ptr<io::RunDirectoryLock> lock;
+  std::unique_ptr<output::RunDirectoryLock> lock;
   std::error_code ec;
   if (std::filesystem::is_directory(dir, ec)) {
     lock = lockRunDirectory(dir);

@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "command.hpp"
-#include "kerf/io/figures.hpp"
-#include "kerf/io/run_output.hpp"
+#include "kerf/output/figures.hpp"
+#include "kerf/output/run_files.hpp"
 #include "run_common.hpp"
 
 namespace kerf::app {
@@ -19,14 +19,14 @@ int reportCommand(const std::string& dir) {
   if (!std::filesystem::exists(std::filesystem::path(dir) / "steps.csv"))
     throw BadInput("report: '" + dir + "' has no steps.csv (not a kerf run directory)");
   // Only a finished run: a report of a run cut short would be taken for its result.
-  if (io::finishedSteps(dir) < 0)
+  if (output::finishedSteps(dir) < 0)
     throw BadInput(fmt::format(
         "report: '{}' holds no finished run (no {}: its end phase has not run); finish it with "
         "`kerf run --resume --out {}`; nothing was written",
-        dir, io::kFinishedFile, dir));
-  const io::ReportedRun r = io::reportRun(dir);
-  io::writeFileAtomic(std::filesystem::path(dir) / "summary.json", r.summary.dump(2) + "\n");
-  io::makeFigures(dir);
+        dir, output::kFinishedFile, dir));
+  const output::ReportedRun r = output::reportRun(dir);
+  platform::writeFileAtomic(std::filesystem::path(dir) / "summary.json", r.summary.dump(2) + "\n");
+  output::makeFigures(dir);
   std::printf(
       "%s: sawing rate %.6g um/s, rate/wire speed %.6g, kerf width %.4f um, crack-affected width "
       "%.4f um, "

@@ -13,11 +13,11 @@
 
 #include "cli_checks.hpp"
 #include "command.hpp"
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/figures.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/figures.hpp"
+#include "kerf/output/run_files.hpp"
 #include "run_common.hpp"
 
 namespace kerf::app {

@@ -15,11 +15,11 @@
 
 #include "cli_checks.hpp"
 #include "command.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/output_dir.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/study.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/study_file.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/output/table.hpp"
+#include "kerf/platform/output_dir.hpp"
 #include "kerf/study/aggregate.hpp"
 #include "kerf/study/case_runner.hpp"
 #include "kerf/study/ranks.hpp"
@@ -43,7 +43,7 @@ struct SweepOptions {
 
 // The study, its cases and the directory, checked before anything runs (exit 2).
 struct Prepared {
-  io::Study study;
+  config::Study study;
   std::vector<study::SweepCase> cases;
   fs::path dir;
   std::chrono::milliseconds rankTimeout{};
@@ -53,9 +53,9 @@ struct Prepared {
 // the sweep's files (study.toml, sweep.csv, sweep_mean.csv, figures/): other sweeps on the
 // same directory (ranks, batch-array tasks, a resubmitted job) wait for it; each case is
 // taken by its own lock (study::runCases).
-std::unique_ptr<io::RunDirectoryLock> sweepLock(const fs::path& dir) {
+std::unique_ptr<output::RunDirectoryLock> sweepLock(const fs::path& dir) {
   try {
-    return io::openRunDirectory(dir, true);
+    return output::openRunDirectory(dir, true);
   } catch (const std::runtime_error& e) {
     throw BadInput(fmt::format("--out '{}': {}", dir.string(), e.what()));
   }
@@ -64,10 +64,10 @@ std::unique_ptr<io::RunDirectoryLock> sweepLock(const fs::path& dir) {
 Prepared prepare(const SweepOptions& o) {
   Prepared p;
   try {
-    p.study = io::loadStudy(o.study);
+    p.study = config::loadStudy(o.study);
     p.cases = study::expandTolerant(p.study);
     p.rankTimeout = study::rankTimeout();
-  } catch (const io::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     throw BadInput(e.what());
   }
   if (o.caseIndex >= static_cast<int>(p.cases.size()))
@@ -87,7 +87,7 @@ Prepared prepare(const SweepOptions& o) {
   for (const fs::path& d : {p.dir, p.dir / "cases"}) {
     std::error_code ec;
     if (fs::is_directory(d, ec)) continue;
-    if (const std::string problem = io::outputDirectoryProblem(d); !problem.empty())
+    if (const std::string problem = platform::outputDirectoryProblem(d); !problem.empty())
       throw BadInput(fmt::format("--out '{}': {}; nothing was written", d.string(), problem));
   }
   std::error_code ec;
@@ -168,7 +168,8 @@ int runRanks(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks
   // The study as run, for the record (and to re-aggregate without the original file).
   if (ranks.rank == 0) {
     const auto lock = sweepLock(p.dir);
-    io::writeFileAtomic(p.dir / "study.toml", io::readFile(o.study, io::kMaxConfigBytes));
+    platform::writeFileAtomic(p.dir / "study.toml",
+                              platform::readFile(o.study, config::kMaxConfigBytes));
   }
   int code = kOk;
   if (!o.aggregateOnly) {

@@ -5,13 +5,13 @@
 #include <stdexcept>
 #include <string>
 
-#include "kerf/io/exit_codes.hpp"
+#include "kerf/platform/exit_codes.hpp"
 
 namespace kerf::app {
 
 /// Exit codes shared by every command: kOk, kFailed, kBadInput, kInterrupted.
-using io::ExitCode;
-using enum io::ExitCode;
+using platform::ExitCode;
+using enum platform::ExitCode;
 
 /// Thrown for bad user input; main prints it and exits with kBadInput.
 struct BadInput : std::runtime_error {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "command.hpp"
-#include "kerf/io/config.hpp"
+#include "kerf/config/config_toml.hpp"
 
 namespace kerf::app {
 namespace {
@@ -36,7 +36,7 @@ std::string unknownCommand(const CLI::App& root, int argc, char** argv) {
   }
   std::string list, hint;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-  if (const std::string near = io::closestName(typed, names); !near.empty())
+  if (const std::string near = config::closestName(typed, names); !near.empty())
     hint = " (did you mean '" + near + "'?)";
   return "unknown command '" + typed + "'" + hint + "; commands: " + list +
          " (`kerf --help` says what each does)";
@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "kerf: error: %s\n", e.what());
     return kBadInput;
   } catch (const std::bad_alloc&) {
-    // The sizes were estimated up front (io::checkRunMemory); what is left is the machine's
+    // The sizes were estimated up front (output::checkRunMemory); what is left is the machine's
     // other load or an estimate too low. Name the keys that set the memory.
     std::fprintf(stderr,
                  "kerf: failed: out of memory (std::bad_alloc). The memory of a run grows with "

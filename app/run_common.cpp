@@ -21,23 +21,23 @@
 #endif
 
 #include "command.hpp"
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/core_share.hpp"
-#include "kerf/io/figures.hpp"
-#include "kerf/io/output_dir.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/process.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/run_resume.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/figures.hpp"
+#include "kerf/output/resume_checks.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/platform/child_process.hpp"
+#include "kerf/platform/core_share.hpp"
+#include "kerf/platform/output_dir.hpp"
 
 namespace kerf::app {
 
 Config resolveConfig(const std::string& configFile, const std::string& preset,
                      const std::vector<std::string>& sets, std::string* from) {
   try {
-    return io::resolveConfig(io::ConfigRequest{preset, configFile, sets}, from);
-  } catch (const io::ConfigError& e) {
+    return config::resolveConfig(config::ConfigRequest{preset, configFile, sets}, from);
+  } catch (const config::ConfigError& e) {
     throw BadInput(e.what());
   }
 }
@@ -71,11 +71,11 @@ std::string formatDuration(double s) {
 /// otherwise (no marker, or a file of the end phase deleted since) the end phase is redone.
 bool endPhaseDone(const fs::path& dir, int steps) {
   std::error_code ec;
-  if (io::finishedSteps(dir) != steps) return false;
+  if (output::finishedSteps(dir) != steps) return false;
   for (const char* f : {"grains_end.csv", "forces.csv"})
     if (!fs::is_regular_file(dir / f, ec)) return false;
   try {  // the summary too, whole (a full disk may have cut it since)
-    const auto j = nlohmann::json::parse(io::readFile(dir / "summary.json"));
+    const auto j = nlohmann::json::parse(platform::readFile(dir / "summary.json"));
     return j.is_object() && j.value("steps", -1) == steps;
   } catch (const std::exception&) {
     return false;
@@ -111,12 +111,12 @@ fs::path freshOutputDir(const RunOptions& o, const Config& config) {
   const fs::path dir = o.out.empty() ? fs::path("out") / (safeName(config.name) + "-" + timestamp())
                                      : fs::path(o.out);
   std::error_code ec;
-  if (fs::is_directory(dir, ec) && !io::runDirectoryEmpty(dir)) {
+  if (fs::is_directory(dir, ec) && !output::runDirectoryEmpty(dir)) {
     // A run going on in it: say whose (its lock); otherwise leave the directory untouched.
-    if (fs::exists(dir / io::kLockFile, ec)) lockRunDirectory(dir);
+    if (fs::exists(dir / output::kLockFile, ec)) lockRunDirectory(dir);
     throw BadInput(notEmptyMessage(dir));
   }
-  if (const std::string problem = io::outputDirectoryProblem(dir); !problem.empty()) {
+  if (const std::string problem = platform::outputDirectoryProblem(dir); !problem.empty()) {
     std::string shown = dir.string();  // a 4000-character path is not read: its ends are
     if (shown.size() > 160) shown = shown.substr(0, 80) + "..." + shown.substr(shown.size() - 60);
     throw BadInput(fmt::format("--out '{}': {}; nothing was written", shown, problem));
@@ -128,9 +128,9 @@ fs::path freshOutputDir(const RunOptions& o, const Config& config) {
 /// DIR/config.toml, else the checkpoint's own (config.toml deleted), each with --set. A plain
 /// resume must match the checkpoint; the keys that differ are named.
 Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from, bool* restart) {
-  const fs::path file = dir / io::kCheckpointFile;
+  const fs::path file = dir / output::kCheckpointFile;
   std::error_code ec;
-  if (!fs::exists(file, ec) && io::startedWithoutCheckpoint(dir)) {
+  if (!fs::exists(file, ec) && output::startedWithoutCheckpoint(dir)) {
     // Stopped before its first checkpoint: nothing of it can be kept, and a run is a
     // function of its config, so it starts again from step 0 under the same config.
     if (o.branch)
@@ -153,14 +153,14 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from,
   }
   if (!fs::exists(file, ec))
     throw BadInput(
-        fmt::format("--resume: no checkpoint {} in '{}'", io::kCheckpointFile, dir.string()));
+        fmt::format("--resume: no checkpoint {} in '{}'", output::kCheckpointFile, dir.string()));
   if (!fs::is_regular_file(file, ec))
     throw BadInput(
         fmt::format("--resume: '{}' is not a checkpoint file (a directory?)", file.string()));
   std::string saved;
   try {
-    saved = io::checkpointConfigToml(dir);
-  } catch (const io::CheckpointError& e) {
+    saved = output::checkpointConfigToml(dir);
+  } catch (const output::CheckpointError& e) {
     throw BadInput(fmt::format("--resume: {}; the run's files are left as they are", e.what()));
   }
   Config config;
@@ -170,10 +170,10 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from,
     config = resolveConfig((dir / "config.toml").string(), "", o.sets);
   } else {
     try {
-      config = io::parseConfig(saved, file.string());
-      for (const auto& set : o.sets) io::applyOverride(config, set);
-      io::validate(config, file.string() + (o.sets.empty() ? "" : " + --set"));
-    } catch (const io::ConfigError& e) {
+      config = config::parseConfig(saved, file.string());
+      for (const auto& set : o.sets) config::applyOverride(config, set);
+      config::validate(config, file.string() + (o.sets.empty() ? "" : " + --set"));
+    } catch (const config::ConfigError& e) {
       throw BadInput(e.what());
     }
     *from = "its checkpoint (config.toml is missing)";
@@ -181,8 +181,8 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from,
   if (o.branch) return config;
   std::vector<std::string> diffs;
   try {
-    diffs = io::differencesFromCheckpoint(config, saved);
-  } catch (const io::CheckpointError& e) {
+    diffs = output::differencesFromCheckpoint(config, saved);
+  } catch (const output::CheckpointError& e) {
     throw BadInput(fmt::format("--resume: {}; the run's files are left as they are", e.what()));
   }
   if (!diffs.empty()) {
@@ -223,19 +223,19 @@ void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config
 int restoreCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool branch,
                       double* wallSeconds) {
   try {
-    return io::loadRunCheckpoint(dir, process, branch, wallSeconds);
-  } catch (const io::CheckpointError& e) {
+    return output::loadRunCheckpoint(dir, process, branch, wallSeconds);
+  } catch (const output::CheckpointError& e) {
     throw BadInput(e.what());
   }
 }
 
 }  // namespace
 
-std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
-                                                       std::string_view option) {
+std::unique_ptr<output::RunDirectoryLock> lockRunDirectory(const fs::path& dir,
+                                                           std::string_view option) {
   try {
-    return io::openRunDirectory(dir);
-  } catch (const io::RunDirectoryBusy& e) {
+    return output::openRunDirectory(dir);
+  } catch (const output::RunDirectoryBusy& e) {
     throw BadInput(fmt::format("{}: {}", option, e.what()));
   } catch (const std::runtime_error& e) {
     throw BadInput(fmt::format("{} '{}': {}", option, dir.string(), e.what()));
@@ -252,7 +252,7 @@ struct RunSession {
   Config config;
   std::string from;  // what the config was built from ("": a resume's own config.toml)
   std::optional<saw::SawingProcess> built;
-  std::unique_ptr<io::RunDirectoryLock> lock;  // held from the first look into outDir
+  std::unique_ptr<output::RunDirectoryLock> lock;  // held from the first look into outDir
   bool restart = false;  // a --resume of a run that stopped before its first checkpoint
   int resumeStep = -1;
   double priorWall = 0.0;  // wall time of the run's earlier starts (a resumed run)
@@ -280,8 +280,8 @@ void resolveRun(const RunOptions& o, RunSession& s) {
     s.outDir = freshOutputDir(o, s.config);
   }
   try {
-    io::checkRunMemory(s.config, "kerf run");
-  } catch (const io::ConfigError& e) {
+    output::checkRunMemory(s.config, "kerf run");
+  } catch (const config::ConfigError& e) {
     throw BadInput(e.what());
   }
 }
@@ -293,11 +293,11 @@ bool leaveFinishedRun(const RunOptions& o, RunSession& s) {
   if (!o.resume || o.branch || !s.built->finished() || !endPhaseDone(s.outDir, s.resumeStep))
     return false;
   bool figuresThere = true;
-  for (const auto name : io::kFigureFiles)
+  for (const auto name : output::kFigureFiles)
     figuresThere = figuresThere && fs::exists(s.outDir / "figures" / name);
   if (o.figures && !figuresThere) {
     try {
-      io::makeFigures(s.outDir);
+      output::makeFigures(s.outDir);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
     }
@@ -326,7 +326,7 @@ void printStart(const RunOptions& o, const RunSession& s) {
 
 /// The thread count: fixed (--threads N), or up to the cores this run may use, following
 /// the ones other programs leave free.
-void printThreads(const RunOptions& o, const io::CoreShare* share) {
+void printThreads(const RunOptions& o, const platform::CoreShare* share) {
   if (o.quiet) return;
   if (share == nullptr || !share->measuring())
     std::fprintf(stderr, "  %d thread%s%s\n", teamSize(), teamSize() == 1 ? "" : "s",
@@ -351,9 +351,9 @@ struct StepClock {
 };
 
 /// The team of the next DEM steps (`kerf run` without --threads): as many threads as the
-/// cores other programs leave free (io::CoreShare). Applied between DEM steps; the result
+/// cores other programs leave free (platform::CoreShare). Applied between DEM steps; the result
 /// does not depend on it.
-void followCoreShare(io::CoreShare& share) {
+void followCoreShare(platform::CoreShare& share) {
   const int n = share.poll();
   if (n != teamSize()) setTeamSize(n);
 }
@@ -364,7 +364,7 @@ void followCoreShare(io::CoreShare& share) {
 /// line that the step's own line then overwrites), less often into a log, with the time
 /// left in the step from the rate so far.
 void watchDem(saw::SawingProcess& process, const Config& config, bool tty, bool quiet,
-              io::CoreShare* share, StepClock& clock) {
+              platform::CoreShare* share, StepClock& clock) {
   constexpr int kDemEvery = 1000;
   if (quiet && share == nullptr) return;
   const double interval = tty ? 3.0 : 60.0;  // [s] of wall time
@@ -387,7 +387,7 @@ void watchDem(saw::SawingProcess& process, const Config& config, bool tty, bool 
 }
 
 /// The process steps to the end, each written and checkpointed: kOk, or how it stopped.
-int runSteps(const RunOptions& o, RunSession& s, io::RunOutput& output, bool tty,
+int runSteps(const RunOptions& o, RunSession& s, output::RunOutput& output, bool tty,
              StepClock& clock) {
   saw::SawingProcess& process = *s.built;
   const auto& setup = process.setup();
@@ -430,16 +430,16 @@ int runSteps(const RunOptions& o, RunSession& s, io::RunOutput& output, bool tty
 }
 
 /// The end phase: summary, final tables, figures, and the closing line.
-void finishRun(const RunOptions& o, RunSession& s, io::RunOutput& output) {
+void finishRun(const RunOptions& o, RunSession& s, output::RunOutput& output) {
   const saw::Results results = s.built->results();
   output.writeEnd(*s.built, results, s.wallSoFar());
   try {
-    if (o.figures) io::makeFigures(s.outDir);
+    if (o.figures) output::makeFigures(s.outDir);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "kerf run: warning: figures not drawn: %s\n", e.what());
   }
   // Last: only now does the directory hold a finished result (a sweep counts it done).
-  io::writeFinished(s.outDir, s.built->stepsDone());
+  output::writeFinished(s.outDir, s.built->stepsDone());
   if (o.quiet) return;
   std::fprintf(
       stderr,
@@ -472,7 +472,7 @@ int setTeamSize([[maybe_unused]] int threads) {
 int runSimulation(const RunOptions& o, fs::path* outDir) {
   // A sweep's case: it stops (SIGTERM, keeping its checkpoint) when the sweep dies, rather
   // than go on as an orphan that a re-run of the sweep would find in its way.
-  const char* sweepPid = std::getenv(io::kSweepPidVariable);
+  const char* sweepPid = std::getenv(output::kSweepPidVariable);
   if (sweepPid != nullptr) ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   RunSession s;
   resolveRun(o, s);
@@ -491,29 +491,29 @@ int runSimulation(const RunOptions& o, fs::path* outDir) {
                                  ec.message()));
     s.lock = lockRunDirectory(s.outDir);
     // Another run may have started (and ended) in it since the check above.
-    if (!io::runDirectoryEmpty(s.outDir)) throw BadInput(notEmptyMessage(s.outDir));
+    if (!output::runDirectoryEmpty(s.outDir)) throw BadInput(notEmptyMessage(s.outDir));
   }
   const bool fresh = !o.resume || s.restart;
-  if (s.restart) io::clearRunDirectory(s.outDir);
+  if (s.restart) output::clearRunDirectory(s.outDir);
   if (!fresh) {
     // A kill between an atomic write and its rename left NAME.tmp.PID: no run owns it now.
-    io::removeStaleTempFiles(s.outDir);
+    platform::removeStaleTempFiles(s.outDir);
     s.resumeStep = restoreCheckpoint(s.outDir, process, o.branch, &s.priorWall);
     if (leaveFinishedRun(o, s)) return kOk;
     // It goes on writing: not finished until its end phase has run again.
-    io::removeFinished(s.outDir);
+    output::removeFinished(s.outDir);
   }
-  io::RunOutput output(s.outDir, s.config, s.resumeStep);
+  output::RunOutput output(s.outDir, s.config, s.resumeStep);
   // A branch runs under its own config from here on: record it for --resume and report;
   // a resume whose config.toml was deleted restores it (from the checkpoint's config).
   if (o.branch || (!fresh && !fs::exists(s.outDir / "config.toml")))
-    io::writeFileAtomic(s.outDir / "config.toml", io::toToml(s.config));
+    platform::writeFileAtomic(s.outDir / "config.toml", config::toToml(s.config));
   if (fresh) {
     output.writeStart(process);
     output.writeCheckpoint(process, s.wallSoFar());
   }
   gInterrupted.store(false);  // SIGINT and SIGTERM set it while the scope lives
-  const io::SignalScope handlers(onSignal);
+  const platform::SignalScope handlers(onSignal);
   // The sweep that started this case ended before the signal could be asked for.
   if (sweepPid != nullptr && std::to_string(::getppid()) != sweepPid) gInterrupted.store(true);
   process.setCancelFlag(&gInterrupted);
@@ -521,7 +521,7 @@ int runSimulation(const RunOptions& o, fs::path* outDir) {
   printStart(o, s);
   StepClock clock;
   // Without --threads the team follows the cores other programs leave free.
-  std::optional<io::CoreShare> share;
+  std::optional<platform::CoreShare> share;
   if (o.threads <= 0) {
     share.emplace(teamSize());
     followCoreShare(*share);  // no more threads than CPUs from the start

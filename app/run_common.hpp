@@ -7,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-#include "kerf/io/run_output.hpp"
+#include "kerf/output/run_files.hpp"
 #include "kerf/saw/config.hpp"
 
 namespace kerf::app {
@@ -33,7 +33,7 @@ struct RunOptions {
 /// sets nothing global).
 int teamSize();
 /// Sets it to `threads` (0 keeps it) and returns teamSize(): `--threads`, `--max-threads`,
-/// `--thread-curve` and the free cores of `kerf run` (io::CoreShare) all go through here.
+/// `--thread-curve` and the free cores of `kerf run` (platform::CoreShare) all go through here.
 int setTeamSize(int threads);
 
 /// One `kerf run`: resolve the config, simulate until stationary (or max_steps), write
@@ -43,16 +43,16 @@ int setTeamSize(int threads);
 /// directory once it is known.
 int runSimulation(const RunOptions& options, std::filesystem::path* outDir = nullptr);
 
-/// The validated config of `kerf run [CONFIG] [--preset P] [--set K=V]...` (io::resolveConfig:
+/// The validated config of `kerf run [CONFIG] [--preset P] [--set K=V]...` (config::resolveConfig:
 /// the file on top of its `base` preset, --preset, or the embedded default 'quick'); `from`
 /// receives what it was built from. Throws BadInput naming the key, the value and what is
 /// allowed.
 Config resolveConfig(const std::string& configFile, const std::string& preset,
                      const std::vector<std::string>& sets, std::string* from = nullptr);
 
-/// Locks a run directory (io::RunDirectoryLock) for as long as the result lives; another
+/// Locks a run directory (output::RunDirectoryLock) for as long as the result lives; another
 /// process holding it is bad input (BadInput naming `option`, the directory and its pid).
-std::unique_ptr<io::RunDirectoryLock> lockRunDirectory(const std::filesystem::path& dir,
-                                                       std::string_view option = "--out");
+std::unique_ptr<output::RunDirectoryLock> lockRunDirectory(const std::filesystem::path& dir,
+                                                           std::string_view option = "--out");
 
 }  // namespace kerf::app

@@ -1,5 +1,5 @@
 // kerf._core: the C++ side of the Python module `kerf` (python/kerf/). It runs the same
-// code as the command line: config resolution and checks (io::resolveConfig), the run
+// code as the command line: config resolution and checks (config::resolveConfig), the run
 // driver of `kerf run` (app/run_common: outputs, checkpoints, Ctrl-C), the checkpoint
 // reader, the grain generator. Bad input raises ValueError with the CLI's message; the GIL
 // is released while the core runs.
@@ -14,13 +14,13 @@
 #include <vector>
 
 #include "command.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
 #include "kerf/dem/state_hash.hpp"
 #include "kerf/geom/grains.hpp"
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/run_resume.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/resume_checks.hpp"
+#include "kerf/output/run_files.hpp"
 #include "kerf/saw/process.hpp"
 #include "run_common.hpp"
 
@@ -30,19 +30,22 @@ namespace fs = std::filesystem;
 namespace {
 
 using kerf::Config;
-namespace io = kerf::io;
+
 namespace app = kerf::app;
+namespace config = kerf::config;
+namespace output = kerf::output;
+namespace platform = kerf::platform;
 
 /// `kerf config`'s resolution: the TOML it prints and, per key, (key, unit, meaning,
 /// allowed).
 py::tuple resolvedConfig(const std::string& file, const std::string& preset,
                          const std::vector<std::string>& sets) {
   std::string from;
-  const Config config = io::resolveConfig(io::ConfigRequest{preset, file, sets}, &from);
+  const Config config = config::resolveConfig(config::ConfigRequest{preset, file, sets}, &from);
   py::list keys;
-  for (const auto& k : io::configKeys())
+  for (const auto& k : config::configKeys())
     keys.append(py::make_tuple(k.key, k.unit, k.meaning, k.allowed));
-  return py::make_tuple(io::toToml(config), keys, from);
+  return py::make_tuple(config::toToml(config), keys, from);
 }
 
 /// Puts the OpenMP team size back when it goes out of scope.
@@ -101,10 +104,10 @@ py::tuple runOnce(const std::string& file, const std::string& preset,
 /// with the checkpoint's own config.
 std::string checkpointStateHash(const std::string& dir) {
   const py::gil_scoped_release nogil;
-  const Config config = io::parseConfig(io::checkpointConfigToml(dir), dir);
+  const Config config = config::parseConfig(output::checkpointConfigToml(dir), dir);
   kerf::saw::SawingProcess process(config);
   double wall = 0.0;
-  io::loadRunCheckpoint(dir, process, false, &wall);
+  output::loadRunCheckpoint(dir, process, false, &wall);
   return fmt::format("{:016x}", kerf::dem::grainStateHash(process.world().grains()));
 }
 
@@ -114,13 +117,14 @@ std::string checkpointStateHash(const std::string& dir) {
 py::tuple drawGrains(const std::string& grit, const std::string& shape, int count,
                      std::uint64_t seed) {
   Config config;
-  io::applyValue(config, "grains.grit", toml::value<std::string>(grit), "kerf.grains");
-  io::applyValue(config, "grains.shape", toml::value<std::string>(shape), "kerf.grains");
-  io::applyValue(config, "grains.count", toml::value<std::int64_t>(count), "kerf.grains");
-  io::applyValue(config, "grains.seed", toml::value<std::int64_t>(static_cast<std::int64_t>(seed)),
-                 "kerf.grains");
-  if (const double need = count * io::kBytesPerGrain, have = io::memoryBudgetBytes(); need > have)
-    throw io::ConfigError(fmt::format(
+  config::applyValue(config, "grains.grit", toml::value<std::string>(grit), "kerf.grains");
+  config::applyValue(config, "grains.shape", toml::value<std::string>(shape), "kerf.grains");
+  config::applyValue(config, "grains.count", toml::value<std::int64_t>(count), "kerf.grains");
+  config::applyValue(config, "grains.seed",
+                     toml::value<std::int64_t>(static_cast<std::int64_t>(seed)), "kerf.grains");
+  if (const double need = count * output::kBytesPerGrain, have = output::memoryBudgetBytes();
+      need > have)
+    throw config::ConfigError(fmt::format(
         "count {}: needs about {:.3g} GB of memory, more than the {:.3g} GB this machine allows",
         count, need / 1e9, have / 1e9));
   std::vector<kerf::geom::Grain> grains;
@@ -170,17 +174,17 @@ py::tuple drawGrains(const std::string& grit, const std::string& shape, int coun
 PYBIND11_MODULE(_core, m) {
   m.doc() = "kerf's C++ core (config, run driver, checkpoints, grains); use the package `kerf`";
   m.attr("__version__") = KERF_VERSION;
-  m.attr("exit_interrupted") = static_cast<int>(io::ExitCode::kInterrupted);
-  m.attr("exit_failed") = static_cast<int>(io::ExitCode::kFailed);
-  m.attr("checkpoint_file") = std::string(io::kCheckpointFile);
+  m.attr("exit_interrupted") = static_cast<int>(platform::ExitCode::kInterrupted);
+  m.attr("exit_failed") = static_cast<int>(platform::ExitCode::kFailed);
+  m.attr("checkpoint_file") = std::string(output::kCheckpointFile);
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const app::BadInput& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const io::ConfigError& e) {
+    } catch (const config::ConfigError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
-    } catch (const io::CheckpointError& e) {
+    } catch (const output::CheckpointError& e) {
       PyErr_SetString(PyExc_ValueError, e.what());
     }
   });
@@ -193,7 +197,7 @@ PYBIND11_MODULE(_core, m) {
         py::arg("seed"));
   m.def("presets", [] {
     py::list l;
-    for (const auto& p : io::presets()) l.append(py::make_tuple(p.name, p.description));
+    for (const auto& p : config::presets()) l.append(py::make_tuple(p.name, p.description));
     return l;
   });
 }

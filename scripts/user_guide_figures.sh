@@ -4,7 +4,7 @@
 # (a few minutes on one free core; resumed if interrupted, skipped if RUN_DIR already
 # holds a finished run), then copies the run's figures into docs/images/user-guide/ and its
 # summary.json to docs/data/default_run_summary.json (the numbers README and the guide
-# quote; tests/io/test_docs_facts.cpp holds them to it), and prints that summary.
+# quote; tests/config/test_docs_facts.cpp holds them to it), and prints that summary.
 # Usage: scripts/user_guide_figures.sh [build dir] [run dir]
 #   defaults: build/release and out/user-guide-run
 set -euo pipefail

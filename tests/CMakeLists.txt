@@ -59,11 +59,13 @@ kerf_test_dir(dem LIBS kerf_dem)
 kerf_test_dir(slurry LIBS kerf_slurry)
 kerf_test_dir(analysis LIBS kerf_analysis)
 kerf_test_dir(saw LIBS kerf_saw)
-kerf_test_dir(io LIBS kerf_io)
+kerf_test_dir(platform LIBS kerf_platform)
+kerf_test_dir(config LIBS kerf_config)
+kerf_test_dir(output LIBS kerf_output)
 kerf_test_dir(physics LIBS kerf_dem)
 kerf_test_dir(study LIBS kerf_study)
-kerf_test_dir(process LIBS kerf_io NEEDS_EXE)
-kerf_test_dir(app LIBS kerf_io NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSlow.*"
+kerf_test_dir(process LIBS kerf_output NEEDS_EXE)
+kerf_test_dir(app LIBS kerf_output NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSlow.*"
               USERS "SweepSlow.*")
 
 # The sources in the repository's style (.clang-format): clang-format --dry-run -Werror over
@@ -79,7 +81,7 @@ else()
 endif()
 
 # The Python figure scripts are real files (embedded in kerf at build time): each must
-# compile. The figure tests (test_io, test_process, test_app) then check what they draw.
+# compile. The figure tests (test_output, test_process, test_app) then check what they draw.
 file(GLOB _py CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/kerf/*/python/*.py)
 add_test(NAME python_scripts_compile COMMAND /usr/bin/python3 -m py_compile ${_py})
 set_tests_properties(python_scripts_compile PROPERTIES

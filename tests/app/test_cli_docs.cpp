@@ -15,7 +15,7 @@
 
 #include "common/kerf_cli.hpp"
 #include "common/markdown.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/output/table.hpp"
 
 namespace kerf::app {
 namespace {
@@ -88,7 +88,7 @@ std::map<std::string, Options> readmeCommands(const std::string& commandsSection
 }
 
 std::string readmeCommandsSection() {
-  const std::string readme = io::readFile(fs::path(KERF_SOURCE_DIR) / "README.md");
+  const std::string readme = platform::readFile(fs::path(KERF_SOURCE_DIR) / "README.md");
   return ::kerf::testing::sectionText(readme, "## Commands");
 }
 
@@ -180,12 +180,12 @@ TEST(CliDocs, ReadmeChangelogAndCitationGiveKerfsVersion) {
   ASSERT_TRUE(std::regex_search(printed, m, std::regex(R"(kerf (\d+\.\d+\.\d+))"))) << printed;
   const std::string version = m[1];
   const fs::path root(KERF_SOURCE_DIR);
-  EXPECT_NE(io::readFile(root / "README.md").find("kerf " + version), std::string::npos)
+  EXPECT_NE(platform::readFile(root / "README.md").find("kerf " + version), std::string::npos)
       << "README.md does not name kerf " << version;
-  const std::string changelog = io::readFile(root / "CHANGELOG.md");
+  const std::string changelog = platform::readFile(root / "CHANGELOG.md");
   ASSERT_TRUE(std::regex_search(changelog, m, std::regex(R"(\n## (\S+))"))) << "no version heading";
   EXPECT_EQ(m[1], version) << "CHANGELOG.md's newest entry";
-  const std::string citation = io::readFile(root / "CITATION.cff");
+  const std::string citation = platform::readFile(root / "CITATION.cff");
   EXPECT_NE(citation.find("\nversion: " + version + "\n"), std::string::npos)
       << "CITATION.cff's version";
 }

@@ -10,11 +10,11 @@
 #include <string>
 
 #include "common/kerf_cli.hpp"
-#include "io/config_compare.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/presets.hpp"
+#include "config/config_compare.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
 
-namespace kerf::io {
+namespace kerf::config {
 namespace {
 
 using Result = ::kerf::testing::CliResult;
@@ -124,4 +124,4 @@ TEST(PresetsCommand, OneLineEach) {
 }
 
 }  // namespace
-}  // namespace kerf::io
+}  // namespace kerf::config

@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "common/kerf_cli.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/output/table.hpp"
 
 namespace {
 
@@ -22,7 +22,7 @@ std::filesystem::path workDir() {
   return ::kerf::testing::processDir("grains_cmd");
 }
 std::string slurp(const std::filesystem::path& p) {
-  return ::kerf::io::readFile(p);
+  return ::kerf::platform::readFile(p);
 }
 Result runKerf(const std::string& args) {
   return ::kerf::testing::runKerfCli(args);

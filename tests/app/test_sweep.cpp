@@ -22,11 +22,11 @@
 #include <thread>
 
 #include "common/kerf_cli.hpp"
-#include "kerf/io/study.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/study_file.hpp"
+#include "kerf/output/table.hpp"
 #include "kerf/saw/process.hpp"
 
-namespace kerf::io {
+namespace kerf::config {
 namespace {
 namespace fs = std::filesystem;
 
@@ -38,7 +38,7 @@ fs::path workDir() {
 }
 
 std::string slurp(const fs::path& p) {
-  return readFile(p);
+  return platform::readFile(p);
 }
 
 /// Runs `PREFIX kerf ARGS` (already shell-quoted), capturing output and exit code.
@@ -142,7 +142,7 @@ TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
   EXPECT_NE(first_.out.find("case 4/4"), std::string::npos)
       << first_.out;  // progress, one line a case
 
-  const CsvReader all(dir_ / "sweep.csv");
+  const output::CsvReader all(dir_ / "sweep.csv");
   ASSERT_EQ(all.rowCount(), 4u);
   std::vector<std::string> expected = {"case", "id", "seed", "wire.pressure_MPa"};
   expected.insert(expected.end(), kResults.begin(), kResults.end());
@@ -168,7 +168,7 @@ TEST_F(SweepSlow, RunsEveryCaseAndAggregates) {
     EXPECT_TRUE(fs::exists(dir_ / "cases" / all.text(i, "id") / "case.toml"));
   }
 
-  const CsvReader mean(dir_ / "sweep_mean.csv");
+  const output::CsvReader mean(dir_ / "sweep_mean.csv");
   ASSERT_EQ(mean.rowCount(), 2u);
   EXPECT_EQ(mean.numbers("n_seeds"), (std::vector<double>{2, 2}));
   EXPECT_EQ(mean.numbers("wire.pressure_MPa"), (std::vector<double>{0.1, 0.5}));
@@ -205,7 +205,7 @@ TEST_F(SweepSlow, ACaseIsExactlyKerfRunOfItsConfig) {
   b.erase("wall_time_s");
   EXPECT_EQ(a, b);
   // Every step the same, but for the wall-clock column.
-  const CsvReader sa(caseDir / "steps.csv"), sb(alone / "steps.csv");
+  const output::CsvReader sa(caseDir / "steps.csv"), sb(alone / "steps.csv");
   ASSERT_EQ(sa.columns(), sb.columns());
   for (const auto& c : sa.columns()) {
     if (c != "wall_s") {
@@ -298,7 +298,7 @@ TEST(SweepFailureSlow, ABrokenCaseIsReportedAndTheOthersFinish) {
   EXPECT_NE(r.err.find("c001-process.max_steps=1-s1 FAILED (exit 2)"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("window_steps"), std::string::npos) << r.err;  // the reason, from run.log
   EXPECT_TRUE(fs::exists(dir / "cases" / "c001-process.max_steps=1-s1" / "run.log"));
-  const CsvReader all(dir / "sweep.csv");
+  const output::CsvReader all(dir / "sweep.csv");
   ASSERT_EQ(all.rowCount(), 2u);
   EXPECT_EQ(all.numbers("case"), (std::vector<double>{0, 2}));
   EXPECT_EQ(all.numbers("process.max_steps"), (std::vector<double>{2, 3}));
@@ -364,12 +364,12 @@ TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
   for (int i = 0; i < 90000 && !reached; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
-      reached = fs::exists(steps) && CsvReader(steps).rowCount() >= 2;
+      reached = fs::exists(steps) && output::CsvReader(steps).rowCount() >= 2;
     } catch (const std::exception&) {  // a line half written: look again
     }
   }
   ::kill(pid, SIGTERM);
-  const int code = waitProcess(pid);
+  const int code = platform::waitProcess(pid);
   ASSERT_TRUE(reached) << "the second case never had two steps on disk";
   EXPECT_EQ(code, 130);
   EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
@@ -378,7 +378,7 @@ TEST(SweepResumeSlow, TerminatedSweepResumesToTheSameSweepCsv) {
   const Result again = kerf("sweep '" + study.string() + "' --out '" + cut.string() + "'");
   ASSERT_EQ(again.code, 0) << again.out << again.err;
   EXPECT_NE(again.out.find("1 of 2 cases already done"), std::string::npos) << again.out;
-  const CsvReader a(ref / "sweep.csv"), b(cut / "sweep.csv");
+  const output::CsvReader a(ref / "sweep.csv"), b(cut / "sweep.csv");
   ASSERT_EQ(a.columns(), b.columns());
   ASSERT_EQ(b.rowCount(), 2u);
   for (const auto& c : a.columns())
@@ -404,15 +404,15 @@ TEST(SweepResumeSlow, InterruptOfTheSweepAloneStopsTheRunningCase) {
   for (int i = 0; i < 6000; ++i) {  // until the case is past its start-up (at most 2 min)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
-      if (fs::exists(steps) && CsvReader(steps).rowCount() >= 1) break;
+      if (fs::exists(steps) && output::CsvReader(steps).rowCount() >= 1) break;
     } catch (const std::exception&) {  // a line half written: look again
     }
   }
   ::kill(pid, SIGINT);  // the sweep only, as `kill -INT` does
-  EXPECT_EQ(waitProcess(pid), 130);
+  EXPECT_EQ(platform::waitProcess(pid), 130);
   EXPECT_TRUE(fs::exists(steps.parent_path() / "checkpoint.kerf"));
   EXPECT_FALSE(fs::exists(steps.parent_path() / "summary.json")) << "the case ran to its end";
-  EXPECT_LT(CsvReader(steps).rowCount(), 40u);
+  EXPECT_LT(output::CsvReader(steps).rowCount(), 40u);
   EXPECT_NE(slurp(steps.parent_path() / "run.log").find("interrupted"), std::string::npos);
 }
 
@@ -427,7 +427,7 @@ TEST(SweepResumeSlow, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
   fs::remove_all(dir);
   ASSERT_EQ(kerf("sweep '" + study.string() + "' --out '" + dir.string() + "' --quiet").code, 0);
   const std::string before = slurp(dir / "sweep.csv");
-  ASSERT_EQ(CsvReader(dir / "sweep.csv").rowCount(), 2u);
+  ASSERT_EQ(output::CsvReader(dir / "sweep.csv").rowCount(), 2u);
   const fs::path summary = dir / "cases" / "c000-s2" / "summary.json";
   const std::string good = slurp(summary);
   for (const std::string& bad : {good.substr(0, good.size() / 2)}) {  // cut by a full disk
@@ -436,7 +436,7 @@ TEST(SweepResumeSlow, ACaseWithAnUnreadableSummaryIsRunAgainNotDropped) {
     ASSERT_EQ(r.code, 0) << r.out << r.err;
     EXPECT_NE(r.out.find("1 of 2 cases already done"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("2 of 2 cases done"), std::string::npos) << r.out;
-    const CsvReader all(dir / "sweep.csv");
+    const output::CsvReader all(dir / "sweep.csv");
     ASSERT_EQ(all.rowCount(), 2u);
     EXPECT_EQ(all.text(1, "id"), "c000-s2");
     auto a = nlohmann::json::parse(slurp(summary)), b = nlohmann::json::parse(good);
@@ -494,7 +494,7 @@ TEST_F(SweepSlow, UnderMpirunGivesTheSameSweepCsv) {
            "--oversubscribe");
   ASSERT_EQ(r.code, 0) << r.out << r.err;
   EXPECT_NE(r.out.find("rank 1 of 2: 2 of 4 cases"), std::string::npos) << r.out;
-  const CsvReader a(dir_ / "sweep.csv"), b(dir / "sweep.csv");
+  const output::CsvReader a(dir_ / "sweep.csv"), b(dir / "sweep.csv");
   ASSERT_EQ(a.columns(), b.columns());
   ASSERT_EQ(a.rowCount(), b.rowCount());
   for (const auto& c : a.columns())
@@ -623,10 +623,11 @@ fs::path smallStudy(const std::string& name, int cases, int steps) {
 bool waitForText(const fs::path& file, const std::string& text, pid_t pid, int* ended) {
   for (int i = 0; i < 90000; ++i) {
     std::error_code ec;
-    if (fs::exists(file, ec) && readFile(file).find(text) != std::string::npos) return true;
+    if (fs::exists(file, ec) && platform::readFile(file).find(text) != std::string::npos)
+      return true;
     int status = 0;
     if (::waitpid(pid, &status, WNOHANG) == pid) {
-      *ended = exitCodeOf(status);
+      *ended = platform::exitCodeOf(status);
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -636,7 +637,7 @@ bool waitForText(const fs::path& file, const std::string& text, pid_t pid, int* 
 
 /// sweep.csv's columns but the wall times, as text.
 std::map<std::string, std::vector<std::string>> sweepTable(const fs::path& dir) {
-  const CsvReader t(dir / "sweep.csv");
+  const output::CsvReader t(dir / "sweep.csv");
   std::map<std::string, std::vector<std::string>> out;
   for (const auto& c : t.columns())
     if (c != "wall_time_s") out[c] = t.strings(c);
@@ -663,15 +664,15 @@ TEST(SweepLocksSlow, ACaseAnotherProcessHoldsIsWaitedForNeverCleared) {
   int ended = -1;
   const bool waited = waitForText(log, "waiting for it", pid, &ended);
   EXPECT_TRUE(waited) << "the sweep ended (exit " << ended << ") without waiting:\n"
-                      << readFile(log);
+                      << platform::readFile(log);
   EXPECT_TRUE(fs::exists(cdir / "partitions.csv") &&
-              readFile(cdir / "partitions.csv") == "being written\n")
+              platform::readFile(cdir / "partitions.csv") == "being written\n")
       << "the held case's file was removed or changed";
   ::close(fd);  // the other process ends: the case is the sweep's now
   if (waited) {
-    EXPECT_EQ(waitProcess(pid), 0) << readFile(log);
+    EXPECT_EQ(platform::waitProcess(pid), 0) << platform::readFile(log);
   }
-  EXPECT_EQ(CsvReader(cdir / "steps.csv").rowCount(), 2u);
+  EXPECT_EQ(output::CsvReader(cdir / "steps.csv").rowCount(), 2u);
   EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
 }
 
@@ -691,9 +692,9 @@ TEST(SweepLocksSlow, TwoSweepsOnOneOutRunEveryCaseOnceAndAgree) {
       ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, logA);
   const pid_t b =
       ::kerf::testing::startKerf({"sweep", study.string(), "--out", dir.string()}, logB);
-  EXPECT_EQ(waitProcess(a), 0) << readFile(logA);
-  EXPECT_EQ(waitProcess(b), 0) << readFile(logB);
-  const std::string both = readFile(logA) + readFile(logB);
+  EXPECT_EQ(platform::waitProcess(a), 0) << platform::readFile(logA);
+  EXPECT_EQ(platform::waitProcess(b), 0) << platform::readFile(logB);
+  const std::string both = platform::readFile(logA) + platform::readFile(logB);
   // "case k/n ID done: ..." from the sweep that ran it; "done by another process" (or, for a
   // sweep that started after the case had ended, "already done") from the other.
   for (const char* id : {"c000-wire.pressure_MPa=0.1-s1", "c001-wire.pressure_MPa=0.2-s1"}) {
@@ -721,17 +722,17 @@ TEST(SweepLocksSlow, AKilledSweepsCaseStopsAndTheNextSweepResumesIt) {
   for (int i = 0; i < 90000 && !reached; ++i) {  // a guard of 30 minutes, not a timing
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     try {
-      reached = fs::exists(steps) && CsvReader(steps).rowCount() >= 1;
+      reached = fs::exists(steps) && output::CsvReader(steps).rowCount() >= 1;
     } catch (const std::exception&) {  // a line half written: look again
     }
   }
   ASSERT_TRUE(reached);
   ::kill(pid, SIGKILL);
-  EXPECT_EQ(waitProcess(pid), 128 + 9);
+  EXPECT_EQ(platform::waitProcess(pid), 128 + 9);
   const Result again = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
   EXPECT_EQ(again.code, 0) << again.out << again.err;
   EXPECT_EQ(again.err.find("FAILED"), std::string::npos) << again.err;
-  EXPECT_EQ(CsvReader(steps).rowCount(), 8u);
+  EXPECT_EQ(output::CsvReader(steps).rowCount(), 8u);
   EXPECT_NE(slurp(steps.parent_path() / "run.log").find("interrupted"), std::string::npos)
       << "the orphan's log was not kept";
 }
@@ -752,7 +753,7 @@ TEST(SweepLocksSlow, ACaseIsDoneOnlyByItsMarkerWhateverItsSummarySays) {
   const Result again = kerf("sweep '" + study.string() + "' --out '" + dir.string() + "'");
   EXPECT_EQ(again.code, 0) << again.out << again.err;
   EXPECT_EQ(again.out.find("already done"), std::string::npos) << again.out;
-  const CsvReader all(dir / "sweep.csv");
+  const output::CsvReader all(dir / "sweep.csv");
   ASSERT_EQ(all.rowCount(), 1u);
   EXPECT_EQ(all.number(0, "steps"), 3.0);
   EXPECT_TRUE(fs::exists(cdir / "kerf.done"));
@@ -800,4 +801,4 @@ TEST(SweepOptions, OutReuseAndCaseAreCheckedBeforeAnythingRuns) {
   EXPECT_FALSE(fs::exists(base / "case"));
 }
 
-}  // namespace kerf::io
+}  // namespace kerf::config

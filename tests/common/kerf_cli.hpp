@@ -1,6 +1,6 @@
 #pragma once
 // Running the real `kerf` executable from a test: the tests' one runner. It goes through
-// kerf's own child-process helper (src/kerf/io/process.hpp), so tests and kerf start
+// kerf's own child-process helper (src/kerf/platform/child_process.hpp), so tests and kerf start
 // processes the same way.
 #include <unistd.h>
 
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "kerf/io/process.hpp"
+#include "kerf/platform/child_process.hpp"
 
 namespace kerf::testing {
 
@@ -30,20 +30,20 @@ inline std::filesystem::path processDir(const std::string& tag) {
 /// Runs `PREFIX kerf ARGS` through /bin/sh (ARGS already shell-quoted; PREFIX e.g. an
 /// mpirun command line) and waits for it.
 inline CliResult runKerfCli(const std::string& args, const std::string& prefix = "") {
-  const io::ProcessResult r =
-      io::runProcess({"/bin/sh", "-c", prefix + " '" + KERF_EXE + "' " + args});
+  const platform::ProcessResult r =
+      platform::runProcess({"/bin/sh", "-c", prefix + " '" + KERF_EXE + "' " + args});
   return {r.exitCode, r.out, r.err};
 }
 
 /// Starts `kerf ARGS` (one argument each, no shell) without waiting, its output discarded
-/// unless `log` is given; io::waitProcess(pid) collects its exit code.
+/// unless `log` is given; platform::waitProcess(pid) collects its exit code.
 inline pid_t startKerf(const std::vector<std::string>& args,
                        const std::filesystem::path& log = "/dev/null") {
   std::vector<std::string> argv{KERF_EXE};
   argv.insert(argv.end(), args.begin(), args.end());
-  io::ChildOutput out;
+  platform::ChildOutput out;
   out.log = log;
-  return io::startProcess(argv, out);
+  return platform::startProcess(argv, out);
 }
 
 }  // namespace kerf::testing

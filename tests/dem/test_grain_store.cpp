@@ -111,7 +111,7 @@ TEST(GrainStore, AnArrayOutOfStepIsNamedAndStopsPrepare) {
 TEST(GrainStore, EveryStateArrayReachesTheCheckpoint) {
   // World::serialize hands every State array of the list to the archive (and no Applied
   // one: loads belong to the scene that applies them). A new array added to the list is
-  // covered here without a change to this test; tests/io's round trip checks the bytes.
+  // covered here without a change to this test; tests/output's round trip checks the bytes.
   dem::World w(dem::WorldParams{});
   kerf::testing::fillDistinct(w.grains(), 2);
   w.grains().externalForce.clear();

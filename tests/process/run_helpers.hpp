@@ -7,7 +7,7 @@
 #include <string>
 
 #include "common/kerf_cli.hpp"
-#include "kerf/io/files.hpp"
+#include "kerf/platform/files.hpp"
 
 namespace kerf::testing {
 
@@ -17,9 +17,9 @@ struct CommandResult {
   std::string output;
 };
 
-/// Runs a shell command line through the tests' one runner (io::runProcess, as runKerfCli).
+/// Runs a shell command line through the tests' one runner (platform::runProcess, as runKerfCli).
 inline CommandResult runShell(const std::string& cmd) {
-  const io::ProcessResult r = io::runProcess({"/bin/sh", "-c", cmd});
+  const platform::ProcessResult r = platform::runProcess({"/bin/sh", "-c", cmd});
   return {r.exitCode, r.out + r.err};
 }
 
@@ -31,7 +31,7 @@ inline CommandResult runKerf(const std::string& args) {
 /// A file's bytes, or "" when it does not exist (a test then fails on the contents).
 inline std::string slurp(const std::filesystem::path& f) {
   std::error_code ec;
-  return std::filesystem::exists(f, ec) ? io::readFile(f) : std::string();
+  return std::filesystem::exists(f, ec) ? platform::readFile(f) : std::string();
 }
 
 inline std::filesystem::path freshDir(const std::string& name) {

@@ -8,13 +8,13 @@
 #include <sstream>
 #include <string>
 
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/config.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/run_files.hpp"
 #include "process/run_helpers.hpp"
 
-namespace kerf::io {
+namespace kerf::config {
 namespace {
 
 namespace fs = std::filesystem;
@@ -23,14 +23,14 @@ namespace fs = std::filesystem;
 /// `configText` as the stored config.
 void writeCheckpointWithConfigText(const fs::path& dir, saw::SawingProcess& process,
                                    const std::string& configText) {
-  ArchiveWriter w;
+  output::ArchiveWriter w;
   w.putTag("kerf-run");
   w.put(configText);
   const int step = 0;
   w.put(step);
-  ArchiveSaver s{w};
+  output::ArchiveSaver s{w};
   process.serialize(s);
-  saveCheckpoint(dir / kCheckpointFile, w);
+  output::saveCheckpoint(dir / output::kCheckpointFile, w);
 }
 
 /// `toml` with every comment replaced by another text (no '#' occurs inside a string of
@@ -56,14 +56,14 @@ TEST(RunCheckpoint, ConfigIsComparedByValueNotByItsComments) {
   ASSERT_NE(reworded, toToml(config));  // the text differs, the values do not
   writeCheckpointWithConfigText(dir, saved, reworded);
   saw::SawingProcess resumed(config);
-  EXPECT_EQ(loadRunCheckpoint(dir, resumed), 0);
+  EXPECT_EQ(output::loadRunCheckpoint(dir, resumed), 0);
 
   Config other = config;
   other.removal.critical_force_mN = 0.2;  // a value, not a comment
   writeCheckpointWithConfigText(dir, saved, toToml(other));
   saw::SawingProcess refused(config);
-  EXPECT_THROW(loadRunCheckpoint(dir, refused), CheckpointError);
+  EXPECT_THROW(output::loadRunCheckpoint(dir, refused), output::CheckpointError);
 }
 
 }  // namespace
-}  // namespace kerf::io
+}  // namespace kerf::config

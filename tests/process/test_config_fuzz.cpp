@@ -2,7 +2,7 @@
 // string, an array}, on the `tiny` preset with the smallest run the config allows. Either
 // bad input (exit 2, the message naming the key) or a run that exits 0 with finite numbers
 // in summary.json; never a hang, a crash or a blow-up. The values are first resolved in
-// process through io::resolveConfig (the code `kerf run` resolves --set with) and the
+// process through config::resolveConfig (the code `kerf run` resolves --set with) and the
 // memory estimate; only those that pass are run through the CLI, plus every seventh
 // refused one, to check that the CLI refuses them the same way.
 #include <gtest/gtest.h>
@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "kerf/io/config.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/config/presets.hpp"
+#include "kerf/output/run_files.hpp"
 #include "run_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -63,9 +63,9 @@ TEST(ConfigFuzzSlow, EveryNumericKeyIsRefusedNamingItOrRunsToFiniteResults) {
   const std::vector<std::string> values{"nan", "inf",   "-inf",       "-1",  "0",
                                         "1",   "1e300", "2147483648", "abc", "[1, 2]"};
   int refused = 0, ran = 0, cliRefused = 0;
-  for (const io::KeyInfo& k : io::configKeys()) {
-    if (k.type != io::KeyType::Double && k.type != io::KeyType::Int &&
-        k.type != io::KeyType::UInt64)
+  for (const config::KeyInfo& k : config::configKeys()) {
+    if (k.type != config::KeyType::Double && k.type != config::KeyType::Int &&
+        k.type != config::KeyType::UInt64)
       continue;
     for (const std::string& value : values) {
       const std::string set = k.key + "=" + value;
@@ -74,9 +74,9 @@ TEST(ConfigFuzzSlow, EveryNumericKeyIsRefusedNamingItOrRunsToFiniteResults) {
       sets.push_back(set);
       std::string error;
       try {
-        const Config c = io::resolveConfig(io::ConfigRequest{"tiny", "", sets});
-        io::checkRunMemory(c, "kerf run");
-      } catch (const io::ConfigError& e) {
+        const Config c = config::resolveConfig(config::ConfigRequest{"tiny", "", sets});
+        output::checkRunMemory(c, "kerf run");
+      } catch (const config::ConfigError& e) {
         error = e.what();
       }
       const fs::path out = freshDir("cli-fuzz");

@@ -3,7 +3,7 @@
 // time with `kerf run --resume --out D` ends with the files of an uninterrupted run, all
 // but the wall-time fields.
 //
-// The moments are kerf's own file events (io/fault.hpp: KERF_FAULT_KILL_AT=N kills kerf at
+// The moments are kerf's own file events (platform/fault.hpp: KERF_FAULT_KILL_AT=N kills kerf at
 // its N-th CSV row, CSV creation, atomic write or rename; KERF_FAULT_KILL_ON=P at the first
 // on a file named P...). Between two file events kerf changes no file, so these moments
 // reach every state the run directory passes through, and the same ones on every machine

@@ -9,7 +9,7 @@
 #include <set>
 #include <vector>
 
-#include "kerf/io/presets.hpp"
+#include "kerf/config/presets.hpp"
 #include "kerf/saw/inflow.hpp"
 #include "kerf/saw/inflow_fill.hpp"
 #include "kerf/saw/process.hpp"
@@ -59,7 +59,7 @@ struct Scene {
 
 TEST(InflowFill, NoDeficitMovesNothing) {
   // At fraction 0 no sector has a deficit: nothing moves, nothing is drawn.
-  Scene s(io::presetConfig("tiny"));
+  Scene s(config::presetConfig("tiny"));
   const auto before = s.world.grains().pos;
   std::vector<std::size_t> waiting;
   const saw::InflowFill f =
@@ -76,7 +76,7 @@ TEST(InflowFill, SectorsAheadFillFromTheFarthestBehind) {
   // Ask for twice the initial fraction ahead: the grains behind the wire's centre are
   // the donors, the farthest behind first; each sector ends at most half the largest
   // grain above its target; the count is kept (placed ahead or waiting); no overlap.
-  Scene s(io::presetConfig("tiny"));
+  Scene s(config::presetConfig("tiny"));
   const auto& g = s.world.grains();
   const double phi0 = s.aheadFraction();
   ASSERT_GT(phi0, 0.0);
@@ -132,7 +132,7 @@ TEST(InflowFillSlow, KeepsTheGrainCountAndMovesGrainsAhead) {
   // grain is in the zone or waiting, and the fill has moved grains from behind (the
   // random placement leaves some sectors below the mean fraction, so it acts at once),
   // counted as lost on top of what the renewal alone loses.
-  Config c = io::presetConfig("tiny");
+  Config c = config::presetConfig("tiny");
   c.process.period_us = 0.3;
   c.grains.zone_behind_wire_um = 40.0;
   c.grains.replenish = true;

@@ -13,10 +13,10 @@
 #include <utility>
 #include <vector>
 
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/presets.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/presets.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/output/table.hpp"
 #include "kerf/saw/process.hpp"
 #include "process/grain_overlap.hpp"
 
@@ -24,7 +24,7 @@ using namespace kerf;
 
 namespace {
 Config tinyConfig() {
-  Config c = io::presetConfig("tiny");
+  Config c = config::presetConfig("tiny");
   c.process.period_us = 0.3;  // a few hundred DEM steps per process step
   return c;
 }
@@ -32,7 +32,7 @@ Config tinyConfig() {
 // A sparse zone and a narrow gap under a high load: the grains' first events at step 5,
 // the wire carrying load from step 15 (measured).
 Config sparseLoadedTiny() {
-  Config c = io::presetConfig("tiny");
+  Config c = config::presetConfig("tiny");
   c.grains.count = 60;
   c.ingot.initial_gap_um = 8.0;
   c.wire.pressure_MPa = 1.0;
@@ -51,7 +51,7 @@ TEST(ProcessSlow, PaperInitialVolumeFractionIsAsReported) {
   // default gap (22 um) was chosen from the mean grain volume of the truncated
   // log-normal; the sampled fraction varies with the seed by ~1 % relative (4800 grains,
   // sigma_ln ~ 0.4), and the shapes differ from the paper's: 5 % relative tolerance.
-  Config c = io::presetConfig("paper");
+  Config c = config::presetConfig("paper");
   c.process.period_us = 0.001;
   const saw::SawingProcess p(c);
   EXPECT_EQ(p.setup().sicGrains, 4800);
@@ -157,7 +157,7 @@ TEST(ProcessSlow, DenseSceneOnTwoThreadsOrAChangingTeamIsTheSameBytesAsOnOne) {
     std::size_t contacts, pairs;
   };
   // threads 0: the team changes between DEM steps (1, 2, 3, 1, ...), as `kerf run` changes
-  // it when the free cores change (io::CoreShare).
+  // it when the free cores change (platform::CoreShare).
   auto run = [&c](int threads) {
     omp_set_num_threads(threads > 0 ? threads : 1);  // the caller's choice (kerf run --threads)
     saw::SawingProcess p(c);
@@ -244,20 +244,20 @@ TEST(ProcessSlow, CheckpointOfTheSameStateIsTheSameFile) {
   p.runStep();
   p.runStep();
   {
-    io::RunOutput out(dir / "a", c, -1);
+    output::RunOutput out(dir / "a", c, -1);
     out.writeCheckpoint(p, 12.5);  // the run's wall time so far travels with it
   }
   saw::SawingProcess q(c);
   double wall = 0.0;
-  ASSERT_EQ(io::loadRunCheckpoint(dir / "a", q, false, &wall), 2);
+  ASSERT_EQ(output::loadRunCheckpoint(dir / "a", q, false, &wall), 2);
   EXPECT_EQ(wall, 12.5);
   EXPECT_EQ(q.lastForceSamples().size(), p.lastForceSamples().size());
   {
-    io::RunOutput out(dir / "b", c, -1);
+    output::RunOutput out(dir / "b", c, -1);
     out.writeCheckpoint(q, wall);
   }
-  const std::string a = io::readFile(dir / "a" / io::kCheckpointFile);
-  const std::string b = io::readFile(dir / "b" / io::kCheckpointFile);
+  const std::string a = platform::readFile(dir / "a" / output::kCheckpointFile);
+  const std::string b = platform::readFile(dir / "b" / output::kCheckpointFile);
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "checkpoints differ (" << a.size() << " and " << b.size() << " bytes)";
   // And the restored process steps on exactly as the original does.
@@ -291,15 +291,15 @@ TEST(ProcessSlow, ZoneBehindTheWireFollowsTheWire) {
   }
   // The same state in processes with the key: one step later exactly the grains that
   // the keyless process then holds behind the line are gone (the DEM period is the same).
-  io::ArchiveWriter w;
-  io::ArchiveSaver save{w};
+  output::ArchiveWriter w;
+  output::ArchiveSaver save{w};
   off.serialize(save);
   auto withKey = [&](bool replenish) {
     Config k = c;
     k.grains.replenish = replenish;
     auto p = std::make_unique<saw::SawingProcess>(k);
-    io::ArchiveReader r(w.bytes());
-    io::ArchiveLoader load{r};
+    output::ArchiveReader r(w.bytes());
+    output::ArchiveLoader load{r};
     p->serialize(load);
     p->restored();
     p->runStep();
@@ -348,7 +348,7 @@ struct RunTotals {
 // A small end-to-end run: the tiny preset (L = 0.05 mm, 120 grains, softened contacts and
 // thresholds scaled with L, see its deviations) for 20 process steps of 2 us.
 RunTotals smallRun(double pressure_MPa, std::uint64_t seed) {
-  Config c = io::presetConfig("tiny");
+  Config c = config::presetConfig("tiny");
   c.wire.pressure_MPa = pressure_MPa;
   c.grains.seed = seed;
   saw::SawingProcess p(c);  // 120 grains: below dem::kParallelMin, one thread
@@ -489,14 +489,14 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
     for (int k = 0; k < p.profile().partitionCount(); ++k)
       EXPECT_LE(p.profile().length(k), 2.0 * l0[k]) << s << " " << k;
     if (s == 8) {
-      io::RunOutput out(dir, c, -1);
+      output::RunOutput out(dir, c, -1);
       out.writeCheckpoint(p, 0.0);
     }
   }
   EXPECT_GT(moved, 2);  // the test is about a profile that moves
   EXPECT_GT(p.steps().back().feed, 0.0);
   saw::SawingProcess q(c);
-  ASSERT_EQ(io::loadRunCheckpoint(dir, q, false, nullptr), 9);
+  ASSERT_EQ(output::loadRunCheckpoint(dir, q, false, nullptr), 9);
   for (int s = 9; s < 12; ++s) q.runStep();
   EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
   const auto a = p.profile().vertices(), b = q.profile().vertices();

@@ -8,7 +8,7 @@
 #include <cmath>
 #include <map>
 
-#include "kerf/io/presets.hpp"
+#include "kerf/config/presets.hpp"
 #include "kerf/saw/process.hpp"
 #include "process/grain_overlap.hpp"
 
@@ -33,7 +33,7 @@ int moved(const std::map<std::uint32_t, Vec3>& a, const std::map<std::uint32_t, 
 }
 
 Config shortTiny() {
-  Config c = io::presetConfig("tiny");
+  Config c = config::presetConfig("tiny");
   c.process.period_us = 0.3;  // a short period: the test is about what happens after it
   return c;
 }

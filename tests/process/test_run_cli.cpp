@@ -14,9 +14,9 @@
 #include <sstream>
 #include <thread>
 
-#include "kerf/io/checkpoint.hpp"
-#include "kerf/io/python.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/table.hpp"
+#include "kerf/platform/python_interpreter.hpp"
 #include "run_helpers.hpp"
 
 using namespace kerf::testing;
@@ -60,7 +60,7 @@ TEST(RunCli, ExistingOutputDirectoryIsLeftUntouched) {
   { std::ofstream(out / "precious.txt") << "keep me"; }
   const CliResult r = runKerfCli(std::string("run ") + kShortRun + " --out " + out.string());
   EXPECT_EQ(r.code, 2) << r.output();
-  EXPECT_EQ(kerf::io::readFile(out / "precious.txt"), "keep me");
+  EXPECT_EQ(kerf::platform::readFile(out / "precious.txt"), "keep me");
   EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
 }
 
@@ -69,15 +69,15 @@ TEST(RunCliSlow, ShortRunWritesOutputsThatParse) {
   const CliResult r = runKerfCli(std::string("run ") + kShortRun + " --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output();
   // CSV with units in the headers, one row per step.
-  const kerf::io::CsvReader steps(out / "steps.csv");
+  const kerf::output::CsvReader steps(out / "steps.csv");
   EXPECT_EQ(steps.rowCount(), 4u);
   EXPECT_TRUE(steps.hasColumn("kerf_width_um"));
   for (double w : steps.numbers("kerf_width_um")) EXPECT_GT(w, 140.0);  // wider than the wire
-  const kerf::io::CsvReader parts(out / "partitions.csv");
+  const kerf::output::CsvReader parts(out / "partitions.csv");
   EXPECT_EQ(parts.rowCount(), 4u * 41u);
-  EXPECT_TRUE(kerf::io::CsvReader(out / "events.csv").hasColumn("max_force_mN"));
+  EXPECT_TRUE(kerf::output::CsvReader(out / "events.csv").hasColumn("max_force_mN"));
   // JSON summary with the contract's fields.
-  const auto j = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+  const auto j = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
   for (const char* k :
        {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um", "crack_width_um", "converged",
         "steps", "grains_lost", "wall_time_s", "deviations"})
@@ -86,7 +86,7 @@ TEST(RunCliSlow, ShortRunWritesOutputsThatParse) {
   EXPECT_FALSE(j["deviations"].empty());
   EXPECT_GE(j["crack_width_um"].get<double>(), j["kerf_width_um"].get<double>());
   // VTK through the real VTK reader.
-  const std::string py = kerf::io::findPython({"vtk"});
+  const std::string py = kerf::platform::findPython({"vtk"});
   const std::string script =
       "import vtk,sys\n"
       "for name in ['grains_00000.vtp','grains_00004.vtp','wire_00004.vtp','ingot_00004.vtp']:\n"
@@ -99,13 +99,13 @@ TEST(RunCliSlow, ShortRunWritesOutputsThatParse) {
       "cd=r.GetOutput().GetCellData(); assert cd.GetArray('velocity_m_s') is not None; assert "
       "cd.GetArray('id') is not None\n"
       "print('ok')\n";
-  const auto res = kerf::io::runProcess({py, "-c", script, out.string()});
+  const auto res = kerf::platform::runProcess({py, "-c", script, out.string()});
   EXPECT_EQ(res.exitCode, 0) << res.out << res.err;
   EXPECT_NE(res.out.find("ok"), std::string::npos);
   // PNG figures: signature and a plausible size from the IHDR chunk.
   for (const char* png : {"fig05_cross_section.png", "fig06_kerf_width.png",
                           "fig07_partition_rates.png", "fig09_normal_forces.png"}) {
-    const std::string bytes = kerf::io::readFile(out / "figures" / png);
+    const std::string bytes = kerf::platform::readFile(out / "figures" / png);
     ASSERT_GT(bytes.size(), 24u) << png;
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png;
     auto be32 = [&](std::size_t o) {
@@ -135,11 +135,11 @@ TEST(RunCliSlow, ReportReproducesTheSummary) {
     SCOPED_TRACE(args);
     const fs::path out = freshDir("report");
     ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
-    const auto before = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+    const auto before = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
     fs::remove_all(out / "figures");
     const CliResult r = runKerfCli("report " + out.string());
     ASSERT_EQ(r.code, 0) << r.output();
-    const auto after = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+    const auto after = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
     // The CSV files store um and mN: converting back to SI rounds in the last bit, hence 1e-12.
     for (const char* k : {"sawing_rate_um_s", "rate_per_wire_speed", "kerf_width_um",
                           "crack_width_um", "front_mean_rate_um_s", "max_event_force_mN"})
@@ -191,7 +191,7 @@ TEST(RunCliSlow, ReportReproducesTheSummary) {
       std::ofstream(out / "steps.csv") << cut.str();
     }
     ASSERT_EQ(runKerfCli("report " + out.string()).code, 0);
-    const auto old = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+    const auto old = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
     // Rebuilt from profile.csv's vertices (um, read back bit-exact, converted to m): the
     // same distance up to the conversions' round-off, far below 1e-9 um.
     EXPECT_NEAR(old["wire_gap_um"].get<double>(), before["wire_gap_um"].get<double>(), 1e-9);
@@ -218,17 +218,17 @@ TEST(RunCliSlow, KilledRunResumesToTheSameResult) {
   // Interrupt once three steps are on disk.
   for (int i = 0; i < 6000; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 3)
+    if (fs::exists(out / "steps.csv") && kerf::output::CsvReader(out / "steps.csv").rowCount() >= 3)
       break;
   }
   kill(pid, SIGINT);
-  EXPECT_EQ(kerf::io::waitProcess(pid), 130);
+  EXPECT_EQ(kerf::platform::waitProcess(pid), 130);
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   const CliResult r = runKerfCli("run --resume --threads 1 --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output();
   // Same bytes except the wall-clock columns.
   auto strip = [](const fs::path& f) {
-    const kerf::io::CsvReader c(f);
+    const kerf::output::CsvReader c(f);
     std::string s;
     for (const auto& col : c.columns()) {
       if (col == "wall_s") continue;
@@ -240,8 +240,8 @@ TEST(RunCliSlow, KilledRunResumesToTheSameResult) {
   for (const char* f :
        {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "grains_end.csv"})
     EXPECT_EQ(strip(out / f), strip(ref / f)) << f;
-  auto a = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
-  auto b = nlohmann::json::parse(kerf::io::readFile(ref / "summary.json"));
+  auto a = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
+  auto b = nlohmann::json::parse(kerf::platform::readFile(ref / "summary.json"));
   a.erase("wall_time_s");
   b.erase("wall_time_s");
   EXPECT_EQ(a.dump(), b.dump());
@@ -258,7 +258,7 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
       "--threads 1 --quiet";
   const fs::path out = freshDir("branch");
   ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
-  const std::string stepsBefore = kerf::io::readFile(out / "steps.csv");
+  const std::string stepsBefore = kerf::platform::readFile(out / "steps.csv");
   const CliResult plain = runKerfCli("run --resume --out " + out.string() +
                                      " --set removal.critical_force_mN=0.2 --quiet");
   EXPECT_NE(plain.code, 0);
@@ -267,17 +267,17 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
                                       " --set grains.count=100 --set process.max_steps=3 --quiet");
   EXPECT_NE(grains.code, 0);
   EXPECT_NE(grains.output().find("--branch may change only"), std::string::npos) << grains.output();
-  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), stepsBefore);
+  EXPECT_EQ(kerf::platform::readFile(out / "steps.csv"), stepsBefore);
   const CliResult branch =
       runKerfCli("run --resume --branch --out " + out.string() +
                  " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
   ASSERT_EQ(branch.code, 0) << branch.output();
-  EXPECT_NE(kerf::io::readFile(out / "config.toml").find("critical_force_mN = 0.2"),
+  EXPECT_NE(kerf::platform::readFile(out / "config.toml").find("critical_force_mN = 0.2"),
             std::string::npos);
-  const auto summary = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+  const auto summary = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
   EXPECT_EQ(summary["steps"], 3);
   // The first two steps are the saved run's, bit for bit.
-  EXPECT_EQ(kerf::io::readFile(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
+  EXPECT_EQ(kerf::platform::readFile(out / "steps.csv").substr(0, stepsBefore.size()), stepsBefore);
 }
 
 TEST(RunCliSlow, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
@@ -286,14 +286,14 @@ TEST(RunCliSlow, ReportRefusesAProfileThatDoesNotFitTheConfigsLayout) {
   // non-zero exit, and the run's summary.json left as it was.
   const fs::path out = freshDir("report-bad-profile");
   ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
-  const std::string summary = kerf::io::readFile(out / "summary.json");
-  std::string profile = kerf::io::readFile(out / "profile.csv");
+  const std::string summary = kerf::platform::readFile(out / "summary.json");
+  std::string profile = kerf::platform::readFile(out / "profile.csv");
   const std::string lastRow = profile.substr(profile.rfind('\n', profile.size() - 2) + 1);
   std::ofstream(out / "profile.csv", std::ios::app) << lastRow;  // one vertex too many
   const CliResult r = runKerfCli("report " + out.string());
   EXPECT_NE(r.code, 0);
   EXPECT_NE(r.output().find("do not belong together"), std::string::npos) << r.output();
-  EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);
+  EXPECT_EQ(kerf::platform::readFile(out / "summary.json"), summary);
 }
 
 namespace {
@@ -304,7 +304,7 @@ const std::string kFinishedRun =
     "--threads 1 --quiet";
 
 nlohmann::json withoutWallTime(const fs::path& summary) {
-  auto j = nlohmann::json::parse(kerf::io::readFile(summary));
+  auto j = nlohmann::json::parse(kerf::platform::readFile(summary));
   j.erase("wall_time_s");
   return j;
 }
@@ -317,17 +317,18 @@ TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
   // (before summary.json) gets the same end files back.
   const fs::path out = freshDir("resume-finished");
   ASSERT_EQ(runKerfCli("run " + kFinishedRun + " --out " + out.string()).code, 0);
-  const std::string forces = kerf::io::readFile(out / "forces.csv");
-  const std::string summary = kerf::io::readFile(out / "summary.json");
-  const std::string grainsEnd = kerf::io::readFile(out / "grains_end.csv");
-  ASSERT_GT(kerf::io::CsvReader(out / "forces.csv").rowCount(), 0u) << "no force samples to keep";
+  const std::string forces = kerf::platform::readFile(out / "forces.csv");
+  const std::string summary = kerf::platform::readFile(out / "summary.json");
+  const std::string grainsEnd = kerf::platform::readFile(out / "grains_end.csv");
+  ASSERT_GT(kerf::output::CsvReader(out / "forces.csv").rowCount(), 0u)
+      << "no force samples to keep";
 
   for (int again = 0; again < 2; ++again) {  // resuming twice changes nothing either
     const CliResult r = runKerfCli("run --resume --out " + out.string());
     ASSERT_EQ(r.code, 0) << r.output();
     EXPECT_NE(r.output().find("already finished"), std::string::npos) << r.output();
-    EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), forces);
-    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);  // wall_time_s included
+    EXPECT_EQ(kerf::platform::readFile(out / "forces.csv"), forces);
+    EXPECT_EQ(kerf::platform::readFile(out / "summary.json"), summary);  // wall_time_s included
   }
 
   // Killed in the end phase: forces.csv cut, grains_end.csv and summary.json not yet written.
@@ -336,18 +337,18 @@ TEST(RunCliSlow, ResumingAFinishedRunKeepsItsResults) {
   std::ofstream(out / "forces.csv") << forces.substr(0, forces.size() / 2);
   const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output();
-  EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), forces);
-  EXPECT_EQ(kerf::io::readFile(out / "grains_end.csv"), grainsEnd);
+  EXPECT_EQ(kerf::platform::readFile(out / "forces.csv"), forces);
+  EXPECT_EQ(kerf::platform::readFile(out / "grains_end.csv"), grainsEnd);
   auto before = nlohmann::json::parse(summary);
   before.erase("wall_time_s");
   EXPECT_EQ(withoutWallTime(out / "summary.json"), before);
   // Regression: wall_time_s counts the start and every resume, not only the last (which ran no
   // step here): at least the steps' own wall times, as steps.csv records them.
   double stepsWall = 0.0;
-  for (double w : kerf::io::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
-  EXPECT_GE(
-      nlohmann::json::parse(kerf::io::readFile(out / "summary.json"))["wall_time_s"].get<double>(),
-      stepsWall);
+  for (double w : kerf::output::CsvReader(out / "steps.csv").numbers("wall_s")) stepsWall += w;
+  EXPECT_GE(nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"))["wall_time_s"]
+                .get<double>(),
+            stepsWall);
 }
 
 namespace {
@@ -385,8 +386,8 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
   {  // --resume and report of a run directory another process holds.
     const fs::path out = freshDir("lock-resume");
     ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
-    const std::string steps = kerf::io::readFile(out / "steps.csv"),
-                      summary = kerf::io::readFile(out / "summary.json");
+    const std::string steps = kerf::platform::readFile(out / "steps.csv"),
+                      summary = kerf::platform::readFile(out / "summary.json");
     const int fd = holdRunLock(out);
     ASSERT_GE(fd, 0);
     for (const std::string& cmd :
@@ -395,8 +396,8 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
       EXPECT_EQ(r.code, 2) << cmd << "\n" << r.output();
       EXPECT_NE(r.output().find("pid " + self), std::string::npos) << cmd << "\n" << r.output();
     }
-    EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), steps);
-    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), summary);
+    EXPECT_EQ(kerf::platform::readFile(out / "steps.csv"), steps);
+    EXPECT_EQ(kerf::platform::readFile(out / "summary.json"), summary);
     ::close(fd);
   }
   {  // Two real runs: the second is refused while the first runs; a kill -9 leaves no lock.
@@ -407,7 +408,8 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
                    "output.vtk_every=0", "--threads", "1", "--quiet", "--out", o});
     // Wait (at most 2 minutes) until its first step is on disk: it is past its start-up.
     for (int i = 0; i < 6000; ++i) {
-      if (fs::exists(out / "steps.csv") && kerf::io::CsvReader(out / "steps.csv").rowCount() >= 1)
+      if (fs::exists(out / "steps.csv") &&
+          kerf::output::CsvReader(out / "steps.csv").rowCount() >= 1)
         break;
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
@@ -415,7 +417,7 @@ TEST(RunCliSlow, ARunDirectoryTakesOneRunAtATime) {
     EXPECT_EQ(r.code, 2) << r.output();
     EXPECT_NE(r.output().find("pid " + std::to_string(pid)), std::string::npos) << r.output();
     kill(pid, SIGKILL);
-    (void)kerf::io::waitProcess(pid);
+    (void)kerf::platform::waitProcess(pid);
     const int fd = holdRunLock(out);
     EXPECT_GE(fd, 0) << "the lock must go with the process that held it";
     if (fd >= 0) ::close(fd);
@@ -429,8 +431,8 @@ struct CheckpointOffsets {
   std::size_t step = 0, firstId = 0, firstX = 0;
 };
 CheckpointOffsets findOffsets(const std::string& file) {
-  kerf::io::ArchiveReader r = kerf::io::parseCheckpoint(file);
-  const std::size_t payload = file.size() - kerf::io::kCheckpointHeaderBytes;
+  kerf::output::ArchiveReader r = kerf::output::parseCheckpoint(file);
+  const std::size_t payload = file.size() - kerf::output::kCheckpointHeaderBytes;
   auto at = [&] { return payload - r.remaining(); };
   constexpr std::size_t kHeader = 6, kCount = 8;  // item header; vector length
   CheckpointOffsets o;
@@ -449,18 +451,18 @@ CheckpointOffsets findOffsets(const std::string& file) {
   return o;
 }
 /// `file` with the header's payload length and CRC made valid again (header layout in
-/// kerf/io/checkpoint.hpp: length at byte 16, CRC at byte 24).
+/// kerf/output/checkpoint.hpp: length at byte 16, CRC at byte 24).
 std::string resealed(std::string file) {
-  const std::size_t h = kerf::io::kCheckpointHeaderBytes;
+  const std::size_t h = kerf::output::kCheckpointHeaderBytes;
   const std::uint64_t length = file.size() - h;
-  const std::uint32_t crc = kerf::io::crc32(file.data() + h, length);
+  const std::uint32_t crc = kerf::output::crc32(file.data() + h, length);
   std::memcpy(file.data() + 16, &length, sizeof length);
   std::memcpy(file.data() + 24, &crc, sizeof crc);
   return file;
 }
 /// `file` with `bytes` written at payload offset `at`, resealed.
 std::string patched(std::string file, std::size_t at, const void* bytes, std::size_t n) {
-  std::memcpy(file.data() + kerf::io::kCheckpointHeaderBytes + at, bytes, n);
+  std::memcpy(file.data() + kerf::output::kCheckpointHeaderBytes + at, bytes, n);
   return resealed(std::move(file));
 }
 }  // namespace
@@ -476,11 +478,11 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
   ASSERT_EQ(runKerfCli("run " + args + " --out " + out.string()).code, 0);
   fs::remove(out / "summary.json");  // as if killed in the end phase: a resume has work to do
   const fs::path ck = out / "checkpoint.kerf";
-  const std::string good = kerf::io::readFile(ck);
+  const std::string good = kerf::platform::readFile(ck);
   const CheckpointOffsets at = findOffsets(good);
   std::map<std::string, std::string> csv;
   for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "forces.csv"})
-    csv[f] = kerf::io::readFile(out / f);
+    csv[f] = kerf::platform::readFile(out / f);
 
   const int negative = -1, ahead = 7;
   const std::uint32_t badId = 0xFFFFFFF0u;
@@ -504,7 +506,7 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
     EXPECT_EQ(r.code, 2) << r.output();  // bad input (the exit-code rule), was 1
     EXPECT_NE(r.output().find("impossible state"), std::string::npos) << r.output();
     EXPECT_NE(r.output().find(c.mention), std::string::npos) << r.output();
-    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::io::readFile(out / f), text) << f;
+    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::platform::readFile(out / f), text) << f;
     EXPECT_FALSE(fs::exists(out / "summary.json"));
   }
   // Bytes after the last section (a reader that reads less than was written): refused.
@@ -514,14 +516,14 @@ TEST(RunCliSlow, ResumeRefusesACheckpointWithImpossibleContents) {
     std::ofstream(ck, std::ios::binary) << resealed(good + tag);
     const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
     EXPECT_NE(r.code, 0) << r.output();
-    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::io::readFile(out / f), text) << f;
+    for (const auto& [f, text] : csv) EXPECT_EQ(kerf::platform::readFile(out / f), text) << f;
   }
   // The checkpoint as written resumes (here: only the end phase is left).
   std::ofstream(ck, std::ios::binary) << good;
   const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.output();
-  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), csv["steps.csv"]);
-  EXPECT_EQ(kerf::io::readFile(out / "forces.csv"), csv["forces.csv"]);
+  EXPECT_EQ(kerf::platform::readFile(out / "steps.csv"), csv["steps.csv"]);
+  EXPECT_EQ(kerf::platform::readFile(out / "forces.csv"), csv["forces.csv"]);
 }
 
 TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
@@ -558,7 +560,7 @@ TEST(RunCli, ATimeStepThatCannotRunIsBadInput) {
     EXPECT_NE(r.output().find("contact.stiffness_scale"), std::string::npos) << r.output();
   } else {
     ASSERT_EQ(r.code, 0) << r.output();
-    const auto j = nlohmann::json::parse(kerf::io::readFile(out / "summary.json"));
+    const auto j = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
     EXPECT_GE(j["dem_steps_per_period"].get<int>(), 1);
     EXPECT_TRUE(std::isfinite(j["time_step_s"].get<double>()));
   }
@@ -598,7 +600,7 @@ TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
   ASSERT_EQ(runKerfCli(std::string("run ") + kShortRun + " --out " + out.string()).code, 0);
   std::map<std::string, std::string> files;
   for (const char* f : {"steps.csv", "partitions.csv", "events.csv", "profile.csv", "summary.json"})
-    files[f] = kerf::io::readFile(out / f);
+    files[f] = kerf::platform::readFile(out / f);
   auto lines = [](const std::string& text, std::size_t keep) {  // the first `keep` lines
     std::size_t at = 0;
     for (std::size_t k = 0; k < keep; ++k) at = text.find('\n', at) + 1;
@@ -626,7 +628,7 @@ TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
     std::ofstream(out / file) << text;
     const CliResult r = runKerfCli("report " + out.string());
     EXPECT_NE(r.code, 0) << r.output();
-    EXPECT_EQ(kerf::io::readFile(out / "summary.json"), files["summary.json"]);
+    EXPECT_EQ(kerf::platform::readFile(out / "summary.json"), files["summary.json"]);
     std::ofstream(out / file) << files[file];
   }
   // --resume with a step's row missing before the checkpoint (as if killed in its end phase).
@@ -636,7 +638,7 @@ TEST(RunCliSlow, ReportAndResumeRefuseTablesThatAreCutOrInconsistent) {
   const CliResult r = runKerfCli("run --resume --quiet --out " + out.string());
   EXPECT_NE(r.code, 0) << r.output();
   EXPECT_NE(r.output().find("steps.csv"), std::string::npos) << r.output();
-  EXPECT_EQ(kerf::io::readFile(out / "steps.csv"), gap);
-  EXPECT_EQ(kerf::io::readFile(out / "partitions.csv"), parts);
+  EXPECT_EQ(kerf::platform::readFile(out / "steps.csv"), gap);
+  EXPECT_EQ(kerf::platform::readFile(out / "partitions.csv"), parts);
   EXPECT_FALSE(fs::exists(out / "summary.json"));
 }

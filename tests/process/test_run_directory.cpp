@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "kerf/io/run_output.hpp"
+#include "kerf/output/run_files.hpp"
 #include "run_helpers.hpp"
 
 namespace fs = std::filesystem;
@@ -54,7 +54,7 @@ TEST(RunDirectory, ALockFileThatIsASymlinkIsRefusedNeverFollowed) {
   fs::create_directories(run);
   std::ofstream(victim) << "precious\n";
   std::ofstream(run / "steps.csv") << "step\n";
-  fs::create_symlink(victim, run / kerf::io::kLockFile);
+  fs::create_symlink(victim, run / kerf::output::kLockFile);
   for (const std::string& cmd :
        {"run " + kRun + " --out " + sh(run.string()), "run --resume --out " + sh(run.string()),
         "report " + sh(run.string())}) {
@@ -85,7 +85,7 @@ TEST(RunDirectory, GrainsNeverWritesIntoARunDirectory) {
   EXPECT_EQ(again.exitCode, 0) << again.output;
   EXPECT_EQ(nlohmann::json::parse(slurp(own / "summary.json"))["count"], 6);
   // Held by another process: refused, naming it.
-  const int fd = ::open((own / kerf::io::kLockFile).c_str(), O_RDWR | O_CLOEXEC);
+  const int fd = ::open((own / kerf::output::kLockFile).c_str(), O_RDWR | O_CLOEXEC);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
   const CommandResult held = kerfRun("grains --count 7 --out " + sh(own.string()));
@@ -134,7 +134,7 @@ TEST(RunDirectory, AnEndlessConfigOrStudyFileIsRefusedBeforeItFillsTheMemory) {
 
 TEST(RunDirectorySlow, ReportTakesOnlyAFinishedRunAndKeepsItsFacts) {
   const fs::path run = finishedRun("report");
-  ASSERT_TRUE(fs::exists(run / kerf::io::kFinishedFile));
+  ASSERT_TRUE(fs::exists(run / kerf::output::kFinishedFile));
   const std::string summary = slurp(run / "summary.json");
   const auto before = nlohmann::json::parse(summary);
   // Every report kept the set-up facts but dropped inflow_volume_fraction.
@@ -144,7 +144,7 @@ TEST(RunDirectorySlow, ReportTakesOnlyAFinishedRunAndKeepsItsFacts) {
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const auto after = nlohmann::json::parse(slurp(run / "summary.json"));
     EXPECT_EQ(after["inflow_volume_fraction"], before["inflow_volume_fraction"]);
-    EXPECT_TRUE(fs::exists(run / kerf::io::kFinishedFile));
+    EXPECT_TRUE(fs::exists(run / kerf::output::kFinishedFile));
   }
   std::ofstream(run / "summary.json") << summary;
   // grains_end.csv missing: the orientation statistics were reported for zero grains, exit 0.
@@ -200,11 +200,11 @@ TEST(RunDirectorySlow, AReportOfAnUnfinishedRunWritesNothing) {
   EXPECT_EQ(r.exitCode, 2) << r.output;
   EXPECT_NE(r.output.find("holds no finished run"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(run / "summary.json"));
-  EXPECT_FALSE(fs::exists(run / kerf::io::kFinishedFile));
+  EXPECT_FALSE(fs::exists(run / kerf::output::kFinishedFile));
   const CommandResult resumed = kerfRun("run --resume --quiet --out " + sh(run.string()));
   ASSERT_EQ(resumed.exitCode, 0) << resumed.output;
   EXPECT_EQ(nlohmann::json::parse(slurp(run / "summary.json"))["steps"], 4);
-  EXPECT_EQ(kerf::io::finishedSteps(run), 4);
+  EXPECT_EQ(kerf::output::finishedSteps(run), 4);
 }
 
 TEST(RunDirectorySlow, ARunStoppedBeforeItsFirstCheckpointIsStartedAgainByResume) {
@@ -228,7 +228,7 @@ TEST(RunDirectorySlow, ARunStoppedBeforeItsFirstCheckpointIsStartedAgainByResume
         kerfRun(std::string("run --resume ") + (hasConfig ? "--quiet" : kRun.c_str()) + " --out " +
                 sh(run.string()));
     ASSERT_EQ(resumed.exitCode, 0) << resumed.output;
-    EXPECT_EQ(kerf::io::finishedSteps(run), 4);
+    EXPECT_EQ(kerf::output::finishedSteps(run), 4);
     for (const char* f : {"partitions.csv", "profile.csv", "events.csv", "grains_end.csv"})
       EXPECT_TRUE(slurp(run / f) == slurp(ref / f)) << f << " differs";
   }

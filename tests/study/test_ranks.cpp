@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "kerf/io/config.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/output/table.hpp"
 #include "kerf/study/aggregate.hpp"
 #include "kerf/study/python_scripts.hpp"
 #include "kerf/study/ranks.hpp"
@@ -85,7 +85,7 @@ TEST(RankTimeout, TheEnvironmentSetsItAndABadValueIsNamed) {
   try {
     (void)rankTimeout();
     ADD_FAILURE() << "no error for a negative timeout";
-  } catch (const io::ConfigError& e) {
+  } catch (const config::ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("KERF_SWEEP_RANK_TIMEOUT_S='-1'"), std::string::npos)
         << e.what();
   }
@@ -94,8 +94,8 @@ TEST(RankTimeout, TheEnvironmentSetsItAndABadValueIsNamed) {
 
 TEST(SweepFigureScript, IsTheSourceFileEmbeddedAtBuildTime) {
   EXPECT_EQ(std::string(scripts::kSweepFigures),
-            io::readFile(fs::path(KERF_SOURCE_DIR) / "src" / "kerf" / "study" / "python" /
-                         "sweep_figures.py"));
+            platform::readFile(fs::path(KERF_SOURCE_DIR) / "src" / "kerf" / "study" / "python" /
+                               "sweep_figures.py"));
 }
 
 TEST(LastLines, TheEndOfALog) {

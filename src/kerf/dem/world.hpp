@@ -91,7 +91,7 @@ struct PairState {
 };
 
 /// A pair's history as the checkpoint stores it: PairState with the Eigen members spelled
-/// out, field by field (io's archive stores a Record without its padding).
+/// out, field by field (output's archive stores a Record without its padding).
 struct PairRecord {
   std::uint32_t a = 0, b = 0;
   std::int8_t shift = 0;
@@ -243,7 +243,7 @@ class World {
 
   /// Checkpoint of the dem state: the grains' State arrays (GrainStore::forEachArray), the
   /// wire's position, velocity and contact force, the clock, the step counters and the
-  /// pair histories, in this order (checkpoint format 3). `Ar` is a functor archive (io/
+  /// pair histories, in this order (checkpoint format 3). `Ar` is a functor archive (output/
   /// supplies a saver and a loader): ar(x) for each field. Saving passes the histories
   /// through their records too, so a saved and a resumed run step on from the same state.
   /// Shapes, pieces and derived state are the owner's (it rebuilds them, then prepare()).

@@ -1,6 +1,6 @@
 #pragma once
 // The full, validated simulation configuration as plain data. Field names equal the
-// TOML keys of MODEL.md's Config section (units in the names where not SI). io/ fills
+// TOML keys of MODEL.md's Config section (units in the names where not SI). config/ fills
 // and validates it; the core reads it. Defaults are the ones kerf ships (MODEL.md).
 #include <cstdint>
 #include <string>

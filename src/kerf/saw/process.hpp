@@ -81,7 +81,7 @@ class SawingProcess {
 
   /// Checkpoint: every piece of state that the next steps depend on: the dem state
   /// (World::serialize), then the profile, the random state, the records, the feed, the
-  /// lost and waiting grains and the open events. `Ar` is a functor archive (io/ supplies
+  /// lost and waiting grains and the open events. `Ar` is a functor archive (output/ supplies
   /// a saver and a loader): ar(x) for each field.
   template <class Ar>
   void serialize(Ar& ar);

@@ -1,7 +1,7 @@
 #pragma once
 // The records of a sawing run (SI inside; outputs convert): one per process step, one per
 // partition and step, and the grain-ingot force samples. The process writes them, the
-// evaluation (saw/evaluate) and io/ read them, the checkpoint stores them field by field.
+// evaluation (saw/evaluate) and output/ read them, the checkpoint stores them field by field.
 #include <cstdint>
 
 namespace kerf::saw {
@@ -36,7 +36,7 @@ struct StepRecord {
   /// [m^3]; removedVolume holds the grains' share only.
   double wireRemovedVolume = 0.0;
 
-  /// The fields in checkpoint order (io::ArchiveWriter stores them without padding).
+  /// The fields in checkpoint order (output::ArchiveWriter stores them without padding).
   template <class S, class F>
   static void fields(S& s, F&& f) {
     f(s.step);

@@ -8,29 +8,29 @@
 #include <stdexcept>
 
 #include "kerf/analysis/stationarity.hpp"
-#include "kerf/io/python.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/output/table.hpp"
+#include "kerf/platform/python_interpreter.hpp"
 #include "kerf/study/python_scripts.hpp"  // generated from src/kerf/study/python/*.py
 
 namespace kerf::study {
 namespace fs = std::filesystem;
 
-std::vector<SweepCase> expandTolerant(const io::Study& study) {
+std::vector<SweepCase> expandTolerant(const config::Study& study) {
   std::vector<SweepCase> out;
-  for (auto& c : io::expandAll(study)) {
+  for (auto& c : config::expandAll(study)) {
     std::string error = c.error;
     out.push_back({std::move(c), std::move(error)});
   }
   return out;
 }
 
-fs::path caseDir(const fs::path& dir, const io::StudyCase& c) {
+fs::path caseDir(const fs::path& dir, const config::StudyCase& c) {
   return dir / "cases" / c.id;
 }
 
 std::vector<std::string> resultFields() {
-  std::vector<std::string> f = io::summaryFields();
+  std::vector<std::string> f = config::summaryFields();
   auto at = std::find(f.begin(), f.end(), "steps");
   f.insert(at, "converged");
   return f;
@@ -41,7 +41,7 @@ Summary readSummary(const fs::path& runDir) {
   const fs::path file = runDir / "summary.json";
   if (!fs::exists(file)) return s;
   try {
-    const auto j = nlohmann::json::parse(io::readFile(file));
+    const auto j = nlohmann::json::parse(platform::readFile(file));
     for (const auto& f : resultFields()) {
       double v = std::nan("");
       if (j.contains(f)) {
@@ -62,7 +62,7 @@ Summary readSummary(const fs::path& runDir) {
 bool caseDone(const fs::path& dir, const SweepCase& c) {
   if (!c.error.empty()) return false;
   const fs::path run = caseDir(dir, c.study);
-  return io::finishedSteps(run) >= 0 && readSummary(run).ok;
+  return output::finishedSteps(run) >= 0 && readSummary(run).ok;
 }
 
 std::string lastLines(const std::string& text, int n) {
@@ -90,10 +90,10 @@ std::string pointId(const std::string& caseId) {
 
 // The two tables being built, with their columns.
 struct Tables {
-  io::CsvWriter all, mean;
+  output::CsvWriter all, mean;
 };
 
-Tables startTables(const io::Study& study, const std::vector<std::string>& fields,
+Tables startTables(const config::Study& study, const std::vector<std::string>& fields,
                    const fs::path& dir) {
   const auto varied = study.variedKeys();
   std::vector<std::string> all{"case", "id", "seed"}, mean{"point", "id"};
@@ -105,15 +105,15 @@ Tables startTables(const io::Study& study, const std::vector<std::string>& field
     mean.push_back(f + "_mean");
     mean.push_back(f + "_std");
   }
-  return {io::CsvWriter::inMemory(std::move(all), dir / "sweep.csv"),
-          io::CsvWriter::inMemory(std::move(mean), dir / "sweep_mean.csv")};
+  return {output::CsvWriter::inMemory(std::move(all), dir / "sweep.csv"),
+          output::CsvWriter::inMemory(std::move(mean), dir / "sweep_mean.csv")};
 }
 
 // One row of sweep_mean.csv: the point's values and, per result, the mean and the sample
 // standard deviation (n - 1) over its seeds: the spread a further seed would show; an
 // empty field for one seed (there is no spread to give).
-void meanRow(io::CsvWriter& mean, const io::StudyCase& first, const std::vector<Summary>& got,
-             const std::vector<std::string>& fields) {
+void meanRow(output::CsvWriter& mean, const config::StudyCase& first,
+             const std::vector<Summary>& got, const std::vector<std::string>& fields) {
   mean.add(first.point).add(pointId(first.id));
   for (const auto& v : first.values) mean.add(v);
   mean.add(got.size());
@@ -132,7 +132,8 @@ void meanRow(io::CsvWriter& mean, const io::StudyCase& first, const std::vector<
 
 }  // namespace
 
-int aggregate(const io::Study& study, const std::vector<SweepCase>& cases, const fs::path& dir) {
+int aggregate(const config::Study& study, const std::vector<SweepCase>& cases,
+              const fs::path& dir) {
   const auto fields = resultFields();
   Tables t = startTables(study, fields, dir);
   int done = 0;
@@ -155,19 +156,20 @@ int aggregate(const io::Study& study, const std::vector<SweepCase>& cases, const
     if (!got.empty()) meanRow(t.mean, cases[k].study, got, fields);
     k = end;
   }
-  io::writeFileAtomic(dir / "sweep.csv", t.all.text());
-  io::writeFileAtomic(dir / "sweep_mean.csv", t.mean.text());
+  platform::writeFileAtomic(dir / "sweep.csv", t.all.text());
+  platform::writeFileAtomic(dir / "sweep_mean.csv", t.mean.text());
   return done;
 }
 
-void makeSweepFigures(const io::Study& study, const fs::path& dir) {
-  const std::string python = io::findPython({"matplotlib"});
+void makeSweepFigures(const config::Study& study, const fs::path& dir) {
+  const std::string python = platform::findPython({"matplotlib"});
   const fs::path script = dir / "figures" / "kerf_sweep_figures.py";
   fs::create_directories(script.parent_path());
-  io::writeFileAtomic(script, scripts::kSweepFigures);  // kept: users may adjust and re-run it
+  platform::writeFileAtomic(script,
+                            scripts::kSweepFigures);  // kept: users may adjust and re-run it
   std::string results;
   for (const auto& r : study.plot.results) results += (results.empty() ? "" : ",") + r;
-  const io::ProcessResult r = io::runProcess(
+  const platform::ProcessResult r = platform::runProcess(
       {python, script.string(), dir.string(), study.plot.x, study.plot.curves, results});
   if (r.exitCode != 0)
     throw std::runtime_error(

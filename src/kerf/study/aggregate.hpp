@@ -7,23 +7,23 @@
 #include <string>
 #include <vector>
 
-#include "kerf/io/study.hpp"
+#include "kerf/config/study_file.hpp"
 
 namespace kerf::study {
 
 /// One case of the study; `error` is set when the case cannot even be built (an invalid
 /// value in its [[case]]): it is then reported as failed without being run.
 struct SweepCase {
-  io::StudyCase study;
+  config::StudyCase study;
   std::string error;
 };
 
 /// Every case of the study; a case whose config is invalid comes back with `error` set
-/// (io::expandAll), so it costs only its own runs and is reported as failed.
-std::vector<SweepCase> expandTolerant(const io::Study& study);
+/// (config::expandAll), so it costs only its own runs and is reported as failed.
+std::vector<SweepCase> expandTolerant(const config::Study& study);
 
 /// DIR/cases/<id>: the case's run directory.
-std::filesystem::path caseDir(const std::filesystem::path& dir, const io::StudyCase& c);
+std::filesystem::path caseDir(const std::filesystem::path& dir, const config::StudyCase& c);
 
 /// The results in sweep.csv, in this order: summaryFields() plus `converged` (a flag, 0/1).
 std::vector<std::string> resultFields();
@@ -36,19 +36,19 @@ struct Summary {
 };
 Summary readSummary(const std::filesystem::path& runDir);
 
-/// A case is done when its run is finished (its marker, io::kFinishedFile, which the end
+/// A case is done when its run is finished (its marker, output::kFinishedFile, which the end
 /// phase writes last) and its summary.json reads back: any other is run again (resumed
 /// from its checkpoint, which redoes only what is missing), never counted done.
 bool caseDone(const std::filesystem::path& dir, const SweepCase& c);
 
 /// Writes DIR/sweep.csv and DIR/sweep_mean.csv from the finished cases; returns how many
 /// are done.
-int aggregate(const io::Study& study, const std::vector<SweepCase>& cases,
+int aggregate(const config::Study& study, const std::vector<SweepCase>& cases,
               const std::filesystem::path& dir);
 
 /// Writes DIR/figures/kerf_sweep_figures.py (kept: users may adjust and re-run it) and runs
 /// it on sweep_mean.csv. Throws std::runtime_error with the end of Python's error output.
-void makeSweepFigures(const io::Study& study, const std::filesystem::path& dir);
+void makeSweepFigures(const config::Study& study, const std::filesystem::path& dir);
 
 /// The last `n` lines of `text` (trailing line ends dropped): the end of a log.
 std::string lastLines(const std::string& text, int n);

@@ -13,11 +13,11 @@
 #include <set>
 #include <thread>
 
-#include "kerf/io/config.hpp"
-#include "kerf/io/exit_codes.hpp"
-#include "kerf/io/process.hpp"
-#include "kerf/io/run_output.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/output/run_files.hpp"
+#include "kerf/output/table.hpp"
+#include "kerf/platform/child_process.hpp"
+#include "kerf/platform/exit_codes.hpp"
 
 namespace kerf::study {
 namespace fs = std::filesystem;
@@ -91,13 +91,13 @@ fs::path caseToml(const fs::path& dir, const SweepCase& c) {
   return dir / "cases" / (c.study.id + ".toml");
 }
 
-/// Takes a case's run directory (io::openRunDirectory), creating it; nullptr when another
+/// Takes a case's run directory (output::openRunDirectory), creating it; nullptr when another
 /// process holds it (`holder` then says which).
-std::unique_ptr<io::RunDirectoryLock> claimCase(const fs::path& cdir, std::string* holder) {
+std::unique_ptr<output::RunDirectoryLock> claimCase(const fs::path& cdir, std::string* holder) {
   fs::create_directories(cdir);
   try {
-    return io::openRunDirectory(cdir);
-  } catch (const io::RunDirectoryBusy& e) {
+    return output::openRunDirectory(cdir);
+  } catch (const output::RunDirectoryBusy& e) {
     *holder = e.what();
     return nullptr;
   }
@@ -114,7 +114,7 @@ class Runner {
     pid_t pid = -1;
     const SweepCase* c = nullptr;
     Clock::time_point start;
-    std::shared_ptr<io::RunDirectoryLock> lock;  // held (with the child) until finish()
+    std::shared_ptr<output::RunDirectoryLock> lock;  // held (with the child) until finish()
   };
   enum class Claim { Started, Ended, Busy };
   Claim start(const SweepCase& c);
@@ -134,11 +134,11 @@ Runner::Claim Runner::start(const SweepCase& c) {
   const fs::path cdir = caseDir(dir_, c.study);
   const fs::path log = caseLog(dir_, c);
   std::string holder;
-  std::shared_ptr<io::RunDirectoryLock> lock;
+  std::shared_ptr<output::RunDirectoryLock> lock;
   try {
     lock = claimCase(cdir, &holder);
   } catch (const std::exception& e) {
-    progress_.failed(c, io::kFailed, e.what());
+    progress_.failed(c, platform::kFailed, e.what());
     return Claim::Ended;
   }
   if (!lock) {
@@ -149,7 +149,7 @@ Runner::Claim Runner::start(const SweepCase& c) {
   if (!c.error.empty()) {
     const std::string msg = "kerf sweep: this case cannot be built: " + c.error + "\n";
     std::ofstream(cdir / "run.log", std::ios::app) << msg;
-    progress_.failed(c, io::kBadInput, lastLines(msg, 5));
+    progress_.failed(c, platform::kBadInput, lastLines(msg, 5));
     return Claim::Ended;
   }
   if (caseDone(dir_, c)) {
@@ -158,22 +158,22 @@ Runner::Claim Runner::start(const SweepCase& c) {
   }
   // A log left by a sweep that was killed is kept: the new run appends to it.
   std::vector<std::string> args{"kerf", "run"};
-  if (fs::exists(cdir / io::kCheckpointFile)) {
+  if (fs::exists(cdir / output::kCheckpointFile)) {
     args.insert(args.end(), {"--resume", "--out", cdir.string()});
   } else {
-    io::clearRunDirectory(cdir);  // nothing to keep before the first checkpoint
+    output::clearRunDirectory(cdir);  // nothing to keep before the first checkpoint
     const fs::path toml = caseToml(dir_, c);
-    io::writeFileAtomic(toml, io::toToml(c.study.config));
+    platform::writeFileAtomic(toml, config::toToml(c.study.config));
     args.insert(args.end(), {toml.string(), "--out", cdir.string()});
   }
   args.insert(args.end(), {o_.fixedThreads ? "--threads" : "--max-threads",
                            std::to_string(o_.threads), "--quiet"});
-  io::ChildOutput out;
+  platform::ChildOutput out;
   out.log = log;
   out.passFd = lock->fd();
-  out.env = {fmt::format("{}={}", io::kLockFdVariable, io::kPassedFd),
-             fmt::format("{}={}", io::kSweepPidVariable, ::getpid())};
-  running_.push_back({io::startProcess(args, out, o_.exe), &c, Clock::now(), lock});
+  out.env = {fmt::format("{}={}", output::kLockFdVariable, platform::kPassedFd),
+             fmt::format("{}={}", output::kSweepPidVariable, ::getpid())};
+  running_.push_back({platform::startProcess(args, out, o_.exe), &c, Clock::now(), lock});
   return Claim::Started;
 }
 
@@ -183,14 +183,14 @@ void Runner::finish(const Running& r, int code) {
   const fs::path cdir = caseDir(dir_, c.study);
   const fs::path log = caseLog(dir_, c);
   fs::create_directories(cdir);
-  const std::string text = fs::exists(log) ? io::readFile(log) : std::string();
+  const std::string text = fs::exists(log) ? platform::readFile(log) : std::string();
   std::ofstream(cdir / "run.log", std::ios::app | std::ios::binary) << text;
   fs::remove(log);
   if (const fs::path toml = caseToml(dir_, c); fs::exists(toml))
     fs::rename(toml, cdir / "case.toml");
   if (code == 0) {
     progress_.finished(c, readSummary(cdir), seconds, "");
-  } else if (code == io::kInterrupted) {
+  } else if (code == platform::kInterrupted) {
     progress_.line(fmt::format("case {} interrupted; its checkpoint is kept, a re-run resumes it",
                                c.study.id));
   } else {
@@ -200,7 +200,7 @@ void Runner::finish(const Running& r, int code) {
 
 CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
   gSignal = 0;  // SIGINT and SIGTERM set it while the scope lives
-  const io::SignalScope signals(onSignal);
+  const platform::SignalScope signals(onSignal);
   const auto t0 = Clock::now();
   std::vector<const SweepCase*> pending(todo.begin(), todo.end());
   bool forwarded = false;
@@ -217,7 +217,7 @@ CaseRunResult Runner::run(const std::vector<const SweepCase*>& todo) {
       for (const auto& r : running_) ::kill(r.pid, gSignal);
       forwarded = true;
     }
-    const io::Finished f = io::reapFinished();
+    const platform::Finished f = platform::reapFinished();
     if (f.pid == 0) {
       progress_.live(static_cast<int>(running_.size()), t0);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -248,10 +248,10 @@ std::vector<FinishedRun> finishedRuns(const std::vector<fs::path>& sweeps) {
       if (e.is_directory()) dirs.push_back(e.path());
     std::sort(dirs.begin(), dirs.end());  // the first match wins, whatever the file system's order
     for (const auto& d : dirs) {
-      if (io::finishedSteps(d) < 0 || !readSummary(d).ok) continue;  // not finished (or no run)
+      if (output::finishedSteps(d) < 0 || !readSummary(d).ok) continue;  // not finished (or no run)
       try {
-        out.push_back(
-            {d, io::parseConfig(io::readFile(d / "config.toml"), (d / "config.toml").string())});
+        out.push_back({d, config::parseConfig(platform::readFile(d / "config.toml"),
+                                              (d / "config.toml").string())});
       } catch (const std::exception&) {  // not a run kerf can read back: not reusable
       }
     }
@@ -268,7 +268,8 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
   std::size_t reused = 0;
   for (const auto* c : mine) {
     const fs::path cdir = caseDir(dir, c->study);
-    if (!c->error.empty() || caseDone(dir, *c) || fs::exists(cdir / io::kCheckpointFile)) continue;
+    if (!c->error.empty() || caseDone(dir, *c) || fs::exists(cdir / output::kCheckpointFile))
+      continue;
     const auto it = std::find_if(runs.begin(), runs.end(), [&](const FinishedRun& r) {
       return sameRun(r.config, c->study.config);
     });
@@ -277,24 +278,24 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
     // lock) and the source's (nobody writes it while it is copied). A busy one is not reused.
     std::string holder;
     const auto here = claimCase(cdir, &holder);
-    if (!here || caseDone(dir, *c) || fs::exists(cdir / io::kCheckpointFile)) continue;
-    std::unique_ptr<io::RunDirectoryLock> source;
+    if (!here || caseDone(dir, *c) || fs::exists(cdir / output::kCheckpointFile)) continue;
+    std::unique_ptr<output::RunDirectoryLock> source;
     try {
-      source = io::openRunDirectory(it->dir);
+      source = output::openRunDirectory(it->dir);
     } catch (const std::exception&) {
       continue;
     }
     // The marker last: a copy cut short is no finished case (its checkpoint resumes it).
-    io::clearRunDirectory(cdir);
+    output::clearRunDirectory(cdir);
     for (const auto& e : fs::directory_iterator(it->dir)) {
       const std::string name = e.path().filename().string();
-      if (name != io::kLockFile && name != io::kFinishedFile)
+      if (name != output::kLockFile && name != output::kFinishedFile)
         fs::copy(e.path(), cdir / name, fs::copy_options::recursive);
     }
     std::ofstream(cdir / "run.log", std::ios::app) << fmt::format(
         "kerf sweep: reused the finished run {} (every key the same but name and deviations)\n",
         fs::absolute(it->dir).string());
-    fs::copy_file(it->dir / io::kFinishedFile, cdir / io::kFinishedFile);
+    fs::copy_file(it->dir / output::kFinishedFile, cdir / output::kFinishedFile);
     ++reused;
   }
   return reused;
@@ -303,7 +304,7 @@ std::size_t reuseFinished(const std::vector<const SweepCase*>& mine, const fs::p
 }  // namespace
 
 bool sameRun(const Config& a, const Config& b) {
-  return io::runDifferences(a, b, "other").empty();
+  return config::runDifferences(a, b, "other").empty();
 }
 
 CaseRunResult runCases(const std::vector<const SweepCase*>& mine, const fs::path& dir,
@@ -339,8 +340,8 @@ std::string foreignResults(const std::vector<SweepCase>& cases, const fs::path& 
     std::vector<std::string> diff;
     try {
       // The name is a label, not the run: a case reused from another sweep keeps its own.
-      diff = io::runDifferences(io::parseConfig(io::readFile(ran), ran.string()), c.study.config,
-                                "this study");
+      diff = config::runDifferences(config::parseConfig(platform::readFile(ran), ran.string()),
+                                    c.study.config, "this study");
     } catch (const std::exception& e) {
       diff = {e.what()};
     }

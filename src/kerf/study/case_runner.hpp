@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "kerf/io/config.hpp"
+#include "kerf/config/config_toml.hpp"
 #include "kerf/study/aggregate.hpp"
 
 namespace kerf::study {

@@ -8,8 +8,8 @@
 #include <stop_token>
 #include <thread>
 
-#include "kerf/io/config.hpp"
-#include "kerf/io/table.hpp"
+#include "kerf/config/config_toml.hpp"
+#include "kerf/output/table.hpp"
 
 #ifdef KERF_HAVE_MPI
 #include <mpi.h>
@@ -48,7 +48,7 @@ std::string markerText(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) return "";
   try {
-    return io::readFile(file);
+    return platform::readFile(file);
   } catch (const std::exception&) {
     return "";
   }
@@ -88,8 +88,8 @@ std::chrono::milliseconds rankTimeout() {
   const char* v = std::getenv(kName);
   if (!v || !*v) return std::chrono::seconds(600);
   double s = 0.0;
-  if (!io::parseDouble(v, s) || !(s > 0.0) || s > 1e7)
-    throw io::ConfigError(fmt::format(
+  if (!output::parseDouble(v, s) || !(s > 0.0) || s > 1e7)
+    throw config::ConfigError(fmt::format(
         "{}='{}': must be a number of seconds in (0, 1e7] (how long rank 0 waits for a sign "
         "of life from another rank)",
         kName, v));
@@ -110,7 +110,7 @@ Heartbeat::Heartbeat(const Ranks& r, const fs::path& dir, std::chrono::milliseco
   impl_->thread = std::jthread([this, file, tag, interval](std::stop_token stop) {
     for (long beat = 0; !stop.stop_requested(); ++beat) {
       try {
-        io::writeFileAtomic(file, fmt::format("alive {} {}\n", tag, beat));
+        platform::writeFileAtomic(file, fmt::format("alive {} {}\n", tag, beat));
       } catch (const std::exception&) {
         // A beat that cannot be written is a missed beat: rank 0 reports the rank if
         // they stay missing, which is what it should do when DIR is unwritable.
@@ -137,7 +137,7 @@ std::vector<int> barrier(const Ranks& r, const fs::path& dir, std::chrono::milli
 #endif
   const std::string done = fmt::format("done {}\n", jobTag());
   if (r.rank != 0) {  // only rank 0 aggregates, so only it waits
-    io::writeFileAtomic(marker(dir, r.rank, "done"), done);
+    platform::writeFileAtomic(marker(dir, r.rank, "done"), done);
     return {};
   }
   struct Watch {
