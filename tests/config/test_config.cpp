@@ -179,6 +179,17 @@ TEST(ConfigToml, EveryFieldRoundTripsExactly) {
   expectSameConfig(c, back);
 }
 
+TEST(ConfigToml, StringsAreBasicStringsWithTomlEscapes) {
+  // A run's config.toml is read back by resume and compared as text: the escapes are fixed.
+  Config c = presetConfig("tiny");
+  c.deviations = {"quote \" backslash \\ newline \n tab \t", "ctrl \x01\x1f del \x7f", "5 \u00b5m"};
+  const std::string text = toToml(c);
+  EXPECT_NE(text.find(R"("quote \" backslash \\ newline \n tab \t")"), std::string::npos) << text;
+  EXPECT_NE(text.find(R"("ctrl \u0001\u001F del \u007F")"), std::string::npos) << text;
+  EXPECT_NE(text.find("\"5 \u00b5m\""), std::string::npos) << text;  // UTF-8 kept as it is
+  EXPECT_EQ(parseConfig(text, "escapes.toml").deviations, c.deviations);
+}
+
 TEST(ConfigToml, EveryKeyOnItsOwnLineWithUnitAndMeaning) {
   const std::string text = toToml(presetConfig("quick"));
   std::string section;

@@ -1,8 +1,11 @@
 // Text helpers of the config code: names close to a typo, TOML strings and numbers.
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cctype>
+#include <sstream>
+#include <utility>
 
 #include "kerf/config/registry.hpp"
 
@@ -49,48 +52,17 @@ std::string closest(std::string_view typed, const std::vector<std::string>& cand
 }
 
 std::string joined(const std::vector<std::string>& v, std::string_view sep) {
-  std::string out;
-  for (std::size_t i = 0; i < v.size(); ++i) {
-    if (i) out += sep;
-    out += v[i];
-  }
-  return out;
+  return fmt::format("{}", fmt::join(v, sep));
 }
 
-/// TOML basic string with escapes.
+/// TOML basic string with escapes: toml++'s formatter with no literal, multi-line or
+/// real-tab strings, so every string is a basic string ("..."), UTF-8 kept as it is and
+/// control characters escaped (\n, \t, \u001F, ...).
 std::string tomlString(std::string_view s) {
-  std::string out = "\"";
-  for (const char ch : s) {
-    switch (ch) {
-      case '"':
-        out += "\\\"";
-        break;
-      case '\\':
-        out += "\\\\";
-        break;
-      case '\n':
-        out += "\\n";
-        break;
-      case '\t':
-        out += "\\t";
-        break;
-      case '\r':
-        out += "\\r";
-        break;
-      case '\b':
-        out += "\\b";
-        break;
-      case '\f':
-        out += "\\f";
-        break;
-      default:
-        if (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f)
-          out += fmt::format("\\u{:04X}", static_cast<unsigned>(static_cast<unsigned char>(ch)));
-        else
-          out += ch;
-    }
-  }
-  return out + "\"";
+  std::ostringstream out;
+  out << toml::toml_formatter{toml::value<std::string>{std::string(s)},
+                              toml::format_flags::allow_unicode_strings};
+  return std::move(out).str();
 }
 
 /// Shortest text that reads back as the same double ("0.3", "2e-06", "10").

@@ -1,6 +1,7 @@
 #include "kerf/output/table.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -108,12 +109,7 @@ std::vector<Record> scanRecords(std::string_view text) {
 }
 
 std::string joinColumns(const std::vector<std::string>& columns) {
-  std::string s;
-  for (std::size_t i = 0; i < columns.size(); ++i) {
-    if (i) s += ", ";
-    s += columns[i];
-  }
-  return s;
+  return fmt::format("{}", fmt::join(columns, ", "));
 }
 
 }  // namespace

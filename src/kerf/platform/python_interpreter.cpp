@@ -1,5 +1,7 @@
 #include "kerf/platform/python_interpreter.hpp"
 
+#include <fmt/format.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -19,11 +21,7 @@ std::string findPython(const std::vector<std::string>& modules) {
   candidates.emplace_back("/usr/bin/python3");
   candidates.emplace_back("python3");
   std::string imports = "import sys";
-  std::string names;
-  for (const auto& m : modules) {
-    imports += "; import " + m;
-    names += (names.empty() ? "" : ", ") + m;
-  }
+  for (const auto& m : modules) imports += "; import " + m;
   std::string tried;
   for (const auto& py : candidates) {
     if (py.find('/') != std::string::npos && !std::filesystem::exists(py)) continue;
@@ -40,7 +38,8 @@ std::string findPython(const std::vector<std::string>& modules) {
     while (!why.empty() && why.back() == '\n') why.pop_back();
     tried += "\n  " + py + ": " + (why.empty() ? "exit " + std::to_string(r.exitCode) : why);
   }
-  throw std::runtime_error("no Python 3 interpreter imports [" + names + "]; tried:" + tried +
+  throw std::runtime_error("no Python 3 interpreter imports [" +
+                           fmt::format("{}", fmt::join(modules, ", ")) + "]; tried:" + tried +
                            "\n(install the Debian packages, e.g. python3-matplotlib python3-vtk9,"
                            " or set KERF_PYTHON to an interpreter that has them)");
 }
