@@ -46,7 +46,6 @@ struct Prepared {
   config::Study study;
   std::vector<study::SweepCase> cases;
   fs::path dir;
-  std::chrono::milliseconds rankTimeout{};
 };
 
 // The sweep directory's own lock (DIR/kerf.lock), held while this process reads or writes
@@ -66,7 +65,6 @@ Prepared prepare(const SweepOptions& o) {
   try {
     p.study = config::loadStudy(o.study);
     p.cases = study::expandTolerant(p.study);
-    p.rankTimeout = study::rankTimeout();
   } catch (const config::ConfigError& e) {
     throw BadInput(e.what());
   }
@@ -128,7 +126,6 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
   if (!o.quiet && ranks.size > 1)
     std::printf("rank %d of %d: %zu of %zu cases\n", ranks.rank, ranks.size, mine.size(),
                 p.cases.size());
-  const study::Heartbeat alive(ranks, p.dir);
   const study::CaseRunResult r = study::runCases(mine, p.dir, ro);
   if (r.interrupted) return kInterrupted;
   return r.failed > 0 ? kFailed : kOk;
@@ -176,20 +173,20 @@ int runRanks(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks
     code = runMine(o, p, ranks);
     if (code == kInterrupted) return code;
   }
-  const std::vector<int> dead = study::barrier(ranks, p.dir, p.rankTimeout);
+  study::barrier(ranks);
   if (ranks.rank != 0) return code;
-  if (!dead.empty()) {
-    std::fprintf(stderr, "kerf sweep: %s\n",
-                 study::deadRanksMessage(dead, ranks, p.dir, p.rankTimeout).c_str());
-    code = kFailed;
-  }
   const int end = finishSweep(o, p);
   return code != kOk ? code : end;
 }
 
 int runSweep(const SweepOptions& o, int* argc, char*** argv) {
   const Prepared p = prepare(o);
-  const study::Ranks ranks = study::detectRanks(argc, argv);
+  study::Ranks ranks;
+  try {
+    ranks = study::detectRanks(argc, argv);
+  } catch (const config::ConfigError& e) {
+    throw BadInput(e.what());
+  }
   int code = kOk;
   try {
     code = runRanks(o, p, ranks);

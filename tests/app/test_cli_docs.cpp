@@ -171,7 +171,8 @@ TEST(CliDocs, ReadmeCommandTableListsEverySubcommandAndItsOptions) {
 }
 
 // One version: `kerf --version` prints the CMake project's version, and README, the
-// changelog's newest entry and CITATION.cff give the same.
+// changelog's newest released entry (the first heading after "Unreleased") and
+// CITATION.cff give the same.
 TEST(CliDocs, ReadmeChangelogAndCitationGiveKerfsVersion) {
   const auto r = kerf("--version");
   ASSERT_EQ(r.code, 0) << r.output();
@@ -183,7 +184,8 @@ TEST(CliDocs, ReadmeChangelogAndCitationGiveKerfsVersion) {
   EXPECT_NE(platform::readFile(root / "README.md").find("kerf " + version), std::string::npos)
       << "README.md does not name kerf " << version;
   const std::string changelog = platform::readFile(root / "CHANGELOG.md");
-  ASSERT_TRUE(std::regex_search(changelog, m, std::regex(R"(\n## (\S+))"))) << "no version heading";
+  ASSERT_TRUE(std::regex_search(changelog, m, std::regex(R"(\n## (?!Unreleased\b)(\S+))")))
+      << "no version heading";
   EXPECT_EQ(m[1], version) << "CHANGELOG.md's newest entry";
   const std::string citation = platform::readFile(root / "CITATION.cff");
   EXPECT_NE(citation.find("\nversion: " + version + "\n"), std::string::npos)
