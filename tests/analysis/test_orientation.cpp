@@ -1,11 +1,10 @@
-#include "kerf/analysis/orientation.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 #include <vector>
 
+#include "kerf/analysis/orientation.hpp"
 #include "kerf/geom/random.hpp"
 
 namespace kerf::analysis {

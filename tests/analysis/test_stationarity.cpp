@@ -1,10 +1,9 @@
-#include "kerf/analysis/stationarity.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
+#include "kerf/analysis/stationarity.hpp"
 #include "kerf/geom/random.hpp"
 
 namespace kerf::analysis {

@@ -1,7 +1,5 @@
 // The post-processing of MODEL.md 6 from step records alone (evaluateRun): the window,
 // the sine fit and its robust companions, on records whose answers are known exactly.
-#include "kerf/saw/evaluate.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "kerf/saw/config.hpp"
+#include "kerf/saw/evaluate.hpp"
 #include "kerf/saw/removal.hpp"
 
 namespace kerf::saw {

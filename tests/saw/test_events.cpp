@@ -1,5 +1,3 @@
-#include "kerf/saw/events.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +11,7 @@
 #include <vector>
 
 #include "kerf/geom/random.hpp"
+#include "kerf/saw/events.hpp"
 
 // Allocation counter for NoAllocationWhenWarm (the only replacement of operator new in
 // test_saw; replaceable per [replacement.functions]).

@@ -1,14 +1,13 @@
 // The geometry of grains.inflow_fill (saw/inflow.hpp): the ray to the profile, the sectors
 // ahead of the wire, and the gap and grain volumes per sector, against the initial kerf's
 // exact geometry (a semicircle of 25 chords on a circle of R0 about the wire's centre).
-#include "kerf/saw/inflow.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
 #include "kerf/dem/materials.hpp"
+#include "kerf/saw/inflow.hpp"
 #include "kerf/saw/ingot_profile.hpp"
 
 namespace kerf::saw {

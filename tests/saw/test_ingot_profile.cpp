@@ -1,5 +1,3 @@
-#include "kerf/saw/ingot_profile.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -7,6 +5,7 @@
 #include <vector>
 
 #include "kerf/geom/random.hpp"
+#include "kerf/saw/ingot_profile.hpp"
 
 namespace kerf::saw {
 namespace {

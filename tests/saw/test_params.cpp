@@ -1,11 +1,11 @@
 // The sawing process's SI parameters, built once from the user-unit Config:
 // each conversion and parsed choice, against the units the keys are documented in.
-#include "kerf/saw/params.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <stdexcept>
+
+#include "kerf/saw/params.hpp"
 
 namespace kerf::saw {
 

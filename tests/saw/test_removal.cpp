@@ -1,11 +1,11 @@
-#include "kerf/saw/removal.hpp"
-
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <vector>
+
+#include "kerf/saw/removal.hpp"
 
 namespace kerf::saw {
 namespace {
