@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/kerf_cli.hpp"
@@ -18,6 +19,16 @@ Result runKerf(const std::string& args) {
 }
 
 // The fields every scene reports, with the relations that hold whatever the machine.
+// Golden state_hash values of the scenes as the tests below run them: a value that changes
+// means that the DEM's results changed (the sawing scene is the process's DEM period, the
+// box a bare world of the preset's contact model). A change of them must be meant, and
+// explained in its commit, with the new values copied from the failure's message. (The bytes
+// hold for this compiler and libm, as in DeterminismGolden.)
+constexpr const char* kSawingGolden = "c35d7fb1cdc56586";       // tiny, --warmup 50 --steps 5
+constexpr const char* kBoxGolden = "dc854a38e350e3b9";          // 40 grains, --warmup 20000
+constexpr const char* kSawingCurveGolden = "2970e2e3f3679694";  // tiny, --warmup 50, 2 x 5
+constexpr const char* kBoxCurveGolden = "0930e5c8aee0451e";     // 40 grains, --warmup 2000
+
 nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps) {
   EXPECT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(r.out);  // one JSON line on stdout
@@ -91,6 +102,7 @@ TEST(BenchCommandSlow, SawingSceneClosesTheGapBeforeTiming) {
   const nlohmann::json j = checkedJson(r, "sawing", 5);
   EXPECT_EQ(j.at("preset"), "tiny");
   EXPECT_EQ(j.at("grains"), 120);  // the preset's grains
+  EXPECT_EQ(j.at("state_hash"), kSawingGolden);
   const auto& s = j.at("setup");
   EXPECT_GT(s.at("approach_steps").get<double>(), 0.0);
   EXPECT_LT(s.at("wire_gap_after_approach_um").get<double>(),
@@ -106,6 +118,7 @@ TEST(BenchCommandSlow, BoxScenePoursAndSettlesTheGrains) {
       runKerf("bench --scene box --grains 40 --steps 5 --warmup 20000 --threads 1 --json");
   const nlohmann::json j = checkedJson(r, "box", 5);
   EXPECT_EQ(j.at("grains"), 40);
+  EXPECT_EQ(j.at("state_hash"), kBoxGolden);
   EXPECT_GT(j.at("coordination_number").get<double>(), 2.0);
   EXPECT_LT(j.at("setup").at("kinetic_energy_per_m_g_d50").get<double>(), 0.1);
 }
@@ -115,8 +128,10 @@ TEST(BenchCommandSlow, ThreadCurveTimesEveryCountFromTheSameState) {
   // fresh scene. So the counts see the same contacts and end in the same state; a count
   // that went on from where the one before it stopped would not (the third row, one thread
   // again, checks that). Both ways a scene is kept: a process (sawing) and a bare world (box).
-  for (const std::string scene :
-       {"sawing --preset tiny --warmup 50", "box --grains 40 --warmup 2000"}) {
+  const std::pair<std::string, std::string> scenes[] = {
+      {"sawing --preset tiny --warmup 50", kSawingCurveGolden},
+      {"box --grains 40 --warmup 2000", kBoxCurveGolden}};
+  for (const auto& [scene, golden] : scenes) {
     const Result r =
         runKerf("bench --scene " + scene + " --steps 5 --repeat 2 --thread-curve 1,2,1 --json");
     ASSERT_EQ(r.code, 0) << scene << "\n" << r.err;
@@ -130,7 +145,7 @@ TEST(BenchCommandSlow, ThreadCurveTimesEveryCountFromTheSameState) {
     for (std::size_t k = 0; k < rows.size(); ++k) {
       const auto& row = rows[k];
       EXPECT_EQ(row.at("threads"), k == 1 ? 2 : 1);
-      EXPECT_EQ(row.at("state_hash"), rows[0].at("state_hash")) << scene << " row " << k;
+      EXPECT_EQ(row.at("state_hash"), golden) << scene << " row " << k;
       EXPECT_EQ(row.at("contacts_per_step"), rows[0].at("contacts_per_step")) << scene;
       EXPECT_EQ(row.at("round_steps_per_s").size(), 2u);
       EXPECT_NEAR(row.at("grain_steps_per_s").get<double>(),

@@ -1,18 +1,23 @@
 // The sawing process in-process: set-up facts, determinism across thread counts, and
 // the behaviour of a small run (issues 3 and 4).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <omp.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <numbers>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
+#include "kerf/dem/state_hash.hpp"
 #include "kerf/io/checkpoint.hpp"
 #include "kerf/io/presets.hpp"
 #include "kerf/io/run_output.hpp"
@@ -503,4 +508,122 @@ TEST(ProcessSlow, TheWindowAndTheRateMemoryKeepTheProfileOnTheWiresMeshAndResume
   EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin(), b.end()));
   EXPECT_EQ(p.steps().back().scale, q.steps().back().scale);
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+// The hash (dem::StateHash) of everything a run's next steps depend on, as its checkpoint
+// stores it (SawingProcess::serialize: the DEM state, the profile, the random state, the
+// records, the feed, the waiting grains, the open events), then of the run's evaluation
+// (Results) after `steps` process steps of `c` on `threads` threads.
+struct ProcessHashes {
+  std::uint64_t state = 0, results = 0;
+  int events = 0;      // removal events over the run
+  bool moved = false;  // the profile moved in a step
+};
+// A checkpoint's archive (io::ArchiveSaver), with each step's wall-clock time
+// (StepRecord::wallSeconds, the one field that is not a result) set to 0.
+struct WithoutWallClock {
+  io::ArchiveSaver saver;
+  template <class T>
+  void operator()(const T& v) {
+    if constexpr (std::is_same_v<T, std::vector<saw::StepRecord>>) {
+      std::vector<saw::StepRecord> records = v;
+      for (saw::StepRecord& r : records) r.wallSeconds = 0.0;
+      saver(records);
+    } else {
+      saver(v);
+    }
+  }
+};
+ProcessHashes processHashes(const Config& c, int steps, int threads) {
+  omp_set_num_threads(threads);  // the caller's choice (kerf run --threads)
+  saw::SawingProcess p(c);
+  ProcessHashes h;
+  for (int s = 0; s < steps; ++s) {
+    const saw::StepRecord& rec = p.runStep();
+    h.events += rec.events;
+    h.moved = h.moved || rec.moved;
+  }
+  io::ArchiveWriter w;
+  WithoutWallClock archive{io::ArchiveSaver{w}};
+  p.serialize(archive);
+  const std::vector<std::byte> bytes = w.bytes();
+  dem::StateHash state;
+  state.add(std::span<const std::byte>(bytes));
+  h.state = state.h;
+  const saw::Results r = p.results();
+  const double numbers[] = {r.sawingRate,
+                            r.ratePerWireSpeed,
+                            r.kerfWidth,
+                            r.crackWidth,
+                            r.meanKerfWidth,
+                            r.initialKerfWidth,
+                            r.frontMeanRate,
+                            r.maxEventForce,
+                            r.windowRemovalRate,
+                            r.runRemovalRate,
+                            r.removedVolume,
+                            r.feedRate,
+                            r.timeWeightedSawingRate,
+                            r.equivalentFeedRate,
+                            r.windowProcessTime,
+                            r.windowWireLoadShare,
+                            r.frontLagFraction,
+                            r.windowWireRemovalShare};
+  const int counts[] = {r.steps,
+                        r.windowSteps,
+                        r.windowEvents,
+                        r.windowWireContactSteps,
+                        r.windowWireBearingSteps,
+                        r.grainsLost,
+                        r.converged ? 1 : 0};
+  dem::StateHash results;
+  results.add(std::span<const double>(numbers));
+  results.add(std::span<const int>(counts));
+  results.add(std::span<const double>(r.meanRate));
+  results.add(std::span<const double>(r.windowMaxForce));
+  results.add(std::span<const double>(r.crackDepth));
+  results.add(std::span<const char>(r.stopReason.data(), r.stopReason.size()));
+  h.results = results.h;
+  omp_set_num_threads(1);
+  return h;
+}
+
+std::string hex(std::uint64_t h) {
+  return fmt::format("0x{:016x}", h);
+}
+}  // namespace
+
+// Golden bytes of the sawing process: the tiny preset as `kerf run --preset tiny` runs it,
+// and the same with every other choice of the profile update, the remeshing, the event
+// force and the wire's removal (ingot.update, ingot.remesh, removal.event_force,
+// wire.ingot_removal), for three process steps on one and two threads (120 grains: the DEM
+// step's loops run serially, DenseSceneOnTwoThreads... is their parallel test). A value that
+// changes means that the results of kerf run changed: a change of them must be meant, and explained
+// in its commit, with the new values copied from the failure's message. (The bytes hold for
+// this compiler and libm, as in DeterminismGolden.)
+TEST(ProcessSlow, TinyRunsGiveTheGoldenBytesOnOneAndTwoThreads) {
+  Config other = io::presetConfig("tiny");
+  other.ingot.update = "normal";
+  other.ingot.remesh = other.ingot.remesh == "window" ? "material" : "window";
+  other.removal.event_force = "total";
+  other.wire.ingot_removal = other.wire.ingot_removal == "preston" ? "none" : "preston";
+  struct Golden {
+    const char* name;
+    Config config;
+    std::uint64_t state, results;
+  };
+  const Golden golden[] = {
+      {"tiny", io::presetConfig("tiny"), 0x70fe97de47951bd1ULL, 0xbaa837e889a407bbULL},
+      {"tiny, the other choices", other, 0x5c4248e3d76b181bULL, 0xa0426aca583a5203ULL},
+  };
+  for (const Golden& g : golden)
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(std::string(g.name) + ", " + std::to_string(threads) + " threads");
+      const ProcessHashes h = processHashes(g.config, 3, threads);
+      EXPECT_GT(h.events, 0);  // the removal ran: an event, and the profile moved
+      EXPECT_TRUE(h.moved);
+      EXPECT_EQ(h.state, g.state) << "state hash " << hex(h.state);
+      EXPECT_EQ(h.results, g.results) << "results hash " << hex(h.results);
+    }
 }
