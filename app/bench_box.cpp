@@ -12,11 +12,11 @@
 #include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/geom/random.hpp"
+#include "kerf/saw/params.hpp"
 
 namespace kerf::app {
 namespace {
 
-constexpr double kUm = 1e-6;
 // ---------------------------------------------------------------------------------------
 // box: N grains of the preset (grit, shapes, lower size bound, contact model) in a closed
 // steel box of width W in x and z, a floor at y = 0, open at the top; gravity along -y as
@@ -78,37 +78,24 @@ double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom:
 
 BoxScene makeBox(const BenchOptions& o, const Config& c) {
   BoxScene b;
-  const geom::GritSpec* spec = geom::findGrit(c.grains.grit);
-  const auto mode = geom::parseShapeMode(c.grains.shape);
-  if (spec == nullptr || !mode)
-    throw BadInput("box scene: the preset's grit or grain shape is unknown");
-  geom::ShapeParams shp;
-  shp.cuts = c.grains.cuts;
-  shp.cutDepthNormal = c.grains.cut_depth_normal;
-  shp.cutDepthElongated = c.grains.cut_depth_elongated;
-  geom::GritDistribution sizes(*spec);
-  if (c.grains.min_diameter_um > 0.0) sizes.setLowerBound(c.grains.min_diameter_um * kUm);
+  const saw::ProcessParams p(c);  // the preset's grains and contact model in SI
+  geom::GritDistribution sizes(*p.grains.grit);
+  if (p.grains.minDiameter > 0.0) sizes.setLowerBound(p.grains.minDiameter);
   b.d50 = sizes.median();
-  geom::Rng rng(c.grains.seed);
+  geom::Rng rng(p.seed);
   std::vector<geom::Grain> grains;
   double volume = 0.0, rMax = 0.0;
   for (int i = 0; i < o.grains; ++i) {
-    grains.push_back(geom::drawGrain(*mode, sizes, shp, rng));
+    grains.push_back(geom::drawGrain(p.grains.mode, sizes, p.grains.shape, rng));
     volume += grains.back().shape.volume();
     rMax = std::max(rMax, grains.back().shape.circumradius());
   }
 
-  dem::WorldParams wp;
-  const double skin = c.contact.skin_um * kUm;
+  const double skin = p.contact.skin;
   const double W = std::max(std::cbrt(volume / kSettledFraction), 4.0 * rMax);
   const double t = 2.0 * rMax + skin;  // wall thickness: no pair across a wall
-  wp.periodLength = W + 2.0 * t;
-  wp.skin = skin;
-  wp.overlapAbortFraction = c.contact.overlap_abort_fraction;
-  wp.pairs = dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
-  wp.normalLaw = dem::parseNormalLaw(c.contact.law);
-  wp.damping = dem::parseDampingModel(c.contact.damping);
-  wp.tangential = dem::parseTangentialModel(c.contact.tangential);
+  // Steel walls, no wire: the contact model without the process's wire friction.
+  const dem::WorldParams wp = p.worldParams(W + 2.0 * t, false);
   b.world = std::make_unique<dem::World>(wp);
   dem::World& world = *b.world;
   const double L = wp.periodLength;
@@ -143,14 +130,13 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
 
   // Time step as the process sets it (MODEL.md 3): C min sqrt(m / k_ref) over the grains,
   // with the stiffer of the grain-grain and grain-wall moduli.
-  double dt = c.contact.dt_s;
+  double dt = p.dtGiven;
   if (dt <= 0.0) {
     const double e = std::max(wp.pairs(dem::kSiliconCarbide, dem::kSiliconCarbide).effectiveModulus,
                               wp.pairs(dem::kSiliconCarbide, dem::kSteel).effectiveModulus);
     dt = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < g.size(); ++i)
-      dt = std::min(dt,
-                    dem::contactTimeStep(wp.normalLaw, g.mass[i], e, g.lc[i], c.contact.dt_safety));
+      dt = std::min(dt, dem::contactTimeStep(wp.normalLaw, g.mass[i], e, g.lc[i], p.dtSafety));
   }
   world.setTimeStep(dt);
   world.prepare();

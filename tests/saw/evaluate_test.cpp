@@ -51,7 +51,7 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
       parts[s][k].maxForce = inWindow ? 5e-3 : 50e-3;
     }
   }
-  const Results r = evaluateRun(c, steps, parts, profile, {}, {}, 0);
+  const Results r = evaluateRun(ProcessParams(c), steps, parts, profile, {}, {}, 0);
   EXPECT_EQ(r.windowSteps, window);
   // Width constant, every step moved, wire off, front advancing, the rates agreeing.
   EXPECT_TRUE(r.converged) << r.stopDetail;
@@ -84,7 +84,7 @@ TEST(EvaluateRun, WindowSineFitAndRobustCompanions) {
   EXPECT_NEAR(r.removedVolume, 60 * V, 1e-12 * 60 * V);
   EXPECT_DOUBLE_EQ(r.maxEventForce, 5e-3);
   // Crack depth of the largest window force on every front partition.
-  const double lc = RemovalModel(c.removal).crackDepth(5e-3);
+  const double lc = RemovalModel(removalParams(c.removal)).crackDepth(5e-3);
   EXPECT_DOUBLE_EQ(r.crackDepth[profile.frontFirst()], lc);
   EXPECT_DOUBLE_EQ(r.crackDepth[0], 0.0);  // flanks had no events
   EXPECT_DOUBLE_EQ(r.kerfWidth, profile.kerfWidth());
@@ -137,7 +137,7 @@ std::vector<std::vector<PartitionRecord>> agreeing(const Config& c, std::vector<
 // `rateFactor`).
 StopCheck stop(const Config& c, std::vector<StepRecord> steps, double rateFactor = 1.0) {
   const auto parts = agreeing(c, steps, rateFactor);
-  return stopCheck(c, steps, parts);
+  return stopCheck(ProcessParams(c), steps, parts);
 }
 
 TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
@@ -247,11 +247,11 @@ TEST(StopRule, TheWindowsRatesMustAgree) {
   auto s3 = steps;
   auto parts = agreeing(c, s3);
   for (auto& r : s3) r.removedVolume /= 3.0;
-  const StopCheck veq = stopCheck(c, s3, parts);
+  const StopCheck veq = stopCheck(ProcessParams(c), s3, parts);
   EXPECT_FALSE(veq.stationary);
   EXPECT_NE(veq.reason.find("feed rate 0.333 times"), std::string::npos) << veq.reason;
   // Without partition records of the same steps the rates cannot be compared.
-  EXPECT_FALSE(stopCheck(c, s3, {}).stationary);
+  EXPECT_FALSE(stopCheck(ProcessParams(c), s3, {}).stationary);
 }
 
 TEST(StopRule, AShortRunIsNotStationaryAndSaysWhy) {
@@ -267,15 +267,16 @@ TEST(EvaluateRun, FrontLagFractionIsTheFittedGapClosingPerFeed) {
   std::vector<std::vector<PartitionRecord>> parts(40, std::vector<PartitionRecord>(41));
   // The gap closes by 0.3 um a step against 1 um of feed a step: 0.3 (a straight line, so
   // the fit is exact up to the round-off of sums of ~1e-5 m values, 1e-9 relative).
-  Results r = evaluateRun(c, records(40, 0, 1e-6, -0.3e-6), parts, profile, {}, {}, 0);
+  Results r =
+      evaluateRun(ProcessParams(c), records(40, 0, 1e-6, -0.3e-6), parts, profile, {}, {}, 0);
   EXPECT_NEAR(r.frontLagFraction, 0.3, 1e-9);
   // A gap that opens: negative. A constant gap: 0.
-  r = evaluateRun(c, records(40, 0, 1e-6, 0.1e-6), parts, profile, {}, {}, 0);
+  r = evaluateRun(ProcessParams(c), records(40, 0, 1e-6, 0.1e-6), parts, profile, {}, {}, 0);
   EXPECT_NEAR(r.frontLagFraction, -0.1, 1e-9);
-  r = evaluateRun(c, records(40, 0, 1e-6, 0.0), parts, profile, {}, {}, 0);
+  r = evaluateRun(ProcessParams(c), records(40, 0, 1e-6, 0.0), parts, profile, {}, {}, 0);
   EXPECT_NEAR(r.frontLagFraction, 0.0, 1e-9);
   // The wire did not advance: no feed to compare with.
-  r = evaluateRun(c, records(40, 0, 0.0, -0.3e-6), parts, profile, {}, {}, 0);
+  r = evaluateRun(ProcessParams(c), records(40, 0, 0.0, -0.3e-6), parts, profile, {}, {}, 0);
   EXPECT_TRUE(std::isnan(r.frontLagFraction));
 }
 
@@ -289,7 +290,8 @@ TEST(EvaluateRun, InitialKerfWidthIsTheInitialProfiles) {
     const IngotProfile start = IngotProfile::initialKerf(
         Vec2(0, 0), 0.5e-6 * c.wire.diameter_um, 1e-6 * c.ingot.initial_gap_um,
         c.ingot.flank_partitions, c.ingot.front_partitions, ratio * 1e-6 * c.ingot.initial_gap_um);
-    const Results r = evaluateRun(c, records(40, 0, 1e-6, 0.0), parts, start, {}, {}, 0);
+    const Results r =
+        evaluateRun(ProcessParams(c), records(40, 0, 1e-6, 0.0), parts, start, {}, {}, 0);
     // um -> m conversions of the config's values against the profile's vertices: round-off
     // of a few ulps of 1e-4 m, far below 1e-15 m.
     EXPECT_NEAR(r.initialKerfWidth, start.kerfWidth(), 1e-15) << ratio;
@@ -302,7 +304,7 @@ TEST(EvaluateRun, StopReasonIsMaxStepsWhenTheLimitEndsAnUnsteadyRun) {
   auto steps = records(40, 10, 1e-6, 0.0);
   const IngotProfile profile = IngotProfile::initialKerf(Vec2(0, 0), 70e-6, 22e-6, 8, 25);
   std::vector<std::vector<PartitionRecord>> parts(40, std::vector<PartitionRecord>(41));
-  const Results r = evaluateRun(c, steps, parts, profile, {}, {}, 0);
+  const Results r = evaluateRun(ProcessParams(c), steps, parts, profile, {}, {}, 0);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.stopReason, "max_steps");
   EXPECT_NE(r.stopDetail.find("rested on the ingot"), std::string::npos) << r.stopDetail;

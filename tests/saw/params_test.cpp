@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 namespace kerf::saw {
 
@@ -37,10 +39,10 @@ TEST(ProcessParams, ConvertEveryUserUnitOnce) {
   EXPECT_TRUE(near(p.grains.minDiameter, 4e-6));
   EXPECT_TRUE(near(p.world.skin, 1e-6));
   EXPECT_EQ(p.world.normalLaw, dem::NormalLaw::NassauerKuna);
-  EXPECT_TRUE(p.radialUpdate);
-  EXPECT_TRUE(p.elasticEventForce);
-  EXPECT_FALSE(p.prestonWire);  // the paper's wire-ingot contact removes nothing
-  EXPECT_FALSE(p.windowRemesh);
+  EXPECT_EQ(p.update, ProfileUpdate::Radial);
+  EXPECT_EQ(p.eventForce, EventForce::Elastic);
+  EXPECT_EQ(p.wireRemoval, WireRemoval::None);  // the paper's wire-ingot contact removes nothing
+  EXPECT_EQ(p.remesh, Remesh::Material);
   EXPECT_EQ(p.rateMemorySteps, 1);
   EXPECT_EQ(p.footprintDiameters, 0.0);
   ASSERT_NE(p.grains.grit, nullptr);
@@ -73,13 +75,77 @@ TEST(ProcessParams, ChoicesAreParsedOnce) {
   c.removal.rate_memory_steps = 7;
   const ProcessParams p(c);
   EXPECT_EQ(p.world.normalLaw, dem::NormalLaw::Volumetric);
-  EXPECT_FALSE(p.radialUpdate);
-  EXPECT_FALSE(p.elasticEventForce);
-  EXPECT_TRUE(p.prestonWire);
-  EXPECT_TRUE(p.windowRemesh);
+  EXPECT_EQ(p.update, ProfileUpdate::Normal);
+  EXPECT_EQ(p.eventForce, EventForce::Total);
+  EXPECT_EQ(p.wireRemoval, WireRemoval::Preston);
+  EXPECT_EQ(p.remesh, Remesh::Window);
   EXPECT_EQ(p.rateMemorySteps, 7);
   c.grains.grit = "F9999";
   EXPECT_THROW(ProcessParams{c}, std::runtime_error);
+}
+
+TEST(ProcessParams, AChoiceOutsideItsTableNamesTheKeyAndTheAllowedValues) {
+  // io/ refuses such a value first (config_check); a Config built in code still gets a
+  // clear error, and the registry's allowed values are the table's names.
+  Config c;
+  c.ingot.update = "sideways";
+  try {
+    const ProcessParams p(c);
+    ADD_FAILURE() << "no error for ingot.update = sideways";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "unknown ingot.update \"sideways\" (expected \"radial\" or \"normal\")");
+  }
+  c = Config{};
+  c.wire.ingot_removal = "all";
+  EXPECT_THROW(ProcessParams{c}, std::invalid_argument);
+  EXPECT_EQ(dem::modelNames(kEventForces), (std::vector<std::string>{"elastic", "total"}));
+  EXPECT_EQ(dem::modelNames(kRemeshes), (std::vector<std::string>{"material", "window"}));
+}
+
+TEST(ProcessParams, RemovalAndStopRuleInSI) {
+  Config c;
+  c.removal.critical_force_mN = 4.0;
+  c.removal.release_force_mN = 2.0;
+  c.removal.beta_star_um_per_N_n = 10.0;
+  c.removal.hardness_GPa = 12.0;
+  c.removal.half_angle_deg = 45.0;
+  c.removal.toughness_MPa_sqrt_m = 0.5;
+  c.process.window_steps = 12;
+  c.process.max_rate_ratio = 1.5;
+  c.wire.diameter_um = 100.0;
+  c.ingot.initial_gap_um = 10.0;
+  c.ingot.side_gap_ratio = 0.5;
+  const ProcessParams p(c);
+  // Relative 1e-15: one or two roundings of exact decimal factors (tan 45 deg: of pi / 4).
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-15 * std::abs(b); };
+  EXPECT_TRUE(near(p.removal.criticalForce, 4e-3));
+  EXPECT_TRUE(near(p.removal.releaseForce, 2e-3));
+  EXPECT_TRUE(near(p.removal.betaStar, 10e-6));
+  EXPECT_TRUE(near(p.removal.hardness, 12e9));
+  EXPECT_TRUE(near(p.removal.tanPhi, 1.0));
+  EXPECT_TRUE(near(p.removal.toughness, 0.5e6));
+  EXPECT_EQ(p.stop.windowSteps, 12);
+  EXPECT_EQ(p.stop.maxRateRatio, 1.5);
+  EXPECT_TRUE(near(p.initialKerfWidth, 110e-6));  // d_w + 2 x 0.5 x 10 um
+}
+
+TEST(ProcessParams, TheBoxWorldHasTheContactModelWithoutTheWire) {
+  // kerf bench's box (steel walls, no wire): the process's contact model, but neither the
+  // grains' friction on the wire nor the multi-rate integrator.
+  Config c;
+  c.contact.friction = 0.3;
+  c.contact.wire_friction = 0.9;
+  c.integrator.long_step_ratio = 10;
+  const ProcessParams p(c);
+  const dem::WorldParams box = p.worldParams(2e-4, false);
+  EXPECT_EQ(box.periodLength, 2e-4);
+  EXPECT_EQ(box.pairs(dem::kSiliconCarbide, dem::kSteel).friction, 0.3);
+  EXPECT_EQ(box.longStepRatio, 1);
+  EXPECT_EQ(box.skin, p.world.skin);
+  EXPECT_EQ(box.normalLaw, p.world.normalLaw);
+  EXPECT_EQ(p.world.pairs(dem::kSiliconCarbide, dem::kSteel).friction, 0.9);
+  EXPECT_EQ(p.world.longStepRatio, 10);
+  EXPECT_EQ(p.world.periodLength, p.periodLength);
 }
 
 }  // namespace kerf::saw

@@ -7,6 +7,8 @@
 #include <numbers>
 #include <vector>
 
+#include "kerf/saw/params.hpp"
+
 namespace kerf::saw {
 namespace {
 
@@ -27,7 +29,7 @@ const Row kTable[] = {
 };
 
 TEST(RemovalModel, MatchesReferenceTable) {
-  const RemovalModel m{RemovalConfig{}};
+  const RemovalModel m{removalParams(RemovalConfig{})};
   for (const Row& r : kTable) {
     const double F = r.force_mN * 1e-3;
     SCOPED_TRACE(r.force_mN);
@@ -39,7 +41,7 @@ TEST(RemovalModel, MatchesReferenceTable) {
 }
 
 TEST(RemovalModel, ThresholdsInNewtons) {
-  const RemovalModel m{RemovalConfig{}};
+  const RemovalModel m{removalParams(RemovalConfig{})};
   EXPECT_DOUBLE_EQ(m.criticalForce, 3e-3);
   EXPECT_DOUBLE_EQ(m.releaseForce, 1e-3);
 }
@@ -51,7 +53,7 @@ TEST(RemovalModel, ClosedFormEq3EqualsHalfPiCL2h) {
   c.alpha = 1.3;
   c.half_angle_deg = 60.0;
   for (const RemovalConfig& cfg : {RemovalConfig{}, c}) {
-    const RemovalModel m{cfg};
+    const RemovalModel m{removalParams(cfg)};
     for (double F : {1e-4, 3e-3, 0.05, 0.8}) {
       const double cL = m.lateralCrack(F), h = m.indentDepth(F);
       EXPECT_NEAR(m.removedVolume(F), std::numbers::pi / 2 * cL * cL * h,
@@ -62,7 +64,7 @@ TEST(RemovalModel, ClosedFormEq3EqualsHalfPiCL2h) {
 
 TEST(RemovalModel, PowerLaws) {
   // V0 ~ F^((4n+1)/2) = F^2.2 and l_c ~ F^(2/3): a decade of force multiplies by 10^2.2, 10^(2/3).
-  const RemovalModel m{RemovalConfig{}};
+  const RemovalModel m{removalParams(RemovalConfig{})};
   EXPECT_NEAR(m.removedVolume(0.1) / m.removedVolume(0.01), std::pow(10.0, 2.2), 1e-9);
   EXPECT_NEAR(m.crackDepth(0.1) / m.crackDepth(0.01), std::pow(10.0, 2.0 / 3.0), 1e-12);
   EXPECT_EQ(m.removedVolume(0.0), 0.0);
@@ -72,7 +74,7 @@ TEST(RemovalModel, PowerLaws) {
 TEST(ComputeRemoval, RatesScaleDepthsFromKnownEvents) {
   // Three partitions, dT = 25 us, du* = 2 um. Partition 0: area 12 um x 1 mm, one 30 mN
   // event; partition 1: same area, no event; partition 2: half the area, two 10 mN events.
-  const RemovalModel m{RemovalConfig{}};
+  const RemovalModel m{removalParams(RemovalConfig{})};
   const double dT = 25e-6, duStar = 2e-6;
   const double A = 12e-6 * 1e-3;
   const std::vector<double> sumV0{m.removedVolume(0.030), 0.0, 2 * m.removedVolume(0.010)};

@@ -7,6 +7,7 @@
 #include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/io/config_registry.hpp"
+#include "kerf/saw/params.hpp"
 
 namespace kerf::io {
 namespace detail {
@@ -45,11 +46,11 @@ const std::vector<std::string>* shapeChoices() {
   return &allowedShapes();
 }
 const std::vector<std::string>* updateChoices() {
-  static const std::vector<std::string> c = {"radial", "normal"};
+  static const std::vector<std::string> c = dem::modelNames(saw::kProfileUpdates);
   return &c;
 }
 const std::vector<std::string>* remeshChoices() {
-  static const std::vector<std::string> c = {"material", "window"};
+  static const std::vector<std::string> c = dem::modelNames(saw::kRemeshes);
   return &c;
 }
 const std::vector<std::string>* lawChoices() {
@@ -65,11 +66,11 @@ const std::vector<std::string>* tangentialChoices() {
   return &c;
 }
 const std::vector<std::string>* wireRemovalChoices() {
-  static const std::vector<std::string> c = {"preston", "none"};
+  static const std::vector<std::string> c = dem::modelNames(saw::kWireRemovals);
   return &c;
 }
 const std::vector<std::string>* eventForceChoices() {
-  static const std::vector<std::string> c = {"elastic", "total"};
+  static const std::vector<std::string> c = dem::modelNames(saw::kEventForces);
   return &c;
 }
 }  // namespace

@@ -7,6 +7,7 @@
 #include "kerf/io/config.hpp"
 #include "kerf/io/output_units.hpp"
 #include "kerf/io/run_output.hpp"
+#include "kerf/saw/params.hpp"
 
 namespace kerf::io {
 namespace fs = std::filesystem;
@@ -111,7 +112,7 @@ void fillOlderColumns(const fs::path& dir, const Config& config, const CsvReader
   }
   if (!steps.hasColumn("removed_volume_um3") && fs::exists(dir / "events.csv")) {
     // The same sums, from the events' forces.
-    const saw::RemovalModel removal(config.removal);
+    const saw::RemovalModel removal(saw::removalParams(config.removal));
     const CsvReader ev(dir / "events.csv");
     for (std::size_t i = 0; i < ev.rowCount(); ++i) {
       const int s = static_cast<int>(ev.number(i, "step")) - 1;
@@ -216,7 +217,8 @@ ReportedRun reportRun(const fs::path& dir) {
   std::vector<std::uint8_t> classes;
   readGrainAxes(dir, axes, classes);
   const int lost = rec.empty() ? 0 : rec.back().grainsLost;
-  out.results = saw::evaluateRun(out.config, rec, p, profile, axes, classes, lost);
+  out.results =
+      saw::evaluateRun(saw::ProcessParams(out.config), rec, p, profile, axes, classes, lost);
   out.summary = reportedSummary(dir, out, rec);
   return out;
 }

@@ -49,17 +49,17 @@ double fittedFrontLag(const std::vector<StepRecord>& steps, int first) {
 // against the step per mean feed per step) is within max_front_lag_fraction of zero. A wire
 // still closing its initial gap, or sinking into a front that lags, fails here; so does a
 // front running away from the wire. Returns what failed, or "" when the front keeps up.
-std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
+std::string frontLag(const ProcessParams& p, const std::vector<StepRecord>& steps,
                      std::size_t first) {
   if (!(windowFeed(steps, first) > 0.0)) return "the wire did not advance over the window";
   const double lag = fittedFrontLag(steps, static_cast<int>(first));
-  if (!(std::abs(lag) <= config.process.max_front_lag_fraction)) {
+  if (!(std::abs(lag) <= p.stop.maxFrontLagFraction)) {
     char text[240];
     std::snprintf(text, sizeof text,
                   "the front did not advance with the wire (the wire-ingot gap's fitted drift "
                   "over the window is %.3g of the wire's feed, more than "
                   "process.max_front_lag_fraction = %g)",
-                  lag, config.process.max_front_lag_fraction);
+                  lag, p.stop.maxFrontLagFraction);
     return text;
   }
   return "";
@@ -69,22 +69,22 @@ std::string frontLag(const Config& config, const std::vector<StepRecord>& steps,
 // narrower than the grains saw it widens by tenths of a micrometre per micrometre of feed
 // for hundreds of steps, and over a window of slow feed that stays inside the relative
 // tolerance. Returns what failed, or "".
-std::string stillWidening(const Config& config, const std::vector<StepRecord>& steps,
+std::string stillWidening(const ProcessParams& p, const std::vector<StepRecord>& steps,
                           std::size_t first, double widening) {
   const double feed = windowFeed(steps, first);
-  if (!(widening <= config.process.max_kerf_widening_per_feed * std::max(feed, 0.0))) {
+  if (!(widening <= p.stop.maxKerfWideningPerFeed * std::max(feed, 0.0))) {
     char text[200];
     std::snprintf(text, sizeof text,
                   "the kerf still widened by %.3g um over the window against %.3g um of the "
                   "wire's feed (more than process.max_kerf_widening_per_feed = %g of it)",
-                  widening * 1e6, feed * 1e6, config.process.max_kerf_widening_per_feed);
+                  widening * 1e6, feed * 1e6, p.stop.maxKerfWideningPerFeed);
     return text;
   }
   return "";
 }
 }  // namespace
 
-WindowRates windowRates(const Config& config, const std::vector<StepRecord>& steps,
+WindowRates windowRates(const ProcessParams& p, const std::vector<StepRecord>& steps,
                         const std::vector<std::vector<PartitionRecord>>& partitions, int window) {
   WindowRates w;
   const int n = static_cast<int>(steps.size());
@@ -93,7 +93,7 @@ WindowRates windowRates(const Config& config, const std::vector<StepRecord>& ste
   const int first = n - window;
   const std::size_t np = partitions.back().size();
   w.meanRate.assign(np, 0.0);
-  const double period = config.process.period_us * 1e-6;
+  const double period = p.period;
   double removed = 0.0, width = 0.0;
   for (int s = first; s < n; ++s) {
     w.processTime += steps[s].scale * period;
@@ -105,8 +105,8 @@ WindowRates windowRates(const Config& config, const std::vector<StepRecord>& ste
   // Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
   // in the layout (MODEL.md 6), not the direction its element faces after many updates.
   std::vector<double> theta, rate;
-  const int frontFirst = config.ingot.flank_partitions;
-  const int frontCount = config.ingot.front_partitions;
+  const int frontFirst = p.flankPartitions;
+  const int frontCount = p.frontPartitions;
   for (int j = 0; j < frontCount && static_cast<std::size_t>(frontFirst + j) < np; ++j) {
     theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
     rate.push_back(w.meanRate[static_cast<std::size_t>(frontFirst + j)]);
@@ -119,7 +119,7 @@ WindowRates windowRates(const Config& config, const std::vector<StepRecord>& ste
     w.feedRate = windowFeed(steps, static_cast<std::size_t>(first)) / w.processTime;
   const double t0 = first > 0 ? steps[first - 1].time : 0.0;
   const double tw = steps.back().time - t0;
-  const double length = config.domain.length_mm * 1e-3;
+  const double length = p.periodLength;
   if (tw > 0.0 && width > 0.0 && length > 0.0)
     w.equivalentFeedRate = removed / tw / (width * length);
   return w;
@@ -131,12 +131,12 @@ namespace {
 // apex) and the volume-equivalent feed rate (all of the removal going into the advance)
 // are that speed too. Where they are not, the time scale s of the steps or the shape of
 // the front is still changing, or the rates are shot noise. Returns what failed, or "".
-std::string ratesDisagree(const Config& config, const std::vector<StepRecord>& steps,
+std::string ratesDisagree(const ProcessParams& p, const std::vector<StepRecord>& steps,
                           const std::vector<std::vector<PartitionRecord>>& partitions) {
-  const WindowRates w = windowRates(config, steps, partitions, config.process.window_steps);
+  const WindowRates w = windowRates(p, steps, partitions, p.stop.windowSteps);
   if (!w.fitted || !(w.feedRate > 0.0))
     return "the window's rates cannot be compared (no sine fit over the front, or no feed)";
-  const double f = config.process.max_rate_ratio;
+  const double f = p.stop.maxRateRatio;
   const double sine = w.fit.maximum / w.feedRate, veq = w.equivalentFeedRate / w.feedRate;
   auto within = [f](double q) { return q >= 1.0 / f && q <= f; };
   if (within(sine) && within(veq)) return "";
@@ -150,12 +150,12 @@ std::string ratesDisagree(const Config& config, const std::vector<StepRecord>& s
 }
 }  // namespace
 
-StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
+StopCheck stopCheck(const ProcessParams& p, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions) {
   StopCheck out;
-  const int window = config.process.window_steps;
+  const int window = p.stop.windowSteps;
   const int have = static_cast<int>(steps.size());
-  if (have < std::max(window, config.process.min_steps)) {
+  if (have < std::max(window, p.stop.minSteps)) {
     out.reason = "fewer steps than process.window_steps and process.min_steps";
     return out;
   }
@@ -165,7 +165,7 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
   int moved = 0, resting = 0;
   for (std::size_t i = first; i < steps.size(); ++i) {
     moved += steps[i].moved ? 1 : 0;
-    resting += wireOnIngot(steps[i], config.process.wire_bearing_share) ? 1 : 0;
+    resting += wireOnIngot(steps[i], p.stop.wireBearingShare) ? 1 : 0;
   }
   if (2 * moved < window) {
     out.reason = "the profile moved in fewer than half of the window's steps";
@@ -173,17 +173,17 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
   }
   std::vector<double> widths(steps.size());
   for (std::size_t i = 0; i < steps.size(); ++i) widths[i] = steps[i].kerfWidth;
-  if (!analysis::isStationary(widths, window, config.process.stationary_tolerance)) {
+  if (!analysis::isStationary(widths, window, p.stop.stationaryTolerance)) {
     out.reason = "the kerf width changed by more than process.stationary_tolerance over the window";
     return out;
   }
   const analysis::WindowStats w = analysis::windowStats(widths, window);
-  if (const std::string why = stillWidening(config, steps, first, w.max - w.min); !why.empty()) {
+  if (const std::string why = stillWidening(p, steps, first, w.max - w.min); !why.empty()) {
     out.reason = why;
     return out;
   }
   // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
-  if (resting > config.process.max_wire_contact_fraction * window) {
+  if (resting > p.stop.maxWireContactFraction * window) {
     out.reason =
         "the wire rested on the ingot (ended the step on it, or carried more than half "
         "the lapping load through it) in " +
@@ -191,31 +191,31 @@ StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
         " window steps (process.max_wire_contact_fraction)";
     return out;
   }
-  out.reason = frontLag(config, steps, first);
+  out.reason = frontLag(p, steps, first);
   if (!out.reason.empty()) return out;
-  out.reason = ratesDisagree(config, steps, partitions);
+  out.reason = ratesDisagree(p, steps, partitions);
   if (!out.reason.empty()) return out;
   out.stationary = true;
   out.reason = "stationary_sawing";
   return out;
 }
 
-bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps,
+bool kerfStationary(const ProcessParams& p, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions) {
-  return stopCheck(config, steps, partitions).stationary;
+  return stopCheck(p, steps, partitions).stationary;
 }
 
 namespace {
-void setStopReason(Results& r, const Config& config, const std::vector<StepRecord>& steps,
+void setStopReason(Results& r, const ProcessParams& p, const std::vector<StepRecord>& steps,
                    const std::vector<std::vector<PartitionRecord>>& partitions) {
-  const StopCheck stop = stopCheck(config, steps, partitions);
+  const StopCheck stop = stopCheck(p, steps, partitions);
   r.converged = stop.stationary;
   if (stop.stationary) {
     r.stopReason = "stationary_sawing";
     r.stopDetail =
         "kerf width stationary over the window, the profile moving, the wire off the "
         "ingot, the front advancing with it and the window's rates agreeing";
-  } else if (r.steps >= config.process.max_steps) {
+  } else if (r.steps >= p.stop.maxSteps) {
     r.stopReason = "max_steps";
     r.stopDetail = "process.max_steps reached; not stationary sawing: " + stop.reason;
   } else {
@@ -226,7 +226,7 @@ void setStopReason(Results& r, const Config& config, const std::vector<StepRecor
 
 // The sums over the window (and the run's removal): rates, forces, events, kerf width,
 // wire contact, removed volumes. Returns the depth moved per partition over the window.
-std::vector<double> windowSums(Results& r, const Config& config,
+std::vector<double> windowSums(Results& r, const ProcessParams& p,
                                const std::vector<StepRecord>& steps,
                                const std::vector<std::vector<PartitionRecord>>& partitions,
                                int np) {
@@ -245,7 +245,7 @@ std::vector<double> windowSums(Results& r, const Config& config,
     }
     r.meanKerfWidth += steps[s].kerfWidth / window;
     r.windowWireContactSteps += steps[s].wireGap <= 0.0 ? 1 : 0;
-    r.windowWireBearingSteps += wireOnIngot(steps[s], config.process.wire_bearing_share) ? 1 : 0;
+    r.windowWireBearingSteps += wireOnIngot(steps[s], p.stop.wireBearingShare) ? 1 : 0;
     r.windowRemovalRate += steps[s].removedVolume;
   }
   for (int k = 0; k < np; ++k) r.maxEventForce = std::max(r.maxEventForce, r.windowMaxForce[k]);
@@ -263,18 +263,18 @@ std::vector<double> windowSums(Results& r, const Config& config,
 
 // The window's rates (windowRates: the partitions' mean rates, the sine over the front, the
 // feed rate and v_eq), the front's plain mean rate and the time-weighted sawing rate.
-void frontRates(Results& r, const Config& config, const std::vector<StepRecord>& steps,
+void frontRates(Results& r, const ProcessParams& p, const std::vector<StepRecord>& steps,
                 const std::vector<std::vector<PartitionRecord>>& partitions,
                 std::span<const double> windowDepth, int np) {
-  WindowRates w = windowRates(config, steps, partitions, r.windowSteps);
+  WindowRates w = windowRates(p, steps, partitions, r.windowSteps);
   r.meanRate = std::move(w.meanRate);
   r.meanRate.resize(static_cast<std::size_t>(np), 0.0);
   r.windowProcessTime = w.processTime;
   r.feedRate = w.feedRate;
   r.equivalentFeedRate = w.equivalentFeedRate;
   std::vector<double> theta, timeRate;
-  const int frontFirst = config.ingot.flank_partitions;
-  const int frontCount = config.ingot.front_partitions;
+  const int frontFirst = p.flankPartitions;
+  const int frontCount = p.frontPartitions;
   for (int j = 0; j < frontCount && frontFirst + j < np; ++j) {
     const int k = frontFirst + j;
     theta.push_back(IngotProfile::nominalFrontAngle(j, frontCount));
@@ -287,7 +287,7 @@ void frontRates(Results& r, const Config& config, const std::vector<StepRecord>&
     r.sawingRate = r.fit.maximum;
     r.timeWeightedSawingRate = analysis::fitSine(theta, timeRate).maximum;
   }
-  r.ratePerWireSpeed = r.sawingRate / config.wire.speed_m_s;
+  r.ratePerWireSpeed = r.sawingRate / p.wireSpeed;
 }
 
 // Orientation of the long axes relative to the wire axis (paper Fig. 17).
@@ -303,27 +303,25 @@ void orientations(Results& r, std::span<const Vec3> longAxes,
 }
 }  // namespace
 
-Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
+Results evaluateRun(const ProcessParams& p, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions,
                     const IngotProfile& finalProfile, std::span<const Vec3> longAxes,
                     std::span<const std::uint8_t> shapeClass, int grainsLost) {
   Results r;
-  const RemovalModel removal(config.removal);
+  const RemovalModel removal(p.removal);
   const int np = finalProfile.partitionCount();
   r.steps = static_cast<int>(steps.size());
-  setStopReason(r, config, steps, partitions);
+  setStopReason(r, p, steps, partitions);
   r.grainsLost = grainsLost;
-  r.windowSteps = std::min(config.process.window_steps, r.steps);
-  const std::vector<double> windowDepth = windowSums(r, config, steps, partitions, np);
+  r.windowSteps = std::min(p.stop.windowSteps, r.steps);
+  const std::vector<double> windowDepth = windowSums(r, p, steps, partitions, np);
   r.crackDepth.assign(np, 0.0);
   for (int k = 0; k < np; ++k)
     r.crackDepth[k] = r.windowMaxForce[k] > 0.0 ? removal.crackDepth(r.windowMaxForce[k]) : 0.0;
-  frontRates(r, config, steps, partitions, windowDepth, np);
+  frontRates(r, p, steps, partitions, windowDepth, np);
   r.kerfWidth = finalProfile.kerfWidth();
-  r.initialKerfWidth =
-      (config.wire.diameter_um + 2.0 * config.ingot.side_gap_ratio * config.ingot.initial_gap_um) *
-      1e-6;
-  r.crackWidth = (config.ingot.update == "normal"
+  r.initialKerfWidth = p.initialKerfWidth;
+  r.crackWidth = (p.update == ProfileUpdate::Normal
                       ? finalProfile.offsetCopy(r.crackDepth)
                       : finalProfile.moveRadialFromCopy(
                             r.crackDepth, Vec2(steps.empty() ? 0.0 : steps.back().wireX, 0.0)))

@@ -2,7 +2,7 @@
 // The evaluation of a sawing run (MODEL.md 6) from its records alone: the stop rule and the
 // post-processing into Results (the window's rates, the sine fit over the front, widths,
 // orientations). The process calls it after each step, `kerf report` on a run's files.
-// It stays in saw/ rather than analysis/ because it reads saw's records, config and
+// It stays in saw/ rather than analysis/ because it reads saw's records, parameters and
 // profile; analysis/ holds the generic pieces it uses (sine fit, stationarity,
 // orientation statistics) and depends on nothing above geom.
 #include <cstdint>
@@ -13,8 +13,8 @@
 #include "kerf/analysis/orientation.hpp"
 #include "kerf/analysis/sine_fit.hpp"
 #include "kerf/geom/vec.hpp"
-#include "kerf/saw/config.hpp"
 #include "kerf/saw/ingot_profile.hpp"
+#include "kerf/saw/params.hpp"
 #include "kerf/saw/records.hpp"
 
 namespace kerf::saw {
@@ -81,7 +81,7 @@ struct Results {
 /// The post-processing of MODEL.md 6 over the last window_steps steps, from the records
 /// alone (so `kerf report` can recompute it from a run's files). `longAxes` and
 /// `shapeClass`: the SiC grains at the end (for the orientation statistics).
-Results evaluateRun(const Config& config, const std::vector<StepRecord>& steps,
+Results evaluateRun(const ProcessParams& params, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions,
                     const IngotProfile& finalProfile, std::span<const Vec3> longAxes,
                     std::span<const std::uint8_t> shapeClass, int grainsLost);
@@ -104,10 +104,10 @@ struct StopCheck {
 /// ... and, last, the window's three rates agree (process.max_rate_ratio): the fitted sine's
 /// maximum and the volume-equivalent feed rate each within that factor of the feed rate
 /// (windowRates), which needs the partition records of the same steps.
-StopCheck stopCheck(const Config& config, const std::vector<StepRecord>& steps,
+StopCheck stopCheck(const ProcessParams& params, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions);
 /// stopCheck(...).stationary.
-bool kerfStationary(const Config& config, const std::vector<StepRecord>& steps,
+bool kerfStationary(const ProcessParams& params, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions);
 
 /// The rates of the last `window` steps (MODEL.md 6), shared by the stop rule and
@@ -123,7 +123,7 @@ struct WindowRates {
   double feedRate = 0.0;            // [m/s]
   double equivalentFeedRate = 0.0;  // [m/s]
 };
-WindowRates windowRates(const Config& config, const std::vector<StepRecord>& steps,
+WindowRates windowRates(const ProcessParams& params, const std::vector<StepRecord>& steps,
                         const std::vector<std::vector<PartitionRecord>>& partitions, int window);
 
 }  // namespace kerf::saw

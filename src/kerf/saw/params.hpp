@@ -3,14 +3,75 @@
 // turns its settings into runtime objects): every unit conversion and every parsed choice
 // of the core is made here, once, and the set-up, the step and the checks read these.
 // The Config itself stays the record of the run (config.toml, the checkpoint's check).
+#include <array>
 #include <cstdint>
+#include <string_view>
 
+#include "kerf/dem/model_table.hpp"
 #include "kerf/dem/world.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/saw/config.hpp"
+#include "kerf/saw/removal.hpp"
 #include "kerf/slurry/slurry_field.hpp"
 
 namespace kerf::saw {
+
+// The process's choices, each an enum with its name table in enum order (as the contact
+// sub-models, dem/model_table.hpp): ProcessParams parses the config's strings by them, and
+// io/'s registry takes the allowed values from them.
+template <class E>
+struct Choice {
+  std::string_view name;
+  E model;
+};
+/// ingot.update: how the profile moves by the depths (MODEL.md 5).
+enum class ProfileUpdate : std::uint8_t {
+  Radial,  // vertices move radially from the wire's centre (the paper)
+  Normal,  // each element offset along its normal
+};
+inline constexpr std::array<Choice<ProfileUpdate>, 2> kProfileUpdates = {
+    {{"radial", ProfileUpdate::Radial}, {"normal", ProfileUpdate::Normal}}};
+/// ingot.remesh: where the profile's vertices are kept (MODEL.md 5).
+enum class Remesh : std::uint8_t {
+  Material,  // on the material, as they move
+  Window,    // resampled each step on a mesh attached to the wire
+};
+inline constexpr std::array<Choice<Remesh>, 2> kRemeshes = {
+    {{"material", Remesh::Material}, {"window", Remesh::Window}}};
+/// removal.event_force: the force an event records (MODEL.md 5).
+enum class EventForce : std::uint8_t {
+  Elastic,  // the elastic normal force
+  Total,    // elastic + dashpot
+};
+inline constexpr std::array<Choice<EventForce>, 2> kEventForces = {
+    {{"elastic", EventForce::Elastic}, {"total", EventForce::Total}}};
+/// wire.ingot_removal: what a wire-ingot contact removes (MODEL.md 5).
+enum class WireRemoval : std::uint8_t {
+  Preston,  // per unit normal impulse what the grains remove per unit of theirs
+  None,     // nothing
+};
+inline constexpr std::array<Choice<WireRemoval>, 2> kWireRemovals = {
+    {{"preston", WireRemoval::Preston}, {"none", WireRemoval::None}}};
+static_assert(dem::inEnumOrder(kProfileUpdates) && dem::inEnumOrder(kRemeshes) &&
+              dem::inEnumOrder(kEventForces) && dem::inEnumOrder(kWireRemovals));
+
+/// The removal model's constants in SI from removal.* (mN, um/N^n, degrees, GPa,
+/// MPa sqrt(m)): the conversion ProcessParams makes, also for `kerf report`'s recomputed
+/// volumes of a run's events (io/run_report).
+RemovalParams removalParams(const RemovalConfig& c);
+
+/// The stop rule's bounds (process.*, MODEL.md 6), dimensionless or counts of steps.
+struct StopRule {
+  int windowSteps = 30;
+  int minSteps = 0;
+  int maxSteps = 400;
+  double stationaryTolerance = 0.01;
+  double maxWireContactFraction = 0.1;
+  double wireBearingShare = 0.1;
+  double maxFrontLagFraction = 0.2;
+  double maxKerfWideningPerFeed = 0.1;
+  double maxRateRatio = 1.25;
+};
 
 /// The grains to draw (MODEL.md 2.1): SiC of a FEPA grit and Si debris by volume.
 struct GrainDrawParams {
@@ -30,7 +91,18 @@ struct ProcessParams {
   /// has already refused those; a Config built by hand may still hold them).
   explicit ProcessParams(const Config& config);
 
-  dem::WorldParams world;       // L, skin, overlap guard, pair table, normal law (dt: set-up)
+  /// The DEM world's parameters for a scene of period `periodLength` [m] with the config's
+  /// contact model (skin, overlap guard, pair table, normal, damping and tangential laws):
+  /// the one builder of dem::WorldParams from a config. `sawing` adds what only the process's
+  /// scene has: the grains' friction on the steel wire (contact.wire_friction) and the
+  /// multi-rate integrator (integrator.long_step_ratio); `kerf bench`'s box of steel walls
+  /// takes neither.
+  dem::WorldParams worldParams(double periodLength, bool sawing) const;
+
+  dem::WorldParams contact;     // the contact model alone, no period (worldParams' base)
+  double wireFriction = -1.0;   // contact.wire_friction, < 0: contact.friction
+  int longStepRatio = 1;        // integrator.long_step_ratio
+  dem::WorldParams world;       // worldParams(periodLength, true) (dt: set-up)
   slurry::SlurryParams slurry;  // viscosity, wire radius, shear torque
   GrainDrawParams grains;
   std::uint64_t seed = 1;
@@ -47,15 +119,18 @@ struct ProcessParams {
   double initialSideGap = 0.0;  // the same at the sides (ingot.side_gap_ratio) [m]
   double ingotThickness = 0.0;  // of the elements [m]
   int flankPartitions = 0, frontPartitions = 0, elementsAlongWire = 1;
-  bool radialUpdate = true;   // ingot.update = "radial" (else "normal": offset)
-  bool windowRemesh = false;  // ingot.remesh = "window" (else "material")
+  ProfileUpdate update = ProfileUpdate::Radial;  // ingot.update
+  Remesh remesh = Remesh::Material;              // ingot.remesh
+  double initialKerfWidth = 0.0;  // d_w + 2 side gaps [m] (Results::initialKerfWidth)
   // Removal and the process step.
-  double period = 0.0;            // dT [s]
-  double maxDepth = 0.0;          // du* [m]
-  double footprintDiameters = 0;  // footprint width / d_eq
-  int rateMemorySteps = 1;        // removal.rate_memory_steps
-  bool elasticEventForce = true;  // removal.event_force = "elastic" (else "total")
-  bool prestonWire = true;        // wire.ingot_removal = "preston" (else "none")
+  double period = 0.0;                          // dT [s]
+  double maxDepth = 0.0;                        // du* [m]
+  double footprintDiameters = 0;                // footprint width / d_eq
+  int rateMemorySteps = 1;                      // removal.rate_memory_steps
+  EventForce eventForce = EventForce::Elastic;  // removal.event_force
+  WireRemoval wireRemoval = WireRemoval::None;  // wire.ingot_removal
+  RemovalParams removal;                        // removal.* in SI
+  StopRule stop;                                // the stop rule (MODEL.md 6)
   // The process zone.
   double zoneBehindWire = 0.0;  // [m], 0 = the initial flank ends
   bool replenish = false;
@@ -63,9 +138,10 @@ struct ProcessParams {
   int inflowSectors = 8;         // grains.inflow_sectors
   double renewalFraction = 0.0;  // grains.renewal_fraction
   // Time step (MODEL.md 3).
-  double dtGiven = 0.0;   // contact.dt_s [s]; 0 = from dtSafety
-  double dtSafety = 0.1;  // C
-  int forceSamples = 0;   // output.force_samples
+  double dtGiven = 0.0;         // contact.dt_s [s]; 0 = from dtSafety
+  double dtSafety = 0.1;        // C
+  double stiffnessScale = 1.0;  // contact.stiffness_scale (the time step's message)
+  int forceSamples = 0;         // output.force_samples
 };
 
 }  // namespace kerf::saw

@@ -13,7 +13,7 @@ namespace kerf::saw {
 SawingProcess::SawingProcess(const Config& config)
     : config_(config),
       params_(config),
-      removal_(config.removal),
+      removal_(params_.removal),
       rng_(params_.seed),
       detector_(removal_.criticalForce, removal_.releaseForce) {
   world_ = std::make_unique<dem::World>(params_.world);
@@ -57,7 +57,7 @@ SawingProcess::SawingProcess(const Config& config)
     }
     setup_.inflowVolumeFraction = gap > 0.0 ? grains / gap : 0.0;
   }
-  chooseTimeStep(*world_, params_, config_, setup_);
+  chooseTimeStep(*world_, params_, setup_);
   world_->setTimeStep(setup_.timeStep);
   forceSamples_.reserve(static_cast<std::size_t>(params_.forceSamples));
 }
@@ -77,7 +77,7 @@ IngotProfile SawingProcess::crackProfile(std::span<const double> maxForce) const
 
 IngotProfile SawingProcess::movedCopy(std::span<const double> du) const {
   const dem::WireState& w = world_->wire();
-  return params_.radialUpdate
+  return params_.update == ProfileUpdate::Radial
              ? profile_.moveRadialFromCopy(du, Vec2(w.position.x(), w.position.y()))
              : profile_.offsetCopy(du);
 }
@@ -139,7 +139,8 @@ void SawingProcess::collectIngotContacts(bool sample, PeriodSums& sums) {
     const dem::Piece& pc = pieces[pairs[p].b];
     if (pc.kind != dem::PieceKind::Ingot) continue;
     // The event force (MODEL.md 5): the elastic normal force, without the dashpot.
-    const double f = params_.elasticEventForce ? results[p].elastic : results[p].normal;
+    const double f =
+        params_.eventForce == EventForce::Elastic ? results[p].elastic : results[p].normal;
     // Where along the partition it acts (for the footprint): the contact point projected
     // onto the partition's segment.
     const Vec2 a = verts[pc.partition], b = verts[pc.partition + 1];
@@ -197,7 +198,7 @@ void SawingProcess::computeStepRemoval(StepRecord& rec) {
   // unit of theirs over the run so far (Preston: volume ~ load x sliding distance, the
   // coefficient calibrated in the same run, so it carries no free parameter).
   rec.wireRemovedVolume = 0.0;
-  if (params_.prestonWire) {
+  if (params_.wireRemoval == WireRemoval::Preston) {
     double v = rec.removedVolume, impulse = rec.grainImpulse;
     for (const StepRecord& s : steps_) {
       v += s.removedVolume;
@@ -235,7 +236,7 @@ void SawingProcess::moveProfileAndRecentre(StepRecord& rec) {
   dem::WireState& w = world_->wire();
   // Move the profile (eq. 6).
   if (removalStep_.moved) {
-    if (params_.radialUpdate)
+    if (params_.update == ProfileUpdate::Radial)
       // Radially from the wire's centre (MODEL.md 5: the partitions lie "in the
       // circumferential direction of the wire").
       profile_.moveRadialFrom(removalStep_.depth, Vec2(w.position.x(), w.position.y()));
@@ -252,7 +253,7 @@ void SawingProcess::moveProfileAndRecentre(StepRecord& rec) {
   profile_.translate(Vec2(0.0, -dy));
   // The profile's window (ingot.remesh = "window", docs/MODEL.md 5): resampled on the mesh
   // attached to the wire's centre, now at (x, 0), with flanks the initial R0 long.
-  if (params_.windowRemesh)
+  if (params_.remesh == Remesh::Window)
     profile_.remeshWindow(Vec2(w.position.x(), 0.0), params_.wireRadius + params_.initialGap);
   // The ingot elements from the moved and translated profile: one rebuild per step.
   ingot_.rebuild(profile_, *world_);
@@ -330,11 +331,11 @@ void SawingProcess::fillFromBehind() {
 }
 
 bool SawingProcess::converged() const {
-  return kerfStationary(config_, steps_, partitions_);
+  return kerfStationary(params_, steps_, partitions_);
 }
 
 bool SawingProcess::finished() const {
-  return converged() || stepsDone() >= config_.process.max_steps;
+  return converged() || stepsDone() >= params_.stop.maxSteps;
 }
 
 Results SawingProcess::results() const {
@@ -346,7 +347,7 @@ Results SawingProcess::results() const {
     axes.push_back(g.rot[i] * Vec3::UnitX());  // smallest principal moment: the long axis
     classes.push_back(g.shapeClass[i]);
   }
-  return evaluateRun(config_, steps_, partitions_, profile_, axes, classes, grainsLost_);
+  return evaluateRun(params_, steps_, partitions_, profile_, axes, classes, grainsLost_);
 }
 
 }  // namespace kerf::saw

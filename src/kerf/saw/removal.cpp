@@ -7,18 +7,18 @@
 
 namespace kerf::saw {
 
-RemovalModel::RemovalModel(const RemovalConfig& c)
-    : criticalForce(c.critical_force_mN * 1e-3),
-      releaseForce(c.release_force_mN * 1e-3),
-      betaStar_(c.beta_star_um_per_N_n * 1e-6),
-      exponent_(c.n),
-      alpha_(c.alpha),
-      hardness_(c.hardness_GPa * 1e9),
-      tanPhi_(std::tan(c.half_angle_deg * std::numbers::pi / 180.0)),
+RemovalModel::RemovalModel(const RemovalParams& p)
+    : criticalForce(p.criticalForce),
+      releaseForce(p.releaseForce),
+      betaStar_(p.betaStar),
+      exponent_(p.exponent),
+      alpha_(p.alpha),
+      hardness_(p.hardness),
+      tanPhi_(p.tanPhi),
       volumeCoeff_(std::numbers::pi * std::sqrt(alpha_) * betaStar_ * betaStar_ /
                    (2.0 * tanPhi_ * std::sqrt(hardness_))),
-      crackBeta_(c.crack_beta),
-      toughness_(c.toughness_MPa_sqrt_m * 1e6) {}
+      crackBeta_(p.crackBeta),
+      toughness_(p.toughness) {}
 
 double RemovalModel::lateralCrack(double F) const {
   return F > 0.0 ? betaStar_ * std::pow(F, exponent_) : 0.0;

@@ -2,17 +2,29 @@
 // Material removal by indentation cracking (MODEL.md 5; paper eqs. 3-7 after Moeller 2004).
 // A contact event of maximum normal force F removes V0(F); per partition the removed volumes
 // give a rate (eq. 4), the largest rate sets the scale (eq. 5) and each partition moves by its
-// depth (eq. 6). SI units throughout; the config's units are converted once here.
+// depth (eq. 6). SI units throughout (ProcessParams converts the config's, saw/params).
 #include <span>
 #include <vector>
 
-#include "kerf/saw/config.hpp"
 #include "kerf/saw/records.hpp"
 
 namespace kerf::saw {
 
+/// The constants of the model in SI (saw::removalParams converts removal.*).
+struct RemovalParams {
+  double criticalForce = 0.0;  // N: an event opens above it (paper: 3 mN)
+  double releaseForce = 0.0;   // N: an open event closes below it (paper: 1 mN)
+  double betaStar = 0.0;       // m / N^n
+  double exponent = 0.0;       // n
+  double alpha = 0.0;
+  double hardness = 0.0;  // Pa
+  double tanPhi = 0.0;    // tan of the indenter's half angle
+  double crackBeta = 0.0;
+  double toughness = 0.0;  // Pa sqrt(m)
+};
+
 struct RemovalModel {
-  explicit RemovalModel(const RemovalConfig& c);
+  explicit RemovalModel(const RemovalParams& p);
 
   double criticalForce = 0.0;  // N: an event opens above it (paper: 3 mN)
   double releaseForce = 0.0;   // N: an open event closes below it (paper: 1 mN)

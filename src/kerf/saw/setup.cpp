@@ -315,8 +315,7 @@ void IngotPieces::update(const IngotProfile& profile, dem::World& world, bool fi
   }
 }
 
-void chooseTimeStep(const dem::World& world, const ProcessParams& p, const Config& config,
-                    SetupInfo& setup) {
+void chooseTimeStep(const dem::World& world, const ProcessParams& p, SetupInfo& setup) {
   // C min sqrt(m / k_ref) with the law's reference stiffness (E* L_c for the volumetric
   // law), or set; a whole number per period.
   const dem::GrainStore& g = world.grains();
@@ -337,9 +336,8 @@ void chooseTimeStep(const dem::World& world, const ProcessParams& p, const Confi
                   "%.3g DEM steps per process step of process.period_us = %.6g; allowed: a "
                   "finite dt > 0 and at most %.0e DEM steps per process step (dt ~ "
                   "1/sqrt(contact.stiffness_scale); or set contact.dt_s)",
-                  dt, config.contact.dt_s > 0.0 ? "contact.dt_s" : "from contact.dt_safety",
-                  config.contact.stiffness_scale, perPeriod, config.process.period_us,
-                  kMaxDemStepsPerPeriod);
+                  dt, p.dtGiven > 0.0 ? "contact.dt_s" : "from contact.dt_safety", p.stiffnessScale,
+                  perPeriod, p.period * 1e6, kMaxDemStepsPerPeriod);
     throw SetupError(buf);
   }
   setup.demStepsPerPeriod = std::max(1, static_cast<int>(std::ceil(perPeriod - 1e-9)));

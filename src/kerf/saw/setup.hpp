@@ -115,10 +115,9 @@ class IngotPieces {
 
 /// The time step (MODEL.md 3): contact.dt_s, or C min sqrt(m / k_ref) over the grains with
 /// the law's reference stiffness; then a whole number of steps per period. Fills
-/// setup.timeStep and setup.demStepsPerPeriod. Throws SetupError (naming the keys of
-/// `config`) for a dt that is not finite and positive or too many steps per period.
-void chooseTimeStep(const dem::World& world, const ProcessParams& p, const Config& config,
-                    SetupInfo& setup);
+/// setup.timeStep and setup.demStepsPerPeriod. Throws SetupError (naming the config's keys)
+/// for a dt that is not finite and positive or too many steps per period.
+void chooseTimeStep(const dem::World& world, const ProcessParams& p, SetupInfo& setup);
 
 /// The gap between wire and profile [m^3] (kerf polygon minus the wire prism, times L).
 double gapVolume(const IngotProfile& profile, const ProcessParams& p);
