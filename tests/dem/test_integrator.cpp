@@ -287,7 +287,7 @@ struct Xorshift {
 };
 
 TEST(DriftBodyQuad, GivesTheBitsOfFourSingleDrifts) {
-  // The DEM step turns grains four at a time (World::kickGrains): each of the four must get
+  // The DEM step turns grains four at a time (World::kickAndDrift): each of the four must get
   // exactly the bits driftBody gives it alone, small turns (two lanes) and large (sin and
   // cos, the alternating pair), a locked axis among free bodies, and quads where one pair
   // takes the lanes and the other not.

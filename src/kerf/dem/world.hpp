@@ -292,14 +292,17 @@ class World {
   void buildIncidence();
   /// Before a parallel region that accumulates: the incidence, one tally per thread.
   void prepareAccumulation();
-  /// Half kick h of the grains (orphaned `omp for`), then, if drift > 0, their drift by
-  /// `drift` in the same pass.
-  void kickGrains(double h, double drift);
+  /// The step's first half kick h of the grains and their drift by `drift`, in one pass
+  /// (orphaned `omp for`, four grains at a time), with the checks fused into it: finite
+  /// state, the neighbour list's rebuild test, the long steps' allowance; the fluid by range.
+  void kickAndDrift(double h, double drift);
+  /// The step's closing half kick h of the grains (orphaned `omp for`, two at a time).
+  void closingKick(double h);
   void kickWire(double h);
   void driftWire(double h);
   /// Throws on the first grain (in index order) or the wire with a non-finite position,
   /// velocity or angular momentum. The step calls it for the grains only when the drift's
-  /// own check (kickGrains, nonFiniteGrain_) saw one, so normally it reads just the wire.
+  /// own check (kickAndDrift, nonFiniteGrain_) saw one, so normally it reads just the wire.
   void checkFinite(bool grains) const;
   std::size_t wireIngotContacts();
   // Multi-rate integration (WorldParams::longStepRatio; docs/MODEL.md 9).

@@ -18,95 +18,86 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-}  // namespace
 
-void World::kickGrains(double h, double drift) {
-  // Orphaned worksharing: the team of World::step()'s region shares the grains. Each grain
-  // only reads and writes its own entries, so the bytes do not depend on the thread count.
-  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
-  const bool external = !grains_.externalForce.empty();
+// The half kick h of the grains, shared by the step's two passes over them (World::kickAndDrift
+// and World::closingKick): each grain's force plus its external force, where there is one.
+struct GrainKick {
+  GrainStore& g;
+  bool external;
+  double h;
   // The half kick of grain i; writes the body components of its new L to lBody.
-  auto kick = [&](std::size_t i, const Vec3& invI, Vec3& lBody, Vec3* omega) {
-    const Vec3 f = external ? Vec3(grains_.force[i] + grains_.externalForce[i]) : grains_.force[i];
-    kickLinearInPlace(grains_.vel[i], f, grains_.invMass[i], grains_.dragLin[i],
-                      grains_.fluidVel[i], h);
-    kickAngularBody(grains_.angMom[i], grains_.rot[i], invI, grains_.torque[i], grains_.dragRot[i],
-                    grains_.fluidRot[i], h, grains_.angMom[i], lBody, omega);
-  };
+  [[gnu::always_inline]] void one(std::size_t i, const Vec3& invI, Vec3& lBody, Vec3* omega) const {
+    const Vec3 f = external ? Vec3(g.force[i] + g.externalForce[i]) : g.force[i];
+    kickLinearInPlace(g.vel[i], f, g.invMass[i], g.dragLin[i], g.fluidVel[i], h);
+    kickAngularBody(g.angMom[i], g.rot[i], invI, g.torque[i], g.dragRot[i], g.fluidRot[i], h,
+                    g.angMom[i], lBody, omega);
+  }
   // Two grains' kicks in the two lanes of a register (kickGrainPair): the bits of two kicks.
   // total holds each grain's force plus its external force, where there is one. The two
   // KickRefs are built here, side by side: through a helper returning one they cost 1 401
   // instead of 1 326 instructions per grain-step (callgrind, channel; bench/README.md).
-  auto kickTwo = [&](std::size_t i, std::size_t j, const Vec3& invIi, const Vec3& invIj,
-                     Vec3& lBodyI, Vec3& lBodyJ, Vec3* omegaI, Vec3* omegaJ) {
+  [[gnu::always_inline]] void two(std::size_t i, std::size_t j, const Vec3& invIi,
+                                  const Vec3& invIj, Vec3& lBodyI, Vec3& lBodyJ, Vec3* omegaI,
+                                  Vec3* omegaJ) const {
     Vec3 totalI, totalJ;
-    const Vec3* fi = &grains_.force[i];
-    const Vec3* fj = &grains_.force[j];
+    const Vec3* fi = &g.force[i];
+    const Vec3* fj = &g.force[j];
     if (external) {
-      totalI = grains_.force[i] + grains_.externalForce[i];
-      totalJ = grains_.force[j] + grains_.externalForce[j];
+      totalI = g.force[i] + g.externalForce[i];
+      totalJ = g.force[j] + g.externalForce[j];
       fi = &totalI;
       fj = &totalJ;
     }
-    const KickRefs a{&grains_.vel[i],
-                     fi,
-                     grains_.invMass[i],
-                     grains_.dragLin[i],
-                     &grains_.fluidVel[i],
-                     &grains_.angMom[i],
-                     &grains_.rot[i],
-                     &invIi,
-                     &grains_.torque[i],
-                     grains_.dragRot[i],
-                     &grains_.fluidRot[i],
-                     &lBodyI,
-                     omegaI};
-    const KickRefs b{&grains_.vel[j],
-                     fj,
-                     grains_.invMass[j],
-                     grains_.dragLin[j],
-                     &grains_.fluidVel[j],
-                     &grains_.angMom[j],
-                     &grains_.rot[j],
-                     &invIj,
-                     &grains_.torque[j],
-                     grains_.dragRot[j],
-                     &grains_.fluidRot[j],
-                     &lBodyJ,
-                     omegaJ};
+    const KickRefs a{&g.vel[i],      fi,        g.invMass[i], g.dragLin[i], &g.fluidVel[i],
+                     &g.angMom[i],   &g.rot[i], &invIi,       &g.torque[i], g.dragRot[i],
+                     &g.fluidRot[i], &lBodyI,   omegaI};
+    const KickRefs b{&g.vel[j],      fj,        g.invMass[j], g.dragLin[j], &g.fluidVel[j],
+                     &g.angMom[j],   &g.rot[j], &invIj,       &g.torque[j], g.dragRot[j],
+                     &g.fluidRot[j], &lBodyJ,   omegaJ};
     kickGrainPair(a, b, h);
-  };
-  if (drift <= 0.0) {
-    // The closing half kick, over the grains in the static partition that also summed their
-    // forces (accumulateByOwner): it reads them without waiting. A static schedule gives each
-    // thread one run of consecutive grains, taken two at a time (a grain left over alone).
-    std::ptrdiff_t pending = -1;
-    Vec3 lBody[2];
-    const bool flights = flightCount_ > 0;  // grains on a long step are not kicked
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-      if (flights && inFlight_[static_cast<std::size_t>(ii)]) continue;
-      // With grains on a long step skipped, the next active grain of this thread's run pairs
-      // with the pending one wherever it lies.
-      if (pending >= 0 && (flights || ii == pending + 1)) {
-        const auto i = static_cast<std::size_t>(pending), j = static_cast<std::size_t>(ii);
-        kickTwo(i, j, invInertia_[i], invInertia_[j], lBody[0], lBody[1], &grains_.omega[i],
-                &grains_.omega[j]);
-        pending = -1;
-        continue;
-      }
-      if (pending >= 0) {  // not consecutive (never with a static schedule): alone
-        const auto i = static_cast<std::size_t>(pending);
-        kick(i, invInertia_[i], lBody[0], &grains_.omega[i]);
-      }
-      pending = ii;
-    }
-    if (pending >= 0) {
-      const auto i = static_cast<std::size_t>(pending);
-      kick(i, invInertia_[i], lBody[0], &grains_.omega[i]);
-    }
-    return;
   }
+};
+}  // namespace
+
+void World::closingKick(double h) {
+  // Orphaned worksharing: the team of World::step()'s region shares the grains. Each grain
+  // only reads and writes its own entries, so the bytes do not depend on the thread count.
+  // The grains in the static partition that also summed their forces (accumulateByOwner):
+  // it reads them without waiting. A static schedule gives each thread one run of
+  // consecutive grains, taken two at a time (a grain left over alone).
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
+  const GrainKick kick{grains_, !grains_.externalForce.empty(), h};
+  std::ptrdiff_t pending = -1;
+  Vec3 lBody[2];
+  const bool flights = flightCount_ > 0;  // grains on a long step are not kicked
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    if (flights && inFlight_[static_cast<std::size_t>(ii)]) continue;
+    // With grains on a long step skipped, the next active grain of this thread's run pairs
+    // with the pending one wherever it lies.
+    if (pending >= 0 && (flights || ii == pending + 1)) {
+      const auto i = static_cast<std::size_t>(pending), j = static_cast<std::size_t>(ii);
+      kick.two(i, j, invInertia_[i], invInertia_[j], lBody[0], lBody[1], &grains_.omega[i],
+               &grains_.omega[j]);
+      pending = -1;
+      continue;
+    }
+    if (pending >= 0) {  // not consecutive (never with a static schedule): alone
+      const auto i = static_cast<std::size_t>(pending);
+      kick.one(i, invInertia_[i], lBody[0], &grains_.omega[i]);
+    }
+    pending = ii;
+  }
+  if (pending >= 0) {
+    const auto i = static_cast<std::size_t>(pending);
+    kick.one(i, invInertia_[i], lBody[0], &grains_.omega[i]);
+  }
+}
+
+void World::kickAndDrift(double h, double drift) {
+  // Orphaned worksharing, as closingKick: each grain only reads and writes its own entries.
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(grains_.size());
+  const GrainKick kick{grains_, !grains_.externalForce.empty(), h};
   const double L = params_.periodLength;
   // The finite check of the drifted state, fused into this pass: a NaN or infinity in any
   // entry makes the sum non-finite (finite entries cannot overflow it: positions, velocities
@@ -131,7 +122,7 @@ void World::kickGrains(double h, double drift) {
   };
   auto kickMove = [&](std::size_t i, Drifting& d) {
     d.invI = invInertia_[i];
-    kick(i, d.invI, d.lBody, nullptr);
+    kick.one(i, d.invI, d.lBody, nullptr);
     move(i, d);
   };
   // After the turn (and omega): the motion bound and the fused checks.
@@ -166,8 +157,8 @@ void World::kickGrains(double h, double drift) {
     for (std::size_t b = 0; b < 4; b += 2) {
       d[b].invI = invInertia_[g[b]];
       d[b + 1].invI = invInertia_[g[b + 1]];
-      kickTwo(g[b], g[b + 1], d[b].invI, d[b + 1].invI, d[b].lBody, d[b + 1].lBody, nullptr,
-              nullptr);
+      kick.two(g[b], g[b + 1], d[b].invI, d[b + 1].invI, d[b].lBody, d[b + 1].lBody, nullptr,
+               nullptr);
     }
     for (std::size_t b = 0; b < 4; ++b) move(g[b], d[b]);
     Quat* const qs[4] = {&grains_.rot[g[0]], &grains_.rot[g[1]], &grains_.rot[g[2]],
@@ -325,7 +316,7 @@ void World::step() {
       multiRate() && (stats_.steps + 1) % static_cast<std::uint64_t>(params_.longStepRatio) == 0;
 #pragma omp parallel if (work > kParallelMin)
   {
-    kickGrains(0.5 * h, h);
+    kickAndDrift(0.5 * h, h);
 #pragma omp single
     {
       try {
@@ -351,7 +342,7 @@ void World::step() {
     }
     if (!error) forcesInRegion(false);
     if (!error) {
-      kickGrains(0.5 * h, 0.0);
+      closingKick(0.5 * h);
       // The accumulation's tallies and the pair results of every thread, for the guard.
 #pragma omp barrier
 #pragma omp single nowait
@@ -533,7 +524,7 @@ void World::landLongSteps() {
 }
 
 void World::kickDriftOne(std::size_t i, double h) {
-  // The step's first half kick and drift of one grain (kickGrains' single-grain path).
+  // The step's first half kick and drift of one grain (kickAndDrift's single-grain path).
   const Vec3 invI = invInertia_[i];
   const Vec3 f = grains_.externalForce.empty() ? grains_.force[i]
                                                : Vec3(grains_.force[i] + grains_.externalForce[i]);
