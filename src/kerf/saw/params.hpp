@@ -60,17 +60,18 @@ static_assert(dem::inEnumOrder(kProfileUpdates) && dem::inEnumOrder(kRemeshes) &
 /// volumes of a run's events (io/run_report).
 RemovalParams removalParams(const RemovalConfig& c);
 
-/// The stop rule's bounds (process.*, MODEL.md 6), dimensionless or counts of steps.
+/// The stop rule's bounds (process.*, MODEL.md 6), dimensionless or counts of steps; their
+/// defaults are the Config's.
 struct StopRule {
-  int windowSteps = 30;
+  int windowSteps = 0;
   int minSteps = 0;
-  int maxSteps = 400;
-  double stationaryTolerance = 0.01;
-  double maxWireContactFraction = 0.1;
-  double wireBearingShare = 0.1;
-  double maxFrontLagFraction = 0.2;
-  double maxKerfWideningPerFeed = 0.1;
-  double maxRateRatio = 1.25;
+  int maxSteps = 0;
+  double stationaryTolerance = 0.0;
+  double maxWireContactFraction = 0.0;
+  double wireBearingShare = 0.0;
+  double maxFrontLagFraction = 0.0;
+  double maxKerfWideningPerFeed = 0.0;
+  double maxRateRatio = 0.0;
 };
 
 /// The grains to draw (MODEL.md 2.1): SiC of a FEPA grit and Si debris by volume.
@@ -87,8 +88,9 @@ struct GrainDrawParams {
 };
 
 struct ProcessParams {
-  /// Throws std::runtime_error for a grit or grain shape kerf does not know (io/config
-  /// has already refused those; a Config built by hand may still hold them).
+  /// Throws std::runtime_error for a grit or grain shape kerf does not know and
+  /// std::invalid_argument for a choice outside its table (io/config has already refused
+  /// those; a Config built by hand may still hold them).
   explicit ProcessParams(const Config& config);
 
   /// The DEM world's parameters for a scene of period `periodLength` [m] with the config's
