@@ -109,6 +109,9 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   wp.normalLaw = dem::parseNormalLaw(c.contact.law);
   wp.damping = dem::parseDampingModel(c.contact.damping);
   wp.tangential = dem::parseTangentialModel(c.contact.tangential);
+  wp.geometryRefreshSteps = c.contact.geometry_refresh_steps;
+  wp.geometryTolerance = c.contact.geometry_tolerance;
+  wp.geometryCheck = c.contact.geometry_check;
   b.world = std::make_unique<dem::World>(wp);
   dem::World& world = *b.world;
   const double L = wp.periodLength;

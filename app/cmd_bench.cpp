@@ -304,6 +304,10 @@ struct Measured {
   double stepsPerSecond = 0.0, grains = 0.0, perGrain = 0.0, coordination = 0.0;
   double skipShare = 0.0;
   double longShare = 0.0;  // grain-steps inside a long step (integrator.long_step_ratio)
+  // Contact evaluations on the exact overlap (contact.geometry_refresh_steps); the force
+  // errors of the carried ones (contact.geometry_check).
+  double exactShare = 1.0;
+  dem::ErrorHistogram forceError;
   double split[4] = {0.0, 0.0, 0.0, 0.0};  // neighbour, narrow, forces, integrate [s]
   std::string hash;
 };
@@ -341,6 +345,11 @@ Measured measure(const Scene& scene, const BenchOptions& o, int threads) {
                     ? static_cast<double>(t.after.longGrainSteps - t.before.longGrainSteps) /
                           (m.grains * static_cast<double>(stepped))
                     : 0.0;
+  const auto exact = t.after.exactContacts - t.before.exactContacts;
+  const auto carried = t.after.carriedContacts - t.before.carriedContacts;
+  m.exactShare =
+      exact + carried > 0 ? static_cast<double>(exact) / static_cast<double>(exact + carried) : 1.0;
+  m.forceError = t.after.carriedForceError.since(t.before.carriedForceError);
   m.hash = stateHash(scene.world->currentGrains());
   return m;
 }
@@ -365,6 +374,12 @@ nlohmann::json measuredJson(const Measured& m) {
           {"neighbour_rebuilds", t.after.neighbourRebuilds - t.before.neighbourRebuilds},
           {"separation_skip_share", m.skipShare},
           {"long_step_share", m.longShare},
+          {"exact_contact_share", m.exactShare},
+          {"carried_force_error",
+           {{"contacts", m.forceError.total},
+            {"median", m.forceError.quantile(0.5)},
+            {"p99", m.forceError.quantile(0.99)},
+            {"largest", m.forceError.largest}}},
           {"state_hash", m.hash}};
 }
 
@@ -374,12 +389,12 @@ std::string measuredLine(const Measured& m) {
       "{} threads, {:.0f} contacts/step ({:.3f} per grain, coordination {:.2f}), {:.1f} steps/s, "
       "{:.3g} grain-steps/s | neighbour {:.1f} %, narrow {:.1f} %, forces {:.1f} %, integration "
       "{:.1f} % ({} rebuilds, {:.0f} % of separation tests skipped, {:.0f} % of grain-steps on the "
-      "long step) | state {}",
+      "long step, {:.0f} % of contacts exact) | state {}",
       m.threads, t.contactsPerStep, m.perGrain, m.coordination, m.stepsPerSecond,
       m.stepsPerSecond * m.grains, 100 * m.split[0] / t.wall, 100 * m.split[1] / t.wall,
       100 * m.split[2] / t.wall, 100 * m.split[3] / t.wall,
       t.after.neighbourRebuilds - t.before.neighbourRebuilds, 100.0 * m.skipShare,
-      100.0 * m.longShare, m.hash);
+      100.0 * m.longShare, 100.0 * m.exactShare, m.hash);
 }
 
 // --thread-curve: the scene prepared once (on the most threads asked for), its state kept,

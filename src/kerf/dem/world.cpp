@@ -90,8 +90,63 @@ std::uint32_t World::addShape(geom::ConvexPolyhedron shape) {
 void World::replaceShape(std::uint32_t shape, geom::ConvexPolyhedron newShape) {
   shapes_.at(shape) = std::move(newShape);
   forgetSeparations();
-  for (auto& p : largePairs_)
-    if (pieces_[p.b].shape == shape) p.cache.valid = false;
+  for (std::size_t p = 0; p < largePairs_.size(); ++p) {
+    if (pieces_[largePairs_[p].b].shape != shape) continue;
+    largePairs_[p].cache.valid = false;
+    if (p < largeAge_.size()) largeAge_[p] = 0;  // its overlap is computed anew
+  }
+}
+
+void World::resetCarried() {
+  const bool carry = params_.geometryRefreshSteps > 1;
+  const std::size_t ng = carry ? grainPairs_.size() : 0, nl = carry ? largePairs_.size() : 0;
+  grainCarried_.resize(ng);
+  largeCarried_.resize(nl);
+  grainAge_.assign(ng, 0);
+  largeAge_.assign(nl, 0);
+  grainCheck_.assign(carry && params_.geometryCheck ? ng : 0, -1.0);
+  largeCheck_.assign(carry && params_.geometryCheck ? nl : 0, -1.0);
+}
+
+void ErrorHistogram::add(double e) {
+  ++total;
+  largest = std::max(largest, e);
+  const double bin = std::floor((std::log10(e) - kMinExponent) * kPerDecade) + 1.0;
+  // Zero and errors below the first edge give bin <= 0 (log10(0) = -inf); NaN the last bin.
+  const std::size_t k = !(bin < static_cast<double>(kBins - 1)) ? kBins - 1
+                        : bin < 1.0                             ? 0
+                                                                : static_cast<std::size_t>(bin);
+  ++counts[k];
+}
+
+ErrorHistogram ErrorHistogram::since(const ErrorHistogram& earlier) const {
+  ErrorHistogram d;
+  d.total = total - earlier.total;
+  std::size_t top = 0;
+  for (std::size_t k = 0; k < kBins; ++k) {
+    d.counts[k] = counts[k] - earlier.counts[k];
+    if (d.counts[k] > 0) top = k;
+  }
+  if (d.total == 0) return d;
+  d.largest =
+      largest > earlier.largest || top == kBins - 1
+          ? largest
+          : std::min(largest, std::pow(10.0, kMinExponent + static_cast<double>(top) / kPerDecade));
+  return d;
+}
+
+double ErrorHistogram::quantile(double q) const {
+  if (total == 0) return 0.0;
+  const double want = q * static_cast<double>(total);
+  std::uint64_t below = 0;
+  for (std::size_t k = 0; k < kBins; ++k) {
+    below += counts[k];
+    if (static_cast<double>(below) >= want) {
+      if (k == kBins - 1) return largest;
+      return std::pow(10.0, kMinExponent + static_cast<double>(k) / kPerDecade);
+    }
+  }
+  return largest;
 }
 
 Pose World::piecePose(std::size_t k) const {
@@ -161,6 +216,7 @@ void World::rebuildNeighbours() {
   largeResults_.resize(largePairs_.size());
   grainTouch_.assign(grainPairs_.size(), 0);
   largeTouch_.assign(largePairs_.size(), 0);
+  resetCarried();
   buildIncidence();
   stats_.secondsNeighbour += seconds(t0, Clock::now());
 }
@@ -213,9 +269,26 @@ int World::evaluatePair(std::size_t p) {
     }
   }
   // A pair that touched at the last step almost surely still does: go straight to the
-  // exact intersection (it reports no overlap as well); others try to prove separation.
+  // exact intersection (it reports no overlap as well) or carry its overlap; others try to
+  // prove separation.
   int tested = 0;
-  if (!ps.touching) {
+  const int refresh = params_.geometryRefreshSteps;
+  std::uint32_t* age = nullptr;  // the pair's carried overlap, where overlaps are carried
+  geom::CarriedOverlap* carried = nullptr;
+  // Not while prepare() evaluates again at the same time: a run resumed from a checkpoint
+  // then carries from the same exact overlaps as the run that wrote it (setPairHistory).
+  if (refresh > 1 && updateHistory_) {
+    age = kLarge ? &largeAge_[p] : &grainAge_[p];
+    carried = kLarge ? &largeCarried_[p] : &grainCarried_[p];
+  }
+  geom::ContactGeometry g;
+  bool carriedNow = false;
+  if (age != nullptr && ps.touching && *age > 0 && *age < static_cast<std::uint32_t>(refresh) &&
+      geom::carryTo(*carried, poseA, poseB, params_.geometryTolerance, g)) {
+    carriedNow = true;
+    ++*age;
+  }
+  if (!carriedNow && !ps.touching) {
     if (geom::provablySeparated(shapeA, poseA, *shapeB, poseB, ps.cache)) {
       ps.sepEpoch = separationEpoch_;
       ps.sepMotion = motion;
@@ -225,8 +298,17 @@ int World::evaluatePair(std::size_t p) {
     ps.sepEpoch = 0;
     tested = 1;
   }
-  geom::ContactGeometry g = geom::intersect(shapeA, poseA, *shapeB, poseB);
-  if (g.overlapping && g.volume > 0.0 && !(g.area > 0.0)) {
+  if (!carriedNow) g = geom::intersect(shapeA, poseA, *shapeB, poseB);
+  // The exact overlap as the kernel gave it, for carrying (a contained body has no loop, so
+  // no area vector: not carried).
+  if (age != nullptr && !carriedNow) {
+    *age = 0;
+    if (g.overlapping && g.volume > 0.0 && g.area > 0.0) {
+      *carried = geom::carryFrom(g, poseA, poseB);
+      *age = 1;
+    }
+  }
+  if (!carriedNow && g.overlapping && g.volume > 0.0 && !(g.area > 0.0)) {
     // One body inside the other: no intersection loop, so no area vector. Push the grain
     // out along the centre line (radially for the wire, which spans z) with the area of
     // a cube of the overlap volume, rather than letting it sit inside unseen. The depth
@@ -259,15 +341,32 @@ int World::evaluatePair(std::size_t p) {
   Vec3 springCopy = ps.spring;
   Vec3& spring = updateHistory_ ? ps.spring : springCopy;
   const ContactModel model{params_.normalLaw, params_.damping, params_.tangential};
-  const ContactForce f = contactForce(g, vB - vA, params_.pairs(grains_.material[a], materialB),
-                                      model, lc, meff, params_.dt, spring);
+  const PairProperties& pp = params_.pairs(grains_.material[a], materialB);
+  if (params_.geometryCheck && age != nullptr) {
+    // The force on the exact overlap from the same spring, against the carried one's below.
+    double& err = kLarge ? largeCheck_[p] : grainCheck_[p];
+    err = -1.0;
+    if (carriedNow) {
+      const geom::ContactGeometry e = geom::intersect(shapeA, poseA, *shapeB, poseB);
+      Vec3 springExact = ps.spring, springCarried = ps.spring;
+      const Vec3 rAe = e.centroid - grains_.pos[a], rBe = e.centroid - centreB;
+      const Vec3 vRelE =
+          (velB + omegaB.cross(rBe)) - (grains_.vel[a] + grains_.omega[a].cross(rAe));
+      const Vec3 fe = e.overlapping && e.area > 0.0
+                          ? contactForce(e, vRelE, pp, model, lc, meff, params_.dt, springExact).onB
+                          : Vec3::Zero();
+      const Vec3 fc = contactForce(g, vB - vA, pp, model, lc, meff, params_.dt, springCarried).onB;
+      err = (fc - fe).norm() / fe.norm();  // +inf where the exact overlap has no force
+    }
+  }
+  const ContactForce f = contactForce(g, vB - vA, pp, model, lc, meff, params_.dt, spring);
   res.force = f.onB;
   res.point = g.centroid;
   res.normal = f.normal;
   res.elastic = f.elastic;
   res.volume = g.volume;
   touch = 1;
-  return tested;
+  return tested + (carriedNow ? kCarriedContact : kExactContact);
 }
 
 void World::prepareAccumulation() {
@@ -297,7 +396,7 @@ void World::forcesInRegion(bool withFluid) {
   // pairs are shared dynamically, but every chunk taken is an atomic on a counter both
   // threads write; chunks of 32 and 8 pairs cost 9 % of the channel scene on two threads
   // (bench/README.md), guided chunks start at pairs/threads and shrink to these.
-  std::uint64_t counts[3] = {0, 0, 0};
+  std::uint64_t counts[kPairOutcomes] = {};
 #pragma omp for schedule(guided, 32) nowait
   for (std::ptrdiff_t p = 0; p < ng; ++p)
     ++counts[evaluatePair<false>(static_cast<std::size_t>(p))];
@@ -309,7 +408,7 @@ void World::forcesInRegion(bool withFluid) {
     stats_.secondsNarrow += seconds(phaseStart_, t1);
     phaseStart_ = t1;
   }
-  accumulateByOwner(counts[1] + counts[2], counts[2]);
+  accumulateByOwner(counts);
   // The slurry shares its loop among the team (orphaned worksharing in evaluate()); its
   // closing barrier also ends the accumulation. The tallies, the wire's sum and the
   // overlap guard follow on one thread (finishAccumulation, called by the region's owner).
@@ -357,7 +456,7 @@ void World::buildIncidence() {
   incidenceValid_ = true;
 }
 
-void World::accumulateByOwner(std::uint64_t tests, std::uint64_t skips) {
+void World::accumulateByOwner(const std::uint64_t (&counts)[kPairOutcomes]) {
   // Each grain sums its own pairs in pair order: the same additions, in the same order, as
   // one thread walking the pairs, so the bytes do not depend on the thread count. The
   // touching flags (one byte a pair) are scanned; only touching pairs' results are read.
@@ -368,8 +467,14 @@ void World::accumulateByOwner(std::uint64_t tests, std::uint64_t skips) {
   const double L = params_.periodLength;
   const double warn = params_.overlapWarnFraction;
   Tally tally;
-  tally.tests = tests;
-  tally.skips = skips;
+  for (int c = 0; c < kPairOutcomes; ++c) {
+    const std::uint64_t k = counts[c];
+    const int test = c % kExactContact, contact = c / kExactContact;
+    if (test != 0) tally.tests += k;
+    if (test == 2) tally.skips += k;
+    if (contact == 1) tally.exact += k;
+    if (contact == 2) tally.carried += k;
+  }
   const auto note = [&tally, warn](double frac, std::size_t q) {
     ++tally.contacts;
     if (frac > warn) ++tally.warnings;
@@ -430,6 +535,8 @@ void World::finishAccumulation() {
     stats_.overlapWarnings += t.warnings;
     stats_.separationTests += t.tests;
     stats_.separationSkips += t.skips;
+    stats_.exactContacts += t.exact;
+    stats_.carriedContacts += t.carried;
     if (t.worst > worst || (t.worst == worst && t.worst > 0.0 && t.worstIndex < worstIndex)) {
       worst = t.worst;
       worstIndex = t.worstIndex;
@@ -437,6 +544,11 @@ void World::finishAccumulation() {
   }
   contacts += wireIngotContacts();
   stats_.contacts = contacts;
+  // The force errors of the carried contacts, in pair order.
+  for (std::size_t p = 0; p < grainCheck_.size(); ++p)
+    if (grainTouch_[p] && grainCheck_[p] >= 0.0) stats_.carriedForceError.add(grainCheck_[p]);
+  for (std::size_t p = 0; p < largeCheck_.size(); ++p)
+    if (largeTouch_[p] && largeCheck_[p] >= 0.0) stats_.carriedForceError.add(largeCheck_[p]);
   stats_.maxOverlapFraction = worst;
   if (worst > params_.overlapAbortFraction) {
     const bool worstLarge = worstIndex >= np;

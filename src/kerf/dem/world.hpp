@@ -2,6 +2,7 @@
 // The DEM world: free polyhedral grains (struct-of-arrays), the rigid wire (kinematic
 // along z, dynamic in x and y), the fixed ingot elements, neighbour search, contacts and
 // the velocity-Verlet step. Prints nothing, reads no files.
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -133,7 +134,32 @@ struct WorldParams {
   // integrator.long_step_ratio m: grains that provably touch nothing over m steps take one
   // long step of m dt under drag (docs/MODEL.md 9); 1 = every grain takes every step.
   int longStepRatio = 1;
+  // contact.geometry_refresh_steps k and contact.geometry_tolerance: a touching pair's overlap
+  // is carried from the pair's relative motion (geom::carryTo) for up to k - 1 evaluations
+  // after an exact one, while the relative displacement at its centroid stays within the
+  // tolerance times its depth (docs/MODEL.md 3); 1 = the exact overlap at every evaluation.
+  int geometryRefreshSteps = 1;
+  double geometryTolerance = 0.05;
+  // contact.geometry_check: every carried contact is also evaluated on the exact overlap and
+  // its relative force error recorded (WorldStats::carriedForceError); changes no result.
+  bool geometryCheck = false;
   PairTable pairs;
+};
+
+/// Relative errors in logarithmic bins (kPerDecade a decade from 10^kMinExponent; smaller
+/// ones, zero included, in the first bin, larger in the last) and their largest value.
+struct ErrorHistogram {
+  static constexpr int kPerDecade = 20, kMinExponent = -12, kDecades = 14;
+  static constexpr std::size_t kBins = kPerDecade * kDecades + 2;
+  std::array<std::uint64_t, kBins> counts{};
+  std::uint64_t total = 0;
+  double largest = 0.0;
+  void add(double e);
+  /// The value below which a share q of the errors lie, to a bin (its upper edge).
+  double quantile(double q) const;
+  /// The errors added since `earlier` (an earlier copy of this histogram); their largest is
+  /// exact where it exceeds earlier's, else the upper edge of their highest bin.
+  ErrorHistogram since(const ErrorHistogram& earlier) const;
 };
 
 struct WorldStats {
@@ -146,6 +172,12 @@ struct WorldStats {
   std::uint64_t separationSkips = 0;  // of those, skipped: a proved separation still stood
   std::uint64_t longGrainSteps = 0;   // grain-steps taken inside a long step (not checkpointed)
   std::uint64_t longStepRecalls = 0;  // grains taken off a long step before its end
+  // Contact evaluations (touching pairs) on the exact overlap and on a carried one
+  // (WorldParams::geometryRefreshSteps; not checkpointed).
+  std::uint64_t exactContacts = 0, carriedContacts = 0;
+  // With WorldParams::geometryCheck: |F_carried - F_exact| / |F_exact| of every carried
+  // contact, F the contact's whole force on B.
+  ErrorHistogram carriedForceError;
   double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0, secondsIntegrate = 0.0;
 };
 
@@ -256,6 +288,9 @@ class World {
   void checkState() const;
 
  private:
+  // What evaluatePair returns: the separation test's part (0: none, 1: tested, 2: skipped)
+  // plus kExactContact or kCarriedContact where the pair touched.
+  static constexpr int kExactContact = 3, kCarriedContact = 6, kPairOutcomes = 9;
   void rebuildNeighbours();
   // Every pair's proved separation is forgotten (its next evaluation tests again), and the
   // grains on a long step land.
@@ -283,7 +318,7 @@ class World {
   /// each grain adds its own pairs in pair order, so the bytes are those of one thread
   /// summing in pair order) and tallies contacts and overlaps at each pair's first grain,
   /// one slot per thread. No barrier at the end: the caller's next one closes it.
-  void accumulateByOwner(std::uint64_t tests, std::uint64_t skips);
+  void accumulateByOwner(const std::uint64_t (&counts)[kPairOutcomes]);
   /// One thread, after the region's accumulation has ended (a barrier): the wire's sum in
   /// pair order, the wire-ingot contacts, the tallies and the overlap guard (throws).
   void finishAccumulation();
@@ -338,7 +373,9 @@ class World {
   void recallLongSteps(bool rebuilt);
   void kickDriftOne(std::size_t i, double h);
   template <bool kLarge>
-  int evaluatePair(std::size_t p);  // 0: no separation test, 1: tested, 2: test skipped
+  int evaluatePair(std::size_t p);
+  // The carried overlaps of a pair list (entries with age 0 carry nothing), sized like it.
+  void resetCarried();
 
   WorldParams params_;
   std::vector<geom::ConvexPolyhedron> shapes_;
@@ -353,7 +390,14 @@ class World {
   std::vector<PairState> grainPairs_, largePairs_, scratchPairs_;
   std::vector<PairResult> grainResults_, largeResults_;
   std::vector<std::uint8_t> grainTouch_, largeTouch_;  // touching flags, one byte a pair
-  std::vector<double> grainVolume_;                    // per grain, for the overlap guard
+  // Carried overlaps (WorldParams::geometryRefreshSteps > 1), indexed like the pair lists and
+  // reset whenever they are rebuilt, with the evaluations since each one's exact overlap (0:
+  // none to carry from); with geometryCheck, each pair's relative force error in the last
+  // evaluation (-1: none, an exact overlap).
+  std::vector<geom::CarriedOverlap> grainCarried_, largeCarried_;
+  std::vector<std::uint32_t> grainAge_, largeAge_;
+  std::vector<double> grainCheck_, largeCheck_;
+  std::vector<double> grainVolume_;  // per grain, for the overlap guard
   // Incidence of the pairs on the grains (CSR): grain i's entries are
   // incidence_[incidenceStart_[i] .. incidenceStart_[i + 1]), each 2 p (grain pair p, i its
   // first grain), 2 p + 1 (grain pair p, i its second) or 2 (P + p) (grain-piece pair p;
@@ -365,8 +409,9 @@ class World {
   struct alignas(64) Tally {  // one cache line per thread
     std::size_t contacts = 0, warnings = 0;
     double worst = 0.0;
-    std::size_t worstIndex = 0;          // into grain pairs, then grain-piece pairs (p + P)
-    std::uint64_t tests = 0, skips = 0;  // separation tests and skips (narrow phase)
+    std::size_t worstIndex = 0;            // into grain pairs, then grain-piece pairs (p + P)
+    std::uint64_t tests = 0, skips = 0;    // separation tests and skips (narrow phase)
+    std::uint64_t exact = 0, carried = 0;  // contact evaluations on exact / carried overlaps
   };
   std::vector<Tally> tallies_;
   std::size_t tallyTeam_ = 0;  // the team that wrote them

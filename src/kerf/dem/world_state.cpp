@@ -66,6 +66,9 @@ std::vector<PairState> fromRecords(std::span<const PairRecord> records) {
 void World::setPairHistory(std::vector<PairState> grainPairs, std::vector<PairState> largePairs) {
   grainPairs_ = std::move(grainPairs);
   largePairs_ = std::move(largePairs);
+  // Carried overlaps are not checkpointed: after a save as after a load, each touching pair
+  // starts again from an exact one.
+  resetCarried();
   incidenceValid_ = false;
   forgetSeparations();
 }
@@ -87,6 +90,7 @@ void World::remapGrains(std::span<const int> oldToNew) {
   };
   remap(grainPairs_, true);
   remap(largePairs_, false);
+  resetCarried();  // indexed like the lists: nothing carried until the next exact overlap
   incidenceValid_ = false;
   forgetSeparations();
 }

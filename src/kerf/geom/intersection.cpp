@@ -648,4 +648,45 @@ TouchBracket firstTouch(const ConvexPolyhedron& moving, Pose pose, const ConvexP
   return {lo, hi};
 }
 
+CarriedOverlap carryFrom(const ContactGeometry& g, const Pose& poseA, const Pose& poseB) {
+  CarriedOverlap c;
+  c.centroidA = poseA.toBody(g.centroid);
+  c.centroidB = poseB.toBody(g.centroid);
+  c.normalA = poseA.rotation.conjugate() * g.normal;
+  c.normalB = poseB.rotation.conjugate() * g.normal;
+  c.volume = g.volume;
+  c.depth = g.depth;
+  // 1 for a prism along the normal (V = A_c delta), 3 for a cone on the loop; outside that
+  // range (a loop off the overlap's widest section) the nearer end.
+  c.exponent = std::clamp(g.area * g.depth / g.volume, 1.0, 3.0);
+  c.shape = g.depth * g.surface / g.volume;
+  c.rootArea = std::sqrt(g.area);
+  return c;
+}
+
+bool carryTo(const CarriedOverlap& c, const Pose& poseA, const Pose& poseB, double tolerance,
+             ContactGeometry& g) {
+  const Vec3 pA = poseA.toWorld(c.centroidA), pB = poseB.toWorld(c.centroidB);
+  const Vec3 u = pB - pA;
+  const Vec3 nA = poseA.rotation * c.normalA, nB = poseB.rotation * c.normalB;
+  const double limit = tolerance * c.depth;
+  // The tilt |nA - nB| (the relative rotation's angle about axes across the normal) moves the
+  // overlap's rim by about that angle times its half-width.
+  if (!(u.squaredNorm() <= limit * limit &&
+        (nA - nB).squaredNorm() * c.rootArea * c.rootArea <= limit * limit))
+    return false;
+  const Vec3 n = (nA + nB).normalized();
+  const double depth = c.depth - n.dot(u);  // u along +n: B moves away from A
+  if (!(depth > 0.0)) return false;         // only for a tolerance of 1 or more
+  const double volume = c.volume * std::pow(depth / c.depth, c.exponent);
+  g.overlapping = true;
+  g.volume = volume;
+  g.centroid = 0.5 * (pA + pB);
+  g.normal = n;
+  g.area = c.exponent * volume / depth;
+  g.surface = c.shape * volume / depth;
+  g.depth = depth;
+  return true;
+}
+
 }  // namespace kerf::geom

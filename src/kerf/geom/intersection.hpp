@@ -58,4 +58,33 @@ struct SeparationCache {
 bool provablySeparated(const ConvexPolyhedron& a, const Pose& poseA, const ConvexPolyhedron& b,
                        const Pose& poseB, SeparationCache& cache);
 
+/// A touching pair's overlap as an exact intersect() gave it, kept to carry it between exact
+/// evaluations (contact.geometry_refresh_steps, MODEL.md 3): the centroid and the normal
+/// fixed in both bodies' frames, so that the relative motion of the two material points that
+/// coincided at the centroid is the pair's relative displacement there (rotations included).
+struct CarriedOverlap {
+  Vec3 centroidA = Vec3::Zero(), centroidB = Vec3::Zero();  // body frames of A and B
+  Vec3 normalA = Vec3::UnitX(), normalB = Vec3::UnitX();    // body frames of A and B
+  double volume = 0.0, depth = 0.0;
+  // p = A_c delta / V, in [1, 3]: the exponent of V ~ delta^p for a self-similar overlap
+  // (1 face on face, 2 edge into face, 3 vertex into face), whose derivative is A_c.
+  double exponent = 1.0;
+  double shape = 0.0;     // x = delta S / V, held (as the law's k_eff assumes)
+  double rootArea = 0.0;  // sqrt(A_c): the overlap's lateral extent, for the tilt test
+};
+
+/// The record of `g` (an exact, overlapping intersect() with an area vector) at the poses it
+/// was computed at.
+CarriedOverlap carryFrom(const ContactGeometry& g, const Pose& poseA, const Pose& poseB);
+
+/// The overlap at poses A and B now, carried from `c` to first order in the relative motion
+/// since: u = the displacement of B's material point at the centroid relative to A's, the
+/// normal n the mean of the normal carried by either body, delta = delta_0 - n.u, V =
+/// V_0 (delta / delta_0)^p (so dV = -A_c n.u to first order: the area vector), A_c = p V /
+/// delta, S = x V / delta, the centroid midway between the two material points. Returns false
+/// (and leaves `g`) where |u| or the tilt between the bodies' normals times sqrt(A_c) exceeds
+/// tolerance * delta_0: then the exact kernel must run.
+bool carryTo(const CarriedOverlap& c, const Pose& poseA, const Pose& poseB, double tolerance,
+             ContactGeometry& g);
+
 }  // namespace kerf::geom

@@ -250,6 +250,20 @@ const std::vector<KeySpec>& registry() {
        "none (frictionless) or axial_split (the spring capped along and across the wire apart: "
        "a diagnostic)",
        anyNumber(), tangentialChoices},
+      // 1 (exact every step) to 1000: beyond, the tolerance alone decides
+      {KERF_KEY(contact, geometry_refresh_steps), "",
+       "k: a touching pair's overlap is computed exactly at least every k DEM steps and carried "
+       "from the pair's relative motion in between (docs/MODEL.md 3); 1 = exact every step",
+       closed(1, 1000)},
+      // a fraction of the overlap's depth, up to half of it: beyond, a first-order overlap is
+      // no approximation (at 1 its carried depth could reach zero)
+      {KERF_KEY(contact, geometry_tolerance), "",
+       "a carried overlap is computed exactly once the relative displacement at its centroid "
+       "exceeds this fraction of its depth",
+       openClosed(0, 0.5)},
+      {KERF_KEY(contact, geometry_check), "",
+       "diagnostic: carried contacts also evaluated on the exact overlap, the relative force "
+       "error reported by kerf bench; changes no result"},
 
       // 1 (off) to 10^4: a long step's displacement must stay below a tenth of the skin (0.1
       // um), which at the paper's 30 ps step allows about 700 steps at 5 m/s, 10^4 at 0.3 m/s

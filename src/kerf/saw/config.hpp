@@ -111,6 +111,15 @@ struct ContactConfig {
   /// Tangential force (MODEL.md 3): "spring" (incremental spring capped by Coulomb with
   /// `friction`) or "none" (frictionless).
   std::string tangential = "spring";
+  /// k: a touching pair's overlap is computed exactly at least every k evaluations and carried
+  /// from the pair's relative motion in between (docs/MODEL.md 3); 1 = exact every step.
+  int geometry_refresh_steps = 1;
+  /// A carried overlap is computed exactly as soon as the relative displacement at its
+  /// centroid since the exact one exceeds this fraction of its depth.
+  double geometry_tolerance = 0.05;
+  /// Diagnostic: every carried contact also evaluated on the exact overlap, the relative force
+  /// error recorded (`kerf bench`); changes no result.
+  bool geometry_check = false;
 };
 
 struct IntegratorConfig {

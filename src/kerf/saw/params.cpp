@@ -16,6 +16,9 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   world.periodLength = periodLength;
   world.skin = c.contact.skin_um * kUm;
   world.longStepRatio = c.integrator.long_step_ratio;
+  world.geometryRefreshSteps = c.contact.geometry_refresh_steps;
+  world.geometryTolerance = c.contact.geometry_tolerance;
+  world.geometryCheck = c.contact.geometry_check;
   world.overlapAbortFraction = c.contact.overlap_abort_fraction;
   world.pairs =
       dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
