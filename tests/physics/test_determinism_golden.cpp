@@ -64,6 +64,7 @@ struct SceneRun {
   std::uint64_t separationTests = 0, separationSkips = 0;
   double wireVelocityY = 0.0;
   std::uint64_t longGrainSteps = 0, recalls = 0;
+  std::uint64_t exactContacts = 0, carriedContacts = 0;
 };
 
 // `movingWire` adds a free wire prism that starts 0.1 um above the top boxes at 20 m/s
@@ -71,9 +72,10 @@ struct SceneRun {
 // exercised too; the golden scene has a fixed wire and no wire piece.
 // `longStepRatio` > 1: the multi-rate integrator (the flow then evaluated by range, which it
 // needs) on a looser packing: the same boxes on every other site of a lattice twice as long
-// along z (period 100 um), so that most of them start apart.
+// along z (period 100 um), so that most of them start apart. `refreshSteps` > 1: contact
+// geometry carried between exact evaluations (at most that many steps apart).
 SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = false,
-                  bool fluidByRange = false, int longStepRatio = 1) {
+                  bool fluidByRange = false, int longStepRatio = 1, int refreshSteps = 1) {
   const int before = omp_get_max_threads();
   omp_set_num_threads(threads);
   const bool loose = longStepRatio > 1;
@@ -82,6 +84,7 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
   dem::WorldParams p = kerf::testing::params(L, 5e-10, 0.5, 0.3, 0.5e-6);
   p.pairs = dem::PairTable(0.01, 0.3, 0.5);
   p.longStepRatio = longStepRatio;
+  p.geometryRefreshSteps = refreshSteps;
   dem::World w(p);
   kerf::testing::addBrick(w, Vec3(-30 * kUm, -10 * kUm, 0.0), Vec3(30 * kUm, 0.0, L));
   kerf::testing::addBrick(w, Vec3(-30 * kUm, 0.0, 0.0), Vec3(-20 * kUm, 30 * kUm, L), true, 1);
@@ -135,6 +138,8 @@ SceneRun runScene(int threads, bool skipSeparations = true, bool movingWire = fa
   r.wireVelocityY = w.wire().velocity.y();
   r.longGrainSteps = w.stats().longGrainSteps;
   r.recalls = w.stats().longStepRecalls;
+  r.exactContacts = w.stats().exactContacts;
+  r.carriedContacts = w.stats().carriedContacts;
   dem::StateHash h;
   h.add(std::span<const Vec3>(g.pos));
   h.add(std::span<const Vec3>(g.vel));
@@ -229,5 +234,29 @@ TEST(DeterminismGolden, LongStepsGiveTheSameBytesOnOneTwoAndFourThreads) {
     std::printf("%d threads: %llu long grain-steps of %zu x 150, %llu recalls, hash %s\n", t,
                 static_cast<unsigned long long>(r.longGrainSteps), r.grains,
                 static_cast<unsigned long long>(r.recalls), hex);
+  }
+}
+
+// Contact geometry carried between exact evaluations (contact.geometry_refresh_steps 10,
+// combined with the multi-rate integrator and the moving wire): the same bytes on 1, 2 and 4
+// threads, and a state of its own (the carried overlaps are approximations).
+TEST(DeterminismGolden, CarriedGeometryGivesTheSameBytesOnOneTwoAndFourThreads) {
+  constexpr std::uint64_t kGoldenCarriedHash = 0x28eb94015b41d3e8ULL;
+  const SceneRun exact = runScene(2, true, true, true, 10, 1);
+  for (int t : {1, 2, 4}) {
+    SCOPED_TRACE(t);
+    const SceneRun r = runScene(t, true, true, true, 10, 10);
+    EXPECT_EQ(r.largestTeam, t);
+    // Both paths ran: contacts carried and contacts computed exactly.
+    EXPECT_GT(r.carriedContacts, r.exactContacts / 4);
+    EXPECT_GT(r.exactContacts, 0u);
+    EXPECT_EQ(exact.carriedContacts, 0u);
+    EXPECT_NE(r.hash, exact.hash);
+    char hex[32];
+    std::snprintf(hex, sizeof hex, "0x%016llx", static_cast<unsigned long long>(r.hash));
+    EXPECT_EQ(r.hash, kGoldenCarriedHash) << "state hash " << hex << " on " << t << " threads";
+    std::printf("%d threads: %llu exact and %llu carried contact evaluations, hash %s\n", t,
+                static_cast<unsigned long long>(r.exactContacts),
+                static_cast<unsigned long long>(r.carriedContacts), hex);
   }
 }

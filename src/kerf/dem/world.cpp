@@ -352,11 +352,14 @@ int World::evaluatePair(std::size_t p) {
       const Vec3 rAe = e.centroid - grains_.pos[a], rBe = e.centroid - centreB;
       const Vec3 vRelE =
           (velB + omegaB.cross(rBe)) - (grains_.vel[a] + grains_.omega[a].cross(rAe));
-      const Vec3 fe = e.overlapping && e.area > 0.0
-                          ? contactForce(e, vRelE, pp, model, lc, meff, params_.dt, springExact).onB
-                          : Vec3::Zero();
+      ContactForce fe;
+      if (e.overlapping && e.area > 0.0)
+        fe = contactForce(e, vRelE, pp, model, lc, meff, params_.dt, springExact);
       const Vec3 fc = contactForce(g, vB - vA, pp, model, lc, meff, params_.dt, springCarried).onB;
-      err = (fc - fe).norm() / fe.norm();  // +inf where the exact overlap has no force
+      // Relative to the larger of the exact force and its elastic part: where the dashpot
+      // cancels the spring the whole force passes through zero. +inf where the exact
+      // overlap has none.
+      err = (fc - fe.onB).norm() / std::max(fe.onB.norm(), fe.elastic);
     }
   }
   const ContactForce f = contactForce(g, vB - vA, pp, model, lc, meff, params_.dt, spring);

@@ -175,8 +175,9 @@ struct WorldStats {
   // Contact evaluations (touching pairs) on the exact overlap and on a carried one
   // (WorldParams::geometryRefreshSteps; not checkpointed).
   std::uint64_t exactContacts = 0, carriedContacts = 0;
-  // With WorldParams::geometryCheck: |F_carried - F_exact| / |F_exact| of every carried
-  // contact, F the contact's whole force on B.
+  // With WorldParams::geometryCheck: |F_carried - F_exact| / max(|F_exact|, F_elastic) of
+  // every carried contact, F the contact's whole force on B and F_elastic the exact elastic
+  // normal force.
   ErrorHistogram carriedForceError;
   double secondsNeighbour = 0.0, secondsNarrow = 0.0, secondsForces = 0.0, secondsIntegrate = 0.0;
 };
