@@ -46,6 +46,9 @@ nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps)
   // A share of the timed grain-steps (integrator.long_step_ratio; 0 when it is 1).
   EXPECT_GE(j.at("long_step_share").get<double>(), 0.0);
   EXPECT_LE(j.at("long_step_share").get<double>(), 1.0);
+  // A share of the contact evaluations (contact.geometry_refresh_steps; 1 when it is 1).
+  EXPECT_GT(j.at("exact_contact_share").get<double>(), 0.0);
+  EXPECT_LE(j.at("exact_contact_share").get<double>(), 1.0);
   return j;
 }
 
@@ -214,5 +217,33 @@ TEST(BenchCommandSlow, LongStepShareIsReportedAndTheStateStaysThreadIndependent)
   EXPECT_EQ(one.at("long_step_share"), two.at("long_step_share"));
   EXPECT_EQ(one.at("state_hash"), two.at("state_hash"));
   EXPECT_EQ(off.at("long_step_share").get<double>(), 0.0);
+  EXPECT_NE(off.at("state_hash"), one.at("state_hash"));
+}
+
+// Carried contact geometry (contact.geometry_refresh_steps = 10) in the channel: part of the
+// contacts carried, the state the same on one and two threads, and the force check
+// (contact.geometry_check) reports their errors without changing the state. Without it
+// every contact is exact.
+TEST(BenchCommandSlow, CarriedGeometryIsReportedAndTheStateStaysThreadIndependent) {
+  auto run = [](int threads, int refresh, bool check) {
+    const Result r =
+        runKerf("bench --scene channel --grains 120 --steps 20 --repeat 1 --warmup 300 --threads " +
+                std::to_string(threads) +
+                " --json --set contact.geometry_refresh_steps=" + std::to_string(refresh) +
+                " --set contact.geometry_check=" + (check ? "true" : "false"));
+    return checkedJson(r, "channel", 20);
+  };
+  const nlohmann::json one = run(1, 10, true), two = run(2, 10, false), off = run(1, 1, false);
+  EXPECT_LT(one.at("exact_contact_share").get<double>(), 1.0);
+  EXPECT_EQ(one.at("exact_contact_share"), two.at("exact_contact_share"));
+  EXPECT_EQ(one.at("state_hash"), two.at("state_hash"));
+  const auto& err = one.at("carried_force_error");
+  EXPECT_GT(err.at("contacts").get<double>(), 0.0);
+  // The channel's largest error at these settings is 1.6e-2 over 500 grains
+  // (bench/README.md): a tenth bounds it with room.
+  EXPECT_LE(err.at("largest").get<double>(), 0.1);
+  EXPECT_LE(err.at("median").get<double>(), err.at("largest").get<double>());
+  EXPECT_EQ(two.at("carried_force_error").at("contacts").get<double>(), 0.0);
+  EXPECT_EQ(off.at("exact_contact_share").get<double>(), 1.0);
   EXPECT_NE(off.at("state_hash"), one.at("state_hash"));
 }
