@@ -220,17 +220,16 @@ TEST(BenchCommandSlow, LongStepShareIsReportedAndTheStateStaysThreadIndependent)
   EXPECT_NE(off.at("state_hash"), one.at("state_hash"));
 }
 
-// Carried contact geometry (contact.geometry_refresh_steps = 10) in the channel: part of the
-// contacts carried, the state the same on one and two threads, and the force check
-// (contact.geometry_check) reports their errors without changing the state. Without it
-// every contact is exact.
+// Carried contact geometry (contact.geometry_refresh_steps = 10) in the channel, packed by
+// the default warm-up (31 contacts a step at 120 grains): part of the contacts carried, the state
+// the same on one and two threads, and the force check (contact.geometry_check) reports their
+// errors without changing the state. Without it every contact is exact.
 TEST(BenchCommandSlow, CarriedGeometryIsReportedAndTheStateStaysThreadIndependent) {
   auto run = [](int threads, int refresh, bool check) {
-    const Result r =
-        runKerf("bench --scene channel --grains 120 --steps 20 --repeat 1 --warmup 300 --threads " +
-                std::to_string(threads) +
-                " --json --set contact.geometry_refresh_steps=" + std::to_string(refresh) +
-                " --set contact.geometry_check=" + (check ? "true" : "false"));
+    const Result r = runKerf(
+        "bench --scene channel --grains 120 --steps 20 --repeat 1 --warmup 20000 --threads " +
+        std::to_string(threads) + " --json --set contact.geometry_refresh_steps=" +
+        std::to_string(refresh) + " --set contact.geometry_check=" + (check ? "true" : "false"));
     return checkedJson(r, "channel", 20);
   };
   const nlohmann::json one = run(1, 10, true), two = run(2, 10, false), off = run(1, 1, false);
