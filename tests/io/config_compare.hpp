@@ -52,6 +52,9 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.contact.law, b.contact.law);
   EXPECT_EQ(a.contact.damping, b.contact.damping);
   EXPECT_EQ(a.contact.tangential, b.contact.tangential);
+  EXPECT_EQ(a.contact.geometry_refresh_steps, b.contact.geometry_refresh_steps);
+  EXPECT_EQ(a.contact.geometry_tolerance, b.contact.geometry_tolerance);
+  EXPECT_EQ(a.contact.geometry_check, b.contact.geometry_check);
   EXPECT_EQ(a.removal.critical_force_mN, b.removal.critical_force_mN);
   EXPECT_EQ(a.removal.release_force_mN, b.removal.release_force_mN);
   EXPECT_EQ(a.removal.alpha, b.removal.alpha);
@@ -123,6 +126,9 @@ inline Config everyFieldChanged() {
   c.contact.law = "volumetric";
   c.contact.damping = "none";
   c.contact.tangential = "none";
+  c.contact.geometry_refresh_steps = 20;
+  c.contact.geometry_tolerance = 0.2;
+  c.contact.geometry_check = true;
   c.removal.critical_force_mN = 4.0;
   c.removal.release_force_mN = 1.5;
   c.removal.alpha = 2.5;
