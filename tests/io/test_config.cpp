@@ -248,7 +248,7 @@ TEST(ConfigToml, KeysMatchTheConfigSections) {
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "integrator", "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 8 + 2 + 11 + 1 + 12 + 11 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 8 + 2 + 14 + 1 + 12 + 11 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
