@@ -46,6 +46,9 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   periodLength = c.domain.length_mm * 1e-3;
   wireRadius = 0.5 * c.wire.diameter_um * kUm;
   contact.skin = c.contact.skin_um * kUm;
+  contact.geometryRefreshSteps = c.contact.geometry_refresh_steps;
+  contact.geometryTolerance = c.contact.geometry_tolerance;
+  contact.geometryCheck = c.contact.geometry_check;
   contact.overlapAbortFraction = c.contact.overlap_abort_fraction;
   contact.pairs =
       dem::PairTable(c.contact.stiffness_scale, c.contact.friction, c.contact.restitution);
