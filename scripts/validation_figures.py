@@ -162,37 +162,43 @@ def width_starts_plot(path):
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    table = ["| ingot.side_gap_ratio | seeds | stationary | steps | feed at the stop [µm] | "
-             "kerf after step 1 [µm] | kerf width [µm] | crack-affected width [µm] | "
-             "sine max / feed rate | v_eq / feed rate |", "|---|---|---|---|---|---|---|---|---|---|"]
+    table = ["| ingot.side_gap_ratio | seeds | stationary | steps | kerf after step 1 [µm] | "
+             "kerf width, stationary runs [µm] | crack-affected width, stationary runs [µm] | "
+             "sine max / feed rate | v_eq / feed rate | the others: kerf at step 400 [µm], "
+             "why |", "|---|---|---|---|---|---|---|---|---|---|"]
     firsts = {k: float(v[0]["kerf_width_um"])
               for k, v in groups(rows, ["side_gap_ratio", "seed"]).items()}
     widths = {}
     for (ratio,), rs in groups(ends, ["ingot.side_gap_ratio"]).items():
-        stationary = sum(r["stop_reason"] == "stationary_sawing" for r in rs)
-        kerf = column(rs, "kerf_width_um")
-        widths[ratio] = kerf
-        steps = [int(r["steps"]) for r in rs]
+        done = [r for r in rs if r["stop_reason"] == "stationary_sawing"]
+        others = [r for r in rs if r["stop_reason"] != "stationary_sawing"]
+        widths[ratio] = column(done, "kerf_width_um")
+        steps = [int(r["steps"]) for r in done]
         first = [firsts[(ratio, r["grains.seed"])] for r in rs]
-        sine = [float(r["sawing_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in rs]
-        veq = [float(r["equivalent_feed_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in rs]
-        table.append(f"| {ratio} | {len(rs)} | {stationary} | {min(steps)}–{max(steps)} | "
-                     f"{fmt(*stats(column(rs, 'feed_um')))} | {fmt(*stats(first))} | "
-                     f"{fmt(*stats(kerf))} | {fmt(*stats(column(rs, 'crack_width_um')))} | "
-                     f"{min(sine):.2f}–{max(sine):.2f} | {min(veq):.2f}–{max(veq):.2f} |")
+        sine = [float(r["sawing_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in done]
+        veq = [float(r["equivalent_feed_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in done]
+        landed = ", ".join(f"{float(r['kerf_width_um']):.1f}" for r in others)
+        why = (f"{landed}, the wire on the ingot in {', '.join(r['window_wire_bearing_steps'] for r in others)} "
+               "of 30 window steps") if others else "–"
+        table.append(f"| {ratio} | {len(rs)} | {len(done)} | {', '.join(map(str, steps))} | "
+                     f"{fmt(*stats(first))} | {fmt(*stats(widths[ratio]))} | "
+                     f"{fmt(*stats(column(done, 'crack_width_um')))} | "
+                     f"{', '.join(f'{x:.2f}' for x in sine)} | {', '.join(f'{x:.2f}' for x in veq)} | "
+                     f"{why} |")
     (a, wa), (b, wb) = list(widths.items())[:2]
     (ma, ea), (mb, eb) = stats(wa), stats(wb)
     table.append("")
     table.append(f"Difference of the stationary kerf widths, side_gap_ratio {a} − {b}: "
-                 f"{fmt(ma - mb, math.hypot(ea, eb))} µm.")
+                 f"{fmt(ma - mb, math.hypot(ea, eb))} µm ({len(wa)} and {len(wb)} runs; "
+                 "one run has no interval of its own).")
     return table
 
 
 def default_rates(rows):
-    """The default's rates at 0.1 MPa and 5 m/s from the runs that start from its own kerf
-    (side_gap_ratio 1.0 of docs/data/width_starts_summary.csv): rate / wire speed for the
-    sine's maximum and v_eq, and Preston's k_p = v_eq / (p v_w)."""
-    rs = [r for r in rows if r["ingot.side_gap_ratio"] == "1.0"]
+    """The default's rates at 0.1 MPa and 5 m/s from the stationary runs of
+    docs/data/width_starts_summary.csv (both starts): rate / wire speed for the sine's
+    maximum, the feed rate and v_eq, and Preston's k_p = v_eq / (p v_w)."""
+    rs = [r for r in rows if r["stop_reason"] == "stationary_sawing"]
     p_pa, v_w = 0.1e6, 5.0
     out = ["| measure | mean ± 2 SE (seeds) | the estimate (docs/MODEL.md §11) |", "|---|---|---|"]
     for label, key in (("sawing rate (sine maximum) / wire speed", "sawing_rate_um_s"),

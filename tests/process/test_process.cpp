@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "kerf/config/presets.hpp"
+#include "kerf/dem/state_hash.hpp"
 #include "kerf/output/checkpoint.hpp"
 #include "kerf/output/run_files.hpp"
 #include "kerf/output/table.hpp"
-#include "kerf/dem/state_hash.hpp"
 #include "kerf/saw/process.hpp"
 #include "process/grain_overlap.hpp"
 
@@ -520,10 +520,10 @@ struct ProcessHashes {
   int events = 0;      // removal events over the run
   bool moved = false;  // the profile moved in a step
 };
-// A checkpoint's archive (io::ArchiveSaver), with each step's wall-clock time
+// A checkpoint's archive (output::ArchiveSaver), with each step's wall-clock time
 // (StepRecord::wallSeconds, the one field that is not a result) set to 0.
 struct WithoutWallClock {
-  io::ArchiveSaver saver;
+  output::ArchiveSaver saver;
   template <class T>
   void operator()(const T& v) {
     if constexpr (std::is_same_v<T, std::vector<saw::StepRecord>>) {
@@ -544,8 +544,8 @@ ProcessHashes processHashes(const Config& c, int steps, int threads) {
     h.events += rec.events;
     h.moved = h.moved || rec.moved;
   }
-  io::ArchiveWriter w;
-  WithoutWallClock archive{io::ArchiveSaver{w}};
+  output::ArchiveWriter w;
+  WithoutWallClock archive{output::ArchiveSaver{w}};
   p.serialize(archive);
   const std::vector<std::byte> bytes = w.bytes();
   dem::StateHash state;
@@ -603,7 +603,7 @@ std::string hex(std::uint64_t h) {
 // in its commit, with the new values copied from the failure's message. (The bytes hold for
 // this compiler and libm, as in DeterminismGolden.)
 TEST(ProcessSlow, TinyRunsGiveTheGoldenBytesOnOneAndTwoThreads) {
-  Config other = io::presetConfig("tiny");
+  Config other = config::presetConfig("tiny");
   other.ingot.update = "normal";
   other.ingot.remesh = other.ingot.remesh == "window" ? "material" : "window";
   other.removal.event_force = "total";
@@ -614,7 +614,7 @@ TEST(ProcessSlow, TinyRunsGiveTheGoldenBytesOnOneAndTwoThreads) {
     std::uint64_t state, results;
   };
   const Golden golden[] = {
-      {"tiny", io::presetConfig("tiny"), 0x70fe97de47951bd1ULL, 0xbaa837e889a407bbULL},
+      {"tiny", config::presetConfig("tiny"), 0x70fe97de47951bd1ULL, 0xbaa837e889a407bbULL},
       {"tiny, the other choices", other, 0x5c4248e3d76b181bULL, 0xa0426aca583a5203ULL},
   };
   for (const Golden& g : golden)

@@ -5,8 +5,8 @@
 #include <numbers>
 #include <vector>
 
-#include "kerf/saw/removal.hpp"
 #include "kerf/saw/params.hpp"
+#include "kerf/saw/removal.hpp"
 
 namespace kerf::saw {
 namespace {
