@@ -147,6 +147,9 @@ TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   const StopCheck resting = stop(c, records(40, 4, 1e-6, 0.0, 2e-6));
   EXPECT_FALSE(resting.stationary);
   EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
+  // The message names the share the rule used (0.1), not a fixed one.
+  EXPECT_NE(resting.reason.find("wire_bearing_share = 0.1 of"), std::string::npos)
+      << resting.reason;
 }
 
 TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {

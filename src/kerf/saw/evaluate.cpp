@@ -203,11 +203,13 @@ StopCheck stopCheck(const ProcessParams& p, const std::vector<StepRecord>& steps
   }
   // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
   if (resting > p.stop.maxWireContactFraction * window) {
-    out.reason =
-        "the wire rested on the ingot (ended the step on it, or carried more than half "
-        "the lapping load through it) in " +
-        std::to_string(resting) + " of " + std::to_string(window) +
-        " window steps (process.max_wire_contact_fraction)";
+    char text[280];
+    std::snprintf(text, sizeof text,
+                  "the wire rested on the ingot (ended the step on it, or carried more than "
+                  "process.wire_bearing_share = %g of the lapping load through it) in %d of %d "
+                  "window steps (process.max_wire_contact_fraction)",
+                  p.stop.wireBearingShare, resting, window);
+    out.reason = text;
     return out;
   }
   out.reason = frontLag(p, steps, first);
