@@ -111,7 +111,7 @@ def main(argv):
         forces = p["forces"]
         print(f"| {label} | {p['n']} | {len(p['events_list'])} | " + " | ".join(cells) +
               f" | {quantile(forces, 0.5):.3g} / {quantile(forces, 0.9):.3g} / "
-              f"{max(forces):.3g} |")
+              f"{max(forces) if forces else float('nan'):.3g} |")
 
 if __name__ == "__main__":
     main(sys.argv)

@@ -87,13 +87,15 @@ add_test(NAME python_scripts_compile COMMAND /usr/bin/python3 -m py_compile ${_p
 set_tests_properties(python_scripts_compile PROPERTIES
                      ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
 
-# The analysis scripts of scripts/ that have a test of their own (kerf_width_history.py
-# reads the run with the Python module: the build's, on PYTHONPATH).
+# The analysis scripts of scripts/, each with a test of its own on synthetic runs (those
+# that read the run with the Python module get the build's, on PYTHONPATH).
 if(KERF_WITH_PYTHON)
-  add_test(NAME scripts_kerf_width_history
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_kerf_width_history.py)
-  set_tests_properties(scripts_kerf_width_history PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
-                       ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  foreach(_script kerf_width_history branch_table sawing_state_table)
+    add_test(NAME scripts_${_script}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_${_script}.py)
+    set_tests_properties(scripts_${_script} PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                         ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
+  endforeach()
 endif()
 add_test(NAME scripts_front_grains
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
