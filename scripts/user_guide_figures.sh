@@ -5,14 +5,15 @@
 # holds a finished run), then copies the run's figures into docs/images/user-guide/ and its
 # summary.json to docs/data/default_run_summary.json (the numbers README and the guide
 # quote; tests/config/test_docs_facts.cpp holds them to it), and prints that summary.
-# Usage: scripts/user_guide_figures.sh [build dir] [run dir]
-#   defaults: build/release and out/user-guide-run
+# Usage: scripts/user_guide_figures.sh [build dir] [run dir] [docs dir]
+#   defaults: build/release, out/user-guide-run and docs
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="${1:-$root/build/release}"
 run="${2:-$root/out/user-guide-run}"
+docs="${3:-$root/docs}"
 kerf="$build/app/kerf"
-dest="$root/docs/images/user-guide"
+dest="$docs/images/user-guide"
 figures=(fig05_cross_section fig06_kerf_width fig07_partition_rates fig09_normal_forces)
 
 [ -x "$kerf" ] || { echo "no kerf executable at $kerf (build first)" >&2; exit 2; }
@@ -33,8 +34,9 @@ for f in "${figures[@]}"; do
   [ -f "$run/figures/$f.png" ] || { echo "missing $run/figures/$f.png" >&2; exit 1; }
   cp "$run/figures/$f.png" "$dest/$f.png"
 done
-cp "$run/summary.json" "$root/docs/data/default_run_summary.json"
-echo "== copied ${#figures[@]} figures into ${dest#"$root"/} and summary.json into docs/data/"
+mkdir -p "$docs/data"
+cp "$run/summary.json" "$docs/data/default_run_summary.json"
+echo "== copied ${#figures[@]} figures into $dest and summary.json into $docs/data/"
 /usr/bin/python3 - "$run/summary.json" <<'PY'
 import json, sys
 s = json.load(open(sys.argv[1]))

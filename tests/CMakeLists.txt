@@ -97,6 +97,12 @@ if(KERF_WITH_PYTHON)
                          ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache;PYTHONPATH=${PROJECT_BINARY_DIR}/python")
   endforeach()
 endif()
+# The shell scripts around the runs (reduced_studies.sh, user_guide_figures.sh), with a
+# stand-in kerf executable.
+add_test(NAME scripts_study_scripts
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_study_scripts.py)
+set_tests_properties(scripts_study_scripts PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
+                     ENVIRONMENT "PYTHONPYCACHEPREFIX=${PROJECT_BINARY_DIR}/pycache")
 add_test(NAME scripts_front_grains
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/test_front_grains.py)
 set_tests_properties(scripts_front_grains PROPERTIES TIMEOUT ${KERF_TEST_TIMEOUT}
