@@ -11,7 +11,9 @@ centres in the bin, as "gap : grains". The wire's centre and radius come from
 vtk/wire_STEP.vtp (the mean of its points and their distance from it in x-y), the grains'
 centres from vtk/grains_STEP.vtp (the mean of each grain's polygon corners, grain by its
 `id` cell array), the profile from profile.csv (the rows of that step). Lengths in um, as
-kerf writes them. Only the standard library, so it runs wherever kerf's outputs are.
+kerf writes them. With --csv, one CSV row a step and bin instead
+(step,bin,from_deg,to_deg,gap_um,grains), for tables and plots. Only the standard
+library, so it runs wherever kerf's outputs are.
 """
 import argparse
 import csv
@@ -64,7 +66,8 @@ def profile_at(run: pathlib.Path, step: int):
     return [(x, y) for _, x, y in sorted(rows[step])]
 
 
-def row(run: pathlib.Path, step: int, lo: float, hi: float, bins: int) -> str:
+def front_bins(run: pathlib.Path, step: int, lo: float, hi: float, bins: int):
+    """(gap [um], grain centres) for each angle bin at STEP."""
     wpts, _, _ = read_vtp(run / "vtk" / f"wire_{step:05d}.vtp")
     cx = sum(p[0] for p in wpts) / len(wpts)
     cy = sum(p[1] for p in wpts) / len(wpts)
@@ -84,11 +87,8 @@ def row(run: pathlib.Path, step: int, lo: float, hi: float, bins: int) -> str:
         if lo <= a < hi:
             count[int((a - lo) // width)] += 1
     prof = profile_at(run, step)
-    cellsOut = []
-    for b in range(bins):
-        gap = ray_to_profile(prof, (cx, cy), math.radians(lo + (b + 0.5) * width)) - rw
-        cellsOut.append(f"{gap:.1f} : {count[b]}")
-    return f"| {step} | " + " | ".join(cellsOut) + " |"
+    return [(ray_to_profile(prof, (cx, cy), math.radians(lo + (b + 0.5) * width)) - rw, count[b])
+            for b in range(bins)]
 
 
 def main() -> int:
@@ -98,21 +98,30 @@ def main() -> int:
     p.add_argument("--from", dest="lo", type=float, default=54.0, help="first bin's start [deg]")
     p.add_argument("--to", dest="hi", type=float, default=126.0, help="last bin's end [deg]")
     p.add_argument("--bins", type=int, default=10, help="equal angle bins")
+    p.add_argument("--csv", action="store_true", help="CSV rows instead of a Markdown table")
     a = p.parse_args()
     if a.bins < 1 or not a.hi > a.lo:
         print("front_grains: need --bins >= 1 and --to > --from", file=sys.stderr)
         return 2
     width = (a.hi - a.lo) / a.bins
-    heads = [f"{a.lo + b * width:.0f}–{a.lo + (b + 1) * width:.0f}°" for b in range(a.bins)]
-    print("| step | " + " | ".join(heads) + " |")
-    print("|---" * (a.bins + 1) + "|")
+    if a.csv:
+        print("step,bin,from_deg,to_deg,gap_um,grains")
+    else:
+        heads = [f"{a.lo + b * width:.0f}–{a.lo + (b + 1) * width:.0f}°" for b in range(a.bins)]
+        print("| step | " + " | ".join(heads) + " |")
+        print("|---" * (a.bins + 1) + "|")
     for s in a.steps:
         try:
-            print(row(a.run, s, a.lo, a.hi, a.bins))
+            values = front_bins(a.run, s, a.lo, a.hi, a.bins)
         except FileNotFoundError as e:
             print(f"front_grains: {e.filename}: no such file (is step {s} a VTK step?)",
                   file=sys.stderr)
             return 1
+        if a.csv:
+            for b, (gap, n) in enumerate(values):
+                print(f"{s},{b},{a.lo + b * width:.6g},{a.lo + (b + 1) * width:.6g},{gap:.4f},{n}")
+        else:
+            print(f"| {s} | " + " | ".join(f"{gap:.1f} : {n}" for gap, n in values) + " |")
     return 0
 
 

@@ -194,6 +194,58 @@ def width_starts_plot(path):
     return table
 
 
+def width_starts_front(path):
+    """The front of the runs from two initial widths, seen from the wire's centre
+    (docs/data/width_starts_front.csv, scripts/front_grains.py --csv on their VTK steps: the
+    gap along the middle ray of each of ten 7.2-degree bins about the apex and the grain
+    centres in it): a figure of the gap against angle at each run's last VTK step, and a
+    table of the gap's spread over the bins and of the bins holding at most two grains."""
+    rows = read("width_starts_front.csv")
+    ends = {(r["ingot.side_gap_ratio"], r["grains.seed"]): r
+            for r in read("width_starts_summary.csv")}
+    runs = groups(rows, ["side_gap_ratio", "seed"])
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
+    marks = (80, 160, 240)
+    table = ["| ingot.side_gap_ratio | seed | how it ended | "
+             + " | ".join(f"step {m}: gap spread [µm], bins with ≤ 2 grains" for m in marks)
+             + " | last VTK step: gap spread, bins with ≤ 2 grains, smallest gap [µm] |",
+             "|---|---|---|" + "---|" * (len(marks) + 1)]
+    for (ratio, seed), rs in runs.items():
+        end = ends[(ratio, seed)]
+        stationary = end["stop_reason"] == "stationary_sawing"
+        by_step = groups(rs, ["step"])
+        cells = []
+        for m in marks + (max(int(k[0]) for k in by_step),):
+            b = by_step.get((str(m),))
+            if b is None:
+                cells.append("–")
+                continue
+            gaps = column(b, "gap_um")
+            sparse = sum(int(r["grains"]) <= 2 for r in b)
+            cell = f"{np.std(gaps):.1f}, {sparse}"
+            if m not in marks:
+                cell = f"{m}: {cell}, {min(gaps):.1f}"
+            cells.append(cell)
+        how = ("stationary" if stationary else
+               f"wire on the ingot in {end['window_wire_bearing_steps']} of 30")
+        table.append(f"| {ratio} | {seed} | {how} | " + " | ".join(cells) + " |")
+        last = by_step[(str(max(int(k[0]) for k in by_step)),)]
+        mid = [(float(r["from_deg"]) + float(r["to_deg"])) / 2 for r in last]
+        ax = axes[0 if stationary else 1]
+        ax.plot(mid, column(last, "gap_um"), marker="o", ms=3, lw=1,
+                label=f"side gap {ratio}, seed {seed} (step {last[0]['step']})")
+    for ax, title in zip(axes, ("stationary runs", "the wire on the ingot")):
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("angle from the wire's centre [°] (90: the apex)")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("gap, wire to front [µm]")
+    fig.suptitle("the front at each run's last VTK step (quick, 0.1 MPa, 5 m/s)", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return table
+
+
 def default_rates(rows):
     """The default's rates at 0.1 MPa and 5 m/s from the stationary runs of
     docs/data/width_starts_summary.csv (both starts): rate / wire speed for the sine's
@@ -325,6 +377,7 @@ def main(out):
 
     tables["width_starts"] = width_starts_plot(out / "width_starts_kerf_width.png")
     tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
+    tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
 
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),

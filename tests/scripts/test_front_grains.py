@@ -66,6 +66,8 @@ class FrontGrains(unittest.TestCase):
                                  capture_output=True, text=True, check=True).stdout
             missing = subprocess.run([sys.executable, str(SCRIPT), str(run), "40"],
                                      capture_output=True, text=True)
+            table = subprocess.run([sys.executable, str(SCRIPT), "--csv", "--bins", "2", str(run),
+                                    "20"], capture_output=True, text=True, check=True).stdout
         rows = out.splitlines()
         self.assertEqual(len(rows), 3, out)
         cells = [c.strip() for c in rows[2].strip("|").split("|")]
@@ -76,6 +78,10 @@ class FrontGrains(unittest.TestCase):
         # grain at -30 degrees is outside every bin.
         counts = [int(c.split(":")[1]) for c in cells[1:]]
         self.assertEqual(counts, [1, 0, 0, 0, 0, 0, 1, 0, 0, 0])
+        # The same as CSV, two bins of 36 degrees: the 60-degree grain in the first, the
+        # 100-degree one in the second.
+        self.assertEqual(table.splitlines(), ["step,bin,from_deg,to_deg,gap_um,grains",
+                                              "20,0,54,90,10.0000,1", "20,1,90,126,10.0000,1"])
         # A step without VTK output: a clear message and exit code 1.
         self.assertEqual(missing.returncode, 1)
         self.assertIn("VTK step", missing.stderr)
