@@ -1,7 +1,7 @@
 // The configuration key registry (MODEL.md "Config"): every key with its field, unit,
 // meaning and allowed values. Every numeric key has a lower and an upper bound:
 // the comment above each entry gives the reason; each bound admits every preset, example
-// study and documented run. Cross-key rules are in config_validate.cpp.
+// study and documented run. Cross-key rules are in checks.cpp.
 #include <fmt/format.h>
 
 #include "kerf/config/registry.hpp"

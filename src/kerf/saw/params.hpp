@@ -18,7 +18,7 @@ namespace kerf::saw {
 
 // The process's choices, each an enum with its name table in enum order (as the contact
 // sub-models, dem/model_table.hpp): ProcessParams parses the config's strings by them, and
-// io/'s registry takes the allowed values from them.
+// config/'s registry takes the allowed values from them.
 template <class E>
 struct Choice {
   std::string_view name;
@@ -57,7 +57,7 @@ static_assert(dem::inEnumOrder(kProfileUpdates) && dem::inEnumOrder(kRemeshes) &
 
 /// The removal model's constants in SI from removal.* (mN, um/N^n, degrees, GPa,
 /// MPa sqrt(m)): the conversion ProcessParams makes, also for `kerf report`'s recomputed
-/// volumes of a run's events (io/run_report).
+/// volumes of a run's events (output/run_report).
 RemovalParams removalParams(const RemovalConfig& c);
 
 /// The stop rule's bounds (process.*, MODEL.md 6), dimensionless or counts of steps; their
@@ -93,7 +93,7 @@ struct GrainDrawParams {
 
 struct ProcessParams {
   /// Throws std::runtime_error for a grit or grain shape kerf does not know and
-  /// std::invalid_argument for a choice outside its table (io/config has already refused
+  /// std::invalid_argument for a choice outside its table (config/config_toml has already refused
   /// those; a Config built by hand may still hold them).
   explicit ProcessParams(const Config& config);
 

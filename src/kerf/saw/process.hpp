@@ -96,14 +96,16 @@ class SawingProcess {
   /// Progress inside a process step (a paper-scale step takes minutes): runStep() calls
   /// `observer(done, total)` after every `every` DEM steps of the period (done = every,
   /// 2 every, ... < total = DEM steps per period), between DEM steps, never inside one.
-  /// The observer may read the clock and print; the process itself does neither. An empty
+  /// The observer may print and decide on the clock; the process reads it only to time its
+  /// steps (`wall_s`) and never decides anything on it. An empty
   /// function (the default) turns it off.
   using DemObserver = std::function<void(int done, int total)>;
   void setDemObserver(DemObserver observer, int every = 1000) {
     demObserver_ = std::move(observer);
     demObserverEvery_ = std::max(1, every);
   }
-  /// After loading a checkpoint: rebuild derived state (ingot pieces, gap table, lists).
+  /// After loading a checkpoint: rebuild the derived state (the ingot pieces and the grains'
+  /// drag coefficients).
   void restored();
 
  private:
