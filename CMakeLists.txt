@@ -60,13 +60,14 @@ include(cmake/KerfModule.cmake)
 include(cmake/EmbedText.cmake)
 # Dependencies point one way (docs/ARCHITECTURE.md):
 #   geom <- dem <- slurry <- saw <- config <- output <- study <- app;  analysis <- saw;
-#   platform (files, child processes, cores) <- config.
+#   platform (files, child processes, cores, the OpenMP team size) <- config;
+#   output <- bench <- app.
 kerf_module(geom DEPS Eigen3::Eigen)
 kerf_module(dem DEPS kerf_geom OpenMP::OpenMP_CXX)
 kerf_module(slurry DEPS kerf_dem)
 kerf_module(analysis DEPS Eigen3::Eigen)
 kerf_module(saw DEPS kerf_dem kerf_slurry kerf_analysis)
-kerf_module(platform DEPS fmt::fmt)
+kerf_module(platform DEPS fmt::fmt OpenMP::OpenMP_CXX)
 kerf_module(config DEPS kerf_saw kerf_platform fmt::fmt PkgConfig::TOMLPP)
 kerf_module(output DEPS kerf_config kerf_platform fmt::fmt nlohmann_json::nlohmann_json ZLIB::ZLIB)
 kerf_embed_text(kerf_output HEADER kerf/output/python_scripts.hpp NAMESPACE kerf::output::scripts
@@ -79,6 +80,9 @@ if(KERF_WITH_MPI AND MPI_CXX_FOUND)
   target_link_libraries(kerf_study PUBLIC MPI::MPI_CXX)
   target_compile_definitions(kerf_study PRIVATE KERF_HAVE_MPI=1)
 endif()
+# bench: `kerf bench`'s scenes, their timing and report, above output (the checkpoint
+# serializer keeps and restores a prepared scene).
+kerf_module(bench DEPS kerf_output kerf_platform fmt::fmt nlohmann_json::nlohmann_json)
 
 add_subdirectory(app)
 if(KERF_WITH_PYTHON)

@@ -20,6 +20,7 @@
 #include "kerf/output/run_files.hpp"
 #include "kerf/output/table.hpp"
 #include "kerf/platform/output_dir.hpp"
+#include "kerf/platform/team_size.hpp"
 #include "kerf/study/aggregate.hpp"
 #include "kerf/study/case_runner.hpp"
 #include "kerf/study/ranks.hpp"
@@ -110,7 +111,7 @@ int runMine(const SweepOptions& o, const Prepared& p, const study::Ranks& ranks)
   // mpirun's binding leaves it). Not std::thread::hardware_concurrency(): that counts every
   // core of the node, and a sweep given 4 cores of a 64-core node would start 64 threads per
   // case, each DEM step then waiting at its barriers for threads that have no core.
-  const int cores = teamSize();
+  const int cores = platform::teamSize();
   study::CaseRunOptions ro;
   ro.exe = fs::read_symlink("/proc/self/exe");
   ro.jobs = o.jobs;

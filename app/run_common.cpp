@@ -16,10 +16,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
-
 #include "command.hpp"
 #include "kerf/config/config_toml.hpp"
 #include "kerf/config/presets.hpp"
@@ -30,6 +26,7 @@
 #include "kerf/platform/child_process.hpp"
 #include "kerf/platform/core_share.hpp"
 #include "kerf/platform/output_dir.hpp"
+#include "kerf/platform/team_size.hpp"
 
 namespace kerf::app {
 
@@ -199,7 +196,7 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from,
 /// Builds the run's process before anything is written: a set-up that cannot be built is
 /// bad input, with no outputs.
 void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config, int threads) {
-  setTeamSize(threads);  // --threads or --max-threads
+  platform::setTeamSize(threads);  // --threads or --max-threads
   try {
     built.emplace(config);
   } catch (const saw::SetupError& e) {
@@ -329,7 +326,8 @@ void printStart(const RunOptions& o, const RunSession& s) {
 void printThreads(const RunOptions& o, const platform::CoreShare* share) {
   if (o.quiet) return;
   if (share == nullptr || !share->measuring())
-    std::fprintf(stderr, "  %d thread%s%s\n", teamSize(), teamSize() == 1 ? "" : "s",
+    std::fprintf(stderr, "  %d thread%s%s\n", platform::teamSize(),
+                 platform::teamSize() == 1 ? "" : "s",
                  share == nullptr ? " (--threads)" : " (the free cores cannot be read here)");
   else
     std::fprintf(stderr,
@@ -355,7 +353,7 @@ struct StepClock {
 /// does not depend on it.
 void followCoreShare(platform::CoreShare& share) {
   const int n = share.poll();
-  if (n != teamSize()) setTeamSize(n);
+  if (n != platform::teamSize()) platform::setTeamSize(n);
 }
 
 /// Inside a process step, every kDemEvery DEM steps: the team follows the free cores
@@ -410,8 +408,8 @@ int runSteps(const RunOptions& o, RunSession& s, output::RunOutput& output, bool
       printLine(tty, fmt::format("step {:4d}/{}  kerf {:7.2f} um  crack {:7.2f} um  rate {:8.3f} "
                                  "um/s  {:6.0f} DEM steps/s  threads {}  grains {:5d}  left <= {}",
                                  r.step, s.config.process.max_steps, r.kerfWidth * 1e6,
-                                 r.crackWidth * 1e6, so.sawingRate * 1e6, demRate, teamSize(),
-                                 r.grainsInZone, formatDuration(left)));
+                                 r.crackWidth * 1e6, so.sawingRate * 1e6, demRate,
+                                 platform::teamSize(), r.grainsInZone, formatDuration(left)));
     }
   } catch (const saw::Interrupted&) {
     if (tty && !o.quiet) std::fprintf(stderr, "\n");
@@ -453,21 +451,6 @@ void finishRun(const RunOptions& o, RunSession& s, output::RunOutput& output) {
 }
 
 }  // namespace
-
-int teamSize() {
-#ifdef _OPENMP
-  return std::max(1, omp_get_max_threads());
-#else
-  return 1;
-#endif
-}
-
-int setTeamSize([[maybe_unused]] int threads) {
-#ifdef _OPENMP
-  if (threads > 0) omp_set_num_threads(threads);
-#endif
-  return teamSize();
-}
 
 int runSimulation(const RunOptions& o, fs::path* outDir) {
   // A sweep's case: it stops (SIGTERM, keeping its checkpoint) when the sweep dies, rather
@@ -523,7 +506,7 @@ int runSimulation(const RunOptions& o, fs::path* outDir) {
   // Without --threads the team follows the cores other programs leave free.
   std::optional<platform::CoreShare> share;
   if (o.threads <= 0) {
-    share.emplace(teamSize());
+    share.emplace(platform::teamSize());
     followCoreShare(*share);  // no more threads than CPUs from the start
   }
   watchDem(process, s.config, tty, o.quiet, share ? &*share : nullptr, clock);

@@ -29,13 +29,6 @@ struct RunOptions {
   std::function<void(const saw::SawingProcess&, const saw::StepRecord&)> onStep;
 };
 
-/// The OpenMP team a parallel region will get now (the app's choice, process-wide: the core
-/// sets nothing global).
-int teamSize();
-/// Sets it to `threads` (0 keeps it) and returns teamSize(): `--threads`, `--max-threads`,
-/// `--thread-curve` and the free cores of `kerf run` (platform::CoreShare) all go through here.
-int setTeamSize(int threads);
-
 /// One `kerf run`: resolve the config, simulate until stationary (or max_steps), write
 /// every output. Returns the exit code (0 done, 1 failed, 130 interrupted); throws
 /// BadInput for bad input. Ctrl-C / SIGTERM stop it after saving a checkpoint; the signal

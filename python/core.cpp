@@ -21,6 +21,7 @@
 #include "kerf/output/checkpoint.hpp"
 #include "kerf/output/resume_checks.hpp"
 #include "kerf/output/run_files.hpp"
+#include "kerf/platform/team_size.hpp"
 #include "kerf/saw/process.hpp"
 #include "run_common.hpp"
 
@@ -50,11 +51,11 @@ py::tuple resolvedConfig(const std::string& file, const std::string& preset,
 
 /// Puts the OpenMP team size back when it goes out of scope.
 struct TeamRestore {
-  int size = app::teamSize();
+  int size = platform::teamSize();
   TeamRestore() = default;
   TeamRestore(const TeamRestore&) = delete;
   TeamRestore& operator=(const TeamRestore&) = delete;
-  ~TeamRestore() { app::setTeamSize(size); }
+  ~TeamRestore() { platform::setTeamSize(size); }
 };
 
 /// One `kerf run` (or `kerf run --resume`): returns (exit code, run directory). `progress`

@@ -1,20 +1,17 @@
 // `kerf bench --scene box`: grains poured into a box under gravity and settled, the scene
 // other DEM codes benchmark.
-#include <fmt/format.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
 
-#include "bench_scenes.hpp"
-#include "command.hpp"
+#include "kerf/bench/scenes.hpp"
 #include "kerf/dem/contact_law.hpp"
 #include "kerf/geom/grains.hpp"
 #include "kerf/geom/random.hpp"
 #include "kerf/saw/params.hpp"
 
-namespace kerf::app {
+namespace kerf::bench {
 namespace {
 
 // ---------------------------------------------------------------------------------------
@@ -76,7 +73,7 @@ double placeBoxGrains(dem::World& world, std::vector<geom::Grain>& grains, geom:
 
 }  // namespace
 
-BoxScene makeBox(const BenchOptions& o, const Config& c) {
+BoxScene makeBox(const Options& o, const Config& c) {
   BoxScene b;
   const saw::ProcessParams p(c);  // the preset's grains and contact model in SI
   geom::GritDistribution sizes(*p.grains.grit);
@@ -143,4 +140,4 @@ BoxScene makeBox(const BenchOptions& o, const Config& c) {
   return b;
 }
 
-}  // namespace kerf::app
+}  // namespace kerf::bench
