@@ -64,6 +64,7 @@ kerf_test_dir(config LIBS kerf_config)
 kerf_test_dir(output LIBS kerf_output)
 kerf_test_dir(physics LIBS kerf_dem)
 kerf_test_dir(study LIBS kerf_study)
+kerf_test_dir(bench LIBS kerf_bench)
 kerf_test_dir(process LIBS kerf_output NEEDS_EXE)
 kerf_test_dir(app LIBS kerf_output NEEDS_EXE FIXTURE sweep_study SETUP "SweepSetupSlow.*"
               USERS "SweepSlow.*")
