@@ -1,6 +1,6 @@
 # The run driver (`kerf run`: config resolution, the run with its outputs, checkpoints and
-# signals, the team size) is a library of its own, so that the Python module (python/) runs
-# the same code as the command line.
+# signals) is a library of its own, so that the Python module (python/) runs the same code as
+# the command line.
 add_library(kerf_run STATIC ${CMAKE_CURRENT_SOURCE_DIR}/run_common.cpp)
 target_include_directories(kerf_run PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(kerf_run PUBLIC kerf_study kerf_output kerf_config kerf_platform kerf_saw kerf_analysis kerf_slurry kerf_dem kerf_geom CLI11::CLI11 fmt::fmt PRIVATE kerf_warnings)

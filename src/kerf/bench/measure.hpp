@@ -40,8 +40,8 @@ struct Measured {
   std::string hash;
 };
 
-/// Times `o.repeat` rounds of `o.steps` steps of `scene` on a team of `threads` (as set, the
-/// number reported).
+/// Times `o.repeat` rounds of `o.steps` steps of `scene` on the team as it is set;
+/// `threads` is its size, as the report gives it.
 Measured measure(const Scene& scene, const Options& o, int threads);
 
 /// The grains' state (dem::grainStateHash) as 16 hex digits: equal on any thread count and
