@@ -215,8 +215,8 @@ void buildProcess(std::optional<saw::SawingProcess>& built, const Config& config
 }
 
 /// Restores `dir`'s checkpoint into `process`; one that does not load, or does not fit the
-/// config, is bad input: nothing was run and the run's files are left as they are (issue
-/// 12's exit-code rule).
+/// config, is bad input: nothing was run and the run's files are left as they are (exit
+/// code 2, like any bad input).
 int restoreCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool branch,
                       double* wallSeconds) {
   try {
