@@ -25,6 +25,9 @@ import numpy as np  # noqa: E402
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DATA = ROOT / "docs" / "data"
 WINDOW_STEPS = 30  # the stop rule's window (process.window_steps of every study here)
+# contact.geometry_refresh_steps of the width runs: the exact overlap every DEM step, or
+# carried between exact ones at most 50 steps apart (quick's default).
+GEOMETRY = {"1": "exact", "50": "carried (k = 50)"}
 
 
 def read(name, **fixed):
@@ -148,49 +151,54 @@ def width_starts_plot(path):
     ends = read("width_starts_summary.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
     colours = {}
-    for (ratio, seed), rs in groups(rows, ["side_gap_ratio", "seed"]).items():
-        label = None if ratio in colours else f"ingot.side_gap_ratio = {ratio}"
-        c = colours.setdefault(ratio, f"C{len(colours)}")
+    for (ratio, k, seed), rs in groups(rows, ["side_gap_ratio", "geometry_refresh_steps",
+                                              "seed"]).items():
+        label = None if (ratio, k) in colours else f"ingot.side_gap_ratio = {ratio}, {GEOMETRY[k]}"
+        c = colours.setdefault((ratio, k), f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
         last = int(rs[-1]["step"])
         ax.axvspan(last - WINDOW_STEPS, last, color=c, alpha=0.04)
     ax.set_xlabel("process step")
     ax.set_ylabel("kerf width [µm]")
-    ax.set_title("quick, 0.1 MPa, 5 m/s, 3 seeds from each start\n"
+    ax.set_title("quick, 0.1 MPa, 5 m/s, 3 seeds a start and contact geometry\n"
                  "(shaded: each run's last 30 steps, its stop window)", fontsize=9)
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
-    table = ["| ingot.side_gap_ratio | seeds | stationary | steps | kerf after step 1 [µm] | "
+    table = ["| ingot.side_gap_ratio | contact geometry | seeds | stationary | steps | "
+             "kerf after step 1 [µm] | "
              "kerf width, stationary runs [µm] | crack-affected width, stationary runs [µm] | "
              "sine max / feed rate | v_eq / feed rate | the others: kerf at step 400 [µm], "
-             "why |", "|---|---|---|---|---|---|---|---|---|---|"]
-    firsts = {k: float(v[0]["kerf_width_um"])
-              for k, v in groups(rows, ["side_gap_ratio", "seed"]).items()}
+             "why |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    firsts = {key: float(v[0]["kerf_width_um"]) for key, v in
+              groups(rows, ["side_gap_ratio", "geometry_refresh_steps", "seed"]).items()}
     widths = {}
-    for (ratio,), rs in groups(ends, ["ingot.side_gap_ratio"]).items():
+    for (ratio, k), rs in groups(ends, ["ingot.side_gap_ratio",
+                                        "contact.geometry_refresh_steps"]).items():
         done = [r for r in rs if r["stop_reason"] == "stationary_sawing"]
         others = [r for r in rs if r["stop_reason"] != "stationary_sawing"]
-        widths[ratio] = column(done, "kerf_width_um")
+        widths[(ratio, k)] = column(done, "kerf_width_um")
         steps = [int(r["steps"]) for r in done]
-        first = [firsts[(ratio, r["grains.seed"])] for r in rs]
+        first = [firsts[(ratio, k, r["grains.seed"])] for r in rs]
         sine = [float(r["sawing_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in done]
         veq = [float(r["equivalent_feed_rate_um_s"]) / float(r["feed_rate_um_s"]) for r in done]
         landed = ", ".join(f"{float(r['kerf_width_um']):.1f}" for r in others)
         why = (f"{landed}, the wire on the ingot in {', '.join(r['window_wire_bearing_steps'] for r in others)} "
                "of 30 window steps") if others else "–"
-        table.append(f"| {ratio} | {len(rs)} | {len(done)} | {', '.join(map(str, steps))} | "
-                     f"{fmt(*stats(first))} | {fmt(*stats(widths[ratio]))} | "
+        table.append(f"| {ratio} | {GEOMETRY[k]} | {len(rs)} | {len(done)} | "
+                     f"{', '.join(map(str, steps))} | "
+                     f"{fmt(*stats(first))} | {fmt(*stats(widths[(ratio, k)]))} | "
                      f"{fmt(*stats(column(done, 'crack_width_um')))} | "
                      f"{', '.join(f'{x:.2f}' for x in sine)} | {', '.join(f'{x:.2f}' for x in veq)} | "
                      f"{why} |")
-    (a, wa), (b, wb) = list(widths.items())[:2]
-    (ma, ea), (mb, eb) = stats(wa), stats(wb)
+    wide = widths[("1.0", "1")]
+    narrow = [w for (ratio, _), ws in widths.items() if ratio == "0.4" for w in ws]
+    (ma, ea), (mb, eb) = stats(wide), stats(narrow)
     table.append("")
-    table.append(f"Difference of the stationary kerf widths, side_gap_ratio {a} − {b}: "
-                 f"{fmt(ma - mb, math.hypot(ea, eb))} µm ({len(wa)} and {len(wb)} runs; "
-                 "one run has no interval of its own).")
+    table.append(f"Difference of the stationary kerf widths, side_gap_ratio 1.0 − 0.4 (the "
+                 f"narrow start's stationary runs of both geometries pooled): "
+                 f"{fmt(ma - mb, math.hypot(ea, eb))} µm ({len(wide)} and {len(narrow)} runs).")
     return table
 
 
@@ -201,17 +209,17 @@ def width_starts_front(path):
     centres in it): a figure of the gap against angle at each run's last VTK step, and a
     table of the gap's spread over the bins and of the bins holding at most two grains."""
     rows = read("width_starts_front.csv")
-    ends = {(r["ingot.side_gap_ratio"], r["grains.seed"]): r
+    ends = {(r["ingot.side_gap_ratio"], r["contact.geometry_refresh_steps"], r["grains.seed"]): r
             for r in read("width_starts_summary.csv")}
-    runs = groups(rows, ["side_gap_ratio", "seed"])
+    runs = groups(rows, ["side_gap_ratio", "geometry_refresh_steps", "seed"])
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
     marks = (80, 160, 240)
-    table = ["| ingot.side_gap_ratio | seed | how it ended | "
+    table = ["| ingot.side_gap_ratio | contact geometry | seed | how it ended | "
              + " | ".join(f"step {m}: gap spread [µm], bins with ≤ 2 grains" for m in marks)
              + " | last VTK step: gap spread, bins with ≤ 2 grains, smallest gap [µm] |",
-             "|---|---|---|" + "---|" * (len(marks) + 1)]
-    for (ratio, seed), rs in runs.items():
-        end = ends[(ratio, seed)]
+             "|---|---|---|---|" + "---|" * (len(marks) + 1)]
+    for (ratio, k, seed), rs in runs.items():
+        end = ends[(ratio, k, seed)]
         stationary = end["stop_reason"] == "stationary_sawing"
         by_step = groups(rs, ["step"])
         cells = []
@@ -228,12 +236,12 @@ def width_starts_front(path):
             cells.append(cell)
         how = ("stationary" if stationary else
                f"wire on the ingot in {end['window_wire_bearing_steps']} of 30")
-        table.append(f"| {ratio} | {seed} | {how} | " + " | ".join(cells) + " |")
+        table.append(f"| {ratio} | {GEOMETRY[k]} | {seed} | {how} | " + " | ".join(cells) + " |")
         last = by_step[(str(max(int(k[0]) for k in by_step)),)]
         mid = [(float(r["from_deg"]) + float(r["to_deg"])) / 2 for r in last]
         ax = axes[0 if stationary else 1]
         ax.plot(mid, column(last, "gap_um"), marker="o", ms=3, lw=1,
-                label=f"side gap {ratio}, seed {seed} (step {last[0]['step']})")
+                label=f"side gap {ratio}, {GEOMETRY[k]}, seed {seed} (step {last[0]['step']})")
     for ax, title in zip(axes, ("stationary runs", "the wire on the ingot")):
         ax.set_title(title, fontsize=9)
         ax.set_xlabel("angle from the wire's centre [°] (90: the apex)")

@@ -246,10 +246,13 @@ TEST(Presets, QuickAndReducedKeepThePapersDimensionlessGroups) {
     EXPECT_EQ(red.grains.grit, paper.grains.grit);
     EXPECT_EQ(red.grains.min_diameter_um, paper.grains.min_diameter_um);
   }
-  // reduced is quick at the reference time step: the model keys other than the time step
-  // and the run's length agree.
+  // reduced is quick at the reference time step and with the exact contact geometry: the
+  // model keys other than those and the run's length agree.
   Config q = presetConfig("quick"), r = presetConfig("reduced");
+  EXPECT_EQ(r.contact.geometry_refresh_steps, 1);  // exact at every DEM step
   r.contact.dt_safety = q.contact.dt_safety;
+  r.contact.geometry_refresh_steps = q.contact.geometry_refresh_steps;
+  r.contact.geometry_tolerance = q.contact.geometry_tolerance;
   r.process.max_steps = q.process.max_steps;
   r.output.vtk_every = q.output.vtk_every;
   r.name = q.name;

@@ -30,7 +30,7 @@ deviations = []
 )toml"},
 
 PresetSource{"quick",
-"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, the front's advance per DEM time), slurry renewal, soft contacts, dt_safety 0.2, a 30-step rate memory, the profile's window; minutes on 2 cores",
+"the embedded default: the paper's dimensionless groups at L = 0.1 mm (480 grains, gap 22 um, fines to 2 um, F_L/F_crit, the front's advance per DEM time), slurry renewal, soft contacts, dt_safety 0.2, carried contact geometry, a 30-step rate memory, the profile's window; minutes on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
@@ -41,6 +41,8 @@ deviations = [
   "contact.overlap_abort_fraction = 0.9 (kerf default: 0.25): softened contacts overlap more under the same load",
   "contact.dt_safety = 0.2 (kerf default: 0.1): twice the time step; measured converged (events within 1 % and removal within 3 % of 0.1 over 24 steps from three saved states, docs/VALIDATION.md)",
   "contact.wire_friction = 1 (paper: not stated; kerf default: contact.friction = 0.3): the grains hold to the steel wire with mu = 1 and slide on the silicon and on each other with 0.3, so a grain the wire carries keeps a hold across it; with equal coefficients the sides of the front starve and the wire lands (docs/VALIDATION.md, how far the numbers carry)",
+  "contact.geometry_refresh_steps = 50 (paper: the exact overlap at every DEM step): a touching pair's overlap is carried from its relative motion between exact evaluations at most 50 steps apart; about 1.5 times the DEM steps per CPU second, the sawing-state measures of three runs within the exact kernel's 2-SE intervals (bench/README.md, carried contact geometry)",
+  "contact.geometry_tolerance = 0.1 (kerf default: 0.05): a carried overlap is computed exactly again once the relative displacement at its centroid exceeds a tenth of its depth; about a fifth of the contact evaluations stay exact, the carried forces within 0.4 % of the exact kernel's for 99 % of the contacts",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
   "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
@@ -69,6 +71,8 @@ stiffness_scale = 0.04
 overlap_abort_fraction = 0.9
 dt_safety = 0.2
 wire_friction = 1.0
+geometry_refresh_steps = 50
+geometry_tolerance = 0.1
 
 [ingot]
 remesh = "window"
@@ -90,7 +94,7 @@ vtk_every = 20   # output only, not a model deviation
 )toml"},
 
 PresetSource{"reduced",
-"quick at the reference time step (dt_safety 0.1): the check of quick's time step; hours on 2 cores",
+"quick at the reference time step (dt_safety 0.1) and with the exact contact geometry at every DEM step: the check of quick's time step and carried overlaps; hours on 2 cores",
 R"toml(
 deviations = [
   "domain.length_mm = 0.1 (paper: 1): a 10x shorter periodic zone; the grain count, the lapping force and the event thresholds scale with L, so the area coverage and F_L/F_crit are the paper's",
