@@ -1,4 +1,4 @@
-// `kerf grains`: generate a sample of abrasive grains (MODEL.md 2.1) and write their
+// `kerf grains`: generate a sample of abrasive grains (MODEL.md 5) and write their
 // table, their shapes for ParaView and a size summary against the FEPA limits.
 #include <fmt/format.h>
 

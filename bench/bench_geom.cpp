@@ -1,7 +1,7 @@
 // Micro-benchmarks of the geometry kernel's hot paths (bench/README.md):
 // overlapping F800 grain pairs, cached rejection of separated neighbours, a grain against
 // an ingot element (a 10 um x 15 um x 1 mm brick); and the whole contact kernel, intersect()
-// plus the contact law, for each normal law (MODEL.md 3).
+// plus the contact law, for each normal law (MODEL.md 1).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -45,7 +45,7 @@ Pose randomPose(Rng& rng, const Vec3& p) {
 
 // Overlapping pairs as a DEM step sees them: found the first touch along a random
 // direction by bisection, then pushed in by a depth up to 5 % of d (overlap volumes of
-// ~0.01-1 % of a grain, the range MODEL.md 3 allows before its overlap guard warns).
+// ~0.01-1 % of a grain, the range MODEL.md 1 allows before its overlap guard warns).
 const PairSet& demOverlapPairs() {
   static const PairSet set = [] {
     PairSet s;

@@ -556,7 +556,7 @@ TEST(SweepExamplesSlow, EveryExampleCaseCanPlaceItsGrains) {
 TEST(SweepExamples, GritCountsFollowEquation8) {
   const Study s = loadStudy(fs::path(KERF_SOURCE_DIR) / "examples" / "grit.toml");
   const auto cases = expand(s);
-  // n = 4800 (6.5 / d50)^2 with d50 from MODEL.md 2.1, rounded to the nearest grain.
+  // n = 4800 (6.5 / d50)^2 with d50 from MODEL.md 5, rounded to the nearest grain.
   const std::map<std::string, int> expected = {
       {"F400", 678}, {"F500", 1238}, {"F600", 2345}, {"F800", 4800}};
   ASSERT_EQ(cases.size(), 4u * 4u * 2u);

@@ -1,4 +1,4 @@
-// Config loading, printing, overrides and validation (MODEL.md "Config").
+// Config loading, printing, overrides and validation (the keys of MODEL.md 1-10).
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -50,7 +50,7 @@ void writeFile(const std::filesystem::path& p, const std::string& text) {
 // Presets
 
 TEST(Presets, PaperEqualsModelDefaults) {
-  // The numbers are MODEL.md's (sections 1-6 and "Config"), typed in independently of
+  // The numbers are MODEL.md's (sections 1-10), typed in independently of
   // saw/config.hpp: the paper preset must be the paper's baseline exactly.
   const Config c = presetConfig("paper");
   EXPECT_EQ(c.name, "paper");

@@ -2,7 +2,8 @@
 // sources, tests, benchmarks, scripts, examples or documents speaks of the work periods
 // of its development or of numbered entries of a tracker that is not part of it. History
 // belongs in CHANGELOG.md, by version. A hit outside the short allow-list fails with the
-// file and line.
+// file and line. And every citation of docs/MODEL.md by section number names a section
+// that docs/MODEL.md has.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -95,7 +96,8 @@ std::vector<fs::path> textFiles() {
                           "CMakePresets.json", ".gitignore"})
     if (fs::exists(root / top)) files.push_back(root / top);
   const std::set<std::string> binary = {".png", ".kerf", ".vtp", ".pvd"};
-  for (const char* dir : {"src", "app", "tests", "bench", "docs", "examples", "scripts", "cmake"}) {
+  for (const char* dir :
+       {"src", "app", "python", "tests", "bench", "docs", "examples", "scripts", "cmake"}) {
     if (!fs::exists(root / dir)) continue;
     for (const auto& e : fs::recursive_directory_iterator(root / dir)) {
       if (!e.is_regular_file()) continue;
@@ -126,6 +128,95 @@ TEST(RepositoryText, SpeaksOfNoDevelopmentHistory) {
   EXPECT_TRUE(hits.empty()) << "development history in the repository (put it in "
                                "CHANGELOG.md, by version):\n"
                             << hits;
+}
+
+/// The section numbers of docs/MODEL.md, read from its headings ("## 3. The stepwise ...").
+std::set<int> modelSections() {
+  std::ifstream in(fs::path(KERF_SOURCE_DIR) / "docs" / "MODEL.md");
+  std::set<int> numbers;
+  static const std::regex heading("^## ([0-9]+)\\. ");
+  std::smatch m;
+  for (std::string line; std::getline(in, line);)
+    if (std::regex_search(line, m, heading)) numbers.insert(std::stoi(m[1].str()));
+  return numbers;
+}
+
+/// Citations of docs/MODEL.md by section: "MODEL.md 3", "docs/MODEL.md §5", "MODEL.md 3's",
+/// also split by a line break; group 1 is the number, group 2 a subsection (".1") if any,
+/// group 3 the end of a range ("5-7").
+const std::regex& modelCitation() {
+  static const std::regex re(
+      "\\bMODEL(?:\\.md)?(?:'s)? ?(?:\xC2\xA7 ?)?([0-9]+)(\\.[0-9]+)?(?:-([0-9]+))?");
+  return re;
+}
+
+/// Whether a citation (a match of modelCitation()) names sections of `sections` only: its
+/// number, and the end of its range if it has one; a subsection never, docs/MODEL.md has none.
+bool namesSections(const std::smatch& m, const std::set<int>& sections) {
+  return sections.count(std::stoi(m[1].str())) && !m[2].matched &&
+         (!m[3].matched || sections.count(std::stoi(m[3].str())));
+}
+
+/// The citations in `text` that name a section `sections` lacks, and how many there are in all.
+std::vector<std::string> badCitations(const std::string& text, const std::set<int>& sections,
+                                      std::size_t* count = nullptr) {
+  std::vector<std::string> bad;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), modelCitation());
+       it != std::sregex_iterator(); ++it) {
+    if (count) ++*count;
+    if (!namesSections(*it, sections))
+      bad.push_back(std::to_string(it->position()) + "\t" + it->str());
+  }
+  return bad;
+}
+
+// Every citation of docs/MODEL.md by number in the repository's text files names a section
+// that exists (a number of one of its "## N." headings). Only the range can be checked:
+// whether the cited section is the one that describes the code or text beside it, no test
+// can tell; the second and later numbers of a list ("MODEL.md 5, 1") are not checked either.
+TEST(RepositoryText, ModelCitationsNameSectionsThatExist) {
+  const std::set<int> sections = modelSections();
+  ASSERT_GE(sections.size(), 10u) << "too few numbered headings in docs/MODEL.md";
+  std::string hits;
+  std::size_t citations = 0;
+  for (const auto& f : textFiles()) {
+    std::ifstream in(f);
+    const JoinedLines j = joinLines(in);
+    for (const std::string& b : badCitations(j.text, sections, &citations)) {
+      const std::size_t tab = b.find('\t');
+      hits += fs::relative(f, KERF_SOURCE_DIR).string() + ":" +
+              std::to_string(j.lineAt(std::stoul(b.substr(0, tab)))) + ": " + b.substr(tab + 1) +
+              "\n";
+    }
+  }
+  EXPECT_GT(citations, 100u) << "the scan found too few citations of docs/MODEL.md";
+  EXPECT_TRUE(hits.empty()) << "citations of sections docs/MODEL.md does not have (its "
+                               "headings number "
+                            << *sections.begin() << " to " << *sections.rbegin() << "):\n"
+                            << hits;
+}
+
+// The citation scan itself: what it accepts and what it rejects. The examples are built from
+// parts, so that this file does not cite sections that do not exist.
+TEST(RepositoryText, ModelCitationScanRejectsMissingSectionsAndSubsections) {
+  const std::set<int> s = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  const auto bad = [&](const std::string& text) {
+    std::istringstream in(text);
+    return badCitations(joinLines(in).text, s).size();
+  };
+  const std::string model = "MODEL", sec = "\xC2\xA7";  // the section sign in UTF-8
+  EXPECT_EQ(bad("(" + model + ".md 3), docs/" + model + ".md " + sec + "11, " + model +
+                ".md 3's, " + model + ".md 5-7"),
+            0u);
+  EXPECT_EQ(bad("(" + model + ".md 12)"), 1u);
+  EXPECT_EQ(bad("docs/" + model + ".md " + sec + "0"), 1u);
+  EXPECT_EQ(bad("(" + model + ".md 2.1, paper section 6)"), 1u);
+  EXPECT_EQ(bad(model + " 2.3"), 1u);
+  EXPECT_EQ(bad(model + ".md 5-12"), 1u);
+  // Split by a line break inside a comment; a sentence's full stop is not a subsection.
+  EXPECT_EQ(bad("// the range of " + model + ".md\n// 14"), 1u);
+  EXPECT_EQ(bad("the end of " + model + ".md. 14 grains"), 0u);
+  EXPECT_EQ(bad("(" + model + ".md 9)."), 0u);
 }
 
 // The scan itself: it finds the words in any case and lets the allowed identifiers pass.

@@ -1,4 +1,4 @@
-// The damping and tangential sub-models of the contact law (MODEL.md 3, `contact.damping`,
+// The damping and tangential sub-models of the contact law (MODEL.md 1, `contact.damping`,
 // `contact.tangential`) on their own, and their name tables: the viscous dashpot restitutes
 // the e it was tuned for on a linear spring, "none" gives the energy back; the tangential
 // spring sticks, caps at Coulomb and turns with the contact frame, "none" is frictionless.
@@ -32,7 +32,7 @@ double linearImpactRestitution(DampingModel model, double e) {
 }  // namespace
 
 TEST(DampingModels, ViscousIsMinusTwoZetaSqrtMkTimesTheNormalVelocity) {
-  // The kernel's closed form (MODEL.md 3); approaching (v_n < 0) it pushes the bodies apart.
+  // The kernel's closed form (MODEL.md 1); approaching (v_n < 0) it pushes the bodies apart.
   const double zeta = 0.2, m = 2e-12, k = 3e5;
   EXPECT_DOUBLE_EQ(viscousDamping(zeta, m, k, -0.01), 2.0 * zeta * std::sqrt(m * k) * 0.01);
   EXPECT_LT(viscousDamping(zeta, m, k, 0.01), 0.0);  // separating: it pulls

@@ -1,4 +1,4 @@
-// The normal contact sub-models (MODEL.md 3) against closed forms: the Nassauer & Kuna
+// The normal contact sub-models (MODEL.md 1) against closed forms: the Nassauer & Kuna
 // (2013) kernel on analytic sphere caps and flat punches, its local stiffness, its
 // round-off guards, the volumetric kernel, the law names and the time step.
 #include <gtest/gtest.h>
@@ -35,9 +35,10 @@ double hertz(double R, double delta) {
 }  // namespace
 
 TEST(NassauerKuna, CoefficientAtTheSphereAndPunchShapeFactors) {
-  // MODEL.md 3 quotes k(4) = 0.7523 and k(2) = 1.1286 (4 digits); the fit's own values are
-  // k(4) = 0.752253 = (4/3)/sqrt(pi) and k(2) = 1.128379 = 2/sqrt(pi), both to 1e-6: the
-  // fit reproduces Hertz and the punch. (1.1286 is 2e-4 off; the 4-digit quote only.)
+  // The model specification quotes k(4) = 0.7523 and k(2) = 1.1286 (4 digits; MODEL.md 1
+  // gives 1.1284); the fit's own values are k(4) = 0.752253 = (4/3)/sqrt(pi) and
+  // k(2) = 1.128379 = 2/sqrt(pi), both to 1e-6: the fit reproduces Hertz and the punch.
+  // (1.1286 is 2e-4 off; the 4-digit quote only.)
   EXPECT_NEAR(nassauerKunaCoefficient(4.0), 0.7523, 1e-4);
   EXPECT_NEAR(nassauerKunaCoefficient(4.0) * std::sqrt(kPi), 4.0 / 3.0, 1e-6);
   EXPECT_NEAR(nassauerKunaCoefficient(2.0), 1.1286, 3e-4);
@@ -240,7 +241,7 @@ double sphereImpactRestitution(double e, double v0, bool viaLaw) {
 }  // namespace
 
 TEST(NassauerKuna, HertzianImpactRestitutionIsSpeedIndependentButNotE) {
-  // MODEL.md 3's zeta(e) is the linear spring's. With the law's k_eff ~ delta^(1/2) on a
+  // MODEL.md 1's zeta(e) is the linear spring's. With the law's k_eff ~ delta^(1/2) on a
   // sphere, the dashpot -2 zeta sqrt(m k_eff) v_n is Tsuji et al.'s (1992) Hertzian form:
   // its restitution does not depend on the impact speed, but it is not e (lower here, the
   // pull near the end of the contact is not clamped). Face-on-face contacts are linear and

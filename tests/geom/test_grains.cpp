@@ -1,4 +1,4 @@
-// Grain generator and grit size distributions (MODEL.md 2.1).
+// Grain generator and grit size distributions (MODEL.md 5).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -29,7 +29,7 @@ double median(std::vector<double> v) {
 }  // namespace
 
 TEST(Grits, TableHasTheModelValues) {
-  // MODEL.md 2.1 table (FEPA 42-2 sedimentation values).
+  // MODEL.md 5 table (FEPA 42-2 sedimentation values).
   struct Row {
     const char* name;
     double ds3, ds50, ds94;

@@ -281,7 +281,7 @@ TEST(Intersection, RandomGrainPairsAgainstHalfSpaceRoute) {
   // A second, exact reference through a different code path: A placed in the world and
   // cut by each of B's world planes with ConvexPolyhedron::clipped. Faces of the result
   // that lie on one of A's planes came from A's surface; half the difference of the
-  // vector areas of A's and B's faces is the expected area vector (MODEL.md 3).
+  // vector areas of A's and B's faces is the expected area vector (MODEL.md 1).
   Rng rng(555);
   int checked = 0;
   for (int pair = 0; pair < 300; ++pair) {

@@ -1,5 +1,5 @@
 // The whole surface S and the depth delta along the normal that intersect() reports for the
-// Nassauer & Kuna normal law (MODEL.md 3): analytic overlaps, an independent route through
+// Nassauer & Kuna normal law (MODEL.md 1): analytic overlaps, an independent route through
 // ConvexPolyhedron::clipped, containment, and symmetry.
 #include <gtest/gtest.h>
 

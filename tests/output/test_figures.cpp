@@ -31,12 +31,12 @@ constexpr double kWireDiameter_um = 140.0;
 constexpr double kA = 0.9, kB = 0.05, kC = 0.05;
 
 // Kerf half-width (= front radius) after `step` steps: grows from R0 = 98 um (d_w/2 +
-// 22 um gap, MODEL 2.3) towards 104 um, like the paper's Fig. 6.
+// 22 um gap, MODEL.md 7) towards 104 um, like the paper's Fig. 6.
 double halfWidth_um(int step) {
   return 98.0 + 6.0 * (1.0 - std::exp(-step / 12.0));
 }
 
-// The profile of MODEL 2.3: left flank up from one radius below the wire centre, the
+// The profile of MODEL.md 7: left flank up from one radius below the wire centre, the
 // semicircular front over the top, the right flank down (42 vertices, 41 partitions).
 std::vector<std::pair<double, double>> profile(double r) {
   std::vector<std::pair<double, double>> v;

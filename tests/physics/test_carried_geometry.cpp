@@ -1,4 +1,4 @@
-// Carried contact geometry (WorldParams::geometryRefreshSteps, docs/MODEL.md 3): a collision
+// Carried contact geometry (WorldParams::geometryRefreshSteps, docs/MODEL.md 1): a collision
 // of two grains at full stiffness with the overlap carried between exact evaluations against
 // the same collision on the exact overlap at every step.
 #include <gtest/gtest.h>

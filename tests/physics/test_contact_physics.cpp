@@ -1,5 +1,5 @@
 // Contact physics of the DEM world against numbers worked out by hand, for
-// each normal law (MODEL.md 3): Nassauer & Kuna (the default) and volumetric.
+// each normal law (MODEL.md 1): Nassauer & Kuna (the default) and volumetric.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -41,7 +41,7 @@ struct Drop {
   }
 };
 
-// The law's time step (MODEL.md 3) with C = 0.02 for the 10 um cube.
+// The law's time step (MODEL.md 1) with C = 0.02 for the 10 um cube.
 double cubeTimeStep(dem::NormalLaw law) {
   const double m = dem::kMaterials[dem::kSiliconCarbide].density * 1e-15;
   const double estar =
@@ -64,7 +64,7 @@ TEST_P(ContactPhysics, NormalImpactRestitutionMatchesSetValue) {
   // Face-on-face, the overlap is a slab of constant area A, so both laws are linear
   // springs: volumetric F = E* A delta / L_c, Nassauer & Kuna F = k(x) E* sqrt(A) delta with
   // x = 2 + (perimeter / A) delta <= 2 + 1.1e-4 here (k constant to 4e-5). The dashpot of
-  // MODEL.md 3 then gives exactly e, up to the pull it allows at the very end of the
+  // MODEL.md 1 then gives exactly e, up to the pull it allows at the very end of the
   // contact and the time discretisation: "within a few per cent".
   for (double e : {0.3, 0.5, 0.8}) {
     Drop d(GetParam(), e, 0.0, cubeTimeStep(GetParam()), Vec3(0, -0.2, 0));

@@ -1,4 +1,4 @@
-// The Nassauer & Kuna normal law (MODEL.md 3) end to end, through geom::intersect() and
+// The Nassauer & Kuna normal law (MODEL.md 1) end to end, through geom::intersect() and
 // the law's kernel: a finely faceted polyhedral sphere pressed into a big brick approaches
 // Hertz as its facets shrink; a many-sided prism pressed flat approaches the punch 2 E* a delta.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The post-processing of MODEL.md 6 from step records alone (evaluateRun): the window,
+// The post-processing of MODEL.md 3 from step records alone (evaluateRun): the window,
 // the sine fit and its robust companions, on records whose answers are known exactly.
 #include <gtest/gtest.h>
 

@@ -34,7 +34,7 @@ std::atomic<long> gAllocations{0};
 namespace kerf::saw {
 namespace {
 
-constexpr double kStart = 3e-3, kRelease = 1e-3;  // MODEL.md 5
+constexpr double kStart = 3e-3, kRelease = 1e-3;  // MODEL.md 2
 constexpr double kDt = 1e-8;                      // sample spacing of the synthetic histories
 
 // Feeds one pair's force history (mN), sample i at time i * dt.
@@ -147,7 +147,7 @@ TEST(EventDetector, CloseAllCountsOpenEventsOnce) {
 }
 
 TEST(EventDetector, SumsOverThePartitionsElements) {
-  // Two elements of one partition with 2 mN each: 4 mN > start, one event (MODEL.md 5).
+  // Two elements of one partition with 2 mN each: 4 mN > start, one event (MODEL.md 2).
   EventDetector d(kStart, kRelease);
   d.beginSample(0.0);
   d.addForce(1, 9, 2e-3);
@@ -261,7 +261,7 @@ TEST(EventDetector, NoAllocationWhenWarm) {
 }
 
 TEST(EventDetector, AnEventRunsAcrossAPeriodEndAndCountsOnceWhereItCloses) {
-  // MODEL.md 5: no closeAll at the period end; clearEvents() between periods keeps the
+  // MODEL.md 2: no closeAll at the period end; clearEvents() between periods keeps the
   // open event, which then closes in the next period with the maximum over both.
   EventDetector d(kStart, kRelease);
   feed(d, 3, 4, {4.0, 9.0}, 0);  // period 1: opens, peaks at 9 mN

@@ -350,7 +350,7 @@ TEST(IngotProfile, LeftFlankAngleStaysNearPi) {
   EXPECT_NEAR(b.angle(0), kPi, 1e-3);
 }
 
-// --- The paper's radial update (MODEL.md 5) ------------------------------------------
+// --- The paper's radial update (MODEL.md 2) ------------------------------------------
 
 // Tolerances: kPosTol for positions (see above); unit directions and angles from a few
 // operations on ~1e-4 m coordinates, 1e-12 / 1e-13 (1e4 ulp of round-off, far below any

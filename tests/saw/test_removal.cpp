@@ -11,7 +11,8 @@
 namespace kerf::saw {
 namespace {
 
-// MODEL.md 5 reference table (paper Table 2 parameters), in um and um^3.
+// The model specification's reference table for the formulas of MODEL.md 2 (its section 5;
+// paper Table 2 parameters), in um and um^3.
 struct Row {
   double force_mN, cL_um, h_um, v0_um3, lc_um;
   double cLTol, hTol, v0Tol, lcTol;  // half a unit of the table's last printed digit

@@ -106,7 +106,7 @@ TEST(GapTable, OffCentreWireMatchesRayCircleIntersection) {
 }
 
 // The kerf: a semicircular front of radius R0 about the wire centre at +y, straight flanks
-// x = -R0 and x = +R0 down to y = -depth, open towards -y (MODEL.md 2.3).
+// x = -R0 and x = +R0 down to y = -depth, open towards -y (MODEL.md 7).
 std::vector<Vec2> kerfProfile(double R0, double depth, int frontSegments) {
   std::vector<Vec2> p;
   p.emplace_back(-R0, -depth);

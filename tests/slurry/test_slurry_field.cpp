@@ -1,5 +1,5 @@
 // The slurry as the step evaluates it (src/kerf/slurry/slurry_field.cpp): every grain gets
-// MODEL.md 4's Couette flow, with the same arithmetic as sampleCouette (whose values
+// MODEL.md 8's Couette flow, with the same arithmetic as sampleCouette (whose values
 // test_gap_table.cpp checks against analytic gaps), and s measured from the wire's own
 // centre while the gap table waits for the wire to move by rebuildDistance.
 #include <gtest/gtest.h>
@@ -122,7 +122,7 @@ TEST(SlurryField, TwoGrainsAtATimeGiveTheBitsOfOneAtATime) {
   }
 }
 
-// couetteAt is the formula of MODEL.md 4 in Eigen's own terms (the form the step used
+// couetteAt is the formula of MODEL.md 8 in Eigen's own terms (the form the step used
 // before it was written once for one or two lanes): the same bits.
 TEST(SlurryField, CouetteAtGivesTheBitsOfTheEigenFormula) {
   const double R0 = 90e-6, rw = 70e-6;

@@ -1,4 +1,4 @@
-// Stokes drag/torque coefficients and the Couette flow along the wire (MODEL.md 4).
+// Stokes drag/torque coefficients and the Couette flow along the wire (MODEL.md 8).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -16,7 +16,7 @@ struct OrientationStats {
 };
 
 /// Statistics of the angle between each axis (normalised here) and `wireAxis` (the wire is
-/// along z: MODEL.md 1), with `bins` equal bins over 0-90 deg.
+/// along z: MODEL.md 4), with `bins` equal bins over 0-90 deg.
 OrientationStats orientationStats(std::span<const Eigen::Vector3d> axes,
                                   const Eigen::Vector3d& wireAxis = Eigen::Vector3d::UnitZ(),
                                   int bins = 9);

@@ -1,5 +1,5 @@
 #pragma once
-// Least-squares sine over the front partitions (MODEL.md 6, paper Sec. 2): the partition
+// Least-squares sine over the front partitions (MODEL.md 3, paper Sec. 2): the partition
 // rates r(theta) ~ a sin(theta) + b cos(theta) + c; the sawing rate is the fitted maximum.
 #include <cmath>
 #include <span>
@@ -8,7 +8,7 @@ namespace kerf::analysis {
 
 struct SineFit {
   double a = 0.0, b = 0.0, c = 0.0;  // r = a sin(theta) + b cos(theta) + c
-  double maximum = 0.0;              // c + sqrt(a^2 + b^2): the sawing rate (MODEL.md 6)
+  double maximum = 0.0;              // c + sqrt(a^2 + b^2): the sawing rate (MODEL.md 3)
   double thetaAtMax = 0.0;           // atan2(a, b): where the fitted sine peaks [rad]
   double rms = 0.0;                  // root-mean-square residual of the fit
 };

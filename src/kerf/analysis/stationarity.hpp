@@ -1,5 +1,5 @@
 #pragma once
-// The stop rule and evaluation-window statistics (MODEL.md 6, paper Sec. 2): the kerf width
+// The stop rule and evaluation-window statistics (MODEL.md 3, paper Sec. 2): the kerf width
 // is stationary when it "did not change significantly for 30 steps".
 #include <span>
 #include <vector>
@@ -23,7 +23,7 @@ SampleStats sampleStats(std::span<const double> values);
 /// Statistics of the last `window` values (all of them when the series is shorter).
 WindowStats windowStats(std::span<const double> series, int window);
 
-/// True when the last `window` values exist and max - min < tolerance * |mean| (MODEL.md 6:
+/// True when the last `window` values exist and max - min < tolerance * |mean| (MODEL.md 3:
 /// window 30, tolerance 1 %). A too-short series is never stationary.
 bool isStationary(std::span<const double> series, int window, double tolerance);
 

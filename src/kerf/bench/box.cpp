@@ -125,7 +125,7 @@ BoxScene makeBox(const Options& o, const Config& c) {
   wall(Vec3(W, 0.0, zLo), Vec3(W + t, b.height, zHi), true);
   wall(Vec3(-t, -t, -t), Vec3(W + t, b.height, t), false);
 
-  // Time step as the process sets it (MODEL.md 3): C min sqrt(m / k_ref) over the grains,
+  // Time step as the process sets it (MODEL.md 1): C min sqrt(m / k_ref) over the grains,
   // with the stiffer of the grain-grain and grain-wall moduli.
   double dt = p.dtGiven;
   if (dt <= 0.0) {

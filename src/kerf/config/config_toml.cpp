@@ -1,4 +1,4 @@
-// Reading and writing configs (MODEL.md "Config"): TOML files, --set overrides, `kerf
+// Reading and writing configs (the keys of MODEL.md 1-10): TOML files, --set overrides, `kerf
 // config`'s text, comparisons. The key registry is in keys.cpp, the checks in
 // checks.cpp.
 #include "kerf/config/config_toml.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// TOML <-> kerf::Config (MODEL.md "Config"): one table-driven registry of every key with
+// TOML <-> kerf::Config (the keys of MODEL.md 1-10): one table-driven registry of every key with
 // its type, unit, meaning and allowed values, so that loading, --set overrides, printing
 // (`kerf config`, a run's config.toml) and validation cannot drift apart.
 //
@@ -99,7 +99,7 @@ std::vector<TomlLeaf> flattenToml(const toml::table& table);
 /// "file.toml:12" when `region` knows its line, else `source`.
 std::string keyLocation(std::string_view source, const toml::source_region& region);
 
-/// The grit names grains.grit accepts (MODEL.md 2.1), coarse to fine.
+/// The grit names grains.grit accepts (MODEL.md 5), coarse to fine.
 const std::vector<std::string>& allowedGrits();
 /// The values grains.shape accepts: normal, prolate, oblate, mixture.
 const std::vector<std::string>& allowedShapes();

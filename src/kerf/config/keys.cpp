@@ -1,4 +1,4 @@
-// The configuration key registry (MODEL.md "Config"): every key with its field, unit,
+// The configuration key registry (the keys of MODEL.md 1-10): every key with its field, unit,
 // meaning and allowed values. Every numeric key has a lower and an upper bound:
 // the comment above each entry gives the reason; each bound admits every preset, example
 // study and documented run. Cross-key rules are in checks.cpp.
@@ -218,7 +218,7 @@ const std::vector<KeySpec>& registry() {
       // as contact.friction, or -1 for "the same" (validate() refuses (-1, 0))
       {KERF_KEY(contact, wire_friction), "",
        "Coulomb friction of the grain-wire contacts (steel against SiC and debris); -1 = "
-       "contact.friction (docs/MODEL.md 3)",
+       "contact.friction (docs/MODEL.md 1)",
        closed(-1, 10)},
       // 1e-6 (quick: 0.04, tests: 1e-4) to 10x the real stiffness; beyond, dt or its step count
       // leaves any run
@@ -254,7 +254,7 @@ const std::vector<KeySpec>& registry() {
       // 1 (exact every step) to 1000: beyond, the tolerance alone decides
       {KERF_KEY(contact, geometry_refresh_steps), "",
        "k: a touching pair's overlap is computed exactly at least every k DEM steps and carried "
-       "from the pair's relative motion in between (docs/MODEL.md 3); 1 = exact every step",
+       "from the pair's relative motion in between (docs/MODEL.md 1); 1 = exact every step",
        closed(1, 1000)},
       // a fraction of the overlap's depth, up to half of it: beyond, a first-order overlap is
       // no approximation (at 1 its carried depth could reach zero)

@@ -1,5 +1,5 @@
 #pragma once
-// Study files for `kerf sweep` (format in MODEL.md, end of "Config"):
+// Study files for `kerf sweep` (format in docs/USER-GUIDE.md §6):
 //
 //   base = "quick"                  # a preset name, or a config file relative to the study
 //                                   # file (default: the quick preset)

@@ -1,5 +1,5 @@
 #pragma once
-// The contact law of MODEL.md 3 as pure kernels, composed of three sub-models chosen by
+// The contact law of MODEL.md 1 as pure kernels, composed of three sub-models chosen by
 // config: the normal law (`contact.law`, normal_models.hpp: Nassauer & Kuna 2013 by
 // default, or volumetric) gives the elastic force and its local stiffness k_eff; the
 // damping (`contact.damping`, damping_models.hpp: the viscous dashpot from the restitution

@@ -1,5 +1,5 @@
 #pragma once
-// Damping sub-models of the contact law (MODEL.md 3, `contact.damping`): each is a small
+// Damping sub-models of the contact law (MODEL.md 1, `contact.damping`): each is a small
 // pure kernel giving the normal damping force from the pair's damping ratio, reduced mass,
 // the normal law's local stiffness k_eff and the normal relative velocity. contactForce
 // (contact_law.hpp) adds it to the elastic normal force. A new model: its kernel (in its own
@@ -19,7 +19,7 @@ enum class DampingModel {
   None,     // "none": no damping, elastic contacts (restitution 1 whatever contact.restitution)
 };
 
-/// Viscous dashpot -2 zeta sqrt(m_eff k_eff) v_n (MODEL.md 3), `vn` > 0 separating. zeta is
+/// Viscous dashpot -2 zeta sqrt(m_eff k_eff) v_n (MODEL.md 1), `vn` > 0 separating. zeta is
 /// the linear spring-dashpot's for the restitution e (dampingRatioFromRestitution), so a
 /// linear contact (face on face, under either normal law) restitutes exactly e. On a
 /// Hertz-like overlap (k_eff ~ delta^1/2) it is Tsuji et al.'s (1992) dashpot: the

@@ -1,6 +1,6 @@
 #pragma once
 // Rigid-body kernels for the velocity-Verlet step of the DEM (kick h/2, drift h, forces,
-// kick h/2). The Stokes drag of the slurry (MODEL.md 4, paper eqs. 1-2) is folded into the
+// kick h/2). The Stokes drag of the slurry (MODEL.md 8, paper eqs. 1-2) is folded into the
 // kicks and treated implicitly, so that it is stable for any step: a 1 um debris grain has
 // a drag time m/c far below the contact time step. The orientation drift is the symplectic,
 // time-reversible splitting of Dullweber, Reich & Leimkuhler, J. Chem. Phys. 107 (1997) 5840,

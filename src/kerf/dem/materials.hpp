@@ -1,5 +1,5 @@
 #pragma once
-// Materials and pair properties (paper Table 1; MODEL.md 2.1, 3).
+// Materials and pair properties (paper Table 1; MODEL.md 5, 1).
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -27,7 +27,7 @@ inline constexpr std::array<Material, kMaterialCount> kMaterials{{
     {"steel", 210e9, 0.3, 7850.0},
 }};
 
-/// 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (MODEL.md 3).
+/// 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2 (MODEL.md 1).
 inline double effectiveModulus(const Material& a, const Material& b) {
   return 1.0 /
          ((1.0 - a.poisson * a.poisson) / a.youngs + (1.0 - b.poisson * b.poisson) / b.youngs);
@@ -41,7 +41,7 @@ struct PairProperties {
   double dampingRatio = 0.0;
 };
 
-/// zeta = -ln e / sqrt(pi^2 + ln^2 e) (MODEL.md 3): the damping ratio of a linear
+/// zeta = -ln e / sqrt(pi^2 + ln^2 e) (MODEL.md 1): the damping ratio of a linear
 /// spring-dashpot whose restitution coefficient is e.
 inline double dampingRatioFromRestitution(double e) {
   if (e >= 1.0) return 0.0;

@@ -1,5 +1,5 @@
 #pragma once
-// Verlet neighbour list on a cell grid, periodic along z (MODEL.md 1): candidate pairs of
+// Verlet neighbour list on a cell grid, periodic along z (MODEL.md 9, 4): candidate pairs of
 // grains, and of grains with large bodies (wire pieces, ingot elements), within a skin.
 // The narrow phase (exact polyhedron overlap) runs only on these pairs; the list is reused
 // until some body has moved far enough that a pair outside it could have come into contact.

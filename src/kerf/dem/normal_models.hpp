@@ -1,5 +1,5 @@
 #pragma once
-// Normal contact sub-models (MODEL.md 3), in the style of LAMMPS GRANULAR's sub-models:
+// Normal contact sub-models (MODEL.md 1), in the style of LAMMPS GRANULAR's sub-models:
 // each is a small pure kernel of the overlap geometry returning the elastic normal force
 // and its local stiffness k_eff = dF_n/d(delta), plus the stiffness its time step is based
 // on; contactForce (contact_law.hpp) composes the chosen one with the damping
@@ -29,13 +29,13 @@ struct NormalResponse {
   double stiffness = 0.0;  // local stiffness k_eff = dF_n/d(delta) [N/m], >= 0
 };
 
-/// k(x) = 0.6118229 + 1.900093 exp(-0.651237 x) (Nassauer & Kuna 2013, MODEL.md 3). The
+/// k(x) = 0.6118229 + 1.900093 exp(-0.651237 x) (Nassauer & Kuna 2013, MODEL.md 1). The
 /// fit makes k(4) sqrt(pi) = 4/3 (Hertz) and k(2) sqrt(pi) = 2 (flat punch) to 1e-6.
 inline double nassauerKunaCoefficient(double x) {
   return 0.6118229 + 1.900093 * std::exp(-0.651237 * x);
 }
 
-/// Nassauer & Kuna (2013), MODEL.md 3: F_n = k(x) E* sqrt(V delta), x = delta S / V, from the
+/// Nassauer & Kuna (2013), MODEL.md 1: F_n = k(x) E* sqrt(V delta), x = delta S / V, from the
 /// overlap volume V, its whole surface S, its depth delta along the normal and the area A_c
 /// of the intersection loop.
 /// k_eff: dV/d(delta) = A_c and x held locally constant (exact for self-similar overlaps:
@@ -64,18 +64,18 @@ inline NormalResponse nassauerKunaNormal(double volume, double surface, double d
   return r;
 }
 
-/// Volumetric (MODEL.md 3, the earlier choice): F_n = E* V / L_c; k_eff = E* A_c / L_c since
+/// Volumetric (MODEL.md 1, the earlier choice): F_n = E* V / L_c; k_eff = E* A_c / L_c since
 /// dV = A_c d(delta).
 inline NormalResponse volumetricNormal(double volume, double area, double effectiveModulus,
                                        double lc) {
   return {effectiveModulus * volume / lc, effectiveModulus * area / lc};
 }
 
-/// The stiffness the time step is based on: dt = C sqrt(m / k_ref) (MODEL.md 3).
+/// The stiffness the time step is based on: dt = C sqrt(m / k_ref) (MODEL.md 1).
 /// Nassauer & Kuna: its stiffness grows with the overlap, so it is taken at a reference
 /// overlap, the deepest one the run should see: a Hertz sphere of radius R = L_c on a
 /// plane, pressed until V = pi R delta^2 is 1 % of the grain's volume (4/3) pi R^3 (the
-/// overlap guard's level, MODEL.md 3), i.e. delta_ref = R sqrt(0.04/3). There x = 4 and
+/// overlap guard's level, MODEL.md 1), i.e. delta_ref = R sqrt(0.04/3). There x = 4 and
 /// k_eff = 1.5 F/delta = 1.5 k(4) E* sqrt(pi R delta_ref) ~ 0.680 E* R, so dt is ~1.21x
 /// the volumetric one for the same C.
 inline double nassauerKunaReferenceStiffness(double effectiveModulus, double lc) {
@@ -133,7 +133,7 @@ inline double referenceStiffness(NormalLaw law, double effectiveModulus, double 
   return kNormalModels[static_cast<std::size_t>(law)].referenceStiffness(effectiveModulus, lc);
 }
 
-/// Critical time step of a contact: dt = C sqrt(m / k_ref) (MODEL.md 3, see
+/// Critical time step of a contact: dt = C sqrt(m / k_ref) (MODEL.md 1, see
 /// referenceStiffness). For Volumetric the very expression C sqrt(m / (E* L_c)).
 inline double contactTimeStep(NormalLaw law, double mass, double effectiveModulus, double lc,
                               double safety) {

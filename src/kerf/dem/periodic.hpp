@@ -1,5 +1,5 @@
 #pragma once
-// Periodic boundary along the wire axis z (MODEL.md 1): the domain is [0, L) in z.
+// Periodic boundary along the wire axis z (MODEL.md 4): the domain is [0, L) in z.
 #include <cmath>
 
 namespace kerf::dem {

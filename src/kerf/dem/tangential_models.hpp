@@ -1,5 +1,5 @@
 #pragma once
-// Tangential sub-models of the contact law (MODEL.md 3, `contact.tangential`): each is a
+// Tangential sub-models of the contact law (MODEL.md 1, `contact.tangential`): each is a
 // small pure kernel giving the tangential force on body B from the contact normal, the
 // tangential slip velocity, the normal law's local stiffness k_eff, the friction
 // coefficient and the normal force, with the pair's tangential history `spring` (updated).
@@ -22,7 +22,7 @@ enum class TangentialModel {
   AxialSplit,  // "axial_split": the spring, capped along the wire axis and across it apart
 };
 
-/// Ratio k_t / k_eff of the tangential spring (MODEL.md 3, choice).
+/// Ratio k_t / k_eff of the tangential spring (MODEL.md 1, choice).
 inline constexpr double kTangentialStiffnessRatio = 0.8;
 
 /// The history of an incremental spring: rotated into the current tangent plane keeping
@@ -35,7 +35,7 @@ inline void advanceSpring(const Vec3& n, const Vec3& vt, double dt, Vec3& spring
   spring += vt * dt;
 }
 
-/// Incremental spring (MODEL.md 3): rotate the history into the current tangent plane
+/// Incremental spring (MODEL.md 1): rotate the history into the current tangent plane
 /// keeping its length (the contact frame turns with the bodies), add the slip vt dt, and cap
 /// the force -k_t spring at Coulomb's mu |F_n|; when sliding the spring is set back to
 /// what the capped force needs, so the history never stores more than the cap.

@@ -29,7 +29,7 @@ struct SimulationError : std::runtime_error {
 };
 
 /// The wire as one rigid body: translation in x, y under the lapping force, contacts and
-/// linear damping (MODEL.md 2.2); along z only its surface moves (speed), since the
+/// linear damping (MODEL.md 6); along z only its surface moves (speed), since the
 /// prism is invariant under translation along its own axis.
 struct WireState {
   double mass = 0.0;
@@ -126,9 +126,9 @@ struct WorldParams {
   double periodLength = 1e-3;                     // L [m]
   double dt = 1e-10;                              // time step [s]
   double skin = 1e-6;                             // Verlet skin [m]
-  double overlapWarnFraction = 0.01;              // MODEL.md 3: warn above 1 % of the grain volume
+  double overlapWarnFraction = 0.01;              // MODEL.md 1: warn above 1 % of the grain volume
   double overlapAbortFraction = 0.25;             // stop the run: the time step is far too large
-  NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 3)
+  NormalLaw normalLaw = NormalLaw::NassauerKuna;  // contact.law (MODEL.md 1)
   DampingModel damping = DampingModel::Viscous;   // contact.damping
   TangentialModel tangential = TangentialModel::Spring;  // contact.tangential
   // integrator.long_step_ratio m: grains that provably touch nothing over m steps take one
@@ -137,7 +137,7 @@ struct WorldParams {
   // contact.geometry_refresh_steps k and contact.geometry_tolerance: a touching pair's overlap
   // is carried from the pair's relative motion (geom::carryTo) for up to k - 1 evaluations
   // after an exact one, while the relative displacement at its centroid stays within the
-  // tolerance times its depth (docs/MODEL.md 3); 1 = the exact overlap at every evaluation.
+  // tolerance times its depth (docs/MODEL.md 1); 1 = the exact overlap at every evaluation.
   int geometryRefreshSteps = 1;
   double geometryTolerance = 0.05;
   // contact.geometry_check: every carried contact is also evaluated on the exact overlap and

@@ -248,7 +248,7 @@ void World::kickAndDrift(double h, double drift) {
 
 void World::kickWire(double h) {
   if (wire_.free && wire_.mass > 0.0) {
-    // M a = F_L + sum F_contact - c v in x and y (MODEL.md 2.2); the damping is implicit.
+    // M a = F_L + sum F_contact - c v in x and y (MODEL.md 6); the damping is implicit.
     Vec3 f = wire_.appliedForce + wire_.contactForce;
     f.z() = 0.0;
     const double vz = wire_.velocity.z();

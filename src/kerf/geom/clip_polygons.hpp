@@ -1,5 +1,5 @@
 #pragma once
-// The polygon clipping inside intersect() (intersection.cpp, MODEL.md 3): fixed-capacity
+// The polygon clipping inside intersect() (intersection.cpp, MODEL.md 1): fixed-capacity
 // buffers, and one Sutherland-Hodgman pass of a polytope's face polygons against a plane
 // that also builds the cap (the part of the plane inside the polytope). Internal to geom:
 // included by intersection.cpp only, kept apart so each file stays readable.

@@ -1,4 +1,4 @@
-// Grain shapes and grit sizes (MODEL.md 2.1, paper section 6).
+// Grain shapes and grit sizes (MODEL.md 5, paper section 6).
 #include "kerf/geom/grains.hpp"
 
 #include <algorithm>
@@ -30,7 +30,7 @@ const char* shapeClassName(ShapeClass c) {
 
 const std::vector<GritSpec>& knownGrits() {
   // FEPA 42-2:2006 / ISO 8486-2 micrograins F230-F1200, sedimentation-tube values
-  // (ds3 max, ds50 nominal, ds94 min) in um. F400-F800 as in MODEL.md 2.1; the others
+  // (ds3 max, ds50 nominal, ds94 min) in um. F400-F800 as in MODEL.md 5; the others
   // are the same table's rows (verify against the standard before relying on them).
   static const std::vector<GritSpec> grits = {
       {"F230", 82.0, 53.0, 34.0}, {"F240", 70.0, 44.5, 28.0}, {"F280", 59.0, 36.5, 22.0},
@@ -55,7 +55,7 @@ const GritSpec* findGrit(std::string_view name) {
 
 GritDistribution::GritDistribution(const GritSpec& spec, double sizeFactor) {
   // sigma_ln from the two limits: ds3 is the 97 % quantile (z = 1.881), ds94 the 6 %
-  // quantile (z = -1.555); the smaller sigma keeps both limits (MODEL.md 2.1, choice).
+  // quantile (z = -1.555); the smaller sigma keeps both limits (MODEL.md 5, choice).
   const double um = 1e-6 * sizeFactor;
   median_ = spec.ds50_um * um;
   lo_ = spec.ds94_min_um * um;

@@ -1,5 +1,5 @@
 #pragma once
-// Grain shapes (MODEL.md 2.1, paper section 6) and grit size distributions
+// Grain shapes (MODEL.md 5, paper section 6) and grit size distributions
 // (FEPA 42-2 micrograins, sedimentation values).
 #include <cstdint>
 #include <optional>
@@ -28,7 +28,7 @@ const std::vector<GritSpec>& knownGrits();
 const GritSpec* findGrit(std::string_view name);
 
 /// Log-normal with median ds50, sigma_ln = min(ln(ds3/ds50)/1.881, ln(ds50/ds94)/1.555),
-/// truncated to [ds94, ds3] (MODEL.md 2.1). Diameters in metres.
+/// truncated to [ds94, ds3] (MODEL.md 5). Diameters in metres.
 class GritDistribution {
  public:
   explicit GritDistribution(const GritSpec& spec, double sizeFactor = 1.0);

@@ -1,4 +1,4 @@
-// Overlap of two convex polyhedra (MODEL.md 3). The hot path of every contact: no heap
+// Overlap of two convex polyhedra (MODEL.md 1). The hot path of every contact: no heap
 // allocation once warm, fixed-capacity stack buffers, one clip per active plane.
 //
 // Method: the smaller body (K, see chooseClipped) is clipped by the face planes of the
@@ -6,11 +6,11 @@
 // Hodgman); the cut points of each plane form the "cap", the part of P's face inside the
 // current polytope. At the end the polygons are the overlap polytope's faces, each tagged
 // with the surface it came from, and the divergence theorem gives V and its centroid.
-// The vector area of the intersection-line loop (MODEL.md 3) equals the vector area of
+// The vector area of the intersection-line loop (MODEL.md 1) equals the vector area of
 // the faces from A's surface, and minus that of the faces from B's surface (the overlap is
 // closed); we use half their difference, which treats both bodies alike. The same pass sums
 // the face areas into the whole surface S, and once the normal is known one pass over the
-// final points gives the depth along it (both for the Nassauer & Kuna law, MODEL.md 3).
+// final points gives the depth along it (both for the Nassauer & Kuna law, MODEL.md 1).
 #include "kerf/geom/intersection.hpp"
 
 #include <algorithm>

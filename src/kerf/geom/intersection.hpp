@@ -1,5 +1,5 @@
 #pragma once
-// Overlap of two convex polyhedra in arbitrary poses (MODEL.md 3): the exact
+// Overlap of two convex polyhedra in arbitrary poses (MODEL.md 1): the exact
 // intersection polyhedron by clipping, its volume and centroid, the contact normal and
 // area from the vector area of the intersection-line loop, and the whole surface and the
 // depth along the normal that the Nassauer & Kuna (2013) normal law needs.
@@ -14,7 +14,7 @@ struct ContactGeometry {
   Vec3 normal = Vec3::UnitX();   // unit, pointing from A towards B
   double area = 0.0;             // |vector area of the intersection loop| = A_c [m^2]
   // Whole surface S of the overlap polyhedron [m^2]: the faces from both bodies, a shared
-  // (coplanar) face counted once (MODEL.md 3, Nassauer & Kuna 2013).
+  // (coplanar) face counted once (MODEL.md 1, Nassauer & Kuna 2013).
   double surface = 0.0;
   // Indentation depth delta [m]: the overlap's extent along `normal` (max n.p - min n.p
   // over its vertices). One body wholly inside the other: the overlap is that body, so
@@ -59,7 +59,7 @@ bool provablySeparated(const ConvexPolyhedron& a, const Pose& poseA, const Conve
                        const Pose& poseB, SeparationCache& cache);
 
 /// A touching pair's overlap as an exact intersect() gave it, kept to carry it between exact
-/// evaluations (contact.geometry_refresh_steps, MODEL.md 3): the centroid and the normal
+/// evaluations (contact.geometry_refresh_steps, MODEL.md 1): the centroid and the normal
 /// fixed in both bodies' frames, so that the relative motion of the two material points that
 /// coincided at the centroid is the pair's relative displacement there (rotations included).
 struct CarriedOverlap {

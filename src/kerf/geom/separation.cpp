@@ -1,4 +1,4 @@
-// The cheap separation test before intersect() (MODEL.md 3): bounding spheres, the
+// The cheap separation test before intersect() (MODEL.md 9): bounding spheres, the
 // separating axis cached per pair from the last step, the centre-to-centre direction, and
 // the face normals of both bodies.
 #include <algorithm>

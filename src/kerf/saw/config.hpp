@@ -1,6 +1,6 @@
 #pragma once
 // The full, validated simulation configuration as plain data. Field names equal the
-// TOML keys of MODEL.md's Config section (units in the names where not SI). config/ fills
+// TOML keys that MODEL.md 1-10 document (units in the names where not SI). config/ fills
 // and validates it; the core reads it. Defaults are the ones kerf ships (MODEL.md).
 #include <cstdint>
 #include <string>
@@ -19,7 +19,7 @@ struct GrainsConfig {
   std::uint64_t seed = 1;
   double debris_volume_fraction = 0.0;  // Si debris volume / SiC volume
   bool replenish = false;               // re-insert grains that leave the zone
-  int cuts = 8;                         // random cutting planes per grain (MODEL 2.1)
+  int cuts = 8;                         // random cutting planes per grain (MODEL.md 5)
   double cut_depth_normal = 0.3;        // max fraction of extent removed by a cut, normal
   double cut_depth_elongated = 0.1;     // same for prolate/oblate
   double debris_d50_ratio = 0.5;        // debris d50 / SiC d50
@@ -28,7 +28,7 @@ struct GrainsConfig {
   double debris_min_diameter_um = 0.0;  // the same for the Si debris; 0 = none
   /// > 0: the process zone ends this far behind the wire centre (-y), following the wire;
   /// grains beyond it have left (and are re-inserted with `replenish`). 0: the zone ends
-  /// at the flank ends of the initial kerf, which stay in the ingot (MODEL.md 2.3).
+  /// at the flank ends of the initial kerf, which stay in the ingot (MODEL.md 5).
   double zone_behind_wire_um = 0.0;
   /// Keep the gap ahead of the wire's centre at the inflow's volume fraction (the initial
   /// placement's there) by moving grains from behind the wire into the angles that hold
@@ -50,7 +50,7 @@ struct WireConfig {
   double pressure_MPa = 0.1;
   int sides = 64;
   double damping_time_s = 2e-6;  // tau_w, c = M / tau_w
-  /// What a wire-ingot contact removes (MODEL.md 5 leaves it to kerf): "preston" (the
+  /// What a wire-ingot contact removes (MODEL.md 2 leaves it to kerf): "preston" (the
   /// contact stands for the unresolved fines and film between wire and ingot and removes,
   /// per unit of normal impulse, what the run's resolved grains remove per unit of their
   /// normal impulse on the ingot so far: Preston's law, calibrated in the same run) or
@@ -71,12 +71,12 @@ struct IngotConfig {
   /// the wire, so the apex gap stays gap0 while the kerf starts narrower: removal can only
   /// widen a kerf, so one that starts narrower than its stationary width can reach it.
   double side_gap_ratio = 1.0;
-  /// How removal moves the profile (MODEL.md 5): "radial" (the paper: every vertex by the
+  /// How removal moves the profile (MODEL.md 2): "radial" (the paper: every vertex by the
   /// mean depth of its two partitions, front vertices along the ray from the wire's centre,
   /// flanks along x, so circular elements widen) or "normal" (each partition along its
   /// current normal with mitred joints; the earlier choice, kept for comparison).
   std::string update = "radial";
-  /// Where the profile's vertices sit between steps (docs/MODEL.md 5, "The profile's
+  /// Where the profile's vertices sit between steps (docs/MODEL.md 2, "The profile's
   /// window"): "material" (they move with the material they bound, so every part of the
   /// kerf ever cut stays in the profile) or "window" (after each step the profile is
   /// resampled on a mesh attached to the wire: front vertices on the rays from the wire's
@@ -94,25 +94,25 @@ struct ContactConfig {
   double restitution = 0.5;
   double friction = 0.3;
   /// Coulomb friction of the grain-wire contacts (SiC and debris against the steel wire);
-  /// -1: the same as `friction` (docs/MODEL.md 3).
+  /// -1: the same as `friction` (docs/MODEL.md 1).
   double wire_friction = -1.0;
   double stiffness_scale = 1.0;
   double dt_safety = 0.1;
-  double dt_s = 0.0;     // 0: automatic from dt_safety (MODEL 3)
+  double dt_s = 0.0;     // 0: automatic from dt_safety (MODEL.md 1)
   double skin_um = 1.0;  // Verlet skin of the neighbour list
   double overlap_abort_fraction =
       0.25;  // stop when an overlap exceeds this share of a grain's volume
-  /// Normal force law (MODEL.md 3): "nassauer_kuna" (the paper's, F = k(x) E* sqrt(V delta))
+  /// Normal force law (MODEL.md 1): "nassauer_kuna" (the paper's, F = k(x) E* sqrt(V delta))
   /// or "volumetric" (F = E* V / L_c, the earlier choice).
   std::string law = "nassauer_kuna";
-  /// Normal damping (MODEL.md 3): "viscous" (the dashpot tuned to `restitution`) or "none"
+  /// Normal damping (MODEL.md 1): "viscous" (the dashpot tuned to `restitution`) or "none"
   /// (elastic contacts).
   std::string damping = "viscous";
-  /// Tangential force (MODEL.md 3): "spring" (incremental spring capped by Coulomb with
+  /// Tangential force (MODEL.md 1): "spring" (incremental spring capped by Coulomb with
   /// `friction`) or "none" (frictionless).
   std::string tangential = "spring";
   /// k: a touching pair's overlap is computed exactly at least every k evaluations and carried
-  /// from the pair's relative motion in between (docs/MODEL.md 3); 1 = exact every step.
+  /// from the pair's relative motion in between (docs/MODEL.md 1); 1 = exact every step.
   int geometry_refresh_steps = 1;
   /// A carried overlap is computed exactly as soon as the relative displacement at its
   /// centroid since the exact one exceeds this fraction of its depth.
@@ -138,7 +138,7 @@ struct RemovalConfig {
   double n = 0.85;
   double crack_beta = 1.0 / 7.0;
   double toughness_MPa_sqrt_m = 0.75;
-  /// Force an event records (MODEL.md 5): "elastic" (the elastic normal force, default) or
+  /// Force an event records (MODEL.md 2): "elastic" (the elastic normal force, default) or
   /// "total" (elastic + dashpot, the earlier choice).
   std::string event_force = "elastic";
   /// Width of the footprint over which one event's V0 is spread along the profile, in units
@@ -148,7 +148,7 @@ struct RemovalConfig {
   /// that was hit (the paper's literal bookkeeping, default).
   double footprint_diameters = 0.0;
   /// Steps over which each partition's rate is averaged before the profile update (choice,
-  /// docs/MODEL.md 5, "Rate memory"): the scale and depths of eqs. 5-6 come from the mean
+  /// docs/MODEL.md 2, "Rate memory"): the scale and depths of eqs. 5-6 come from the mean
   /// rate of this step and the N - 1 before it. 1: this step's rates alone (the paper).
   int rate_memory_steps = 1;
 };
@@ -161,15 +161,15 @@ struct ProcessConfig {
   int max_steps = 400;
   int min_steps = 0;  // do not stop before this many steps
   /// Stationary sawing also needs the wire off the ingot: at most this fraction of the
-  /// window's steps may end with the wire resting on the ingot (MODEL.md 6, choice).
+  /// window's steps may end with the wire resting on the ingot (MODEL.md 3, choice).
   double max_wire_contact_fraction = 0.1;
   /// A step counts as the wire resting on the ingot when it ended on it or when the
   /// wire-ingot contact carried more than this share of the lapping load over the period
-  /// (MODEL.md 6, choice; 0.5 in kerf 0.2).
+  /// (MODEL.md 3, choice; 0.5 in kerf 0.2).
   double wire_bearing_share = 0.1;
   /// ... and the front must keep up with the wire: over the window the wire-ingot gap's
   /// least-squares drift may be at most this fraction of the wire's feed, either way
-  /// (summary.json front_lag_fraction; MODEL.md 6, choice).
+  /// (summary.json front_lag_fraction; MODEL.md 3, choice).
   double max_front_lag_fraction = 0.2;
   /// ... and the kerf must have stopped widening against the feed: over the window the
   /// kerf width's max - min must stay below this fraction of the wire's feed (the walls
@@ -177,7 +177,7 @@ struct ProcessConfig {
   /// than it saws widens by tenths of a micrometre per micrometre of feed, inside the
   /// relative tolerance (1 % of 160 um) when the front advances slowly (choice).
   double max_kerf_widening_per_feed = 0.1;
-  /// ... and the window's rates must agree (choice, MODEL.md 6): the fitted sine's maximum
+  /// ... and the window's rates must agree (choice, MODEL.md 3): the fitted sine's maximum
   /// and the volume-equivalent feed rate (removal rate / (kerf width L)) each within this
   /// factor of the feed rate, either way. In a stationary state all three are the speed at
   /// which the front advances.
@@ -185,7 +185,7 @@ struct ProcessConfig {
   /// ... and, with ingot.remesh = "window", the window's widths must be of material the run
   /// cut: at the window's first step the wire has fed at least the profile's window length
   /// R0 + R0 / flank_partitions (R0 = d_w/2 + initial_gap_um), so every flank vertex of the
-  /// initial kerf has left the profile (choice, MODEL.md 6). No effect with "material".
+  /// initial kerf has left the profile (choice, MODEL.md 3). No effect with "material".
   bool require_window_fed = true;
 };
 

@@ -103,7 +103,7 @@ WindowRates windowRates(const ProcessParams& p, const std::vector<StepRecord>& s
       w.meanRate[k] += partitions[s][k].rate / window;
   }
   // Sine over the front partitions (paper: 9 to 33), theta = the partition's nominal angle
-  // in the layout (MODEL.md 6), not the direction its element faces after many updates.
+  // in the layout (MODEL.md 3), not the direction its element faces after many updates.
   std::vector<double> theta, rate;
   const int frontFirst = p.flankPartitions;
   const int frontCount = p.frontPartitions;
@@ -201,7 +201,7 @@ StopCheck stopCheck(const ProcessParams& p, const std::vector<StepRecord>& steps
     out.reason = why;
     return out;
   }
-  // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 6).
+  // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 3).
   if (resting > p.stop.maxWireContactFraction * window) {
     char text[280];
     std::snprintf(text, sizeof text,

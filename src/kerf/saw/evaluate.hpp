@@ -1,5 +1,5 @@
 #pragma once
-// The evaluation of a sawing run (MODEL.md 6) from its records alone: the stop rule and the
+// The evaluation of a sawing run (MODEL.md 3) from its records alone: the stop rule and the
 // post-processing into Results (the window's rates, the sine fit over the front, widths,
 // orientations). The process calls it after each step, `kerf report` on a run's files.
 // It stays in saw/ rather than analysis/ because it reads saw's records, parameters and
@@ -26,7 +26,7 @@ struct Results {
   double crackWidth = 0.0;        // [m]
   bool converged = false;
   /// Which rule ended (or would end) the run: "stationary_sawing", "max_steps",
-  /// "running" (neither yet), with the reason in words (MODEL.md 6).
+  /// "running" (neither yet), with the reason in words (MODEL.md 3).
   std::string stopReason = "running";
   std::string stopDetail;
   int steps = 0;
@@ -57,7 +57,7 @@ struct Results {
   /// measure of how much a set-up removes (Preston), though not the feed rate itself.
   double windowRemovalRate = 0.0, runRemovalRate = 0.0;
   double removedVolume = 0.0;  // whole run [m^3]
-  /// Time-consistent rates over the window (MODEL.md 6): each step stands for s dT of
+  /// Time-consistent rates over the window (MODEL.md 3): each step stands for s dT of
   /// process time. feedRate = wire feed / sum(s dT); timeWeightedSawingRate = the fitted
   /// sine's maximum of sum(du_k) / sum(s dT) per partition [m/s].
   double feedRate = 0.0, timeWeightedSawingRate = 0.0;
@@ -78,14 +78,14 @@ struct Results {
   int prolateCount = 0;
 };
 
-/// The post-processing of MODEL.md 6 over the last window_steps steps, from the records
+/// The post-processing of MODEL.md 3 over the last window_steps steps, from the records
 /// alone (so `kerf report` can recompute it from a run's files). `longAxes` and
 /// `shapeClass`: the SiC grains at the end (for the orientation statistics).
 Results evaluateRun(const ProcessParams& params, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions,
                     const IngotProfile& finalProfile, std::span<const Vec3> longAxes,
                     std::span<const std::uint8_t> shapeClass, int grainsLost);
-/// The stop rule (MODEL.md 6) over the last window_steps steps: the kerf width stationary,
+/// The stop rule (MODEL.md 3) over the last window_steps steps: the kerf width stationary,
 /// the profile moving in at least half of the steps, the wire off the ingot in all but
 /// max_wire_contact_fraction of them, and the front advancing with the wire (the wire's
 /// feed over the window positive and the wire-ingot gap's least-squares drift over the window
@@ -110,7 +110,7 @@ StopCheck stopCheck(const ProcessParams& params, const std::vector<StepRecord>& 
 bool kerfStationary(const ProcessParams& params, const std::vector<StepRecord>& steps,
                     const std::vector<std::vector<PartitionRecord>>& partitions);
 
-/// The rates of the last `window` steps (MODEL.md 6), shared by the stop rule and
+/// The rates of the last `window` steps (MODEL.md 3), shared by the stop rule and
 /// evaluateRun: each partition's mean rate, the sine fitted to the front's (partitions
 /// flank_partitions .. + front_partitions at their nominal angles; `fitted` false with fewer
 /// than three), the process time sum(s dT), the feed rate (the wire's feed over it) and the

@@ -1,5 +1,5 @@
 #pragma once
-// Contact-event detection between grains and ingot partitions (MODEL.md 5, paper Sec. 2).
+// Contact-event detection between grains and ingot partitions (MODEL.md 2, paper Sec. 2).
 // An event of a (grain, partition) pair opens when the normal force summed over the
 // partition's elements exceeds the start force (3 mN), tracks the maximum while open and
 // closes when the force falls below the release force (1 mN); the hysteresis keeps one
@@ -26,7 +26,7 @@ struct RemovalEvent {
   double along = 0.5;
 };
 
-/// An event still open (it carries across DEM periods, MODEL.md 5), as a checkpoint stores it.
+/// An event still open (it carries across DEM periods, MODEL.md 2), as a checkpoint stores it.
 struct OpenEvent {
   std::uint64_t key = 0;
   double startTime = 0.0, peakTime = 0.0, maxForce = 0.0, along = 0.5;
@@ -58,7 +58,7 @@ class EventDetector {
   /// order of addForce calls.
   void endSample();
   /// Open events close at `time`, each counted once, sorted by (grain, partition). The
-  /// process does not call it at period ends (events run across them, MODEL.md 5).
+  /// process does not call it at period ends (events run across them, MODEL.md 2).
   void closeAll(double time);
   /// The open events (checkpoint) and their restoration; restoring needs no open sample.
   std::vector<OpenEvent> openEvents() const;

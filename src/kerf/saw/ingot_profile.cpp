@@ -100,7 +100,7 @@ IngotProfile IngotProfile::initialKerf(const Vec2& centre, double wireRadius, do
   for (int i = flankPartitions - 1; i >= 0; --i)  // right flank, top -> bottom
     v.emplace_back(x1, yBottom + flankLength * static_cast<double>(i) / flankPartitions);
   IngotProfile p(std::move(v), flankPartitions, flankPartitions + frontPartitions - 1);
-  // Exact radial directions (MODEL.md 5): flank vertices (and the junctions, on the rays at
+  // Exact radial directions (MODEL.md 2): flank vertices (and the junctions, on the rays at
   // pi and 0) move along -x / +x, front vertices along the radius from the front centre.
   for (int i = 0; i <= p.partitionCount(); ++i) {
     Vec2& d = p.radial_[static_cast<std::size_t>(i)];

@@ -1,7 +1,7 @@
 #pragma once
-// The ingot's inner surface as a polyline of partitions (MODEL.md 2.3, paper Fig. 1): the
+// The ingot's inner surface as a polyline of partitions (MODEL.md 7, paper Fig. 1): the
 // left flank bottom->top, the semicircular front left->right, the right flank top->bottom.
-// Removal moves the profile outward (MODEL.md 5): by default radially, as the paper does
+// Removal moves the profile outward (MODEL.md 2): by default radially, as the paper does
 // (moveRadial: every vertex along its fixed radial direction, so the front chords widen and
 // the surface stays continuous); optionally along each partition's normal (offset).
 #include <array>
@@ -36,7 +36,7 @@ class IngotProfile {
   /// from construction: a checkpoint restores a moved profile this way.
   void setVertices(std::vector<Vec2> vertices);
 
-  /// The paper's update (MODEL.md 5): every vertex moves radially by the mean depth of the
+  /// The paper's update (MODEL.md 2): every vertex moves radially by the mean depth of the
   /// two partitions it joins (an end vertex: by its partition's). Interior front vertices
   /// move along the ray from `centre`, the wire's centre (the paper partitions the ingot
   /// "in the circumferential direction of the wire", so the layout stays attached to the
@@ -52,7 +52,7 @@ class IngotProfile {
   const Vec2& radialDirection(int i) const { return radial_[static_cast<std::size_t>(i)]; }
   /// Nominal angle of front partition j (0-based from the left) of `frontPartitions`: the
   /// direction of its chord's normal in the initial layout, pi (1 - (j + 1/2) / N) (MODEL.md
-  /// 6: the sine fit uses it, not the direction an element faces after many updates).
+  /// 3: the sine fit uses it, not the direction an element faces after many updates).
   static double nominalFrontAngle(int j, int frontPartitions);
 
   std::span<const Vec2> vertices() const { return vertices_; }  // N+1 points
@@ -87,7 +87,7 @@ class IngotProfile {
   /// polyline never folds and every partition keeps a normal. Allocation-free after the
   /// first call.
   void offset(std::span<const double> du);
-  /// The profile's window (ingot.remesh = "window", docs/MODEL.md 5): keeps the profile on
+  /// The profile's window (ingot.remesh = "window", docs/MODEL.md 2): keeps the profile on
   /// a mesh attached to `centre`, the wire's centre, with the partition counts of
   /// construction. The front's vertices, both junctions included, lie on the rays from
   /// `centre` at the layout's angles pi (1 - j / F), each at the nearest crossing of the old
@@ -101,7 +101,7 @@ class IngotProfile {
   void remeshWindow(const Vec2& centre, double flankLength);
   IngotProfile offsetCopy(std::span<const double> du) const;
   void translate(const Vec2& d);
-  /// Largest extent in x of the profile: max x - min x over the vertices (MODEL.md 6).
+  /// Largest extent in x of the profile: max x - min x over the vertices (MODEL.md 3).
   double kerfWidth() const;
   /// Shortest distance from p to the polyline (any partition).
   double distanceTo(const Vec2& p) const;

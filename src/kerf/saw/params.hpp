@@ -24,28 +24,28 @@ struct Choice {
   std::string_view name;
   E model;
 };
-/// ingot.update: how the profile moves by the depths (MODEL.md 5).
+/// ingot.update: how the profile moves by the depths (MODEL.md 2).
 enum class ProfileUpdate : std::uint8_t {
   Radial,  // vertices move radially from the wire's centre (the paper)
   Normal,  // each element offset along its normal
 };
 inline constexpr std::array<Choice<ProfileUpdate>, 2> kProfileUpdates = {
     {{"radial", ProfileUpdate::Radial}, {"normal", ProfileUpdate::Normal}}};
-/// ingot.remesh: where the profile's vertices are kept (MODEL.md 5).
+/// ingot.remesh: where the profile's vertices are kept (MODEL.md 2).
 enum class Remesh : std::uint8_t {
   Material,  // on the material, as they move
   Window,    // resampled each step on a mesh attached to the wire
 };
 inline constexpr std::array<Choice<Remesh>, 2> kRemeshes = {
     {{"material", Remesh::Material}, {"window", Remesh::Window}}};
-/// removal.event_force: the force an event records (MODEL.md 5).
+/// removal.event_force: the force an event records (MODEL.md 2).
 enum class EventForce : std::uint8_t {
   Elastic,  // the elastic normal force
   Total,    // elastic + dashpot
 };
 inline constexpr std::array<Choice<EventForce>, 2> kEventForces = {
     {{"elastic", EventForce::Elastic}, {"total", EventForce::Total}}};
-/// wire.ingot_removal: what a wire-ingot contact removes (MODEL.md 5).
+/// wire.ingot_removal: what a wire-ingot contact removes (MODEL.md 2).
 enum class WireRemoval : std::uint8_t {
   Preston,  // per unit normal impulse what the grains remove per unit of theirs
   None,     // nothing
@@ -60,7 +60,7 @@ static_assert(dem::inEnumOrder(kProfileUpdates) && dem::inEnumOrder(kRemeshes) &
 /// volumes of a run's events (output/run_report).
 RemovalParams removalParams(const RemovalConfig& c);
 
-/// The stop rule's bounds (process.*, MODEL.md 6), dimensionless or counts of steps; their
+/// The stop rule's bounds (process.*, MODEL.md 3), dimensionless or counts of steps; their
 /// defaults are the Config's.
 struct StopRule {
   int windowSteps = 0;
@@ -78,7 +78,7 @@ struct StopRule {
   double windowFedLength = 0.0;
 };
 
-/// The grains to draw (MODEL.md 2.1): SiC of a FEPA grit and Si debris by volume.
+/// The grains to draw (MODEL.md 5): SiC of a FEPA grit and Si debris by volume.
 struct GrainDrawParams {
   const geom::GritSpec* grit = nullptr;  // grains.grit
   geom::ShapeMode mode = geom::ShapeMode::Normal;
@@ -114,7 +114,7 @@ struct ProcessParams {
   std::uint64_t seed = 1;
 
   double periodLength = 0.0;  // L [m]
-  // The wire (MODEL.md 2.2).
+  // The wire (MODEL.md 6).
   double wireRadius = 0.0;       // d_w / 2 [m]
   int wireSides = 64;            // of the prism
   double wireSpeed = 0.0;        // along z [m/s]
@@ -136,14 +136,14 @@ struct ProcessParams {
   EventForce eventForce = EventForce::Elastic;  // removal.event_force
   WireRemoval wireRemoval = WireRemoval::None;  // wire.ingot_removal
   RemovalParams removal;                        // removal.* in SI
-  StopRule stop;                                // the stop rule (MODEL.md 6)
+  StopRule stop;                                // the stop rule (MODEL.md 3)
   // The process zone.
   double zoneBehindWire = 0.0;  // [m], 0 = the initial flank ends
   bool replenish = false;
   bool inflowFill = false;       // grains.inflow_fill
   int inflowSectors = 8;         // grains.inflow_sectors
   double renewalFraction = 0.0;  // grains.renewal_fraction
-  // Time step (MODEL.md 3).
+  // Time step (MODEL.md 1).
   double dtGiven = 0.0;         // contact.dt_s [s]; 0 = from dtSafety
   double dtSafety = 0.1;        // C
   double stiffnessScale = 1.0;  // contact.stiffness_scale (the time step's message)

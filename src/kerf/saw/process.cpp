@@ -107,7 +107,7 @@ const StepRecord& SawingProcess::runStep() {
     if (demObserver_ && (s + 1) % demObserverEvery_ == 0 && s + 1 < n) demObserver_(s + 1, n);
   }
   demSteps_ += static_cast<std::uint64_t>(n);
-  // Events still open run on into the next period (MODEL.md 5): no closeAll here, so the
+  // Events still open run on into the next period (MODEL.md 2): no closeAll here, so the
   // removal does not depend on where the period ends.
 
   StepRecord rec;
@@ -138,7 +138,7 @@ void SawingProcess::collectIngotContacts(bool sample, PeriodSums& sums) {
     if (!touching[p]) continue;
     const dem::Piece& pc = pieces[pairs[p].b];
     if (pc.kind != dem::PieceKind::Ingot) continue;
-    // The event force (MODEL.md 5): the elastic normal force, without the dashpot.
+    // The event force (MODEL.md 2): the elastic normal force, without the dashpot.
     const double f =
         params_.eventForce == EventForce::Elastic ? results[p].elastic : results[p].normal;
     // Where along the partition it acts (for the footprint): the contact point projected
@@ -212,7 +212,7 @@ void SawingProcess::computeStepRemoval(StepRecord& rec) {
     }
   }
   computeRemoval(sumV0_, ingot_.areas(), params_.period, params_.maxDepth, removalStep_);
-  // Rate memory (removal.rate_memory_steps, docs/MODEL.md 5): the depths from the mean rate
+  // Rate memory (removal.rate_memory_steps, docs/MODEL.md 2): the depths from the mean rate
   // of this step and the ones before it; the records keep this step's own rates.
   if (params_.rateMemorySteps > 1) {
     rememberedRates(removalStep_.rate, partitions_, params_.rateMemorySteps, memoryRate_);
@@ -237,13 +237,13 @@ void SawingProcess::moveProfileAndRecentre(StepRecord& rec) {
   // Move the profile (eq. 6).
   if (removalStep_.moved) {
     if (params_.update == ProfileUpdate::Radial)
-      // Radially from the wire's centre (MODEL.md 5: the partitions lie "in the
+      // Radially from the wire's centre (MODEL.md 2: the partitions lie "in the
       // circumferential direction of the wire").
       profile_.moveRadialFrom(removalStep_.depth, Vec2(w.position.x(), w.position.y()));
     else
       profile_.offset(removalStep_.depth);
   }
-  // Re-centre y on the wire (MODEL.md 1); the feed is accumulated separately.
+  // Re-centre y on the wire (MODEL.md 4); the feed is accumulated separately.
   rec.wireX = w.position.x();
   rec.wireY = w.position.y();
   const double dy = w.position.y();
@@ -251,7 +251,7 @@ void SawingProcess::moveProfileAndRecentre(StepRecord& rec) {
   w.position.y() = 0.0;
   for (Vec3& p : world_->grains().pos) p.y() -= dy;
   profile_.translate(Vec2(0.0, -dy));
-  // The profile's window (ingot.remesh = "window", docs/MODEL.md 5): resampled on the mesh
+  // The profile's window (ingot.remesh = "window", docs/MODEL.md 2): resampled on the mesh
   // attached to the wire's centre, now at (x, 0), with flanks the initial R0 long.
   if (params_.remesh == Remesh::Window)
     profile_.remeshWindow(Vec2(w.position.x(), 0.0), params_.wireRadius + params_.initialGap);
@@ -268,7 +268,7 @@ void SawingProcess::depositEvent(const RemovalEvent& e, double v0) {
 void SawingProcess::removeLostGrains(StepRecord& rec) {
   // Grains that left through the open flank ends, or fell further behind the wire than
   // grains.zone_behind_wire_um, or escaped the ingot, are removed and counted (MODEL.md
-  // 2.3); with grains.replenish they are put back into the gap.
+  // 5); with grains.replenish they are put back into the gap.
   dem::GrainStore& g = world_->grains();
   const auto v = profile_.vertices();
   const double yEnd = zoneEndY(profile_, world_->wire().position.y(), params_.zoneBehindWire);

@@ -1,5 +1,5 @@
 #pragma once
-// The stepwise sawing process (MODEL.md 6, paper section 2): DEM for a period dT with
+// The stepwise sawing process (MODEL.md 3, paper section 2): DEM for a period dT with
 // the ingot fixed, contact events -> partition rates -> scale -> profile moved outward,
 // repeated until the kerf width is stationary. Prints nothing, reads no files, and sets
 // nothing process-wide (the OpenMP thread count is the caller's: app/).
@@ -197,7 +197,7 @@ void SawingProcess::serialize(Ar& ar) {
   ar(grainsLost_);
   ar(demSteps_);
   ar(pending_);
-  // Events still open at the end of the last period continue into the next (MODEL.md 5).
+  // Events still open at the end of the last period continue into the next (MODEL.md 2).
   std::vector<OpenEvent> open = detector_.openEvents();
   ar(open);
   detector_.restoreOpen(open);

@@ -58,7 +58,7 @@ void depthsFromRates(std::span<const double> rate, double period, double maxDept
   double rMax = 0.0;
   for (std::size_t k = 0; k < n; ++k) rMax = std::max(rMax, rate[k]);
   out.maxRate = rMax;
-  if (!(rMax > 0.0)) {  // no event anywhere: nothing moves (MODEL.md 5)
+  if (!(rMax > 0.0)) {  // no event anywhere: nothing moves (MODEL.md 2)
     std::fill(out.depth.begin(), out.depth.end(), 0.0);
     out.scale = 0.0;
     out.moved = false;

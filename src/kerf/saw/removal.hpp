@@ -1,5 +1,5 @@
 #pragma once
-// Material removal by indentation cracking (MODEL.md 5; paper eqs. 3-7 after Moeller 2004).
+// Material removal by indentation cracking (MODEL.md 2; paper eqs. 3-7 after Moeller 2004).
 // A contact event of maximum normal force F removes V0(F); per partition the removed volumes
 // give a rate (eq. 4), the largest rate sets the scale (eq. 5) and each partition moves by its
 // depth (eq. 6). SI units throughout (ProcessParams converts the config's, saw/params).
@@ -70,7 +70,7 @@ void computeRemoval(std::span<const double> sumV0, std::span<const double> area,
 /// it is. All rates zero: depths 0, scale 0, moved = false.
 void depthsFromRates(std::span<const double> rate, double period, double maxDepth,
                      RemovalStep& out);
-/// The rates a profile update uses with removal.rate_memory_steps = N (docs/MODEL.md 5,
+/// The rates a profile update uses with removal.rate_memory_steps = N (docs/MODEL.md 2,
 /// "Rate memory"): the mean of each partition's rate over this step (`current`) and the
 /// N - 1 steps before it (`earlier`: the run's partition records, oldest first; fewer at
 /// the start of a run), written to `out`. N = 1: `current` itself, the paper's update.

@@ -1,5 +1,5 @@
 #pragma once
-// The set-up of the sawing scene (MODEL.md 2-3): the grains drawn and placed, the wire, the
+// The set-up of the sawing scene (MODEL.md 5-7, 1): the grains drawn and placed, the wire, the
 // ingot elements of the profile, the time step. SawingProcess builds its scene with these
 // and re-uses the placement and the ingot pieces during the run.
 #include <cstddef>
@@ -52,13 +52,13 @@ struct GrainTemplate {
   double dEq;
 };
 
-/// Draws the SiC grains and then the debris up to its volume fraction (MODEL.md 2.1), adds
+/// Draws the SiC grains and then the debris up to its volume fraction (MODEL.md 5), adds
 /// their shapes to `world` and counts them in `setup`. Returns the templates by id;
 /// `maxRadius` receives the largest circumradius.
 std::vector<GrainTemplate> drawGrains(const GrainDrawParams& p, geom::Rng& rng, dem::World& world,
                                       SetupInfo& setup, double& maxRadius);
 
-/// Adds the wire (MODEL.md 2.2): one prism spanning the period and `zMargin` beyond it (it
+/// Adds the wire (MODEL.md 6): one prism spanning the period and `zMargin` beyond it (it
 /// is invariant along z), its mass, damping, axial speed and lapping force; fills `setup`.
 void addWire(const ProcessParams& p, double zMargin, dem::World& world, SetupInfo& setup);
 
@@ -92,7 +92,7 @@ inline constexpr double kPlacementMargin = 0.3e-6;
 void placeInitialGrains(dem::World& world, const IngotProfile& profile, const ProcessParams& p,
                         std::span<const GrainTemplate> templates, geom::Rng& rng, SetupInfo& setup);
 
-/// The ingot elements of the profile as pieces of the world (MODEL.md 2.2): per partition
+/// The ingot elements of the profile as pieces of the world (MODEL.md 7): per partition
 /// `elementsAlongWire` extruded quads (one spanning the period and `zMargin` beyond it, or
 /// several with periodic images), and the partitions' areas.
 class IngotPieces {
@@ -113,7 +113,7 @@ class IngotPieces {
   double L_ = 0.0, thickness_ = 0.0, zMargin_ = 0.0;
 };
 
-/// The time step (MODEL.md 3): contact.dt_s, or C min sqrt(m / k_ref) over the grains with
+/// The time step (MODEL.md 1): contact.dt_s, or C min sqrt(m / k_ref) over the grains with
 /// the law's reference stiffness; then a whole number of steps per period. Fills
 /// setup.timeStep and setup.demStepsPerPeriod. Throws SetupError (naming the config's keys)
 /// for a dt that is not finite and positive or too many steps per period.

@@ -1,6 +1,6 @@
 #pragma once
 // The local gap between wire and ingot along each radial ray from the wire centre
-// (MODEL.md 4): h in the Couette profile u_f = v_w (1 - s/h). Tabulated in angle once per
+// (MODEL.md 8): h in the Couette profile u_f = v_w (1 - s/h). Tabulated in angle once per
 // wire position, so that the per-grain lookup is one polar angle and a linear interpolation.
 #include <algorithm>
 #include <cmath>
@@ -187,7 +187,7 @@ inline void couetteFlow(T dx, T dy, T h, double wireRadius, double wireSpeed, bo
   oy = rate * rx;
 }
 
-/// MODEL.md 4 at the point p (x, y) for a wire centred at `centre` with radius `wireRadius`:
+/// MODEL.md 8 at the point p (x, y) for a wire centred at `centre` with radius `wireRadius`:
 /// the gap from the table, s = |p - centre| - wireRadius, and the flow from them. The one
 /// formula of the step (SlurryField::evaluateGrain, with the wire's own centre) and of
 /// sampleCouette. Inline: it runs for every grain at every step.

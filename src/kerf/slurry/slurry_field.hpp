@@ -1,5 +1,5 @@
 #pragma once
-// The slurry as a force provider (MODEL.md 4, paper eqs. 1-2): Couette flow along the
+// The slurry as a force provider (MODEL.md 8, paper eqs. 1-2): Couette flow along the
 // wire between the wire surface and the ingot, sampled at every grain centre.
 #include <span>
 #include <vector>

@@ -1,5 +1,5 @@
 #pragma once
-// Slurry forces on a grain (MODEL.md 4, paper eqs. 1-2): Stokes drag and torque of the
+// Slurry forces on a grain (MODEL.md 8, paper eqs. 1-2): Stokes drag and torque of the
 // sphere circumscribing the grain, in a laminar Couette flow along the wire.
 #include <algorithm>
 
@@ -40,7 +40,7 @@ inline T shearRotationRate(T h, double wireSpeed, bool literal) {
 /// Rotation rate of the Couette flow at a point on the ray with unit direction radialUnit
 /// (from the wire centre, in the x-y plane). u = f(r) z-hat with f' = -v_w / h has
 /// curl u = f'(r) e_r x z-hat = (v_w / h) e_theta, e_theta = z-hat x e_r; the fluid turns at
-/// half the vorticity, Omega_f = (v_w / 2h) e_theta (MODEL.md 4 choice). literal = true gives
+/// half the vorticity, Omega_f = (v_w / 2h) e_theta (MODEL.md 8 choice). literal = true gives
 /// the paper's shear-rate vector instead: the same direction with |gamma_dot| = |v_w| / h.
 inline Vec3 fluidRotation(const Vec2& radialUnit, double h, double wireSpeed, bool literal) {
   // Half the vorticity (v_w / h) e_theta, or the full shear rate for the literal paper form.

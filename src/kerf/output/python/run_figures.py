@@ -146,7 +146,7 @@ def front_mask(run, part, angle, summary):
     if "partitions" in fit:  # [first, last], 1-based, inclusive
         lo, hi = fit["partitions"]
         return (part >= lo) & (part <= hi)
-    # The run's config.toml: partitions flank+1 .. flank+front are the front (MODEL 2.3).
+    # The run's config.toml: partitions flank+1 .. flank+front are the front (MODEL.md 7).
     try:
         import tomllib
         with open(os.path.join(run, "config.toml"), "rb") as f:
