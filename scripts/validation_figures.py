@@ -204,10 +204,11 @@ def width_starts_plot(path):
 
 def width_starts_front(path):
     """The front of the runs from two initial widths, seen from the wire's centre
-    (docs/data/width_starts_front.csv, scripts/front_grains.py --csv on their VTK steps: the
-    gap along the middle ray of each of ten 7.2-degree bins about the apex and the grain
-    centres in it): a figure of the gap against angle at each run's last VTK step, and a
-    table of the gap's spread over the bins and of the bins holding at most two grains."""
+    (docs/data/width_starts_front.csv, scripts/front_grains.py --csv --from 0 --to 180
+    --bins 20 on their VTK steps: the gap along the middle ray of each 9-degree bin of the
+    wire's lower half and the grain centres in it): a figure of the gap against angle at
+    each run's last VTK step, and a table of the smallest gap and of the bins holding at
+    most two grains."""
     rows = read("width_starts_front.csv")
     ends = {(r["ingot.side_gap_ratio"], r["contact.geometry_refresh_steps"], r["grains.seed"]): r
             for r in read("width_starts_summary.csv")}
@@ -215,8 +216,8 @@ def width_starts_front(path):
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), sharey=True)
     marks = (80, 160, 240)
     table = ["| ingot.side_gap_ratio | contact geometry | seed | how it ended | "
-             + " | ".join(f"step {m}: gap spread [µm], bins with ≤ 2 grains" for m in marks)
-             + " | last VTK step: gap spread, bins with ≤ 2 grains, smallest gap [µm] |",
+             + " | ".join(f"step {m}: smallest gap [µm], bins with ≤ 2 grains" for m in marks)
+             + " | last VTK step: smallest gap, bins with ≤ 2 grains |",
              "|---|---|---|---|" + "---|" * (len(marks) + 1)]
     for (ratio, k, seed), rs in runs.items():
         end = ends[(ratio, k, seed)]
@@ -230,9 +231,9 @@ def width_starts_front(path):
                 continue
             gaps = column(b, "gap_um")
             sparse = sum(int(r["grains"]) <= 2 for r in b)
-            cell = f"{np.std(gaps):.1f}, {sparse}"
+            cell = f"{min(gaps):.1f}, {sparse}"
             if m not in marks:
-                cell = f"{m}: {cell}, {min(gaps):.1f}"
+                cell = f"{m}: {cell}"
             cells.append(cell)
         how = ("stationary" if stationary else
                f"wire on the ingot in {end['window_wire_bearing_steps']} of 30")
@@ -244,7 +245,7 @@ def width_starts_front(path):
                 label=f"side gap {ratio}, {GEOMETRY[k]}, seed {seed} (step {last[0]['step']})")
     for ax, title in zip(axes, ("stationary runs", "the wire on the ingot")):
         ax.set_title(title, fontsize=9)
-        ax.set_xlabel("angle from the wire's centre [°] (90: the apex)")
+        ax.set_xlabel("angle about the wire's centre [°] (90: the apex)")
         ax.legend(fontsize=7)
     axes[0].set_ylabel("gap, wire to front [µm]")
     fig.suptitle("the front at each run's last VTK step (quick, 0.1 MPa, 5 m/s)", fontsize=9)
