@@ -24,10 +24,12 @@ Result runKerf(const std::string& args) {
 // box a bare world of the preset's contact model). A change of them must be meant, and
 // explained in its commit, with the new values copied from the failure's message. (The bytes
 // hold for this compiler and libm, as in DeterminismGolden.)
-constexpr const char* kSawingGolden = "c35d7fb1cdc56586";       // tiny, --warmup 50 --steps 5
-constexpr const char* kBoxGolden = "dc854a38e350e3b9";          // 40 grains, --warmup 20000
+constexpr const char* kSawingGolden = "c35d7fb1cdc56586";  // tiny, --warmup 50 --steps 5
+// The box takes quick's contact model, carried geometry included (with the exact kernel,
+// --set contact.geometry_refresh_steps=1, the box gives dc854a38e350e3b9 and 0930e5c8aee0451e).
+constexpr const char* kBoxGolden = "8a59ea9798612401";          // 40 grains, --warmup 20000
 constexpr const char* kSawingCurveGolden = "2970e2e3f3679694";  // tiny, --warmup 50, 2 x 5
-constexpr const char* kBoxCurveGolden = "0930e5c8aee0451e";     // 40 grains, --warmup 2000
+constexpr const char* kBoxCurveGolden = "5c0333dc7db01d6e";     // 40 grains, --warmup 2000
 
 nlohmann::json checkedJson(const Result& r, const std::string& scene, int steps) {
   EXPECT_EQ(r.code, 0) << r.err;

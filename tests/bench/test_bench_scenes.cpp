@@ -41,6 +41,20 @@ void expectMeasuredSteps(const bench::Measured& m, const bench::Options& o,
   EXPECT_NE(m.hash, start);
 }
 
+/// Both scenes start from the bits of `prepared` and step (one thread) to the same bits and
+/// contacts.
+void expectSameContinuation(const bench::PreparedScene& prepared, const bench::PreparedScene& a,
+                            const bench::PreparedScene& b, const bench::Options& o) {
+  const std::string start = hashOf(prepared);
+  EXPECT_EQ(hashOf(a), start);
+  EXPECT_EQ(hashOf(b), start);
+  const bench::Measured ma = bench::measure(a.scene, o, 1);
+  const bench::Measured mb = bench::measure(b.scene, o, 1);
+  expectMeasuredSteps(ma, o, start);
+  EXPECT_EQ(mb.hash, ma.hash);
+  EXPECT_EQ(mb.t.contactsPerStep, ma.t.contactsPerStep);
+}
+
 }  // namespace
 
 TEST(BenchScenes, ABoxRestoredFromItsStateContinuesAsTheOriginal) {
@@ -52,13 +66,7 @@ TEST(BenchScenes, ABoxRestoredFromItsStateContinuesAsTheOriginal) {
   const bench::PreparedScene prepared = bench::prepareScene(o, c);
   const bench::PreparedScene restored =
       bench::restoredScene(prepared, bench::sceneState(prepared), o, c);
-  const std::string start = hashOf(prepared);
-  EXPECT_EQ(hashOf(restored), start);
-  const bench::Measured original = bench::measure(prepared.scene, o, 1);
-  const bench::Measured fromState = bench::measure(restored.scene, o, 1);
-  expectMeasuredSteps(original, o, start);
-  EXPECT_EQ(fromState.hash, original.hash);
-  EXPECT_EQ(fromState.t.contactsPerStep, original.t.contactsPerStep);
+  expectSameContinuation(prepared, prepared, restored, o);
 }
 
 TEST(BenchScenes, ProcessScenesRestoredFromOneStateContinueAlike) {
@@ -71,14 +79,7 @@ TEST(BenchScenes, ProcessScenesRestoredFromOneStateContinueAlike) {
   const std::vector<std::byte> state = bench::sceneState(prepared);
   const bench::PreparedScene first = bench::restoredScene(prepared, state, o, c);
   const bench::PreparedScene second = bench::restoredScene(prepared, state, o, c);
-  const std::string start = hashOf(prepared);
-  EXPECT_EQ(hashOf(first), start);
-  EXPECT_EQ(hashOf(second), start);
-  const bench::Measured a = bench::measure(first.scene, o, 1);
-  const bench::Measured b = bench::measure(second.scene, o, 1);
-  expectMeasuredSteps(a, o, start);
-  EXPECT_EQ(b.hash, a.hash);
-  EXPECT_EQ(b.t.contactsPerStep, a.t.contactsPerStep);
+  expectSameContinuation(prepared, first, second, o);
 }
 
 TEST(BenchScenes, AnUnknownSceneIsRefusedNamingTheScenes) {
