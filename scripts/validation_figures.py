@@ -255,6 +255,57 @@ def width_starts_front(path):
     return table
 
 
+def pressure_widths(path):
+    """The widths at 0.1 and 0.7 MPa on the default (docs/data/pressure_widths_*.csv: steps.csv
+    rows and summary.json fields of three seeds each): a figure of the kerf width against
+    step and a table of where the runs end, with the differences 0.7 - 0.1 MPa."""
+    rows = read("pressure_widths_steps.csv")
+    ends = read("pressure_widths_summary.csv")
+    fig, ax = plt.subplots(figsize=(6, 4))
+    colours = {}
+    for (p_mpa, seed), rs in groups(rows, ["pressure_MPa", "seed"]).items():
+        label = None if p_mpa in colours else f"{p_mpa} MPa"
+        c = colours.setdefault(p_mpa, f"C{len(colours)}")
+        ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
+    ax.set_xlabel("process step")
+    ax.set_ylabel("kerf width [µm]")
+    ax.set_title("quick (carried contact geometry), 5 m/s, 3 seeds a pressure", fontsize=9)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    table = ["| p [MPa] | seeds | stationary | kerf width at the end, all runs [µm] | "
+             "kerf width, stationary runs [µm] | crack − kerf at the end [µm] | "
+             "wire on the ingot, of 30 window steps | sine max / feed rate | v_eq / feed rate | "
+             "events per front partition and step (mean) | window event force p50 / p90 / "
+             "max [mN] (ranges over the runs) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    final = {}
+    for (p_mpa,), rs in groups(ends, ["wire.pressure_MPa"]).items():
+        done = [r for r in rs if r["stop_reason"] == "stationary_sawing"]
+        final[p_mpa] = column(rs, "kerf_width_um")
+        margin = [float(r["crack_width_um"]) - float(r["kerf_width_um"]) for r in rs]
+        ratio = lambda key: ", ".join(f"{float(r[key]) / float(r['feed_rate_um_s']):.2f}"
+                                      for r in rs)
+        rng = lambda key: f"{min(column(rs, key)):.2g}–{max(column(rs, key)):.2g}"
+        table.append(
+            f"| {p_mpa} | {len(rs)} | {len(done)} | {fmt(*stats(final[p_mpa]))} | "
+            f"{fmt(*stats(column(done, 'kerf_width_um'))) if done else '–'} | "
+            f"{fmt(*stats(margin))} | "
+            f"{', '.join(r['window_wire_bearing_steps'] for r in rs)} | "
+            f"{ratio('sawing_rate_um_s')} | {ratio('equivalent_feed_rate_um_s')} | "
+            f"{np.mean(column(rs, 'front_events_per_partition_step_mean')):.2f} | "
+            f"{rng('window_event_force_p50_mN')} / {rng('window_event_force_p90_mN')} / "
+            f"{rng('window_event_force_max_mN')} |")
+    if len(final) == 2:
+        (lo, wl), (hi, wh) = sorted(final.items(), key=lambda kv: float(kv[0]))
+        (ml, el), (mh, eh) = stats(wl), stats(wh)
+        table.append("")
+        table.append(f"Difference of the kerf widths at the end, {hi} − {lo} MPa (all runs, "
+                     f"stationary or not): {fmt(mh - ml, math.hypot(el, eh))} µm.")
+    return table
+
+
 def default_rates(rows):
     """The default's rates at 0.1 MPa and 5 m/s from the stationary runs of
     docs/data/width_starts_summary.csv (both starts): rate / wire speed for the sine's
@@ -387,6 +438,7 @@ def main(out):
     tables["width_starts"] = width_starts_plot(out / "width_starts_kerf_width.png")
     tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
     tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
+    tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
 
     # What each reduced study costs: its runs' wall_time_s (one thread a run).
     studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),
