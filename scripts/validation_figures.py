@@ -143,6 +143,17 @@ def widths_plot(path, rows):
     plt.close(fig)
 
 
+def save_step_plot(fig, ax, path, title):
+    """Labels a kerf-width-against-step axis, titles and saves the figure."""
+    ax.set_xlabel("process step")
+    ax.set_ylabel("kerf width [µm]")
+    ax.set_title(title, fontsize=9)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def width_starts_plot(path):
     """Kerf width against step of the runs from two initial widths (steps.csv rows of
     docs/data/width_starts_steps.csv, one run per side_gap_ratio and seed), and the table of
@@ -158,14 +169,8 @@ def width_starts_plot(path):
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
         last = int(rs[-1]["step"])
         ax.axvspan(last - WINDOW_STEPS, last, color=c, alpha=0.04)
-    ax.set_xlabel("process step")
-    ax.set_ylabel("kerf width [µm]")
-    ax.set_title("quick, 0.1 MPa, 5 m/s, 3 seeds a start and contact geometry\n"
-                 "(shaded: each run's last 30 steps, its stop window)", fontsize=9)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_step_plot(fig, ax, path, "quick, 0.1 MPa, 5 m/s, 3 seeds a start and contact geometry\n"
+                   "(shaded: each run's last 30 steps, its stop window)")
     table = ["| ingot.side_gap_ratio | contact geometry | seeds | stationary | steps | "
              "kerf after step 1 [µm] | "
              "kerf width, stationary runs [µm] | crack-affected width, stationary runs [µm] | "
@@ -267,13 +272,7 @@ def pressure_widths(path):
         label = None if p_mpa in colours else f"{p_mpa} MPa"
         c = colours.setdefault(p_mpa, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
-    ax.set_xlabel("process step")
-    ax.set_ylabel("kerf width [µm]")
-    ax.set_title("quick (carried contact geometry), 5 m/s, 3 seeds a pressure", fontsize=9)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_step_plot(fig, ax, path, "quick (carried contact geometry), 5 m/s, 3 seeds a pressure")
     table = ["| p [MPa] | seeds | stationary | kerf width at the end, all runs [µm] | "
              "kerf width, stationary runs [µm] | crack − kerf at the end [µm] | "
              "wire on the ingot, of 30 window steps | sine max / feed rate | v_eq / feed rate | "
