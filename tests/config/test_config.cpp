@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/error_of.hpp"
 #include "config/config_compare.hpp"
 #include "kerf/config/config_toml.hpp"
 #include "kerf/config/presets.hpp"
@@ -17,20 +18,8 @@ namespace {
 
 using test::expectSameConfig;
 
-/// The ConfigError message of `fn`, or a failure when it does not throw.
-template <class Fn>
-std::string errorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a ConfigError";
-  return {};
-}
-
 std::string parseError(const std::string& toml) {
-  return errorOf([&] { parseConfig(toml, "bad.toml"); });
+  return kerf::testing::errorOf<ConfigError>([&] { parseConfig(toml, "bad.toml"); });
 }
 
 /// A directory of this test process alone (ctest may run these tests at once).
@@ -152,7 +141,7 @@ TEST(Presets, DeviationsNameEveryModelKeyThatDiffersFromThePaper) {
 }
 
 TEST(Presets, UnknownPresetListsTheKnownOnes) {
-  const std::string msg = errorOf([] { presetConfig("fast"); });
+  const std::string msg = kerf::testing::errorOf<ConfigError>([] { presetConfig("fast"); });
   EXPECT_NE(msg.find("'fast'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("paper, quick, reduced, tiny"), std::string::npos) << msg;
 }
@@ -482,11 +471,12 @@ TEST(ConfigErrors, SizeTruncationMustLeaveGrainsToDraw) {
 TEST(ConfigErrors, ValidateChecksConfigsBuiltInCode) {
   Config c;
   c.wire.speed_m_s = -1;
-  const std::string msg = errorOf([&] { validate(c, "code"); });
+  const std::string msg = kerf::testing::errorOf<ConfigError>([&] { validate(c, "code"); });
   EXPECT_NE(msg.find("code: wire.speed_m_s = -1 is out of range"), std::string::npos) << msg;
   Config g;
   g.grains.grit = "F9";
-  EXPECT_NE(errorOf([&] { validate(g); }).find("grains.grit"), std::string::npos);
+  EXPECT_NE(kerf::testing::errorOf<ConfigError>([&] { validate(g); }).find("grains.grit"),
+            std::string::npos);
 }
 
 TEST(ConfigErrors, SyntaxMissingAndUnreadableFiles) {
@@ -495,14 +485,16 @@ TEST(ConfigErrors, SyntaxMissingAndUnreadableFiles) {
   EXPECT_NE(syntax.find("TOML syntax error"), std::string::npos) << syntax;
 
   const auto dir = tempDir();
-  const std::string missing = errorOf([&] { loadConfig(dir / "nope.toml"); });
+  const std::string missing =
+      kerf::testing::errorOf<ConfigError>([&] { loadConfig(dir / "nope.toml"); });
   EXPECT_NE(missing.find((dir / "nope.toml").string()), std::string::npos) << missing;
   EXPECT_NE(missing.find("not found"), std::string::npos) << missing;
-  const std::string isDir = errorOf([&] { loadConfig(dir); });
+  const std::string isDir = kerf::testing::errorOf<ConfigError>([&] { loadConfig(dir); });
   EXPECT_NE(isDir.find("is a directory"), std::string::npos) << isDir;
   // The file's name (not "config") in errors inside the file.
   writeFile(dir / "typo.toml", "[wire]\nspeed_m_s = 0\n");
-  const std::string inFile = errorOf([&] { loadConfig(dir / "typo.toml"); });
+  const std::string inFile =
+      kerf::testing::errorOf<ConfigError>([&] { loadConfig(dir / "typo.toml"); });
   EXPECT_NE(inFile.find((dir / "typo.toml").string() + ":2: wire.speed_m_s = 0"), std::string::npos)
       << inFile;
   std::filesystem::remove_all(dir);
@@ -543,23 +535,28 @@ TEST(ConfigOverride, CrossKeyChecksWaitForValidate) {
 
 TEST(ConfigOverride, Errors) {
   Config c;
-  const std::string type = errorOf([&] { applyOverride(c, "wire.speed_m_s=fast"); });
+  const std::string type =
+      kerf::testing::errorOf<ConfigError>([&] { applyOverride(c, "wire.speed_m_s=fast"); });
   EXPECT_NE(type.find("--set: wire.speed_m_s: expected a number, got string \"fast\""),
             std::string::npos)
       << type;
-  const std::string unknown = errorOf([&] { applyOverride(c, "wire.presure_MPa=1"); });
+  const std::string unknown =
+      kerf::testing::errorOf<ConfigError>([&] { applyOverride(c, "wire.presure_MPa=1"); });
   EXPECT_NE(unknown.find("--set: unknown key 'wire.presure_MPa' (did you mean "
                          "'wire.pressure_MPa'?)"),
             std::string::npos)
       << unknown;
-  const std::string range = errorOf([&] { applyOverride(c, "grains.count=-3"); });
+  const std::string range =
+      kerf::testing::errorOf<ConfigError>([&] { applyOverride(c, "grains.count=-3"); });
   EXPECT_NE(
       range.find("--set: grains.count = -3 is out of range; allowed: an integer in [1, 1000000]"),
       std::string::npos)
       << range;
-  const std::string noEq = errorOf([&] { applyOverride(c, "wire.speed_m_s"); });
+  const std::string noEq =
+      kerf::testing::errorOf<ConfigError>([&] { applyOverride(c, "wire.speed_m_s"); });
   EXPECT_NE(noEq.find("expected KEY=VALUE"), std::string::npos) << noEq;
-  const std::string grit = errorOf([&] { applyOverride(c, "grains.grit=F9999"); });
+  const std::string grit =
+      kerf::testing::errorOf<ConfigError>([&] { applyOverride(c, "grains.grit=F9999"); });
   EXPECT_NE(grit.find("--set: grains.grit = \"F9999\" is not allowed"), std::string::npos) << grit;
   EXPECT_EQ(c.wire.speed_m_s, 5.0);  // failed overrides leave the value alone
 }
@@ -590,12 +587,16 @@ TEST(ConfigResolve, Layering) {
   EXPECT_EQ(paper.wire.pressure_MPa, 0.5);
   EXPECT_EQ(from, "preset 'paper' + " + (dir / "full.toml").string());
   EXPECT_EQ(resolveConfig({"paper", dir / "full.toml", {}}).domain.length_mm, 1.0);
-  const std::string clash = errorOf([&] { resolveConfig({"tiny", dir / "full.toml", {}}); });
+  const std::string clash = kerf::testing::errorOf<ConfigError>([&] {
+    resolveConfig({"tiny", dir / "full.toml", {}});
+  });
   EXPECT_NE(clash.find("full.toml:1: base = \"paper\" and --preset tiny disagree"),
             std::string::npos)
       << clash;
   writeFile(dir / "typo.toml", "base = \"quik\"\n");
-  const std::string typo = errorOf([&] { resolveConfig({"", dir / "typo.toml", {}}); });
+  const std::string typo = kerf::testing::errorOf<ConfigError>([&] {
+    resolveConfig({"", dir / "typo.toml", {}});
+  });
   EXPECT_NE(typo.find("typo.toml:1: base = \"quik\""), std::string::npos) << typo;
   EXPECT_NE(typo.find("paper, quick, reduced, tiny"), std::string::npos) << typo;
   // Preset, then file, then --set in order.
@@ -608,7 +609,7 @@ TEST(ConfigResolve, Layering) {
   EXPECT_EQ(all.grains.grit, "F600");
   EXPECT_EQ(all.deviations, presetConfig("tiny").deviations);
   // Cross-key failure after all layers, naming them.
-  const std::string msg = errorOf([&] {
+  const std::string msg = kerf::testing::errorOf<ConfigError>([&] {
     resolveConfig({"quick", "", {"removal.release_force_mN=4"}});
   });
   EXPECT_NE(msg.find("preset 'quick' + --set: removal.release_force_mN = 4 must be below"),

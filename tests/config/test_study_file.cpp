@@ -7,28 +7,18 @@
 #include <string>
 #include <vector>
 
+#include "common/error_of.hpp"
 #include "kerf/config/presets.hpp"
 #include "kerf/config/study_file.hpp"
 
 namespace kerf::config {
 namespace {
 
-template <class Fn>
-std::string errorOf(Fn&& fn) {
-  try {
-    fn();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected a ConfigError";
-  return {};
-}
-
 Study parse(const std::string& toml) {
   return parseStudy(toml, "/studies/s.toml");
 }
 std::string studyError(const std::string& toml) {
-  return errorOf([&] { expand(parse(toml)); });
+  return kerf::testing::errorOf<ConfigError>([&] { expand(parse(toml)); });
 }
 
 TEST(Study, GridIsTheProductFirstKeySlowestSeedsFastest) {
@@ -174,7 +164,8 @@ TEST(Study, BaseFileRelativeToTheStudyFile) {
   ASSERT_EQ(runs.size(), 1u);
   EXPECT_EQ(runs[0].config.process.max_steps, 50);
 
-  const std::string missing = errorOf([&] { loadStudy(dir / "none.toml"); });
+  const std::string missing =
+      kerf::testing::errorOf<ConfigError>([&] { loadStudy(dir / "none.toml"); });
   EXPECT_NE(missing.find("none.toml: file not found"), std::string::npos) << missing;
   std::filesystem::remove_all(dir);
 }

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 
+#include "common/error_of.hpp"
 #include "common/temp_dir.hpp"
 #include "kerf/output/checkpoint.hpp"
 #include "kerf/output/table.hpp"
@@ -98,17 +99,6 @@ fs::path saved(const fs::path& dir) {
   const fs::path file = dir / "state.ckpt";
   saveCheckpoint(file, w);
   return file;
-}
-
-// The message of the CheckpointError that `f` throws ("" if it throws none).
-template <class F>
-std::string errorOf(F f) {
-  try {
-    f();
-  } catch (const CheckpointError& e) {
-    return e.what();
-  }
-  return "";
 }
 
 }  // namespace
@@ -218,12 +208,12 @@ TEST_F(CheckpointTest, TypeMismatchAndOverreadAreReported) {
   ArchiveReader r = loadCheckpoint(saved(dir_));
   r.expectTag("header");
   // Next is a bool: reading a double must fail and say what was found.
-  std::string msg = errorOf([&] { (void)r.get<double>(); });
+  std::string msg = kerf::testing::errorOf<CheckpointError>([&] { (void)r.get<double>(); });
   EXPECT_NE(msg.find("expected a value of f64"), std::string::npos) << msg;
   EXPECT_NE(msg.find("found a value of bool"), std::string::npos) << msg;
 
   ArchiveReader r2 = loadCheckpoint(saved(dir_));
-  msg = errorOf([&] { r2.expectTag("grains"); });
+  msg = kerf::testing::errorOf<CheckpointError>([&] { r2.expectTag("grains"); });
   EXPECT_NE(msg.find("expected section tag 'grains', found tag 'header'"), std::string::npos)
       << msg;
 
@@ -232,16 +222,23 @@ TEST_F(CheckpointTest, TypeMismatchAndOverreadAreReported) {
   w.put(std::int32_t{1});
   w.put(std::vector<double>{1.0});
   ArchiveReader r3(w.bytes());
-  EXPECT_NE(errorOf([&] { (void)r3.get<float>(); }).find("type mismatch"), std::string::npos);
+  EXPECT_NE(
+      kerf::testing::errorOf<CheckpointError>([&] { (void)r3.get<float>(); }).find("type mismatch"),
+      std::string::npos);
   ArchiveReader r4(w.bytes());
   (void)r4.get<std::int32_t>();
-  EXPECT_NE(errorOf([&] { (void)r4.get<double>(); }).find("found a vector of f64"),
+  EXPECT_NE(kerf::testing::errorOf<CheckpointError>([&] {
+              (void)r4.get<double>();
+            }).find("found a vector of f64"),
             std::string::npos);
   ArchiveReader r5(w.bytes());
   (void)r5.get<std::int32_t>();
-  EXPECT_NE(errorOf([&] { r5.expectEnd(); }).find("left unread"), std::string::npos);
+  EXPECT_NE(kerf::testing::errorOf<CheckpointError>([&] { r5.expectEnd(); }).find("left unread"),
+            std::string::npos);
   (void)r5.get<std::vector<double>>();
-  EXPECT_NE(errorOf([&] { (void)r5.get<int>(); }).find("payload ends"), std::string::npos);
+  EXPECT_NE(
+      kerf::testing::errorOf<CheckpointError>([&] { (void)r5.get<int>(); }).find("payload ends"),
+      std::string::npos);
 }
 
 TEST_F(CheckpointTest, TruncatedFileIsRejectedAtEveryLength) {
@@ -250,8 +247,8 @@ TEST_F(CheckpointTest, TruncatedFileIsRejectedAtEveryLength) {
   // Every proper prefix (a crash while a non-atomic writer was at it) must be refused;
   // checked in memory (parseCheckpoint is what loadCheckpoint runs on the file's bytes).
   for (std::size_t len = 0; len < good.size(); ++len) {
-    const std::string msg =
-        errorOf([&] { (void)parseCheckpoint(std::string_view(good).substr(0, len)); });
+    const std::string msg = kerf::testing::errorOf<CheckpointError>(
+        [&] { (void)parseCheckpoint(std::string_view(good).substr(0, len)); });
     ASSERT_FALSE(msg.empty()) << "prefix of " << len << " bytes accepted";
     if (len >= 8) {  // past the magic: a length check fails
       EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
@@ -260,10 +257,13 @@ TEST_F(CheckpointTest, TruncatedFileIsRejectedAtEveryLength) {
   // And one truncated file on disk, through loadCheckpoint, named in the message.
   const fs::path cut = dir_ / "cut.ckpt";
   writeRaw(cut, std::string_view(good).substr(0, good.size() - 3));
-  const std::string msg = errorOf([&] { (void)loadCheckpoint(cut); });
+  const std::string msg =
+      kerf::testing::errorOf<CheckpointError>([&] { (void)loadCheckpoint(cut); });
   EXPECT_NE(msg.find("cut.ckpt"), std::string::npos) << msg;
   EXPECT_NE(msg.find("truncated"), std::string::npos) << msg;
-  EXPECT_NE(errorOf([&] { (void)loadCheckpoint(dir_ / "absent.ckpt"); }).find("absent.ckpt"),
+  EXPECT_NE(kerf::testing::errorOf<CheckpointError>([&] {
+              (void)loadCheckpoint(dir_ / "absent.ckpt");
+            }).find("absent.ckpt"),
             std::string::npos);
 }
 
@@ -274,7 +274,8 @@ TEST_F(CheckpointTest, EveryFlippedByteIsRejected) {
   for (std::size_t i = 0; i < good.size(); ++i) {
     std::string b = good;
     b[i] = static_cast<char>(b[i] ^ 0x5A);
-    const std::string msg = errorOf([&] { (void)parseCheckpoint(b); });
+    const std::string msg =
+        kerf::testing::errorOf<CheckpointError>([&] { (void)parseCheckpoint(b); });
     ASSERT_FALSE(msg.empty()) << "flip at byte " << i << " accepted";
     if (i >= kCheckpointHeaderBytes) {
       EXPECT_NE(msg.find("CRC-32"), std::string::npos) << msg;
@@ -290,14 +291,14 @@ TEST_F(CheckpointTest, WrongMagicAndVersionHaveClearMessages) {
   std::string b = platform::readFile(file);
   b.replace(0, 8, "PNGFILE!");
   platform::writeFileAtomic(file, b);
-  std::string msg = errorOf([&] { (void)loadCheckpoint(file); });
+  std::string msg = kerf::testing::errorOf<CheckpointError>([&] { (void)loadCheckpoint(file); });
   EXPECT_NE(msg.find("not a kerf checkpoint"), std::string::npos) << msg;
   EXPECT_NE(msg.find("PNGFILE!"), std::string::npos) << msg;
 
   b.replace(0, 8, "KERFCKPT");
   b[8] = 9;  // version 9
   platform::writeFileAtomic(file, b);
-  msg = errorOf([&] { (void)loadCheckpoint(file); });
+  msg = kerf::testing::errorOf<CheckpointError>([&] { (void)loadCheckpoint(file); });
   EXPECT_NE(msg.find("format version 9"), std::string::npos) << msg;
 }
 
