@@ -1,5 +1,5 @@
-// The sawing process in-process: set-up facts, determinism across thread counts, and
-// the behaviour of a small run (issues 3 and 4).
+// The sawing process in-process: set-up facts, determinism across thread counts, the
+// checks of a restored state, and the behaviour of a small run.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <omp.h>
@@ -23,6 +23,7 @@
 #include "kerf/output/run_files.hpp"
 #include "kerf/output/table.hpp"
 #include "kerf/saw/process.hpp"
+#include "common/error_of.hpp"
 #include "process/grain_overlap.hpp"
 
 using namespace kerf;
@@ -271,6 +272,71 @@ TEST(ProcessSlow, CheckpointOfTheSameStateIsTheSameFile) {
   EXPECT_TRUE(sameBytes(p.world().grains().pos, q.world().grains().pos));
   EXPECT_EQ(p.steps().back().kerfWidth, q.steps().back().kerfWidth);
   std::filesystem::remove_all(dir);
+}
+
+namespace {
+/// An archive for SawingProcess::serialize that rewrites the count of lost grains in
+/// place, as a checkpoint of a longer run would hold it: every step record's
+/// `grains_lost` (the records are the only vector of StepRecord) and the process's own
+/// count (the first int after the feed, the first double after the partition records).
+/// The test's check that restoring the untouched process passes shows it finds both.
+struct SetGrainsLost {
+  int lost;
+  int first = -1;  // the first record's count instead, where >= 0
+  bool records = false, feed = false, count = false;
+  template <class T>
+  void operator()(T&) {}
+  void operator()(std::vector<saw::StepRecord>& steps) {
+    for (saw::StepRecord& r : steps) r.grainsLost = lost;
+    if (first >= 0 && !steps.empty()) steps.front().grainsLost = first;
+    records = true;
+  }
+  void operator()(std::vector<saw::PartitionRecord>&) {}
+  void operator()(double&) { feed = feed || records; }
+  void operator()(int& v) {
+    if (feed && !count) {
+      v = lost;
+      count = true;
+    }
+  }
+};
+}  // namespace
+
+TEST(ProcessSlow, ARestoredCountOfLostGrainsIsBoundedOnlyWhereGrainsCannotComeBack) {
+  // grains_lost counts departures since the start. Without replenish or the inflow's
+  // moves, a grain leaves once, so the count is at most the grains there are; with them
+  // the same grains leave again and again (the default run had lost 481 of its 480 by
+  // step 269), and a checkpoint of such a run must resume. A count that falls from one
+  // record to the next is refused in both cases.
+  for (const bool comesBack : {false, true}) {
+    SCOPED_TRACE(comesBack ? "replenish" : "no replenish");
+    Config c = tinyConfig();
+    c.grains.replenish = comesBack;
+    saw::SawingProcess p(c);
+    p.runStep();
+    p.runStep();
+    ASSERT_NO_THROW(p.checkRestored(2));
+    const int all = c.grains.count;
+    SetGrainsLost more{all + 1};
+    p.serialize(more);
+    ASSERT_TRUE(more.count) << "the test archive did not find the count of lost grains";
+    EXPECT_EQ(p.steps().back().grainsLost, all + 1);
+    if (comesBack) {
+      EXPECT_NO_THROW(p.checkRestored(2));
+    } else {
+      const std::string what = kerf::testing::errorOf<std::runtime_error>(
+          [&] { p.checkRestored(2); });
+      EXPECT_NE(what.find("grains_lost = " + std::to_string(all + 1)), std::string::npos) << what;
+    }
+    // The first record above the second: a count that fell.
+    SetGrainsLost fallen{3, 4};
+    p.serialize(fallen);
+    const std::string fell =
+        kerf::testing::errorOf<std::runtime_error>([&] { p.checkRestored(2); });
+    EXPECT_NE(fell.find("step record 2 grains_lost = 3 is impossible; allowed: 4 to"),
+              std::string::npos)
+        << fell;
+  }
 }
 
 TEST(ProcessSlow, ZoneBehindTheWireFollowsTheWire) {

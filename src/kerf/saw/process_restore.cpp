@@ -56,6 +56,13 @@ void SawingProcess::checkRecords() const {
   // Step records: steps 1, 2, ... in order, finite, one record per partition each.
   const double templates = static_cast<double>(templates_.size());
   const int np = profile_.partitionCount();
+  // grains_lost counts departures since the start. A grain leaves at most once unless
+  // grains come back (replenish, or the inflow's moves from behind): then only that the
+  // count never falls bounds it.
+  const double mostLost = params_.replenish || params_.inflowFill
+                              ? static_cast<double>(std::numeric_limits<int>::max())
+                              : templates;
+  int lostBefore = 0;
   for (std::size_t i = 0; i < steps_.size(); ++i) {
     const StepRecord& r = steps_[i];
     const std::string rec = "step record " + std::to_string(i + 1);
@@ -64,7 +71,8 @@ void SawingProcess::checkRecords() const {
                            r.wireY, r.wireGap, r.removedVolume, r.wallSeconds, r.wireLoadShare,
                            r.grainImpulse, r.wireRemovedVolume})
       finite(rec + " value", v);
-    range(rec + " grains_lost", r.grainsLost, 0, templates);
+    range(rec + " grains_lost", r.grainsLost, lostBefore, mostLost);
+    lostBefore = r.grainsLost;
     range(rec + " grains_in_zone", r.grainsInZone, 0, templates);
     range(rec + " events", r.events, 0, std::numeric_limits<int>::max());
     if (partitions_[i].size() != static_cast<std::size_t>(np))
@@ -77,7 +85,7 @@ void SawingProcess::checkRecords() const {
     }
   }
   finite("feed", feed_);
-  range("grains lost", grainsLost_, 0, templates);
+  range("grains lost", grainsLost_, 0, mostLost);
   if (!steps_.empty() && steps_.back().grainsLost != grainsLost_)
     fail("grains lost = " + std::to_string(grainsLost_) + ", but the last step record says " +
          std::to_string(steps_.back().grainsLost));
