@@ -14,6 +14,8 @@
 #include "kerf/bench/run.hpp"
 #include "kerf/bench/scenes.hpp"
 #include "kerf/config/presets.hpp"
+#include "kerf/output/checkpoint.hpp"
+#include "kerf/output/resume_checks.hpp"
 #include "kerf/output/run_files.hpp"
 #include "run_common.hpp"
 
@@ -51,6 +53,29 @@ void checkBenchOptions(const BenchCommandLine& cl) {
   if (o.scene != "box" && cl.gravityGiven) throw BadInput("--gravity applies to --scene box only");
   if (o.scene != "sawing" && cl.boostGiven)
     throw BadInput("--approach-boost applies to --scene sawing only");
+  if (!o.from.empty()) {
+    if (o.scene != "sawing") throw BadInput("--from applies to --scene sawing only");
+    if (!cl.preset.empty())
+      throw BadInput("--from takes the run's own config; --preset does not apply (--set does)");
+    if (cl.boostGiven)
+      throw BadInput("--from starts from the run's state; there is no approach to boost");
+  }
+}
+
+// --from DIR: the config the run's checkpoint was written with, and --set on top, as a
+// `kerf run --resume --branch` builds it.
+Config configOfRun(const BenchCommandLine& cl) {
+  const std::string source = cl.bench.from + "/" + output::kCheckpointFile;
+  try {
+    Config c = config::parseConfig(output::checkpointConfigToml(cl.bench.from), source);
+    for (const auto& set : cl.sets) config::applyOverride(c, set);
+    config::validate(c, source + (cl.sets.empty() ? "" : " + --set"));
+    return c;
+  } catch (const config::ConfigError& e) {
+    throw BadInput("--from: " + std::string(e.what()));
+  } catch (const output::CheckpointError& e) {
+    throw BadInput("--from: " + std::string(e.what()));
+  }
 }
 
 // The scene's memory, estimated as a run's (output::checkRunMemory), before the set-up: exit 2
@@ -73,9 +98,13 @@ void checkBenchMemory(const bench::Options& o, const Config& c) {
 
 int benchCommand(const BenchCommandLine& cl) {
   checkBenchOptions(cl);
-  const Config c = resolveConfig("", cl.preset, cl.sets);
+  const Config c = cl.bench.from.empty() ? resolveConfig("", cl.preset, cl.sets) : configOfRun(cl);
   checkBenchMemory(cl.bench, c);
-  return bench::run(cl.bench, c);
+  try {
+    return bench::run(cl.bench, c);
+  } catch (const output::CheckpointError& e) {
+    throw BadInput("--from: " + std::string(e.what()));  // a state that does not fit or load
+  }
 }
 
 void setupBench(CLI::App& root, int* code) {
@@ -103,8 +132,8 @@ void setupBench(CLI::App& root, int* code) {
   sub->add_option(
          "--warmup", o->bench.warmup,
          "untimed DEM steps first (channel: the wire crosses the gap, default 20000; sawing: "
-         "the wire slides over the packed grains after the approach, default 50000; box: pouring "
-         "and settling, default 40000)")
+         "the wire slides over the packed grains after the approach, default 50000, or 0 with "
+         "--from; box: pouring and settling, default 40000)")
       ->check(integerIn(0, std::numeric_limits<int>::max()));
   CLI::Option* threads =
       sub->add_option("--threads", o->bench.threads, "OpenMP threads (default: all cores)")
@@ -128,6 +157,12 @@ void setupBench(CLI::App& root, int* code) {
              "sawing: the lapping pressure is this many times the preset's while the wire closes "
              "the gap (untimed)")
           ->check(numberIn(1.0, 1e4, false));  // NaN too is refused (CLI::Range let it by)
+  sub->add_option("--from", o->bench.from,
+                  "sawing: time the state of a `kerf run` directory's last checkpoint, as its "
+                  "next process step starts (the real process's contacts; its own config, "
+                  "--set on top as for --resume --branch), instead of the approach; warm-up "
+                  "default 0")
+      ->check(CLI::ExistingDirectory);
   sub->add_flag("--json", o->bench.json, "one machine-readable JSON line");
   sub->callback([o, code, grains, pressure, gravity, boost] {
     o->grainsGiven = grains->count() > 0;

@@ -48,7 +48,8 @@ void setupRun(CLI::App& root, int* code) {
       ->excludes("--threads");
   sub->add_flag("--resume", opts->resume, "continue the run in --out from its last checkpoint");
   sub->add_flag("--branch", opts->branch,
-                "with --resume: continue under changed contact, removal, process or output keys, "
+                "with --resume: continue under changed contact, integrator, removal, process or "
+                "output keys, "
                 "ingot.update or the wire's speed, pressure, damping or ingot_removal (--set), "
                 "e.g. a stiffness check from one saved state; copy DIR first");
   sub->add_flag("--quiet", opts->quiet, "no progress output");

@@ -4,12 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "common/kerf_cli.hpp"
+#include "common/temp_dir.hpp"
+#include "kerf/platform/files.hpp"
 
 namespace {
 
@@ -262,4 +267,77 @@ TEST(BenchCommandSlow, CarriedGeometryIsReportedAndTheStateStaysThreadIndependen
   EXPECT_EQ(two.at("carried_force_error").at("contacts").get<double>(), 0.0);
   EXPECT_EQ(off.at("exact_contact_share").get<double>(), 1.0);
   EXPECT_NE(off.at("state_hash"), one.at("state_hash"));
+}
+
+namespace {
+class BenchFromRunSlow : public ::kerf::testing::TempDirTest {
+ protected:
+  BenchFromRunSlow() : TempDirTest("bench-from") {}
+};
+
+// The last row of a run's steps.csv as column -> text.
+std::map<std::string, std::string> lastStepRow(const std::filesystem::path& dir) {
+  std::istringstream in(::kerf::platform::readFile(dir / "steps.csv"));
+  std::string header, line, last;
+  std::getline(in, header);
+  while (std::getline(in, line))
+    if (!line.empty()) last = line;
+  std::map<std::string, std::string> row;
+  std::istringstream h(header), v(last);
+  std::string name, value;
+  while (std::getline(h, name, ',') && std::getline(v, value, ',')) row[name] = value;
+  return row;
+}
+}  // namespace
+
+TEST_F(BenchFromRunSlow, TimesTheRunsSavedStateUnderItsConfigAndRefusesWhatDoesNotFit) {
+  // --from DIR: the scene is the run's own state at its checkpoint (its grains in the zone
+  // and the wire where steps.csv's last row has them), under the run's config; --set on
+  // top as a branch allows, and keys that shape the state are refused as a branch
+  // refuses them.
+  const std::filesystem::path run = dir_ / "run";
+  const Result made = runKerf(
+      "run --preset tiny --set process.max_steps=3 --set process.window_steps=2 "
+      "--set output.vtk_every=0 --threads 1 --quiet --out " + run.string());
+  ASSERT_EQ(made.code, 0) << made.err;
+  const auto last = lastStepRow(run);
+  const std::string from = " --from " + run.string() + " --steps 5 --threads 1 --json";
+  const Result r = runKerf("bench --scene sawing" + from);
+  const nlohmann::json j = checkedJson(r, "sawing", 5);
+  const nlohmann::json& setup = j.at("setup");
+  EXPECT_EQ(setup.at("from_step"), 3);
+  EXPECT_EQ(j.at("warmup"), 0);  // the next process step as it starts
+  EXPECT_EQ(setup.at("grains_in_zone").get<int>(), std::stoi(last.at("grains_in_zone")));
+  EXPECT_EQ(j.at("grains").get<double>(), std::stod(last.at("grains_in_zone")));
+  // steps.csv's wire gap is the same distance, written with its shortest exact digits.
+  EXPECT_NEAR(setup.at("wire_gap_at_checkpoint_um").get<double>(),
+              std::stod(last.at("wire_gap_um")), 1e-9);
+  // The same state twice, and on two threads: the same bytes.
+  EXPECT_EQ(checkedJson(runKerf("bench --scene sawing --from " + run.string() +
+                                " --steps 5 --threads 2 --json"),
+                        "sawing", 5)
+                .at("state_hash"),
+            j.at("state_hash"));
+  // A numerical key on top, as a branch may change it.
+  const Result longSteps = runKerf("bench --scene sawing" + from +
+                                   " --set integrator.long_step_ratio=4");
+  EXPECT_EQ(checkedJson(longSteps, "sawing", 5).at("setup").at("from_step"), 3);
+  struct Case {
+    std::string args, mustContain;
+  };
+  const Case refused[] = {
+      {"--scene sawing --set grains.count=100", "--branch may change only"},
+      {"--scene sawing --preset quick", "--from takes the run's own config"},
+      {"--scene sawing --approach-boost 5", "there is no approach to boost"},
+      {"--scene channel", "--from applies to --scene sawing only"},
+  };
+  for (const Case& c : refused) {
+    const Result bad = runKerf("bench " + c.args + from);
+    EXPECT_EQ(bad.code, 2) << c.args << "\n" << bad.err;
+    EXPECT_NE(bad.err.find(c.mustContain), std::string::npos) << c.args << "\n" << bad.err;
+    EXPECT_TRUE(bad.out.empty()) << c.args;
+  }
+  const Result none = runKerf("bench --scene sawing --from " + (dir_ / "none").string() +
+                              " --steps 1 --threads 1");
+  EXPECT_EQ(none.code, 2) << none.err;
 }

@@ -270,10 +270,12 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
   EXPECT_EQ(kerf::platform::readFile(out / "steps.csv"), stepsBefore);
   const CliResult branch =
       runKerfCli("run --resume --branch --out " + out.string() +
-                 " --set removal.critical_force_mN=0.2 --set process.max_steps=3 --quiet");
+                 " --set removal.critical_force_mN=0.2 --set process.max_steps=3"
+                 " --set integrator.long_step_ratio=4 --quiet");
   ASSERT_EQ(branch.code, 0) << branch.output();
-  EXPECT_NE(kerf::platform::readFile(out / "config.toml").find("critical_force_mN = 0.2"),
-            std::string::npos);
+  const std::string branched = kerf::platform::readFile(out / "config.toml");
+  EXPECT_NE(branched.find("critical_force_mN = 0.2"), std::string::npos);
+  EXPECT_NE(branched.find("long_step_ratio = 4"), std::string::npos);
   const auto summary = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
   EXPECT_EQ(summary["steps"], 3);
   // The first two steps are the saved run's, bit for bit.

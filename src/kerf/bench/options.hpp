@@ -17,12 +17,13 @@ struct Options {
   int grains = 2000;              // channel and box
   int steps = 2000;
   int repeat = 1;   // timed rounds of `steps` after one warm-up; rates are their median
-  int warmup = -1;  // -1: the scene's default (channel 20000, sawing 50000, box 40000)
+  int warmup = -1;  // -1: the scene's default (channel 20000, sawing 50000 or 0 --from, box 40000)
   int threads = 0;  // OpenMP threads; 0: the team as it is
   std::vector<int> threadCurve;  // every count timed from one prepared state
   double pressure_MPa = 5.0;     // channel
   double gravity = 1e7;          // box [m/s^2]
   double approachBoost = 10.0;   // sawing: lapping pressure factor while the wire closes the gap
+  std::string from;              // sawing: a `kerf run` directory whose checkpoint is the state
   bool json = false;             // the report as one JSON line
 };
 

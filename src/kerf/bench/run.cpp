@@ -78,8 +78,9 @@ int run(const Options& o, const Config& c) {
                "kerf bench: setting up the %s scene (%s) and its warm-up; then %d timed "
                "steps x %d round%s\n",
                o.scene.c_str(),
-               o.scene == "sawing" ? ("preset " + c.name).c_str()
-                                   : fmt::format("{} grains", o.grains).c_str(),
+               o.scene != "sawing" ? fmt::format("{} grains", o.grains).c_str()
+               : o.from.empty()    ? ("preset " + c.name).c_str()
+                                   : ("from " + o.from).c_str(),
                o.steps, o.repeat, o.repeat == 1 ? "" : "s");
   if (!o.threadCurve.empty()) return threadCurve(o, c);
   const int threads = platform::setTeamSize(o.threads);

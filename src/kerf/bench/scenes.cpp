@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "kerf/output/checkpoint.hpp"
+#include "kerf/output/run_files.hpp"
 
 namespace kerf::bench {
 
@@ -106,6 +107,23 @@ std::unique_ptr<saw::SawingProcess> sawingProcess(const Options& o, const Config
   return p;
 }
 
+// sawing --from DIR: the run's own state at its last checkpoint, the process as the next
+// process step starts it (the ingot fixed, as within that step). Its contacts are the real
+// process's, where the approach above gives a lower bound of them at the paper's scale.
+std::unique_ptr<saw::SawingProcess> sawingProcessFromRun(const Options& o, const Config& c,
+                                                         nlohmann::json& setup) {
+  auto p = std::make_unique<saw::SawingProcess>(c);
+  const int step = output::loadRunCheckpoint(o.from, *p, /*branch=*/true);
+  setup = {{"from_run", o.from},
+           {"from_step", step},
+           {"grains_in_zone", p->world().grains().size()},
+           {"wire_gap_at_checkpoint_um", wireGap(*p) * 1e6},
+           {"pressure_MPa", c.wire.pressure_MPa},
+           {"length_mm", c.domain.length_mm},
+           {"dem_steps_per_period", p->setup().demStepsPerPeriod}};
+  return p;
+}
+
 }  // namespace
 
 std::vector<std::byte> sceneState(const PreparedScene& ps) {
@@ -164,6 +182,9 @@ PreparedScene prepareScene(const Options& o, const Config& c) {
     if (o.scene == "channel") {
       if (warmup < 0) warmup = 20000;
       ps.process = std::make_unique<saw::SawingProcess>(channelConfig(o, c));
+    } else if (!o.from.empty()) {
+      if (warmup < 0) warmup = 0;
+      ps.process = sawingProcessFromRun(o, c, scene.setup);
     } else {
       if (warmup < 0) warmup = 50000;
       ps.process = sawingProcess(o, c, scene.setup);

@@ -265,6 +265,7 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
     saved.name = now.name;
     saved.deviations = now.deviations;
     saved.contact = now.contact;
+    saved.integrator = now.integrator;
     saved.removal = now.removal;
     saved.process = now.process;
     saved.output = now.output;
@@ -275,9 +276,10 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
     saved.ingot.update = now.ingot.update;
     if (config::toToml(saved) != config::toToml(now))
       throw CheckpointError("checkpoint in " + dir.string() +
-                            ": --branch may change only contact, removal, process and output keys, "
-                            "ingot.update and the wire's speed, pressure, damping and "
-                            "ingot_removal; the others shape the saved state and must stay");
+                            ": --branch may change only contact, integrator, removal, process "
+                            "and output keys, ingot.update and the wire's speed, pressure, "
+                            "damping and ingot_removal; the others shape the saved state and "
+                            "must stay");
   } else if (config::toToml(config::parseConfig(toml, "the checkpoint's config")) !=
              config::toToml(process.config())) {
     // Compared by value, re-rendered by this kerf: a checkpoint stays resumable when only
