@@ -3,9 +3,10 @@
 
 Usage: /usr/bin/python3 scripts/validation_figures.py [OUT_DIR]
   OUT_DIR defaults to docs/images/validation. Writes one PNG per finding there, and the
-  tables that docs/VALIDATION.md (and, for the studies' cost, docs/USER-GUIDE.md) quote,
+  tables that docs/VALIDATION.md, docs/USER-GUIDE.md and README.md (what runs cost) quote,
   each between the markers <!-- table NAME --> and <!-- end table -->: to OUT_DIR/tables.md
-  when OUT_DIR is given, else to stdout. A test checks that the documents hold them exactly. Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
+  when OUT_DIR is given, else to stdout. A test checks that the documents hold them
+  exactly. Needs numpy and matplotlib (Debian's python3-numpy, python3-matplotlib).
 
 Each data file is a `kerf sweep` sweep.csv (one row a case and seed). A value is the
 mean over the seeds with two standard errors (2 s / sqrt(n), s the sample standard
@@ -15,6 +16,7 @@ import csv
 import math
 import pathlib
 import sys
+import tomllib
 
 import matplotlib
 
@@ -322,6 +324,125 @@ def default_rates(rows):
     return out
 
 
+def dt_full_stiffness():
+    """The time step at full stiffness: three saved states of the default, each continued
+    9 steps at stiffness 1 under four contact.dt_safety values (dt_full_stiffness_*.csv).
+    The first step after the change is its transient: left out of the pooled means, but the
+    impacts of the first two steps are the same impacts in every variant (the same grain on
+    the same partition, its k-th event there, starting within 1 ns), so their peak forces
+    are compared pair by pair against the smallest step's."""
+    steps = read("dt_full_stiffness_steps.csv")
+    events = read("dt_full_stiffness_events.csv")
+    values = list(dict.fromkeys(r["contact.dt_safety"] for r in steps))
+    ref = values[0]
+    # The reference's impacts, keyed (seed, grain, partition, k).
+    def impacts(dt):
+        out, seen = {}, {}
+        rows = [e for e in events if e["contact.dt_safety"] == dt
+                and int(e["step"]) <= int(e["from_step"]) + 2]
+        for e in sorted(rows, key=lambda e: float(e["start_time_s"])):
+            key = (e["seed"], e["grain"], e["partition"])
+            k = seen.get(key, 0)
+            seen[key] = k + 1
+            out[key + (k,)] = (float(e["start_time_s"]), float(e["max_force_mN"]))
+        return out
+    reference = impacts(ref)
+    rng = np.random.default_rng(1)  # the bootstrap's resamples, fixed so the table is too
+    table = [f"| dt_safety | dt [ps], mean of the seeds | events / step | grains' V0 / step [µm³] | event force "
+             f"median / p90 [mN] | the same impacts: peak force against {ref}'s, median / p90 / "
+             f"largest change |",
+             "|---|---|---|---|---|---|"]
+    for dt in values:
+        pooled = [r for r in steps if r["contact.dt_safety"] == dt
+                  and int(r["step"]) > int(r["from_step"]) + 1]
+        evs = stats(column(pooled, "events"))
+        v0 = stats(column(pooled, "removed_volume_um3"))
+        # Forces per (seed, step) block, resampled as blocks (events of a step are not
+        # independent of each other).
+        blocks = {}
+        for e in events:
+            if e["contact.dt_safety"] == dt and int(e["step"]) > int(e["from_step"]) + 1:
+                blocks.setdefault((e["seed"], e["step"]), []).append(float(e["max_force_mN"]))
+        for r in pooled:
+            blocks.setdefault((r["seed"], r["step"]), [])
+        b = list(blocks.values())
+        allf = np.concatenate([np.asarray(x) for x in b])
+        boot = np.array([np.quantile(np.concatenate([b[i] for i in
+                                                     rng.integers(0, len(b), len(b))]),
+                                     [0.5, 0.9]) for _ in range(2000)])
+        q = np.quantile(allf, [0.5, 0.9])
+        se = 2 * boot.std(axis=0)
+        ps = np.mean(column(pooled, "time_step_s")) * 1e12  # it differs with the finest grain
+        if dt == ref:
+            same = "–"
+        else:
+            x = impacts(dt)
+            change = [abs(x[k][1] / f - 1) for k, (t, f) in reference.items()
+                      if k in x and abs(x[k][0] - t) < 1e-9]
+            c = np.asarray(change)
+            same = (f"{np.median(c) * 100:.2g} % / {np.quantile(c, 0.9) * 100:.2g} % / "
+                    f"{c.max() * 100:.3g} % ({len(c)} impacts)")
+        table.append(f"| {dt} | {ps:.0f} | {fmt(*evs)} | {fmt(*v0)} | {fmt(q[0], se[0])} / "
+                     f"{fmt(q[1], se[1])} | {same} |")
+    return table
+
+
+def study_runs(path):
+    """A study file's runs (seeds x [[case]] entries x the [vary] grid), its base preset and
+    its largest grain count (the [set], [vary] or [[case]] grains.count, else None)."""
+    study = tomllib.loads(path.read_text())
+    runs = len(study.get("seeds", [1])) * max(1, len(study.get("case", [])))
+    for values in study.get("vary", {}).values():
+        runs *= len(values)
+    counts = [c["grains.count"] for c in study.get("case", []) if "grains.count" in c]
+    counts += study.get("vary", {}).get("grains.count", [])
+    if "grains.count" in study.get("set", {}):
+        counts.append(study["set"]["grains.count"])
+    length = study.get("set", {}).get("domain.length_mm")
+    return runs, study.get("base", "quick"), counts, length
+
+
+def run_costs():
+    """What runs cost: the presets' measured seconds per process step (run_costs.csv) and,
+    from them, each example study's runs and CPU hours at most (every run to its preset's
+    400 steps; the cost a step taken as the preset's times the run's grains over the
+    preset's: the contact work grows with the grains)."""
+    rows = read("run_costs.csv")
+    table = ["| preset | numerics | threads | grains | DEM steps a process step | CPU s a step "
+             "| wall s a step | a 100-step case, wall | measured |",
+             "|---|---|---|---|---|---|---|---|---|"]
+
+    def span(seconds):
+        h = seconds / 3600
+        return f"{seconds / 60:.0f} min" if h < 1 else f"{h:.2g} h"
+    def num(x):  # three significant digits, thousands apart by a space
+        return f"{x:,.0f}".replace(",", " ") if x >= 100 else f"{x:.3g}"
+    for r in rows:
+        cpu, wall = float(r["cpu_s_per_step"]), float(r["wall_s_per_step"])
+        table.append(f"| `{r['preset']}` | {r['numerics']} | {r['threads']} | "
+                     f"{num(int(r['grains']))} | {num(int(r['dem_steps_per_step']))} | "
+                     f"{num(cpu)} | {num(wall)} | {span(100 * wall)} | {r['measured']} |")
+    one = {}  # each preset's first row with its own numerics: the CPU seconds a step
+    for r in rows:
+        if r["numerics"] == "the preset's":
+            one.setdefault(r["preset"], r)
+    table += ["", "| study (`examples/`) | preset | runs | grains a run | CPU hours at most |",
+              "|---|---|---|---|---|"]
+    for path in sorted((ROOT / "examples").glob("*.toml")):
+        runs, base, counts, length = study_runs(path)
+        base_row = one[base]
+        grains0 = int(base_row["grains"])
+        # Without a grain count of its own a run has the preset's, scaled with its L.
+        counts = counts or [round(grains0 * (length or float(base_row["length_mm"])) /
+                                  float(base_row["length_mm"]))]
+        # The runs share the grain counts the study names equally.
+        step_s = float(base_row["cpu_s_per_step"]) * float(np.mean(counts)) / grains0
+        hours = runs * 400 * step_s / 3600
+        grains = f"{min(counts)}" if min(counts) == max(counts) else f"{min(counts)}–{max(counts)}"
+        table.append(f"| `{path.name}` | `{base}` | {runs} | {grains} | {num(hours)} |")
+    return table
+
+
 def main(out):
     out.mkdir(parents=True, exist_ok=True)
     removal = "run removal [µm³/s]"
@@ -438,20 +559,9 @@ def main(out):
     tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
     tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
     tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
+    tables["dt_full_stiffness"] = dt_full_stiffness()
 
-    # What each reduced study costs: its runs' wall_time_s (one thread a run).
-    studies = [("sawing_state_reduced", ps), ("wire_speed_reduced", ws),
-               ("grain_count_reduced", gc), ("grit_reduced", g01),
-               ("grit_L02_reduced (seeds 1-3)", read("grit_L02_sweep.csv")),
-               ("shape_reduced", sh), ("debris_reduced", db)]
-    cost = ["| study (`examples/`) | runs | minutes a run: median (range) | core-hours in all |",
-            "|---|---|---|---|"]
-    for name, rows in studies:
-        wall = np.asarray(column(rows, "wall_time_s")) / 60
-        cost.append(f"| `{name.split()[0]}.toml`{name[len(name.split()[0]):]} | {len(rows)} | "
-                    f"{np.median(wall):.0f} ({wall.min():.1f}-{wall.max():.0f}) | "
-                    f"{wall.sum() / 60:.1f} |")
-    tables["costs"] = cost
+    tables["run_costs"] = run_costs()
 
     text = []
     for name, lines in tables.items():

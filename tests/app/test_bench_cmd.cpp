@@ -298,7 +298,8 @@ TEST_F(BenchFromRunSlow, TimesTheRunsSavedStateUnderItsConfigAndRefusesWhatDoesN
   const std::filesystem::path run = dir_ / "run";
   const Result made = runKerf(
       "run --preset tiny --set process.max_steps=3 --set process.window_steps=2 "
-      "--set output.vtk_every=0 --threads 1 --quiet --out " + run.string());
+      "--set output.vtk_every=0 --threads 1 --quiet --out " +
+      run.string());
   ASSERT_EQ(made.code, 0) << made.err;
   const auto last = lastStepRow(run);
   const std::string from = " --from " + run.string() + " --steps 5 --threads 1 --json";
@@ -319,8 +320,8 @@ TEST_F(BenchFromRunSlow, TimesTheRunsSavedStateUnderItsConfigAndRefusesWhatDoesN
                 .at("state_hash"),
             j.at("state_hash"));
   // A numerical key on top, as a branch may change it.
-  const Result longSteps = runKerf("bench --scene sawing" + from +
-                                   " --set integrator.long_step_ratio=4");
+  const Result longSteps =
+      runKerf("bench --scene sawing" + from + " --set integrator.long_step_ratio=4");
   EXPECT_EQ(checkedJson(longSteps, "sawing", 5).at("setup").at("from_step"), 3);
   struct Case {
     std::string args, mustContain;
@@ -337,7 +338,7 @@ TEST_F(BenchFromRunSlow, TimesTheRunsSavedStateUnderItsConfigAndRefusesWhatDoesN
     EXPECT_NE(bad.err.find(c.mustContain), std::string::npos) << c.args << "\n" << bad.err;
     EXPECT_TRUE(bad.out.empty()) << c.args;
   }
-  const Result none = runKerf("bench --scene sawing --from " + (dir_ / "none").string() +
-                              " --steps 1 --threads 1");
+  const Result none =
+      runKerf("bench --scene sawing --from " + (dir_ / "none").string() + " --steps 1 --threads 1");
   EXPECT_EQ(none.code, 2) << none.err;
 }

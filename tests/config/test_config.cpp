@@ -38,12 +38,20 @@ void writeFile(const std::filesystem::path& p, const std::string& text) {
 // ---------------------------------------------------------------------------------------
 // Presets
 
-TEST(Presets, PaperEqualsModelDefaults) {
+TEST(Presets, PaperIsTheModelsBaselineWithOnlyNumericsChanged) {
   // The numbers are MODEL.md's (sections 1-10), typed in independently of
-  // saw/config.hpp: the paper preset must be the paper's baseline exactly.
+  // saw/config.hpp: the paper preset must be the paper's baseline model exactly. What it
+  // changes is numerical only: the time step, the carried overlaps and the long steps,
+  // each listed in its deviations.
   const Config c = presetConfig("paper");
   EXPECT_EQ(c.name, "paper");
-  EXPECT_TRUE(c.deviations.empty());
+  const std::vector<std::string> numerics = {"contact.dt_safety", "contact.geometry_refresh_steps",
+                                             "contact.geometry_tolerance",
+                                             "integrator.long_step_ratio"};
+  std::vector<std::string> changed;
+  for (const std::string& d : differencesFromPaper(c)) changed.push_back(d.substr(0, d.find(' ')));
+  EXPECT_EQ(changed, numerics);
+  EXPECT_EQ(c.deviations.size(), numerics.size());
   EXPECT_EQ(c.domain.length_mm, 1.0);
   EXPECT_EQ(c.grains.grit, "F800");
   EXPECT_EQ(c.grains.count, 4800);
@@ -69,8 +77,11 @@ TEST(Presets, PaperEqualsModelDefaults) {
   EXPECT_EQ(c.contact.restitution, 0.5);
   EXPECT_EQ(c.contact.friction, 0.3);
   EXPECT_EQ(c.contact.stiffness_scale, 1.0);
-  EXPECT_EQ(c.contact.dt_safety, 0.1);
+  EXPECT_EQ(c.contact.dt_safety, 0.2);
   EXPECT_EQ(c.contact.dt_s, 0.0);
+  EXPECT_EQ(c.contact.geometry_refresh_steps, 50);
+  EXPECT_EQ(c.contact.geometry_tolerance, 0.1);
+  EXPECT_EQ(c.integrator.long_step_ratio, 200);
   EXPECT_EQ(c.removal.critical_force_mN, 3.0);
   EXPECT_EQ(c.removal.release_force_mN, 1.0);
   EXPECT_EQ(c.removal.alpha, 2.0);
@@ -87,7 +98,6 @@ TEST(Presets, PaperEqualsModelDefaults) {
   EXPECT_EQ(c.process.stationary_tolerance, 0.01);
   EXPECT_EQ(c.process.max_steps, 400);
   EXPECT_EQ(c.output.vtk_every, 10);
-  EXPECT_TRUE(differencesFromPaper(c).empty());
 }
 
 TEST(Presets, QuickAndTinyAreReducedModels) {

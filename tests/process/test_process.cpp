@@ -17,13 +17,13 @@
 #include <utility>
 #include <vector>
 
+#include "common/error_of.hpp"
 #include "kerf/config/presets.hpp"
 #include "kerf/dem/state_hash.hpp"
 #include "kerf/output/checkpoint.hpp"
 #include "kerf/output/run_files.hpp"
 #include "kerf/output/table.hpp"
 #include "kerf/saw/process.hpp"
-#include "common/error_of.hpp"
 #include "process/grain_overlap.hpp"
 
 using namespace kerf;
@@ -324,8 +324,8 @@ TEST(ProcessSlow, ARestoredCountOfLostGrainsIsBoundedOnlyWhereGrainsCannotComeBa
     if (comesBack) {
       EXPECT_NO_THROW(p.checkRestored(2));
     } else {
-      const std::string what = kerf::testing::errorOf<std::runtime_error>(
-          [&] { p.checkRestored(2); });
+      const std::string what =
+          kerf::testing::errorOf<std::runtime_error>([&] { p.checkRestored(2); });
       EXPECT_NE(what.find("grains_lost = " + std::to_string(all + 1)), std::string::npos) << what;
     }
     // The first record above the second: a count that fell.

@@ -11,6 +11,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SCRIPT = ROOT / "scripts" / "validation_figures.py"
 DOC = ROOT / "docs" / "VALIDATION.md"
 GUIDE = ROOT / "docs" / "USER-GUIDE.md"
+README = ROOT / "README.md"
 
 
 class ValidationFigures(unittest.TestCase):
@@ -30,7 +31,7 @@ class ValidationFigures(unittest.TestCase):
             tables = re.findall(r"(<!-- table (\S+) -->\n.*?<!-- end table -->)",
                                 (out / "tables.md").read_text(), re.S)
             self.assertGreater(len(tables), 5)
-            docs = doc + GUIDE.read_text()
+            docs = doc + GUIDE.read_text() + README.read_text()
             for block, name in tables:
                 self.assertIn(block, docs, f"table {name} differs from scripts/validation_figures.py's")
 

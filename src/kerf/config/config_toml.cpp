@@ -215,8 +215,7 @@ void applyToml(Config& config, const toml::table& table, std::string_view source
   }
 }
 
-namespace {
-toml::table parseTable(std::string_view text, std::string_view source) {
+toml::table parseToml(std::string_view text, std::string_view source) {
   try {
     return toml::parse(text, std::string_view(source));
   } catch (const toml::parse_error& e) {
@@ -224,11 +223,10 @@ toml::table parseTable(std::string_view text, std::string_view source) {
                                   e.source().begin.column, e.description()));
   }
 }
-}  // namespace
 
 Config parseConfig(std::string_view toml, std::string_view source) {
   Config config;
-  applyToml(config, parseTable(toml, source), source);
+  applyToml(config, parseToml(toml, source), source);
   validate(config, source);
   return config;
 }
@@ -258,7 +256,7 @@ toml::table readToml(const std::filesystem::path& file) {
   } catch (const std::runtime_error&) {
     throw ConfigError(fmt::format("{}: cannot read the file", name));
   }
-  return parseTable(text, name);
+  return parseToml(text, name);
 }
 
 void applyFile(Config& config, const std::filesystem::path& file) {

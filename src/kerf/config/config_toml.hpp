@@ -53,6 +53,8 @@ inline constexpr std::size_t kMaxConfigBytes = 16u << 20;
 void applyFile(Config& config, const std::filesystem::path& file);
 /// Parses TOML text on top of the defaults, then validate(); `source` names it in errors.
 Config parseConfig(std::string_view toml, std::string_view source);
+/// TOML text as a table; ConfigError naming `source`, the line and column on a syntax error.
+toml::table parseToml(std::string_view text, std::string_view source);
 /// Applies every key of `table` onto `config` (types and per-key ranges checked; no
 /// cross-key checks: call validate() once everything is applied). Keys may be written
 /// as [section] tables, dotted keys (wire.speed_m_s = 5) or quoted ("wire.speed_m_s" = 5).
