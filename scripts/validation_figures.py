@@ -438,8 +438,39 @@ def run_costs():
         # The runs share the grain counts the study names equally.
         step_s = float(base_row["cpu_s_per_step"]) * float(np.mean(counts)) / grains0
         hours = runs * 400 * step_s / 3600
-        grains = f"{min(counts)}" if min(counts) == max(counts) else f"{min(counts)}–{max(counts)}"
+        lo, hi = num(min(counts)), num(max(counts))
+        grains = lo if lo == hi else f"{lo}–{hi}"
         table.append(f"| `{path.name}` | `{base}` | {runs} | {grains} | {num(hours)} |")
+    return table
+
+
+def length_stiffness():
+    """Event forces and removal against the cell length L and the contact stiffness, at
+    0.1 MPa: saved states of the default (L = 0.1 mm, seeds 1-3) and of 0.3 mm runs with the
+    thresholds scaled with L (seeds 1-2), each continued 9 steps at stiffness 0.04 and 1
+    (dt_safety 0.2; length_stiffness_*.csv), the first step after the change left out."""
+    steps = read("length_stiffness_steps.csv")
+    events = read("length_stiffness_events.csv")
+    front = 25  # ingot.front_partitions of every run here
+    table = ["| L [mm] | stiffness | seeds | dt [ps] | events / step | events per front "
+             "partition / step | event force median / p90 / largest [mN] | largest / F_L | "
+             "grains' V0 / step per mm of wire [µm³/mm] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    by = groups(steps, ["domain.length_mm", "contact.stiffness_scale"])
+    for key in sorted(by, key=lambda k: (float(k[0]), float(k[1]))):
+        rows, length, k = by[key], float(key[0]), key[1]
+        pooled = [r for r in rows if int(r["step"]) > int(r["from_step"]) + 1]
+        f = np.asarray([float(e["max_force_mN"]) for e in events
+                        if (e["domain.length_mm"], e["contact.stiffness_scale"]) == key
+                        and int(e["step"]) > int(e["from_step"]) + 1])
+        ev = stats(column(pooled, "events"))
+        v0 = stats(column(pooled, "removed_volume_um3", 1 / length))
+        dt = np.mean(column(pooled, "time_step_s")) * 1e12
+        f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
+        q = np.quantile(f, [0.5, 0.9]) if len(f) else [float("nan")] * 2
+        table.append(f"| {length:g} | {k} | {len(set(r['base'] for r in rows))} | {dt:.0f} | "
+                     f"{fmt(*ev)} | {ev[0] / front:.2f} | {q[0]:.2f} / {q[1]:.2f} / "
+                     f"{f.max():.1f} | {f.max() / f_lap:.1f} | {fmt(*v0)} |")
     return table
 
 
@@ -560,6 +591,7 @@ def main(out):
     tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
     tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
     tables["dt_full_stiffness"] = dt_full_stiffness()
+    tables["length_stiffness"] = length_stiffness()
 
     tables["run_costs"] = run_costs()
 

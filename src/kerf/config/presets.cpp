@@ -22,7 +22,7 @@ struct PresetSource {
 // clang-format off
 constexpr std::array kPresets = {
 PresetSource{"paper",
-"the paper's baseline model: L = 1 mm, 4800 F800 grains, 5 m/s, 0.1 MPa, dT = 25 us, du* = 2 um, full stiffness, every event into the partition hit, no wire-ingot removal, no slurry renewal; kerf's numerics measured against the exact ones (dt_safety 0.2, carried contact geometry, long steps out of contact); hours per process step",
+"the paper's baseline model: L = 1 mm, 4800 F800 grains, 5 m/s, 0.1 MPa, dT = 25 us, du* = 2 um, full stiffness, every event into the partition hit, no wire-ingot removal, no slurry renewal; kerf's numerics measured against the exact ones (dt_safety 0.2, carried contact geometry, long steps out of contact); minutes a process step on 2 cores",
 R"toml(
 # The paper's baseline model (MODEL.md). Nothing that kerf adds to the paper's model is on:
 # no footprint spreading, no wire-ingot removal, no rate memory, no inflow or renewal, one
