@@ -65,12 +65,9 @@ void checkBenchOptions(const BenchCommandLine& cl) {
 // --from DIR: the config the run's checkpoint was written with, and --set on top, as a
 // `kerf run --resume --branch` builds it.
 Config configOfRun(const BenchCommandLine& cl) {
-  const std::string source = cl.bench.from + "/" + output::kCheckpointFile;
   try {
-    Config c = config::parseConfig(output::checkpointConfigToml(cl.bench.from), source);
-    for (const auto& set : cl.sets) config::applyOverride(c, set);
-    config::validate(c, source + (cl.sets.empty() ? "" : " + --set"));
-    return c;
+    return output::checkpointConfig(output::checkpointConfigToml(cl.bench.from),
+                                    cl.bench.from + "/" + output::kCheckpointFile, cl.sets);
   } catch (const config::ConfigError& e) {
     throw BadInput("--from: " + std::string(e.what()));
   } catch (const output::CheckpointError& e) {

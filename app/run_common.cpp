@@ -167,9 +167,7 @@ Config resumeConfig(const RunOptions& o, const fs::path& dir, std::string* from,
     config = resolveConfig((dir / "config.toml").string(), "", o.sets);
   } else {
     try {
-      config = config::parseConfig(saved, file.string());
-      for (const auto& set : o.sets) config::applyOverride(config, set);
-      config::validate(config, file.string() + (o.sets.empty() ? "" : " + --set"));
+      config = output::checkpointConfig(saved, file.string(), o.sets);
     } catch (const config::ConfigError& e) {
       throw BadInput(e.what());
     }

@@ -310,9 +310,9 @@ TEST_F(BenchFromRunSlow, TimesTheRunsSavedStateUnderItsConfigAndRefusesWhatDoesN
   EXPECT_EQ(j.at("warmup"), 0);  // the next process step as it starts
   EXPECT_EQ(setup.at("grains_in_zone").get<int>(), std::stoi(last.at("grains_in_zone")));
   EXPECT_EQ(j.at("grains").get<double>(), std::stod(last.at("grains_in_zone")));
-  // steps.csv's wire gap is the same distance, written with its shortest exact digits.
-  EXPECT_NEAR(setup.at("wire_gap_at_checkpoint_um").get<double>(),
-              std::stod(last.at("wire_gap_um")), 1e-9);
+  // The distance the process recorded at that step, from the same state (the profile
+  // recentred on the wire); steps.csv and the JSON keep a double's round-trip digits.
+  EXPECT_EQ(setup.at("wire_gap_at_checkpoint_um").get<double>(), std::stod(last.at("wire_gap_um")));
   // The same state twice, and on two threads: the same bytes.
   EXPECT_EQ(checkedJson(runKerf("bench --scene sawing --from " + run.string() +
                                 " --steps 5 --threads 2 --json"),

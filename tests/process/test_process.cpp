@@ -279,7 +279,8 @@ namespace {
 /// place, as a checkpoint of a longer run would hold it: every step record's
 /// `grains_lost` (the records are the only vector of StepRecord) and the process's own
 /// count (the first int after the feed, the first double after the partition records).
-/// The test's check that restoring the untouched process passes shows it finds both.
+/// Had it found only one of them, checkRestored() would refuse the state for the count
+/// and the last record disagreeing, and the replenishing case below would fail.
 struct SetGrainsLost {
   int lost;
   int first = -1;  // the first record's count instead, where >= 0
@@ -291,7 +292,6 @@ struct SetGrainsLost {
     if (first >= 0 && !steps.empty()) steps.front().grainsLost = first;
     records = true;
   }
-  void operator()(std::vector<saw::PartitionRecord>&) {}
   void operator()(double&) { feed = feed || records; }
   void operator()(int& v) {
     if (feed && !count) {

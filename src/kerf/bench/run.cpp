@@ -74,14 +74,13 @@ int threadCurve(const Options& o, const Config& c) {
 
 int run(const Options& o, const Config& c) {
   // The set-up grows faster than the grain count (placing them, the warm-up): say so first.
+  const std::string what = o.scene != "sawing" ? fmt::format("{} grains", o.grains)
+                           : o.from.empty()    ? "preset " + c.name
+                                               : "from " + o.from;
   std::fprintf(stderr,
                "kerf bench: setting up the %s scene (%s) and its warm-up; then %d timed "
                "steps x %d round%s\n",
-               o.scene.c_str(),
-               o.scene != "sawing" ? fmt::format("{} grains", o.grains).c_str()
-               : o.from.empty()    ? ("preset " + c.name).c_str()
-                                   : ("from " + o.from).c_str(),
-               o.steps, o.repeat, o.repeat == 1 ? "" : "s");
+               o.scene.c_str(), what.c_str(), o.steps, o.repeat, o.repeat == 1 ? "" : "s");
   if (!o.threadCurve.empty()) return threadCurve(o, c);
   const int threads = platform::setTeamSize(o.threads);
   const PreparedScene prepared = prepareScene(o, c);

@@ -188,6 +188,13 @@ std::string knownNames() {
   return out;
 }
 
+const PresetSource& preset(std::string_view name) {
+  const PresetSource* p = find(name);
+  if (!p)
+    throw ConfigError(fmt::format("unknown preset '{}'; known presets: {}", name, knownNames()));
+  return *p;
+}
+
 }  // namespace
 
 std::vector<PresetInfo> presets() {
@@ -200,16 +207,9 @@ bool isPreset(std::string_view name) {
   return find(name) != nullptr;
 }
 
-std::string_view presetToml(std::string_view name) {
-  const PresetSource* p = find(name);
-  if (!p)
-    throw ConfigError(fmt::format("unknown preset '{}'; known presets: {}", name, knownNames()));
-  return p->toml;
-}
-
 Config presetConfig(std::string_view name) {
-  const std::string_view text = presetToml(name);  // throws for an unknown name
-  const PresetSource& p = *find(name);
+  const PresetSource& p = preset(name);
+  const std::string_view text = p.toml;
   const std::string source = fmt::format("preset '{}'", name);
   Config config;
   if (p.base.empty()) {
@@ -218,8 +218,8 @@ Config presetConfig(std::string_view name) {
     // The base's values and deviations with this preset's keys on top: a deviation whose
     // key this preset gives back its default drops out, its own deviations are added.
     config = presetConfig(p.base);
-    const std::vector<std::string> inherited = std::move(config.deviations);
-    config.deviations.clear();
+    std::vector<std::string> inherited;
+    inherited.swap(config.deviations);
     applyToml(config, parseToml(text, source), source);
     std::vector<std::string> deviations;
     const Config defaults;

@@ -23,8 +23,6 @@ std::vector<PresetInfo> presets();
 Config presetConfig(std::string_view name);
 /// The preset that `kerf run` / `kerf config` use when given neither preset nor file.
 inline constexpr std::string_view kDefaultPreset = "quick";
-/// The embedded TOML text of a preset (as in presets.cpp); throws ConfigError if unknown.
-std::string_view presetToml(std::string_view name);
 bool isPreset(std::string_view name);
 
 /// What a command line asks for: `[--preset NAME] [CONFIG.toml] [--set K=V]...`.

@@ -14,6 +14,14 @@ std::string checkpointConfigToml(const std::filesystem::path& dir) {
   return toml;
 }
 
+Config checkpointConfig(const std::string& savedToml, const std::string& file,
+                        const std::vector<std::string>& sets) {
+  Config config = config::parseConfig(savedToml, file);
+  for (const auto& set : sets) config::applyOverride(config, set);
+  config::validate(config, file + (sets.empty() ? "" : " + --set"));
+  return config;
+}
+
 std::vector<std::string> differencesFromCheckpoint(const Config& config,
                                                    const std::string& savedToml) {
   Config saved;

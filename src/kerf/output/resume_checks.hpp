@@ -14,6 +14,11 @@ namespace kerf::output {
 /// first item). Throws CheckpointError when the file does not load.
 std::string checkpointConfigToml(const std::filesystem::path& dir);
 
+/// The config of the checkpoint's TOML text `savedToml` (read from `file`, which names it
+/// in errors) with `sets` (--set KEY=VALUE) on top, validated. Throws config::ConfigError.
+Config checkpointConfig(const std::string& savedToml, const std::string& file,
+                        const std::vector<std::string>& sets);
+
 /// "key = value (checkpoint: saved)" for every key in which `config` differs from the
 /// checkpoint's `savedToml`, compared by value as loadRunCheckpoint() does ("" entries
 /// never; an empty list when they agree).
