@@ -474,6 +474,30 @@ def length_stiffness():
     return table
 
 
+def rate_memory():
+    """The rate memory against the landing of the wire: the default (0.1 MPa, narrow start,
+    seeds 1-2) with removal.rate_memory_steps 100 against the same seeds with the default's
+    30 (rate_memory_steps.csv: their steps.csv rows): when the wire first closes in and
+    lands over each whole run, and the runs side by side at the last step that all reached."""
+    rows = read("rate_memory_steps.csv")
+    runs = groups(rows, ["removal.rate_memory_steps", "grains.seed"])
+    last = min(max(int(r["step"]) for r in rs) for rs in runs.values())
+    table = [f"| removal.rate_memory_steps | seed | steps run | first step with the wire "
+             f"within 4 µm of the front | first step the wire carries load | steps it carries "
+             f"load, of {last - WINDOW_STEPS + 1}–{last} | kerf width at step {last} [µm] | "
+             f"feed at step {last} [µm] |", "|---|---|---|---|---|---|---|---|"]
+    for (memory, seed), rs in sorted(runs.items(), key=lambda kv: (-int(kv[0][0]), kv[0][1])):
+        near = next((r["step"] for r in rs if float(r["wire_gap_um"]) < 4), "–")
+        load = next((r["step"] for r in rs if float(r["wire_load_share"]) > 0), "–")
+        run = len(rs)
+        rs = [r for r in rs if int(r["step"]) <= last]
+        bearing = sum(1 for r in rs[-WINDOW_STEPS:] if float(r["wire_load_share"]) > 0)
+        end = rs[-1]
+        table.append(f"| {memory} | {seed} | {run} | {near} | {load} | {bearing} | "
+                     f"{float(end['kerf_width_um']):.1f} | {float(end['feed_um']):.1f} |")
+    return table
+
+
 def main(out):
     out.mkdir(parents=True, exist_ok=True)
     removal = "run removal [µm³/s]"
@@ -592,6 +616,7 @@ def main(out):
     tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
+    tables["rate_memory"] = rate_memory()
 
     tables["run_costs"] = run_costs()
 

@@ -34,6 +34,7 @@ inline void expectSameConfig(const Config& a, const Config& b) {
   EXPECT_EQ(a.wire.sides, b.wire.sides);
   EXPECT_EQ(a.contact.overlap_abort_fraction, b.contact.overlap_abort_fraction);
   EXPECT_EQ(a.wire.damping_time_s, b.wire.damping_time_s);
+  EXPECT_EQ(a.wire.inertia_length_mm, b.wire.inertia_length_mm);
   EXPECT_EQ(a.ingot.flank_partitions, b.ingot.flank_partitions);
   EXPECT_EQ(a.ingot.front_partitions, b.ingot.front_partitions);
   EXPECT_EQ(a.ingot.thickness_um, b.ingot.thickness_um);
@@ -108,6 +109,7 @@ inline Config everyFieldChanged() {
   c.wire.sides = 32;
   c.contact.overlap_abort_fraction = 0.5;
   c.wire.damping_time_s = 3.3e-7;
+  c.wire.inertia_length_mm = 2.5;
   c.ingot.flank_partitions = 6;
   c.ingot.front_partitions = 21;
   c.ingot.thickness_um = 12.5;

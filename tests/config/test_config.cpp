@@ -68,6 +68,7 @@ TEST(Presets, PaperIsTheModelsBaselineWithOnlyNumericsChanged) {
   EXPECT_EQ(c.wire.pressure_MPa, 0.1);
   EXPECT_EQ(c.wire.sides, 64);
   EXPECT_EQ(c.wire.damping_time_s, 2e-6);
+  EXPECT_EQ(c.wire.inertia_length_mm, 0.0);  // the cell's own length
   EXPECT_EQ(c.ingot.flank_partitions, 8);
   EXPECT_EQ(c.ingot.front_partitions, 25);
   EXPECT_EQ(c.ingot.thickness_um, 10.0);
@@ -264,7 +265,7 @@ TEST(ConfigToml, KeysMatchTheConfigSections) {
             (std::vector<std::string>{"domain", "grains", "wire", "ingot", "slurry", "contact",
                                       "integrator", "removal", "process", "output"}));
   // 2 top-level keys + every field of the struct (counted by hand in saw/config.hpp).
-  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 6 + 8 + 2 + 14 + 1 + 12 + 12 + 2);
+  EXPECT_EQ(configKeys().size(), 2u + 1 + 17 + 7 + 8 + 2 + 14 + 1 + 12 + 12 + 2);
 }
 
 // ---------------------------------------------------------------------------------------
@@ -368,6 +369,7 @@ TEST(ConfigErrors, OutOfRangeNamesKeyValueAndAllowed) {
       {"wire", "sides", "2", "an integer in [3, 4096]"},
       {"wire", "sides", "2147483647", "an integer in [3, 4096]"},
       {"wire", "damping_time_s", "0", "in [1e-09, 1] s"},
+      {"wire", "inertia_length_mm", "-1", "in [0, 100] mm"},
       {"grains", "count", "0", "an integer in [1, 1000000]"},
       {"grains", "count", "3000000000", "an integer in [1, 1000000]"},
       {"grains", "seed", "-1", "an integer in [0, 9007199254740992]"},

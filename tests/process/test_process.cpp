@@ -66,6 +66,24 @@ TEST(ProcessSlow, PaperInitialVolumeFractionIsAsReported) {
   EXPECT_NEAR(p.setup().lappingForce, 0.014, 1e-12);
 }
 
+TEST(Process, TheWiresInertiaLengthSetsItsMassAndDamperNotItsLappingForce) {
+  // M = rho_steel pi r_w^2 L_m (docs/MODEL.md 6), L_m the cell's length unless
+  // wire.inertia_length_mm is set, and c = M / tau_w; F_L = p d_w L stays the cell's.
+  Config c = tinyConfig();
+  c.process.period_us = 0.001;
+  const saw::SawingProcess cell(c);
+  c.wire.inertia_length_mm = 1.0;  // the paper's cell length
+  const saw::SawingProcess longer(c);
+  const double L = c.domain.length_mm * 1e-3, r = 0.5 * c.wire.diameter_um * 1e-6;
+  const double rho = dem::kMaterials[dem::kSteel].density;
+  // Relative 1e-15: one product of the same factors, in another order at most.
+  auto near = [](double a, double b) { return std::abs(a - b) <= 1e-15 * std::abs(b); };
+  EXPECT_TRUE(near(cell.setup().wireMass, rho * std::numbers::pi * r * r * L));
+  EXPECT_TRUE(near(longer.setup().wireMass, rho * std::numbers::pi * r * r * 1e-3));
+  EXPECT_TRUE(near(longer.world().wire().damping, longer.setup().wireMass / c.wire.damping_time_s));
+  EXPECT_EQ(longer.setup().lappingForce, cell.setup().lappingForce);
+}
+
 TEST(ProcessSlow, DensePackingsArePlacedLargestFirstWithoutOverlap) {
   // tiny's 120 grains fill 7.6 % of its gap in random order; twice as many (the paper's 9600
   // against 4800) jam random sequential addition, and the placement starts again with the

@@ -271,11 +271,12 @@ TEST(RunCliSlow, BranchContinuesASavedStateUnderChangedModelKeys) {
   const CliResult branch =
       runKerfCli("run --resume --branch --out " + out.string() +
                  " --set removal.critical_force_mN=0.2 --set process.max_steps=3"
-                 " --set integrator.long_step_ratio=4 --quiet");
+                 " --set integrator.long_step_ratio=4 --set wire.inertia_length_mm=0.5 --quiet");
   ASSERT_EQ(branch.code, 0) << branch.output();
   const std::string branched = kerf::platform::readFile(out / "config.toml");
   EXPECT_NE(branched.find("critical_force_mN = 0.2"), std::string::npos);
   EXPECT_NE(branched.find("long_step_ratio = 4"), std::string::npos);
+  EXPECT_NE(branched.find("inertia_length_mm = 0.5"), std::string::npos);
   const auto summary = nlohmann::json::parse(kerf::platform::readFile(out / "summary.json"));
   EXPECT_EQ(summary["steps"], 3);
   // The first two steps are the saved run's, bit for bit.

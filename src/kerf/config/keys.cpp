@@ -170,6 +170,12 @@ const std::vector<KeySpec>& registry() {
       // the paper's 2 us / 2000 (implicit, any dt) to 1 s (undamped over any run)
       {KERF_KEY(wire, damping_time_s), "s", "lateral damping time tau_w of the wire, c = M/tau_w",
        closed(1e-9, 1)},
+      // 0 (the cell's length) to 100 mm, beyond the few mm a transverse wave of the wire
+      // reaches during one grain contact (docs/MODEL.md 6)
+      {KERF_KEY(wire, inertia_length_mm), "mm",
+       "length of wire whose mass M the cell's wire has (its damper c = M/tau_w); 0 = "
+       "domain.length_mm, the cell's own",
+       closed(0, 100)},
       {KERF_KEY(wire, ingot_removal), "",
        "what a wire-ingot contact removes: preston (as much per unit normal impulse as the "
        "run's grains remove per unit of theirs) or none (it only carries load)",

@@ -272,14 +272,16 @@ int loadRunCheckpoint(const fs::path& dir, saw::SawingProcess& process, bool bra
     saved.wire.speed_m_s = now.wire.speed_m_s;
     saved.wire.pressure_MPa = now.wire.pressure_MPa;
     saved.wire.damping_time_s = now.wire.damping_time_s;
+    saved.wire.inertia_length_mm = now.wire.inertia_length_mm;
     saved.wire.ingot_removal = now.wire.ingot_removal;
     saved.ingot.update = now.ingot.update;
     if (config::toToml(saved) != config::toToml(now))
-      throw CheckpointError("checkpoint in " + dir.string() +
-                            ": --branch may change only contact, integrator, removal, process "
-                            "and output keys, ingot.update and the wire's speed, pressure, "
-                            "damping and ingot_removal; the others shape the saved state and "
-                            "must stay");
+      throw CheckpointError(
+          "checkpoint in " + dir.string() +
+          ": --branch may change only contact, integrator, removal, process "
+          "and output keys, ingot.update and the wire's speed, pressure, "
+          "damping, inertia_length_mm and ingot_removal; the others shape the saved state and "
+          "must stay");
   } else if (config::toToml(config::parseConfig(toml, "the checkpoint's config")) !=
              config::toToml(process.config())) {
     // Compared by value, re-rendered by this kerf: a checkpoint stays resumable when only

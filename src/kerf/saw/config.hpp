@@ -50,6 +50,10 @@ struct WireConfig {
   double pressure_MPa = 0.1;
   int sides = 64;
   double damping_time_s = 2e-6;  // tau_w, c = M / tau_w
+  /// The length of wire whose mass M (and so whose damper c = M / tau_w) the cell's rigid
+  /// wire has [mm]; 0: the cell's own length, domain.length_mm (the paper). The lapping
+  /// force stays p d_w L of the cell (docs/MODEL.md 6, "Motion").
+  double inertia_length_mm = 0.0;
   /// What a wire-ingot contact removes (MODEL.md 2 leaves it to kerf): "preston" (the
   /// contact stands for the unresolved fines and film between wire and ingot and removes,
   /// per unit of normal impulse, what the run's resolved grains remove per unit of their

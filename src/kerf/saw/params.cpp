@@ -81,6 +81,8 @@ ProcessParams::ProcessParams(const Config& c) : seed(c.grains.seed) {
   wireSides = c.wire.sides;
   wireSpeed = c.wire.speed_m_s;
   wireDampingTime = c.wire.damping_time_s;
+  wireInertiaLength =
+      c.wire.inertia_length_mm > 0.0 ? c.wire.inertia_length_mm * 1e-3 : periodLength;
   lappingForce = c.wire.pressure_MPa * 1e6 * c.wire.diameter_um * kUm * periodLength;
   initialGap = c.ingot.initial_gap_um * kUm;
   initialSideGap = c.ingot.side_gap_ratio * initialGap;

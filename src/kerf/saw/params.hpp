@@ -115,11 +115,12 @@ struct ProcessParams {
 
   double periodLength = 0.0;  // L [m]
   // The wire (MODEL.md 6).
-  double wireRadius = 0.0;       // d_w / 2 [m]
-  int wireSides = 64;            // of the prism
-  double wireSpeed = 0.0;        // along z [m/s]
-  double wireDampingTime = 0.0;  // tau_w [s]
-  double lappingForce = 0.0;     // F_L = p d_w L towards the front (+y) [N]
+  double wireRadius = 0.0;         // d_w / 2 [m]
+  int wireSides = 64;              // of the prism
+  double wireSpeed = 0.0;          // along z [m/s]
+  double wireDampingTime = 0.0;    // tau_w [s]
+  double wireInertiaLength = 0.0;  // the length whose mass the wire has (L unless set) [m]
+  double lappingForce = 0.0;       // F_L = p d_w L towards the front (+y) [N]
   // The ingot and its profile.
   double initialGap = 0.0;      // R0 - d_w / 2 [m]
   double initialSideGap = 0.0;  // the same at the sides (ingot.side_gap_ratio) [m]

@@ -148,7 +148,7 @@ void addWire(const ProcessParams& p, double zMargin, dem::World& world, SetupInf
   wirePiece.spansZ = true;
   world.pieces().push_back(wirePiece);
   dem::WireState& w = world.wire();
-  w.mass = dem::kMaterials[dem::kSteel].density * M_PI * rw * rw * L;
+  w.mass = dem::kMaterials[dem::kSteel].density * M_PI * rw * rw * p.wireInertiaLength;
   w.damping = w.mass / p.wireDampingTime;
   w.position = Vec3(0, 0, 0.5 * L);
   w.velocity = Vec3(0, 0, p.wireSpeed);
