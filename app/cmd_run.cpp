@@ -50,7 +50,8 @@ void setupRun(CLI::App& root, int* code) {
   sub->add_flag("--branch", opts->branch,
                 "with --resume: continue under changed contact, integrator, removal, process or "
                 "output keys, "
-                "ingot.update or the wire's speed, pressure, damping or ingot_removal (--set), "
+                "ingot.update or the wire's speed, pressure, damping, inertia_length_mm or "
+                "ingot_removal (--set), "
                 "e.g. a stiffness check from one saved state; copy DIR first");
   sub->add_flag("--quiet", opts->quiet, "no progress output");
   sub->callback([opts, code, out] {

@@ -263,9 +263,10 @@ def width_starts_front(path):
 
 
 def pressure_widths(path):
-    """The widths at 0.1 and 0.7 MPa on the default (docs/data/pressure_widths_*.csv: steps.csv
-    rows and summary.json fields of three seeds each): a figure of the kerf width against
-    step and a table of where the runs end, with the differences 0.7 - 0.1 MPa."""
+    """The widths against pressure on the default (docs/data/pressure_widths_*.csv: steps.csv
+    rows and summary.json fields of three seeds a pressure): a figure of the kerf width
+    against step and a table of where the runs end, with the difference between the highest
+    and the lowest pressure."""
     rows = read("pressure_widths_steps.csv")
     ends = read("pressure_widths_summary.csv")
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -298,13 +299,33 @@ def pressure_widths(path):
             f"{np.mean(column(rs, 'front_events_per_partition_step_mean')):.2f} | "
             f"{rng('window_event_force_p50_mN')} / {rng('window_event_force_p90_mN')} / "
             f"{rng('window_event_force_max_mN')} |")
-    if len(final) == 2:
-        (lo, wl), (hi, wh) = sorted(final.items(), key=lambda kv: float(kv[0]))
+    if len(final) >= 2:
+        ordered = sorted(final.items(), key=lambda kv: float(kv[0]))
+        (lo, wl), (hi, wh) = ordered[0], ordered[-1]
         (ml, el), (mh, eh) = stats(wl), stats(wh)
         table.append("")
         table.append(f"Difference of the kerf widths at the end, {hi} − {lo} MPa (all runs, "
                      f"stationary or not): {fmt(mh - ml, math.hypot(el, eh))} µm.")
     return table
+
+
+def pressure_preston():
+    """Preston's coefficient on the default from the pressure runs that stop as stationary
+    sawing (docs/data/pressure_widths_summary.csv, 5 m/s): v_eq / v_w and
+    k_p = v_eq / (p v_w) per pressure (one run: its value, without an interval)."""
+    rows = [r for r in read("pressure_widths_summary.csv")
+            if r["stop_reason"] == "stationary_sawing"]
+    v_w = 5.0
+    out = ["| p [MPa] | stationary runs | v_eq [µm/s] | v_eq / v_w | k_p [Pa⁻¹] |",
+           "|---|---|---|---|---|"]
+    for (p_mpa,), rs in sorted(groups(rows, ["wire.pressure_MPa"]).items(),
+                               key=lambda kv: float(kv[0][0])):
+        veq = column(rs, "equivalent_feed_rate_um_s")
+        m, e = stats(veq)
+        km, ke = stats([v * 1e-6 / (float(p_mpa) * 1e6 * v_w) for v in veq])
+        kp = f"{km:.2g} ± {ke:.1g}" if len(rs) > 1 else f"{km:.2g}"
+        out.append(f"| {p_mpa} | {len(rs)} | {fmt(m, e)} | {m * 1e-6 / v_w:.2g} | {kp} |")
+    return out
 
 
 def default_rates(rows):
@@ -444,14 +465,32 @@ def run_costs():
     return table
 
 
+def force_scale_cells(steps, forces, length):
+    """The cells of one row of the force-scale tables: events a step, events per front
+    partition a step, the event force's median / p90 / largest, the largest over F_L (at
+    0.1 MPa) and the grains' removal a step per mm of wire, from STEPS (steps.csv rows) and
+    FORCES (the events' max_force_mN) of branches at one setting, the first step after the
+    change left out."""
+    front = 25  # ingot.front_partitions of every run here
+    pooled = [r for r in steps if int(r["step"]) > int(r["from_step"]) + 1]
+    f = np.asarray([float(e["max_force_mN"]) for e in forces
+                    if int(e["step"]) > int(e["from_step"]) + 1])
+    ev = stats(column(pooled, "events"))
+    v0 = stats(column(pooled, "removed_volume_um3", 1 / length))
+    f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
+    q = np.quantile(f, [0.5, 0.9]) if len(f) else [float("nan")] * 2
+    return (f"{fmt(*ev)} | {ev[0] / front:.2f} | {q[0]:.2f} / {q[1]:.2f} / {f.max():.1f} | "
+            f"{f.max() / f_lap:.1f} | {fmt(*v0)}")
+
+
 def length_stiffness():
     """Event forces and removal against the cell length L and the contact stiffness, at
     0.1 MPa: saved states of the default (L = 0.1 mm, seeds 1-3) and of 0.3 mm runs with the
     thresholds scaled with L (seeds 1-2), each continued 9 steps at stiffness 0.04 and 1
     (dt_safety 0.2; length_stiffness_*.csv), the first step after the change left out."""
     steps = read("length_stiffness_steps.csv")
-    events = read("length_stiffness_events.csv")
-    front = 25  # ingot.front_partitions of every run here
+    events = groups(read("length_stiffness_events.csv"),
+                    ["domain.length_mm", "contact.stiffness_scale"])
     table = ["| L [mm] | stiffness | seeds | dt [ps] | events / step | events per front "
              "partition / step | event force median / p90 / largest [mN] | largest / F_L | "
              "grains' V0 / step per mm of wire [µm³/mm] |",
@@ -459,18 +498,35 @@ def length_stiffness():
     by = groups(steps, ["domain.length_mm", "contact.stiffness_scale"])
     for key in sorted(by, key=lambda k: (float(k[0]), float(k[1]))):
         rows, length, k = by[key], float(key[0]), key[1]
-        pooled = [r for r in rows if int(r["step"]) > int(r["from_step"]) + 1]
-        f = np.asarray([float(e["max_force_mN"]) for e in events
-                        if (e["domain.length_mm"], e["contact.stiffness_scale"]) == key
-                        and int(e["step"]) > int(e["from_step"]) + 1])
-        ev = stats(column(pooled, "events"))
-        v0 = stats(column(pooled, "removed_volume_um3", 1 / length))
-        dt = np.mean(column(pooled, "time_step_s")) * 1e12
-        f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
-        q = np.quantile(f, [0.5, 0.9]) if len(f) else [float("nan")] * 2
+        dt = np.mean(column(rows, "time_step_s")) * 1e12
         table.append(f"| {length:g} | {k} | {len(set(r['base'] for r in rows))} | {dt:.0f} | "
-                     f"{fmt(*ev)} | {ev[0] / front:.2f} | {q[0]:.2f} / {q[1]:.2f} / "
-                     f"{f.max():.1f} | {f.max() / f_lap:.1f} | {fmt(*v0)} |")
+                     f"{force_scale_cells(rows, events.get(key, []), length)} |")
+    return table
+
+
+def inertia_length():
+    """The wire's inertia length L_m against the cell length: the default's saved states
+    (L = 0.1 mm, seeds 1-3) continued 9 steps with wire.inertia_length_mm 0.3 and 1 at
+    stiffness 0.04 and 1 (inertia_length_*.csv), beside the rows of the L table
+    (length_stiffness_*.csv, L_m = L)."""
+    keys = ["domain.length_mm", "wire.inertia_length_mm", "contact.stiffness_scale"]
+    steps = read("inertia_length_steps.csv")
+    events = read("inertia_length_events.csv")
+    for r in read("length_stiffness_steps.csv"):
+        steps.append(dict(r, **{"wire.inertia_length_mm": r["domain.length_mm"]}))
+    for r in read("length_stiffness_events.csv"):
+        events.append(dict(r, **{"wire.inertia_length_mm": r["domain.length_mm"]}))
+    ev = groups(events, keys)
+    table = ["| stiffness | L [mm] | L_m [mm] | seeds | events / step | events per front "
+             "partition / step | event force median / p90 / largest [mN] | largest / F_L | "
+             "grains' V0 / step per mm of wire [µm³/mm] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    by = groups(steps, keys)
+    for key in sorted(by, key=lambda k: (float(k[2]), float(k[0]), float(k[1]))):
+        rows, length = by[key], float(key[0])
+        table.append(f"| {key[2]} | {length:g} | {float(key[1]):g} | "
+                     f"{len(set(r['base'] for r in rows))} | "
+                     f"{force_scale_cells(rows, ev.get(key, []), length)} |")
     return table
 
 
@@ -614,9 +670,12 @@ def main(out):
     tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
     tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
     tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
+    tables["pressure_preston"] = pressure_preston()
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
     tables["rate_memory"] = rate_memory()
+    if (DATA / "inertia_length_steps.csv").exists():
+        tables["inertia_length"] = inertia_length()
 
     tables["run_costs"] = run_costs()
 
