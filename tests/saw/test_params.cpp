@@ -46,6 +46,9 @@ TEST(ProcessParams, ConvertEveryUserUnitOnce) {
   EXPECT_EQ(p.rateMemorySteps, 1);
   EXPECT_EQ(p.footprintDiameters, 0.0);
   ASSERT_NE(p.grains.grit, nullptr);
+  EXPECT_EQ(p.wireInertiaLength, p.periodLength);  // 0: the cell's own length
+  c.wire.inertia_length_mm = 2.5;
+  EXPECT_TRUE(near(ProcessParams(c).wireInertiaLength, 2.5e-3));
 }
 
 TEST(ProcessParams, WireFrictionSetsTheGrainWirePairsOnly) {
