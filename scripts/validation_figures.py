@@ -262,28 +262,30 @@ def width_starts_front(path):
     return table
 
 
-def pressure_widths(path):
-    """The widths against pressure on the default (docs/data/pressure_widths_*.csv: steps.csv
-    rows and summary.json fields of three seeds a pressure): a figure of the kerf width
-    against step and a table of where the runs end, with the difference between the highest
-    and the lowest pressure."""
-    rows = read("pressure_widths_steps.csv")
-    ends = read("pressure_widths_summary.csv")
+def widths_against(path, stem, key, header, title):
+    """The widths against one key on the default (docs/data/STEM_steps.csv and
+    STEM_summary.csv: steps.csv rows and summary.json fields of three seeds a value, the
+    key's value in the column named KEY without its section in the steps): a figure of the
+    kerf width against step and a table of where the runs end, with the difference between
+    the highest and the lowest value. HEADER names the key's column, "p [MPa]"."""
+    rows = read(f"{stem}_steps.csv")
+    ends = read(f"{stem}_summary.csv")
+    unit = header[header.index("[") + 1:-1]
     fig, ax = plt.subplots(figsize=(6, 4))
     colours = {}
-    for (p_mpa, seed), rs in groups(rows, ["pressure_MPa", "seed"]).items():
-        label = None if p_mpa in colours else f"{p_mpa} MPa"
-        c = colours.setdefault(p_mpa, f"C{len(colours)}")
+    for (value, seed), rs in groups(rows, [key.split(".")[1], "seed"]).items():
+        label = None if value in colours else f"{value} {unit}"
+        c = colours.setdefault(value, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
-    save_step_plot(fig, ax, path, "quick (carried contact geometry), 5 m/s, 3 seeds a pressure")
-    table = ["| p [MPa] | seeds | stationary | kerf width at the end, all runs [µm] | "
+    save_step_plot(fig, ax, path, title)
+    table = [f"| {header} | seeds | stationary | kerf width at the end, all runs [µm] | "
              "kerf width, stationary runs [µm] | crack − kerf at the end [µm] | "
              "wire on the ingot, of 30 window steps | sine max / feed rate | v_eq / feed rate | "
              "events per front partition and step (mean) | window event force p50 / p90 / "
              "max [mN] (ranges over the runs) |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     final = {}
-    for (p_mpa,), rs in groups(ends, ["wire.pressure_MPa"]).items():
+    for (p_mpa,), rs in sorted(groups(ends, [key]).items(), key=lambda kv: float(kv[0][0])):
         done = [r for r in rs if r["stop_reason"] == "stationary_sawing"]
         final[p_mpa] = column(rs, "kerf_width_um")
         margin = [float(r["crack_width_um"]) - float(r["kerf_width_um"]) for r in rs]
@@ -304,7 +306,7 @@ def pressure_widths(path):
         (lo, wl), (hi, wh) = ordered[0], ordered[-1]
         (ml, el), (mh, eh) = stats(wl), stats(wh)
         table.append("")
-        table.append(f"Difference of the kerf widths at the end, {hi} − {lo} MPa (all runs, "
+        table.append(f"Difference of the kerf widths at the end, {hi} − {lo} {unit} (all runs, "
                      f"stationary or not): {fmt(mh - ml, math.hypot(el, eh))} µm.")
     return table
 
@@ -530,26 +532,27 @@ def inertia_length():
     return table
 
 
-def rate_memory():
-    """The rate memory against the landing of the wire: the default (0.1 MPa, narrow start,
-    seeds 1-2) with removal.rate_memory_steps 100 against the same seeds with the default's
-    30 (rate_memory_steps.csv: their steps.csv rows): when the wire first closes in and
-    lands over each whole run, and the runs side by side at the last step that all reached."""
-    rows = read("rate_memory_steps.csv")
-    runs = groups(rows, ["removal.rate_memory_steps", "grains.seed"])
+def landing(name, key, default):
+    """One key against the landing of the wire: the default (0.1 MPa, narrow start) with KEY
+    changed against the same seeds with the default's value DEFAULT (docs/data/NAME: their
+    steps.csv rows, KEY and grains.seed in front): when the wire first closes in and lands
+    over each whole run, and the runs side by side at the last step that all reached."""
+    rows = read(name)
+    runs = groups(rows, [key, "grains.seed"])
     last = min(max(int(r["step"]) for r in rs) for rs in runs.values())
-    table = [f"| removal.rate_memory_steps | seed | steps run | first step with the wire "
+    table = [f"| {key} | seed | steps run | first step with the wire "
              f"within 4 µm of the front | first step the wire carries load | steps it carries "
              f"load, of {last - WINDOW_STEPS + 1}–{last} | kerf width at step {last} [µm] | "
              f"feed at step {last} [µm] |", "|---|---|---|---|---|---|---|---|"]
-    for (memory, seed), rs in sorted(runs.items(), key=lambda kv: (-int(kv[0][0]), kv[0][1])):
+    for (value, seed), rs in sorted(runs.items(),
+                                    key=lambda kv: (float(kv[0][0]) == default, kv[0][1])):
         near = next((r["step"] for r in rs if float(r["wire_gap_um"]) < 4), "–")
         load = next((r["step"] for r in rs if float(r["wire_load_share"]) > 0), "–")
         run = len(rs)
         rs = [r for r in rs if int(r["step"]) <= last]
         bearing = sum(1 for r in rs[-WINDOW_STEPS:] if float(r["wire_load_share"]) > 0)
         end = rs[-1]
-        table.append(f"| {memory} | {seed} | {run} | {near} | {load} | {bearing} | "
+        table.append(f"| {value} | {seed} | {run} | {near} | {load} | {bearing} | "
                      f"{float(end['kerf_width_um']):.1f} | {float(end['feed_um']):.1f} |")
     return table
 
@@ -669,11 +672,13 @@ def main(out):
     tables["width_starts"] = width_starts_plot(out / "width_starts_kerf_width.png")
     tables["default_rates"] = default_rates(read("width_starts_summary.csv"))
     tables["width_starts_front"] = width_starts_front(out / "width_starts_front.png")
-    tables["pressure_widths"] = pressure_widths(out / "pressure_widths_kerf_width.png")
+    tables["pressure_widths"] = widths_against(
+        out / "pressure_widths_kerf_width.png", "pressure_widths", "wire.pressure_MPa", "p [MPa]",
+        "quick (carried contact geometry), 5 m/s, 3 seeds a pressure")
     tables["pressure_preston"] = pressure_preston()
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
-    tables["rate_memory"] = rate_memory()
+    tables["rate_memory"] = landing("rate_memory_steps.csv", "removal.rate_memory_steps", 30)
     if (DATA / "inertia_length_steps.csv").exists():
         tables["inertia_length"] = inertia_length()
 
