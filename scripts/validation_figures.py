@@ -557,6 +557,36 @@ def landing(name, key, default):
     return table
 
 
+def first_steps():
+    """The `paper` preset's first process steps beside the default's (first_steps_*.csv:
+    steps 1-4 of a paper run from the start, seed 1, and of the default's carried runs,
+    seeds 1-3, all at 0.1 MPa and 5 m/s): events, the event forces, the wire's gap and the
+    removal, per step and per unit of wire and DEM time."""
+    steps = read("first_steps_steps.csv")
+    events = groups(read("first_steps_events.csv"), ["preset"])
+    period_us = {"paper": 25.0, "quick": 5.0}  # process.period_us of the two presets
+    front = 25  # ingot.front_partitions of both
+    table = ["| preset | L [mm] | ΔT [µs] | runs | events / step | events per front partition "
+             "/ step | events per µs and mm of wire | event force median / p90 / largest [mN] "
+             "| largest / F_L | wire gap [µm] | grains' V0 / step per mm of wire [µm³/mm] |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for (preset,), rows in groups(steps, ["preset"]).items():
+        length = float(rows[0]["domain.length_mm"])
+        f = np.asarray([float(e["max_force_mN"]) for e in events.get((preset,), [])])
+        ev = stats(column(rows, "events"))
+        v0 = stats(column(rows, "removed_volume_um3", 1 / length))
+        gap = column(rows, "wire_gap_um")
+        f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
+        q = np.quantile(f, [0.5, 0.9])
+        table.append(
+            f"| `{preset}` | {length:g} | {period_us[preset]:g} | "
+            f"{len(set(r['grains.seed'] for r in rows))} | {fmt(*ev)} | {ev[0] / front:.2f} | "
+            f"{ev[0] / period_us[preset] / length:.1f} | {q[0]:.2f} / {q[1]:.2f} / "
+            f"{f.max():.1f} | {f.max() / f_lap:.1f} | {min(gap):.1f}–{max(gap):.1f} | "
+            f"{fmt(*v0)} |")
+    return table
+
+
 def main(out):
     out.mkdir(parents=True, exist_ok=True)
     removal = "run removal [µm³/s]"
@@ -678,6 +708,7 @@ def main(out):
     tables["pressure_preston"] = pressure_preston()
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
+    tables["first_steps"] = first_steps()
     tables["rate_memory"] = landing("rate_memory_steps.csv", "removal.rate_memory_steps", 30)
     if (DATA / "inertia_length_steps.csv").exists():
         tables["inertia_length"] = inertia_length()
