@@ -147,9 +147,13 @@ TEST(StopRule, StationarySawingNeedsTheWireOffTheIngot) {
   const StopCheck resting = stop(c, records(40, 4, 1e-6, 0.0, 2e-6));
   EXPECT_FALSE(resting.stationary);
   EXPECT_NE(resting.reason.find("in 4 of 30 window steps"), std::string::npos) << resting.reason;
-  // The message names the share the rule used (0.1), not a fixed one.
-  EXPECT_NE(resting.reason.find("wire_bearing_share = 0.1 of"), std::string::npos)
+  // The message says what counted: by default any load through the contact; a share the
+  // rule was given is named.
+  EXPECT_NE(resting.reason.find("or carried load through it) in 4"), std::string::npos)
       << resting.reason;
+  c.process.wire_bearing_share = 0.1;
+  const StopCheck share = stop(c, records(40, 4, 1e-6, 0.0, 2e-6));
+  EXPECT_NE(share.reason.find("wire_bearing_share = 0.1 of"), std::string::npos) << share.reason;
 }
 
 TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
@@ -160,10 +164,15 @@ TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // a measured run's seed 3
   EXPECT_FALSE(stop(c, steps).stationary);
-  c.process.wire_bearing_share = 0.5;  // the earlier rule (0.5): passes
+  c.process.wire_bearing_share = 0.5;  // the earliest rule (0.5): passes
   EXPECT_TRUE(stop(c, steps).stationary);
+  // A wire that touches the ingot while the grains carry 95 % of the load: by default
+  // (0, any load counts) it rests; the earlier 0.1 let it pass, and with it a measured
+  // 0.5 MPa run whose wire brushed the front in 7 of 30 window steps, 0.01 um off it.
+  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;
+  c.process.wire_bearing_share = 0.0;
+  EXPECT_FALSE(stop(c, steps).stationary);
   c.process.wire_bearing_share = 0.1;
-  for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;  // the grains carry 95 %
   EXPECT_TRUE(stop(c, steps).stationary);
 }
 

@@ -343,7 +343,7 @@ const std::vector<KeySpec>& registry() {
       // a share of the lapping load (1: only a step that ends on the ingot counts)
       {KERF_KEY(process, wire_bearing_share), "",
        "a step counts as the wire resting on the ingot when the wire-ingot contact carried "
-       "more than this share of the lapping load (or the step ended on it)",
+       "more than this share of the lapping load (or the step ended on it); 0 = any load",
        closed(0, 1)},
       // 500x the default 0.2 (1 already allows the whole feed)
       {KERF_KEY(process, max_front_lag_fraction), "",
