@@ -706,6 +706,10 @@ def main(out):
         out / "pressure_widths_kerf_width.png", "pressure_widths", "wire.pressure_MPa", "p [MPa]",
         "quick (carried contact geometry), 5 m/s, 3 seeds a pressure")
     tables["pressure_preston"] = pressure_preston()
+    tables["speed_widths"] = widths_against(
+        out / "speed_widths_kerf_width.png", "speed_widths", "wire.speed_m_s", "v_w [m/s]",
+        "quick (carried contact geometry), 0.1 MPa, 5 and 20 m/s")
+    tables["footprint"] = landing("footprint_steps.csv", "removal.footprint_diameters", 3)
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
     tables["first_steps"] = first_steps()
