@@ -467,6 +467,15 @@ def run_costs():
     return table
 
 
+def force_cells(forces, length):
+    """The event force's median / p90 / largest [mN] and the largest over F_L = p d_w L at
+    0.1 MPa, for a cell of LENGTH mm: two cells of a table."""
+    f = np.asarray(forces, dtype=float)
+    f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # [mN]
+    q = np.quantile(f, [0.5, 0.9]) if len(f) else [float("nan")] * 2
+    return f"{q[0]:.2f} / {q[1]:.2f} / {f.max():.1f} | {f.max() / f_lap:.1f}"
+
+
 def force_scale_cells(steps, forces, length):
     """The cells of one row of the force-scale tables: events a step, events per front
     partition a step, the event force's median / p90 / largest, the largest over F_L (at
@@ -475,14 +484,10 @@ def force_scale_cells(steps, forces, length):
     change left out."""
     front = 25  # ingot.front_partitions of every run here
     pooled = [r for r in steps if int(r["step"]) > int(r["from_step"]) + 1]
-    f = np.asarray([float(e["max_force_mN"]) for e in forces
-                    if int(e["step"]) > int(e["from_step"]) + 1])
+    f = [float(e["max_force_mN"]) for e in forces if int(e["step"]) > int(e["from_step"]) + 1]
     ev = stats(column(pooled, "events"))
     v0 = stats(column(pooled, "removed_volume_um3", 1 / length))
-    f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
-    q = np.quantile(f, [0.5, 0.9]) if len(f) else [float("nan")] * 2
-    return (f"{fmt(*ev)} | {ev[0] / front:.2f} | {q[0]:.2f} / {q[1]:.2f} / {f.max():.1f} | "
-            f"{f.max() / f_lap:.1f} | {fmt(*v0)}")
+    return f"{fmt(*ev)} | {ev[0] / front:.2f} | {force_cells(f, length)} | {fmt(*v0)}"
 
 
 def length_stiffness():
@@ -572,18 +577,15 @@ def first_steps():
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (preset,), rows in groups(steps, ["preset"]).items():
         length = float(rows[0]["domain.length_mm"])
-        f = np.asarray([float(e["max_force_mN"]) for e in events.get((preset,), [])])
+        f = column(events.get((preset,), []), "max_force_mN")
         ev = stats(column(rows, "events"))
         v0 = stats(column(rows, "removed_volume_um3", 1 / length))
         gap = column(rows, "wire_gap_um")
-        f_lap = 0.1e6 * 140e-6 * length * 1e-3 * 1e3  # p d_w L at 0.1 MPa [mN]
-        q = np.quantile(f, [0.5, 0.9])
         table.append(
             f"| `{preset}` | {length:g} | {period_us[preset]:g} | "
             f"{len(set(r['grains.seed'] for r in rows))} | {fmt(*ev)} | {ev[0] / front:.2f} | "
-            f"{ev[0] / period_us[preset] / length:.1f} | {q[0]:.2f} / {q[1]:.2f} / "
-            f"{f.max():.1f} | {f.max() / f_lap:.1f} | {min(gap):.1f}–{max(gap):.1f} | "
-            f"{fmt(*v0)} |")
+            f"{ev[0] / period_us[preset] / length:.1f} | {force_cells(f, length)} | "
+            f"{min(gap):.1f}–{max(gap):.1f} | {fmt(*v0)} |")
     return table
 
 
@@ -714,8 +716,7 @@ def main(out):
     tables["length_stiffness"] = length_stiffness()
     tables["first_steps"] = first_steps()
     tables["rate_memory"] = landing("rate_memory_steps.csv", "removal.rate_memory_steps", 30)
-    if (DATA / "inertia_length_steps.csv").exists():
-        tables["inertia_length"] = inertia_length()
+    tables["inertia_length"] = inertia_length()
 
     tables["run_costs"] = run_costs()
 

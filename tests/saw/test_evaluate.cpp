@@ -164,10 +164,10 @@ TEST(StopRule, AWireCarryingPartOfTheLoadRestsEvenIfTheStepEndsOffTheIngot) {
   auto steps = records(40, 0, 1e-6, 0.0, 2e-6);
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.3;  // a measured run's seed 3
   EXPECT_FALSE(stop(c, steps).stationary);
-  c.process.wire_bearing_share = 0.5;  // the earliest rule (0.5): passes
+  c.process.wire_bearing_share = 0.5;  // a share of 0.5: passes
   EXPECT_TRUE(stop(c, steps).stationary);
   // A wire that touches the ingot while the grains carry 95 % of the load: by default
-  // (0, any load counts) it rests; the earlier 0.1 let it pass, and with it a measured
+  // (0, any load counts) it rests; a share of 0.1 lets it pass, and with it a measured
   // 0.5 MPa run whose wire brushed the front in 7 of 30 window steps, 0.01 um off it.
   for (int s = 30; s < 34; ++s) steps[s].wireLoadShare = 0.05;
   c.process.wire_bearing_share = 0.0;

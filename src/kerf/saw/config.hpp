@@ -169,7 +169,7 @@ struct ProcessConfig {
   double max_wire_contact_fraction = 0.1;
   /// A step counts as the wire resting on the ingot when it ended on it or when the
   /// wire-ingot contact carried more than this share of the lapping load over the period
-  /// (MODEL.md 3, choice; 0: any load at all; 0.1 in kerf 0.3-0.6, 0.5 in kerf 0.2).
+  /// (MODEL.md 3, choice; 0: any load at all, since a share of 0.1 lets a landing wire pass).
   double wire_bearing_share = 0.0;
   /// ... and the front must keep up with the wire: over the window the wire-ingot gap's
   /// least-squares drift may be at most this fraction of the wire's feed, either way

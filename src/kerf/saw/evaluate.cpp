@@ -203,14 +203,12 @@ StopCheck stopCheck(const ProcessParams& p, const std::vector<StepRecord>& steps
   }
   // The wire resting on the ingot is not sawing, however constant the width (MODEL.md 3).
   if (resting > p.stop.maxWireContactFraction * window) {
-    char share[120];
+    char share[120] = "carried load through it";  // wire_bearing_share 0: any load
     if (p.stop.wireBearingShare > 0.0)
       std::snprintf(share, sizeof share,
                     "carried more than process.wire_bearing_share = %g of the lapping load "
                     "through it",
                     p.stop.wireBearingShare);
-    else
-      std::snprintf(share, sizeof share, "carried load through it");
     char text[320];
     std::snprintf(text, sizeof text,
                   "the wire rested on the ingot (ended the step on it, or %s) in %d of %d "
