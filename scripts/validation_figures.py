@@ -262,19 +262,22 @@ def width_starts_front(path):
     return table
 
 
-def widths_against(path, stem, key, header, title):
+def widths_against(path, stem, key, header, title, order=None):
     """The widths against one key on the default (docs/data/STEM_steps.csv and
     STEM_summary.csv: steps.csv rows and summary.json fields of three seeds a value, the
     key's value in the column named KEY without its section in the steps): a figure of the
     kerf width against step and a table of where the runs end, with the difference between
-    the highest and the lowest value. HEADER names the key's column, "p [MPa]"."""
+    the last and the first value. HEADER names the key's column, "p [MPa]" (a unit in
+    brackets, or none); ORDER lists the values of a key that is not a number, first to last
+    (numbers go by value)."""
     rows = read(f"{stem}_steps.csv")
     ends = read(f"{stem}_summary.csv")
-    unit = header[header.index("[") + 1:-1]
+    unit = header[header.index("[") + 1:-1] if "[" in header else ""
+    rank = order.index if order else float
     fig, ax = plt.subplots(figsize=(6, 4))
     colours = {}
     for (value, seed), rs in groups(rows, [key.split(".")[1], "seed"]).items():
-        label = None if value in colours else f"{value} {unit}"
+        label = None if value in colours else f"{value} {unit}".strip()
         c = colours.setdefault(value, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
     save_step_plot(fig, ax, path, title)
@@ -282,16 +285,18 @@ def widths_against(path, stem, key, header, title):
              "kerf width, stationary runs [µm] | crack − kerf at the end [µm] | "
              "wire on the ingot, of 30 window steps | sine max / feed rate | v_eq / feed rate | "
              "events per front partition and step (mean) | window event force p50 / p90 / "
-             "max [mN] (ranges over the runs) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
-    final = {}
-    for (p_mpa,), rs in sorted(groups(ends, [key]).items(), key=lambda kv: float(kv[0][0])):
+             "max [mN] (ranges over the runs) | longest partition / its initial length |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    final, crack = {}, {}
+    for (p_mpa,), rs in sorted(groups(ends, [key]).items(), key=lambda kv: rank(kv[0][0])):
         done = [r for r in rs if r["stop_reason"] == "stationary_sawing"]
         final[p_mpa] = column(rs, "kerf_width_um")
+        crack[p_mpa] = column(rs, "crack_width_um")
         margin = [float(r["crack_width_um"]) - float(r["kerf_width_um"]) for r in rs]
         ratio = lambda key: ", ".join(f"{float(r[key]) / float(r['feed_rate_um_s']):.2f}"
                                       for r in rs)
         rng = lambda key: f"{min(column(rs, key)):.2g}–{max(column(rs, key)):.2g}"
+        longest = ", ".join(f"{float(r['longest_partition_ratio']):.2f}" for r in rs)
         table.append(
             f"| {p_mpa} | {len(rs)} | {len(done)} | {fmt(*stats(final[p_mpa]))} | "
             f"{fmt(*stats(column(done, 'kerf_width_um'))) if done else '–'} | "
@@ -300,14 +305,16 @@ def widths_against(path, stem, key, header, title):
             f"{ratio('sawing_rate_um_s')} | {ratio('equivalent_feed_rate_um_s')} | "
             f"{np.mean(column(rs, 'front_events_per_partition_step_mean')):.2f} | "
             f"{rng('window_event_force_p50_mN')} / {rng('window_event_force_p90_mN')} / "
-            f"{rng('window_event_force_max_mN')} |")
+            f"{rng('window_event_force_max_mN')} | "
+            f"{longest} |")
     if len(final) >= 2:
-        ordered = sorted(final.items(), key=lambda kv: float(kv[0]))
-        (lo, wl), (hi, wh) = ordered[0], ordered[-1]
-        (ml, el), (mh, eh) = stats(wl), stats(wh)
+        lo, hi = sorted(final, key=rank)[0], sorted(final, key=rank)[-1]
+        diff = lambda w: fmt(stats(w[hi])[0] - stats(w[lo])[0],
+                             math.hypot(stats(w[hi])[1], stats(w[lo])[1]))
         table.append("")
-        table.append(f"Difference of the kerf widths at the end, {hi} − {lo} {unit} (all runs, "
-                     f"stationary or not): {fmt(mh - ml, math.hypot(el, eh))} µm.")
+        table.append(f"Differences at the end, {hi} − {lo}{' ' + unit if unit else ''} (all runs, "
+                     f"stationary or not): kerf width {diff(final)} µm, crack-affected width "
+                     f"{diff(crack)} µm.")
     return table
 
 
@@ -562,6 +569,49 @@ def landing(name, key, default):
     return table
 
 
+def footprint(path):
+    """The footprint against the landing of the wire (docs/data/footprint_steps.csv and
+    footprint_summary.csv: the default with removal.footprint_diameters = 1, 3 and 6 at
+    0.1 MPa and 5 m/s, seeds 1-3, and seed 2 at 0.5 and 0.7 MPa and 20 m/s): how each run
+    ended, and a figure of the wire's gap to the front against step at 0.1 MPa."""
+    keys = ["removal.footprint_diameters", "wire.pressure_MPa", "wire.speed_m_s", "grains.seed"]
+    steps = groups(read("footprint_steps.csv"), keys)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    colours = {}
+    for (fp, p_mpa, v_w, seed), rs in steps.items():
+        if (p_mpa, v_w) != ("0.1", "5"):
+            continue
+        label = None if fp in colours else f"{fp} grain diameters"
+        c = colours.setdefault(fp, f"C{len(colours)}")
+        ax.plot(column(rs, "step"), column(rs, "wire_gap_um"), color=c, lw=0.8, label=label)
+    ax.set_xlabel("process step")
+    ax.set_ylabel("wire-front gap [µm]")
+    ax.set_ylim(bottom=0)
+    ax.set_title("quick, 0.1 MPa, 5 m/s, seeds 1-3: removal.footprint_diameters", fontsize=9)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    table = ["| removal.footprint_diameters | p [MPa] | v_w [m/s] | seed | how it ended | "
+             "first step with the wire within 4 µm of the front | kerf width at the end [µm] | "
+             "feed a step [µm] | sine max / feed rate | v_eq / feed rate |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    ends = read("footprint_summary.csv")
+    order = lambda r: (float(r[keys[1]]), float(r[keys[2]]), r[keys[3]], float(r[keys[0]]))
+    for r in sorted(ends, key=order):
+        rs = steps[tuple(r[k] for k in keys)]
+        near = next((x["step"] for x in rs if float(x["wire_gap_um"]) < 4), "–")
+        how = (f"stationary at step {r['steps']}" if r["stop_reason"] == "stationary_sawing"
+               else f"step {r['steps']}: wire on the ingot in {r['window_wire_bearing_steps']} "
+                    f"of 30")
+        ratio = lambda k: float(r[k]) / float(r["feed_rate_um_s"])
+        table.append(f"| {r[keys[0]]} | {r[keys[1]]} | {r[keys[2]]} | {r[keys[3]]} | {how} | "
+                     f"{near} | {float(r['kerf_width_um']):.1f} | "
+                     f"{float(r['feed_um']) / int(r['steps']):.2f} | "
+                     f"{ratio('sawing_rate_um_s'):.2f} | {ratio('equivalent_feed_rate_um_s'):.2f} |")
+    return table
+
+
 def first_steps():
     """The `paper` preset's first process steps beside the default's (first_steps_*.csv:
     steps 1-4 of a paper run from the start, seed 1, and of the default's carried runs,
@@ -711,7 +761,14 @@ def main(out):
     tables["speed_widths"] = widths_against(
         out / "speed_widths_kerf_width.png", "speed_widths", "wire.speed_m_s", "v_w [m/s]",
         "quick (carried contact geometry), 0.1 MPa, 5 and 20 m/s")
-    tables["footprint"] = landing("footprint_steps.csv", "removal.footprint_diameters", 3)
+    tables["grit_widths"] = widths_against(
+        out / "grit_widths_kerf_width.png", "grit_widths", "grains.grit", "grit",
+        "quick (carried contact geometry), 0.1 MPa, 5 m/s, F800 and F400", order=["F800", "F400"])
+    tables["shape_widths"] = widths_against(
+        out / "shape_widths_kerf_width.png", "shape_widths", "grains.shape", "grain shape",
+        "quick (carried contact geometry), 0.1 MPa, 5 m/s, normal and prolate grains",
+        order=["normal", "prolate"])
+    tables["footprint"] = footprint(out / "footprint_wire_gap.png")
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
     tables["first_steps"] = first_steps()
