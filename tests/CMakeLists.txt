@@ -7,8 +7,9 @@ include(GoogleTest)
 # instead of spinning: on a loaded machine spinning threads multiply the suite's time) and
 # a TIMEOUT of 300 s (a test that needs more is too slow: split it). Sanitizer builds
 # (KERF_SANITIZE, the asan and debug presets) run the same work 2-30 times slower, so
-# they get 3600 s (SweepExamplesSlow.EveryExampleCaseCanPlaceItsGrains, 86 s in release,
-# took 1927 s under the asan preset on a 2-core machine shared with two runs).
+# they get 3600 s (the grain placement of every example study, 86 s in release as one
+# test, took 1927 s under the asan preset on a 2-core machine shared with two runs; it is
+# now a test per study).
 #
 # The `slow` label, by one convention: every gtest suite whose name ends in `Slow` (runs of
 # the kerf binary or of the process for more than a few seconds) is labelled `slow`, so

@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -20,6 +21,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/kerf_cli.hpp"
 #include "kerf/config/study_file.hpp"
@@ -534,24 +536,40 @@ TEST(SweepExamples, EveryExampleStudyLoadsAndExpands) {
   EXPECT_EQ(files, 13);
 }
 
-TEST(SweepExamplesSlow, EveryExampleCaseCanPlaceItsGrains) {
+// The example studies, one test each (the paper-scale ones place thousands of grains a
+// case: together they take a minute and a half, too long for one test on a busy machine).
+std::vector<std::string> exampleStudies() {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(fs::path(KERF_SOURCE_DIR) / "examples"))
+    if (e.path().extension() == ".toml") names.push_back(e.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+class SweepExamplesSlow : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(SweepExamplesSlow, EveryCaseCanPlaceItsGrains) {
   // Building a case's process places its grains in the initial gap: a grit too coarse for
   // its gap fails there, before the first step (it did for F400 in a 12 um gap). Cases
   // that differ only in what placement does not read (pressure, wire speed) are built once.
-  for (const auto& e : fs::directory_iterator(fs::path(KERF_SOURCE_DIR) / "examples")) {
-    if (e.path().extension() != ".toml") continue;
-    std::set<std::string> built;
-    for (const auto& c : expand(loadStudy(e.path()))) {
-      const auto& g = c.config.grains;
-      const std::string key =
-          fmt::format("{} {} {} {} {} {} {}", g.grit, g.count, g.shape, g.debris_volume_fraction,
-                      g.seed, c.config.ingot.initial_gap_um, c.config.domain.length_mm);
-      if (!built.insert(key).second) continue;
-      SCOPED_TRACE(e.path().filename().string() + ": " + c.id);
-      EXPECT_NO_THROW(saw::SawingProcess(c.config));
-    }
+  const fs::path path = fs::path(KERF_SOURCE_DIR) / "examples" / (GetParam() + ".toml");
+  std::set<std::string> built;
+  for (const auto& c : expand(loadStudy(path))) {
+    const auto& g = c.config.grains;
+    const std::string key =
+        fmt::format("{} {} {} {} {} {} {}", g.grit, g.count, g.shape, g.debris_volume_fraction,
+                    g.seed, c.config.ingot.initial_gap_um, c.config.domain.length_mm);
+    if (!built.insert(key).second) continue;
+    SCOPED_TRACE(c.id);
+    EXPECT_NO_THROW(saw::SawingProcess(c.config));
   }
+  EXPECT_FALSE(built.empty()) << path << " has no case";
 }
+
+INSTANTIATE_TEST_SUITE_P(Examples, SweepExamplesSlow, ::testing::ValuesIn(exampleStudies()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           return info.param;  // file stems: letters, digits and '_'
+                         });
 
 TEST(SweepExamples, GritCountsFollowEquation8) {
   const Study s = loadStudy(fs::path(KERF_SOURCE_DIR) / "examples" / "grit.toml");

@@ -63,7 +63,7 @@ deviations = [
   "contact.geometry_tolerance = 0.1 (kerf default: 0.05): a carried overlap is computed exactly again once the relative displacement at its centroid exceeds a tenth of its depth; about a fifth of the contact evaluations stay exact, the carried forces within 0.4 % of the exact kernel's for 99 % of the contacts",
   "removal.critical_force_mN = 0.3 (paper: 3): scaled with L like the lapping force p d_w L (1.4 mN at 0.1 MPa here, 14 mN in the paper), so F_L/F_crit is the paper's; single events remove far less (V0 ~ F^2.2), so compare trends, not absolute rates",
   "removal.release_force_mN = 0.1 (paper: 1): scaled like the critical force",
-  "removal.footprint_diameters = 3 (paper: 0, all into the partition hit): each event's volume is spread over three grain diameters of the front, as the z-average of grains that tumble along the wire; with one diameter the carriers dig pockets the wire lands between",
+  "removal.footprint_diameters = 6 (paper: 0, all into the partition hit): each event's volume is spread over six grain diameters of the front (about 40 um of arc for F800), as the z-average of grains that tumble along the wire; with three the grains dig grooves whose ridges the wire comes to rest on in about half the runs, with one in all (docs/VALIDATION.md, the footprint of an event)",
   "wire.ingot_removal = preston (paper: none, the wire-ingot contact is not in its removal): where the wire touches the ingot it removes per unit of normal impulse what the run's grains remove per unit of theirs, standing in for the fines between wire and ingot",
   "removal.rate_memory_steps = 30 (paper: 1): each partition's rate averaged over 30 steps before the profile update; a period of this preset samples under one event per front partition, and without it the window's sine maximum and feed rate disagree 2-9 times (docs/VALIDATION.md, rates that agree)",
   "ingot.remesh = window (paper: material, as its vertices move): the profile resampled each step on a mesh attached to the wire, so material about R0 behind the wire leaves it and the widths are those of the slot being cut",
@@ -99,7 +99,7 @@ side_gap_ratio = 0.4
 [removal]
 critical_force_mN = 0.3
 release_force_mN = 0.1
-footprint_diameters = 3
+footprint_diameters = 6
 rate_memory_steps = 30
 
 [process]
