@@ -337,6 +337,32 @@ def pressure_preston():
     return out
 
 
+def footprint6_preston():
+    """Rate per wire speed and Preston's coefficient on today's default, from the runs with
+    six diameters that stop as stationary sawing (docs/data/footprint6_{pressure,speed}_
+    widths_summary.csv; their 0.1 MPa, 5 m/s runs are one set): mean ± 2 SE over the seeds."""
+    cases = {}
+    for name, key, fixed_key, fixed in (
+            ("footprint6_pressure_widths_summary.csv", "wire.pressure_MPa", "wire.speed_m_s", "5"),
+            ("footprint6_speed_widths_summary.csv", "wire.speed_m_s", "wire.pressure_MPa", "0.1")):
+        for r in read(name, **{fixed_key: fixed}):
+            cases.setdefault((r["wire.pressure_MPa"], r["wire.speed_m_s"]), {})[r["grains.seed"]] = r
+    out = ["| p [MPa] | v_w [m/s] | stationary runs | v_eq [µm/s] | v_eq / v_w | "
+           "k_p = v_eq / (p v_w) [Pa⁻¹] |", "|---|---|---|---|---|---|"]
+    for (p_mpa, v_w), seeds in sorted(cases.items(), key=lambda kv: tuple(map(float, kv[0]))):
+        rs = [r for r in seeds.values() if r["stop_reason"] == "stationary_sawing"]
+        if not rs:
+            continue
+        veq = column(rs, "equivalent_feed_rate_um_s")
+        per_vw = [v * 1e-6 / float(v_w) for v in veq]
+        kp = [x / (float(p_mpa) * 1e6) for x in per_vw]
+        sci = lambda x: (f"{stats(x)[0]:.2g} ± {stats(x)[1]:.1g}" if len(x) > 1
+                         else f"{stats(x)[0]:.2g}")
+        out.append(f"| {p_mpa} | {v_w} | {len(rs)} of {len(seeds)} | {fmt(*stats(veq))} | "
+                   f"{sci(per_vw)} | {sci(kp)} |")
+    return out
+
+
 def default_rates(rows):
     """The default's rates at 0.1 MPa and 5 m/s from the stationary runs of
     docs/data/width_starts_summary.csv (both starts): rate / wire speed for the sine's
@@ -581,7 +607,7 @@ def footprint(path):
     for (fp, p_mpa, v_w, seed), rs in steps.items():
         if (p_mpa, v_w) != ("0.1", "5"):
             continue
-        label = None if fp in colours else f"{fp} grain diameters"
+        label = None if fp in colours else f"{fp} grain diameter{'' if fp == '1' else 's'}"
         c = colours.setdefault(fp, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "wire_gap_um"), color=c, lw=0.8, label=label)
     ax.set_xlabel("process step")
@@ -769,6 +795,13 @@ def main(out):
         "quick (carried contact geometry), 0.1 MPa, 5 m/s, normal and prolate grains",
         order=["normal", "prolate"])
     tables["footprint"] = footprint(out / "footprint_wire_gap.png")
+    tables["footprint6_pressure"] = widths_against(
+        out / "footprint6_pressure_kerf_width.png", "footprint6_pressure_widths",
+        "wire.pressure_MPa", "p [MPa]", "quick, footprint 6 diameters, 5 m/s, 0.1 and 0.7 MPa")
+    tables["footprint6_preston"] = footprint6_preston()
+    tables["footprint6_speed"] = widths_against(
+        out / "footprint6_speed_kerf_width.png", "footprint6_speed_widths", "wire.speed_m_s",
+        "v_w [m/s]", "quick, footprint 6 diameters, 0.1 MPa, 5 and 20 m/s")
     tables["dt_full_stiffness"] = dt_full_stiffness()
     tables["length_stiffness"] = length_stiffness()
     tables["first_steps"] = first_steps()
