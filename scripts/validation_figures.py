@@ -598,8 +598,9 @@ def landing(name, key, default):
 def footprint(path):
     """The footprint against the landing of the wire (docs/data/footprint_steps.csv and
     footprint_summary.csv: the default with removal.footprint_diameters = 1, 3 and 6 at
-    0.1 MPa and 5 m/s, seeds 1-3, and seed 2 at 0.5 and 0.7 MPa and 20 m/s): how each run
-    ended, and a figure of the wire's gap to the front against step at 0.1 MPa."""
+    0.1 MPa and 5 m/s, 3 and 6 at 0.7 MPa and at 20 m/s, seeds 1-3, and seed 2 at 0.5 MPa):
+    how each run ended, and a figure of the wire's gap to the front against step at
+    0.1 MPa and 5 m/s."""
     keys = ["removal.footprint_diameters", "wire.pressure_MPa", "wire.speed_m_s", "grains.seed"]
     steps = groups(read("footprint_steps.csv"), keys)
     fig, ax = plt.subplots(figsize=(6, 4))
@@ -798,6 +799,10 @@ def main(out):
     tables["footprint6_pressure"] = widths_against(
         out / "footprint6_pressure_kerf_width.png", "footprint6_pressure_widths",
         "wire.pressure_MPa", "p [MPa]", "quick, footprint 6 diameters, 5 m/s, 0.1 and 0.7 MPa")
+    tables["footprint6_starts"] = widths_against(
+        out / "footprint6_starts_kerf_width.png", "footprint6_starts_widths",
+        "ingot.side_gap_ratio", "ingot.side_gap_ratio",
+        "quick, footprint 6 diameters, 0.1 MPa, 5 m/s, two initial widths")
     tables["footprint6_preston"] = footprint6_preston()
     tables["footprint6_speed"] = widths_against(
         out / "footprint6_speed_kerf_width.png", "footprint6_speed_widths", "wire.speed_m_s",
