@@ -277,7 +277,7 @@ def widths_against(path, stem, key, header, title, order=None):
     fig, ax = plt.subplots(figsize=(6, 4))
     colours = {}
     for (value, seed), rs in groups(rows, [key.split(".")[1], "seed"]).items():
-        label = None if value in colours else f"{value} {unit}".strip()
+        label = None if value in colours else (f"{value} {unit}" if unit else f"{header} {value}")
         c = colours.setdefault(value, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "kerf_width_um"), color=c, lw=1, label=label)
     save_step_plot(fig, ax, path, title)
