@@ -145,10 +145,10 @@ def widths_plot(path, rows):
     plt.close(fig)
 
 
-def save_step_plot(fig, ax, path, title):
-    """Labels a kerf-width-against-step axis, titles and saves the figure."""
+def save_step_plot(fig, ax, path, title, ylabel="kerf width [µm]"):
+    """Labels an axis of a quantity against step, titles and saves the figure."""
     ax.set_xlabel("process step")
-    ax.set_ylabel("kerf width [µm]")
+    ax.set_ylabel(ylabel)
     ax.set_title(title, fontsize=9)
     ax.legend()
     fig.tight_layout()
@@ -318,49 +318,42 @@ def widths_against(path, stem, key, header, title, order=None):
     return table
 
 
-def pressure_preston():
-    """Preston's coefficient on the default from the pressure runs that stop as stationary
-    sawing (docs/data/pressure_widths_summary.csv, 5 m/s): v_eq / v_w and
-    k_p = v_eq / (p v_w) per pressure (one run: its value, without an interval)."""
-    rows = [r for r in read("pressure_widths_summary.csv")
-            if r["stop_reason"] == "stationary_sawing"]
-    v_w = 5.0
-    out = ["| p [MPa] | stationary runs | v_eq [µm/s] | v_eq / v_w | k_p [Pa⁻¹] |",
-           "|---|---|---|---|---|"]
-    for (p_mpa,), rs in sorted(groups(rows, ["wire.pressure_MPa"]).items(),
-                               key=lambda kv: float(kv[0][0])):
-        veq = column(rs, "equivalent_feed_rate_um_s")
-        m, e = stats(veq)
-        km, ke = stats([v * 1e-6 / (float(p_mpa) * 1e6 * v_w) for v in veq])
-        kp = f"{km:.2g} ± {ke:.1g}" if len(rs) > 1 else f"{km:.2g}"
-        out.append(f"| {p_mpa} | {len(rs)} | {fmt(m, e)} | {m * 1e-6 / v_w:.2g} | {kp} |")
-    return out
-
-
-def footprint6_preston():
-    """Rate per wire speed and Preston's coefficient on today's default, from the runs with
-    six diameters that stop as stationary sawing (docs/data/footprint6_{pressure,speed}_
-    widths_summary.csv; their 0.1 MPa, 5 m/s runs are one set): mean ± 2 SE over the seeds."""
-    cases = {}
-    for name, key, fixed_key, fixed in (
-            ("footprint6_pressure_widths_summary.csv", "wire.pressure_MPa", "wire.speed_m_s", "5"),
-            ("footprint6_speed_widths_summary.csv", "wire.speed_m_s", "wire.pressure_MPa", "0.1")):
-        for r in read(name, **{fixed_key: fixed}):
-            cases.setdefault((r["wire.pressure_MPa"], r["wire.speed_m_s"]), {})[r["grains.seed"]] = r
+def preston(cases):
+    """Rate per wire speed and Preston's coefficient k_p = v_eq / (p v_w) from the runs that
+    stop as stationary sawing; CASES maps (p [MPa], v_w [m/s]) to its runs' summary rows.
+    Mean ± 2 SE over the seeds (one run: its value)."""
     out = ["| p [MPa] | v_w [m/s] | stationary runs | v_eq [µm/s] | v_eq / v_w | "
            "k_p = v_eq / (p v_w) [Pa⁻¹] |", "|---|---|---|---|---|---|"]
-    for (p_mpa, v_w), seeds in sorted(cases.items(), key=lambda kv: tuple(map(float, kv[0]))):
-        rs = [r for r in seeds.values() if r["stop_reason"] == "stationary_sawing"]
+    sci = lambda x: (f"{stats(x)[0]:.2g} ± {stats(x)[1]:.1g}" if len(x) > 1
+                     else f"{stats(x)[0]:.2g}")
+    for (p_mpa, v_w), runs in sorted(cases.items(), key=lambda kv: tuple(map(float, kv[0]))):
+        rs = [r for r in runs if r["stop_reason"] == "stationary_sawing"]
         if not rs:
             continue
         veq = column(rs, "equivalent_feed_rate_um_s")
         per_vw = [v * 1e-6 / float(v_w) for v in veq]
         kp = [x / (float(p_mpa) * 1e6) for x in per_vw]
-        sci = lambda x: (f"{stats(x)[0]:.2g} ± {stats(x)[1]:.1g}" if len(x) > 1
-                         else f"{stats(x)[0]:.2g}")
-        out.append(f"| {p_mpa} | {v_w} | {len(rs)} of {len(seeds)} | {fmt(*stats(veq))} | "
+        out.append(f"| {p_mpa} | {v_w} | {len(rs)} of {len(runs)} | {fmt(*stats(veq))} | "
                    f"{sci(per_vw)} | {sci(kp)} |")
     return out
+
+
+def pressure_preston():
+    """Preston's coefficient from the pressure runs with footprint 3 (docs/data/
+    pressure_widths_summary.csv, 5 m/s)."""
+    return preston({(p_mpa, "5"): rs for (p_mpa,), rs in
+                    groups(read("pressure_widths_summary.csv"), ["wire.pressure_MPa"]).items()})
+
+
+def footprint6_preston():
+    """Preston's coefficient on the default, footprint 6 (docs/data/footprint6_{pressure,
+    speed}_widths_summary.csv; their 0.1 MPa, 5 m/s runs are one set)."""
+    cases = {}
+    for name, fixed_key, fixed in (("footprint6_pressure_widths_summary.csv", "wire.speed_m_s", "5"),
+                                   ("footprint6_speed_widths_summary.csv", "wire.pressure_MPa", "0.1")):
+        for r in read(name, **{fixed_key: fixed}):
+            cases.setdefault((r["wire.pressure_MPa"], r["wire.speed_m_s"]), {})[r["grains.seed"]] = r
+    return preston({k: list(v.values()) for k, v in cases.items()})
 
 
 def default_rates(rows):
@@ -611,14 +604,9 @@ def footprint(path):
         label = None if fp in colours else f"{fp} grain diameter{'' if fp == '1' else 's'}"
         c = colours.setdefault(fp, f"C{len(colours)}")
         ax.plot(column(rs, "step"), column(rs, "wire_gap_um"), color=c, lw=0.8, label=label)
-    ax.set_xlabel("process step")
-    ax.set_ylabel("wire-front gap [µm]")
     ax.set_ylim(bottom=0)
-    ax.set_title("quick, 0.1 MPa, 5 m/s, seeds 1-3: removal.footprint_diameters", fontsize=9)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_step_plot(fig, ax, path, "quick, 0.1 MPa, 5 m/s, seeds 1-3: removal.footprint_diameters",
+                   "wire-front gap [µm]")
     table = ["| removal.footprint_diameters | p [MPa] | v_w [m/s] | seed | how it ended | "
              "first step with the wire within 4 µm of the front | kerf width at the end [µm] | "
              "feed a step [µm] | sine max / feed rate | v_eq / feed rate |",
